@@ -1,0 +1,20 @@
+<?xml version="1.0"?>
+<package format="2">
+  <name>bullet_sim</name>
+  <version>0.1.0</version>
+  <description>The ROVI workcell simulator: a pybullet (Bullet) node that stands in for Gazebo, with ground-truth state, sensors and ros_control-style controllers in the physics loop.</description>
+  <maintainer email="rovi@example.com">ROVI developers</maintainer>
+  <license>BSD-3-Clause</license>
+  <buildtool_depend>catkin</buildtool_depend>
+  <exec_depend>rospy</exec_depend>
+  <exec_depend>rovi_msgs</exec_depend>
+  <exec_depend>rovi_models</exec_depend>
+  <exec_depend>ur5_description</exec_depend>
+  <exec_depend>ur5_dynamics</exec_depend>
+  <exec_depend>ur5_controllers</exec_depend>
+  <exec_depend>wsg50</exec_depend>
+  <exec_depend>ros_utils</exec_depend>
+  <exec_depend>sensor_msgs</exec_depend>
+  <exec_depend>rosgraph_msgs</exec_depend>
+  <exec_depend>robot_state_publisher</exec_depend>
+</package>

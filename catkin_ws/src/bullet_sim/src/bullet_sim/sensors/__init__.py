@@ -1,0 +1,1 @@
+"""Simulated sensors: cameras, RGB-D, stereo and a structured-light projector."""

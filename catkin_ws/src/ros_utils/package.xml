@@ -1,0 +1,16 @@
+<?xml version="1.0"?>
+<package format="2">
+  <name>ros_utils</name>
+  <version>0.1.0</version>
+  <description>Python helpers shared by ROVI nodes: transforms between numpy and geometry_msgs, validated parameter loading, a private loopback roscore for tests, and the simulator client.</description>
+  <maintainer email="rovi@example.com">ROVI developers</maintainer>
+  <license>BSD-3-Clause</license>
+  <buildtool_depend>catkin</buildtool_depend>
+  <exec_depend>rospy</exec_depend>
+  <exec_depend>geometry_msgs</exec_depend>
+  <exec_depend>sensor_msgs</exec_depend>
+  <exec_depend>std_srvs</exec_depend>
+  <exec_depend>rovi_msgs</exec_depend>
+  <exec_depend>actionlib</exec_depend>
+  <exec_depend>tf2_ros</exec_depend>
+</package>

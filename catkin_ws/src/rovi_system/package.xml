@@ -1,0 +1,17 @@
+<?xml version="1.0"?>
+<package format="2">
+  <name>rovi_system</name>
+  <version>0.1.0</version>
+  <description>ROVI integration: launch files, the pick-and-place pipeline, scenarios and the experiments that reproduce the original report.</description>
+  <maintainer email="rovi@example.com">ROVI developers</maintainer>
+  <license>BSD-3-Clause</license>
+  <buildtool_depend>catkin</buildtool_depend>
+  <exec_depend>rospy</exec_depend>
+  <exec_depend>rovi_msgs</exec_depend>
+  <exec_depend>ros_utils</exec_depend>
+  <exec_depend>bullet_sim</exec_depend>
+  <exec_depend>rovi_models</exec_depend>
+  <exec_depend>rovi_planner</exec_depend>
+  <exec_depend>ur5_planner</exec_depend>
+  <exec_depend>rovi_vision</exec_depend>
+</package>

@@ -1,0 +1,1 @@
+"""rovi_system."""

@@ -1,0 +1,1 @@
+"""ur5_controllers."""

@@ -2,6 +2,7 @@
 from __future__ import annotations
 
 import os
+import signal
 import socket
 import subprocess
 import time
@@ -50,9 +51,9 @@ class LoopbackRoscore:
             if self._process.poll() is not None:
                 raise RuntimeError(f"roscore on port {self.port} exited with code {self._process.returncode}")
             try:
-                master.getPid()
-                # /rosout and the parameter server come up with the master; give rosout a moment.
-                return
+                # roslaunch sets /run_id once the master is up and before it starts rosout.
+                if master.hasParam("/run_id"):
+                    return
             except Exception:  # the master is not answering yet
                 time.sleep(0.1)
         self.__exit__(None, None, None)
@@ -60,11 +61,11 @@ class LoopbackRoscore:
 
     def __exit__(self, *exc):
         if self._process is not None and self._process.poll() is None:
-            os.killpg(self._process.pid, 15)
+            os.killpg(self._process.pid, signal.SIGINT)  # roslaunch shuts down cleanly on SIGINT
             try:
                 self._process.wait(timeout=10)
             except subprocess.TimeoutExpired:
-                os.killpg(self._process.pid, 9)
+                os.killpg(self._process.pid, signal.SIGKILL)
                 self._process.wait()
         self._process = None
         for key, value in self._saved_env.items():

@@ -1,0 +1,194 @@
+"""Conversion of a Cartesian trajectory into a UR5 joint trajectory through the analytic IK.
+
+Every sample of the Cartesian trajectory is solved with the analytic IK (all solutions within the joint limits, from
+``ur5_dynamics.inv_kin_batch``) and the solution nearest (L2) to the previous sample's joints is kept, starting from
+the robot's current joints q0: the nearest-solution rule of the original (spec §3.1). Joint velocities come from
+second-order finite differences of the joint samples and are checked against the joint velocity limits (pi rad/s for
+the UR5). A failure is a status of the result, not an exception; call raise_for_status() to turn it into one.
+"""
+
+import dataclasses
+import enum
+import importlib
+from typing import Optional
+
+import numpy as np
+
+from rovi_planner import _core
+from rovi_planner.exceptions import (
+    JointVelocityLimitError,
+    KinematicsUnavailableError,
+    UnreachableError,
+)
+
+NUM_JOINTS = 6
+
+
+class ConversionStatus(enum.IntEnum):
+    """Outcome of to_joint_trajectory(), in KDL's convention: 0 success, negative failure."""
+
+    OK = 0
+    UNREACHABLE = -1
+    JOINT_VELOCITY_LIMIT = -2
+
+
+@dataclasses.dataclass(frozen=True)
+class JointTrajectoryResult:
+    """A joint trajectory sampled on the Cartesian trajectory's grid, with its checks.
+
+    Arrays are float64: times_s (M,), q_rad (M, 6) with NaN rows at unreachable samples, qd_rad_s and qdd_rad_s2
+    (M, 6) from finite differences. violation_* describe the first sample (in time) where some joint exceeds its
+    velocity limit; unreachable_indices lists every sample without an IK solution.
+    """
+
+    status: ConversionStatus
+    message: str
+    times_s: np.ndarray
+    q_rad: np.ndarray
+    qd_rad_s: np.ndarray
+    qdd_rad_s2: np.ndarray
+    qd_limit_rad_s: np.ndarray
+    max_abs_qd_rad_s: np.ndarray
+    unreachable_indices: np.ndarray
+    violation_index: Optional[int] = None
+    violation_time_s: Optional[float] = None
+    violation_joint: Optional[int] = None
+    start_jump_rad: float = 0.0  # max |q(0) - q0| over the joints: how far the first sample is from q0
+
+    @property
+    def ok(self):
+        return self.status == ConversionStatus.OK
+
+    @property
+    def max_qd_ratio(self):
+        """Largest |qd| / limit over all joints and samples (NaN if some sample is unreachable)."""
+        return float(np.max(self.max_abs_qd_rad_s / self.qd_limit_rad_s))
+
+    def raise_for_status(self):
+        """Raise UnreachableError or JointVelocityLimitError unless the status is OK; return self otherwise."""
+        if self.status == ConversionStatus.UNREACHABLE:
+            raise UnreachableError(self.message)
+        if self.status == ConversionStatus.JOINT_VELOCITY_LIMIT:
+            raise JointVelocityLimitError(self.message)
+        return self
+
+
+def _load_kinematics(kinematics):
+    if kinematics is not None:
+        return kinematics
+    try:
+        return importlib.import_module("ur5_dynamics")
+    except ImportError as exc:
+        raise KinematicsUnavailableError(
+            f"to_joint_trajectory needs the ur5_dynamics module for the analytic IK, which cannot be imported ({exc})"
+        ) from exc
+
+
+def _check_rigid(name, T):
+    T = np.asarray(T, dtype=np.float64)
+    if T.shape != (4, 4):
+        raise ValueError(f"to_joint_trajectory: {name} must have shape (4, 4), got {T.shape}")
+    if not np.all(np.isfinite(T)):
+        raise ValueError(f"to_joint_trajectory: {name} contains NaN or infinite values")
+    R = T[:3, :3]
+    err = max(
+        np.abs(R.T @ R - np.eye(3)).max(),
+        abs(np.linalg.det(R) - 1.0),
+        np.abs(T[3] - (0.0, 0.0, 0.0, 1.0)).max(),
+    )
+    if err > _core.RIGID_TOLERANCE:
+        raise ValueError(f"to_joint_trajectory: {name} is not a rigid transform (error {err:.3g})")
+    return T
+
+
+def _nearest_solutions(solutions, counts, q0):
+    """Walk the samples, keeping the IK solution nearest to the previous joints. Returns (q (M, 6), unreachable)."""
+    q = np.full((len(counts), NUM_JOINTS), np.nan)
+    unreachable = []
+    q_prev = q0
+    for i, (sols, count) in enumerate(zip(solutions, counts)):
+        candidates = sols[: int(count)]
+        candidates = candidates[np.all(np.isfinite(candidates), axis=1)]
+        if len(candidates) == 0:
+            unreachable.append(i)
+            continue
+        best = candidates[np.argmin(np.sum((candidates - q_prev) ** 2, axis=1))]
+        q[i] = best
+        q_prev = best
+    return q, np.asarray(unreachable, dtype=np.int64)
+
+
+def to_joint_trajectory(traj, dt, q0, ee_T_tcp=None, *, qd_limit_rad_s=None, kinematics=None):
+    """Convert a Cartesian trajectory into joint samples with the nearest-solution IK rule.
+
+    traj: a CartesianTrajectory of the flange (base_T_ee), or of the TCP when ee_T_tcp is given.
+    dt: sample step [s]; the grid is traj.sample(dt)'s (it includes the end time).
+    q0: (6,) current joints [rad]; the first sample takes the IK solution nearest to it.
+    ee_T_tcp: (4, 4) pose of the trajectory's frame in the flange frame (e.g. ur5_dynamics.EE_T_TCP), or None when
+        the trajectory already describes the flange.
+    qd_limit_rad_s: joint velocity limits, a scalar or (6,); default kinematics.QD_MAX (pi rad/s for the UR5).
+    kinematics: an object with inv_kin_batch(Ts (N, 4, 4)) -> (solutions (N, 8, 6) NaN-padded, counts (N,)) and
+        optionally QD_MAX; default the ur5_dynamics module.
+
+    Returns a JointTrajectoryResult; unreachable samples and velocity-limit violations are reported in its status,
+    message and fields (index and time of the first violation). Raises ValueError for bad arguments and
+    KinematicsUnavailableError when ur5_dynamics cannot be imported.
+    """
+    kin = _load_kinematics(kinematics)
+    dt = float(dt)
+    if not np.isfinite(dt) or dt <= 0.0:
+        raise ValueError(f"to_joint_trajectory: dt must be positive and finite, got {dt}")
+    q0 = np.asarray(q0, dtype=np.float64).reshape(-1)
+    if q0.shape != (NUM_JOINTS,) or not np.all(np.isfinite(q0)):
+        raise ValueError(f"to_joint_trajectory: q0 must be 6 finite joint angles, got {q0}")
+    if qd_limit_rad_s is None:
+        qd_limit_rad_s = getattr(kin, "QD_MAX", np.pi)
+    qd_limit = np.broadcast_to(np.asarray(qd_limit_rad_s, dtype=np.float64), (NUM_JOINTS,)).copy()
+    if not np.all(np.isfinite(qd_limit)) or np.any(qd_limit <= 0.0):
+        raise ValueError(f"to_joint_trajectory: qd_limit_rad_s must be positive and finite, got {qd_limit}")
+
+    times, poses = traj.sample(dt)
+    if ee_T_tcp is not None:
+        poses = poses @ np.linalg.inv(_check_rigid("ee_T_tcp", ee_T_tcp))  # base_T_tcp @ tcp_T_ee = base_T_ee
+    solutions, counts = kin.inv_kin_batch(poses)
+    q, unreachable = _nearest_solutions(np.asarray(solutions), np.asarray(counts), q0)
+
+    if len(times) > 1:
+        qd = np.gradient(q, times, axis=0)
+        qdd = np.gradient(qd, times, axis=0)
+    else:
+        qd = np.zeros_like(q)
+        qdd = np.zeros_like(q)
+    max_abs_qd = np.abs(qd).max(axis=0)
+    fields = dict(
+        times_s=times, q_rad=q, qd_rad_s=qd, qdd_rad_s2=qdd, qd_limit_rad_s=qd_limit,
+        max_abs_qd_rad_s=max_abs_qd, unreachable_indices=unreachable,
+        start_jump_rad=float(np.abs(q[0] - q0).max()) if np.all(np.isfinite(q[0])) else float("nan"),
+    )
+
+    if len(unreachable) > 0:
+        i = int(unreachable[0])
+        p = poses[i, :3, 3]
+        message = (
+            f"{len(unreachable)} of {len(times)} samples have no IK solution within the joint limits; the first is "
+            f"sample {i} at t = {times[i]:.3f} s, flange at ({p[0]:.4f}, {p[1]:.4f}, {p[2]:.4f}) m in the base frame"
+        )
+        return JointTrajectoryResult(ConversionStatus.UNREACHABLE, message, **fields)
+
+    over = np.abs(qd) > qd_limit
+    if np.any(over):
+        i, j = (int(v) for v in np.argwhere(over)[0])  # argwhere is row-major: earliest sample first
+        message = (
+            f"joint {j + 1} moves at {qd[i, j]:.3f} rad/s at sample {i} (t = {times[i]:.3f} s), over its limit of "
+            f"{qd_limit[j]:.3f} rad/s; {int(np.any(over, axis=1).sum())} samples exceed a limit, the worst at "
+            f"{np.max(max_abs_qd / qd_limit):.2f} times the limit"
+        )
+        return JointTrajectoryResult(
+            ConversionStatus.JOINT_VELOCITY_LIMIT, message, violation_index=i, violation_time_s=float(times[i]),
+            violation_joint=j, **fields)
+
+    message = (
+        f"{len(times)} samples over {times[-1]:.3f} s; max |qd| = {np.max(max_abs_qd):.3f} rad/s "
+        f"({100.0 * np.max(max_abs_qd / qd_limit):.1f} % of the limit)"
+    )
+    return JointTrajectoryResult(ConversionStatus.OK, message, **fields)

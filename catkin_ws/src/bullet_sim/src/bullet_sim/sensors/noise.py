@@ -1,0 +1,56 @@
+"""Kinect depth noise: Gaussian on depth, then Kinect-like disparity quantisation (seeded)."""
+
+import numpy as np
+
+from bullet_sim.sensors.config import KinectNoiseConfig
+from bullet_sim.sensors.errors import SensorError
+
+
+def quantise_depth(depth_m: np.ndarray, focal_px: float, baseline_m: float, disparity_step_px: float) -> np.ndarray:
+    """Round the disparity d = f B / z to multiples of ``disparity_step_px`` and convert back to depth (float32).
+
+    NaN stays NaN; a depth whose disparity rounds to zero becomes NaN (out of the sensor's reach).
+    """
+    if not (focal_px > 0 and baseline_m > 0 and disparity_step_px > 0):
+        raise SensorError(f"quantise_depth: need positive focal, baseline and step, got "
+                          f"{focal_px!r}, {baseline_m!r}, {disparity_step_px!r}")
+    fb = float(focal_px) * float(baseline_m)
+    z = np.asarray(depth_m, dtype=np.float64)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        steps = np.round(fb / z / disparity_step_px)
+        out = fb / (steps * disparity_step_px)
+    out[~(steps > 0)] = np.nan
+    return out.astype(np.float32)
+
+
+class KinectNoise:
+    """Stateful noise source: the same seed gives the same sequence of noisy frames.
+
+    ``apply`` adds N(0, depth_sigma_m^2) to every valid depth and, if ``quantise``, quantises the disparity.
+    """
+
+    def __init__(self, config: KinectNoiseConfig, focal_px: float):
+        if not isinstance(config, KinectNoiseConfig):
+            raise SensorError(f"KinectNoise: need a KinectNoiseConfig, got {type(config).__name__}")
+        if not focal_px > 0:
+            raise SensorError(f"KinectNoise: need focal_px > 0, got {focal_px!r}")
+        self.config = config
+        self.focal_px = float(focal_px)
+        self._rng = np.random.default_rng(config.seed)
+
+    def reset(self, seed=None):
+        """Restart the random sequence (from ``seed``, or the configured one)."""
+        self._rng = np.random.default_rng(self.config.seed if seed is None else seed)
+
+    def apply(self, depth_m: np.ndarray) -> np.ndarray:
+        """Noisy copy of ``depth_m`` (float32); returns an unchanged copy when the noise is disabled."""
+        c = self.config
+        depth = np.array(depth_m, dtype=np.float32, copy=True)
+        if not c.enabled:
+            return depth
+        if c.depth_sigma_m > 0:
+            # Draw for every pixel (not only valid ones) so the sequence does not depend on the scene content.
+            depth += self._rng.normal(0.0, c.depth_sigma_m, size=depth.shape).astype(np.float32)
+        if c.quantise:
+            depth = quantise_depth(depth, self.focal_px, c.baseline_m, c.disparity_step_px)
+        return depth

@@ -1,0 +1,132 @@
+"""ROS-free sensor suite: renders the workcell sensors of one pybullet client on request.
+
+The ROS adapter (``bullet_sim.sensors.ros_io``) decides *when* to render; this module decides *what*.
+"""
+
+import math
+from dataclasses import dataclass
+from typing import Optional
+
+import numpy as np
+
+from bullet_sim.sensors.camera import Intrinsics, PinholeCamera
+from bullet_sim.sensors.config import SensorRigConfig
+from bullet_sim.sensors.errors import SensorError
+from bullet_sim.sensors.noise import KinectNoise
+from bullet_sim.sensors.projector import Projector
+from bullet_sim.sensors.render import apply_range, depth_to_points, render
+
+
+@dataclass
+class CameraImage:
+    """An RGB frame of the top camera (optical frame ``camera_optical_frame``)."""
+
+    rgb: np.ndarray
+    intrinsics: Intrinsics
+
+
+@dataclass
+class KinectFrame:
+    """Kinect output: ``rgb``, ``depth_m`` (NaN outside the range) and ``points_optical`` (organised (H, W, 3) or
+    dense (N, 3) float32 in ``kinect_optical_frame``; None when not asked for)."""
+
+    rgb: np.ndarray
+    depth_m: np.ndarray
+    points_optical: Optional[np.ndarray]
+    intrinsics: Intrinsics
+
+
+@dataclass
+class StereoFrame:
+    left_rgb: np.ndarray
+    right_rgb: np.ndarray
+    intrinsics: Intrinsics
+    baseline_m: float
+
+
+class RateSchedule:
+    """When a sensor of rate ``rate_hz`` is next due, in sim time. Missed slots are skipped, not caught up."""
+
+    def __init__(self, rate_hz: float):
+        if not (rate_hz > 0 and math.isfinite(rate_hz)):
+            raise SensorError(f"RateSchedule: need a positive rate, got {rate_hz!r}")
+        self.period_s = 1.0 / rate_hz
+        self.next_due_s = 0.0
+        self._last_t_s = -math.inf
+
+    def due(self, t_s: float) -> bool:
+        if t_s < self._last_t_s:  # the clock went back (world reset): start over
+            self.next_due_s = t_s
+        self._last_t_s = t_s
+        return t_s >= self.next_due_s - 1e-9
+
+    def mark(self, t_s: float) -> None:
+        """Record a render at ``t_s``: the next one is due one period after the slot just served."""
+        self.next_due_s += self.period_s
+        if self.next_due_s <= t_s + 1e-9:
+            self.next_due_s = t_s + self.period_s
+
+
+class SensorSuite:
+    """The top camera, the Kinect, the stereo pair and the projector of one pybullet client (never steps physics)."""
+
+    def __init__(self, client_id: int, config: Optional[SensorRigConfig] = None):
+        if not isinstance(client_id, (int, np.integer)) or client_id < 0:
+            raise SensorError(f"SensorSuite: need a pybullet client id (int >= 0), got {client_id!r}")
+        self.client_id = int(client_id)
+        self.config = SensorRigConfig() if config is None else config
+        if not isinstance(self.config, SensorRigConfig):
+            raise SensorError(f"SensorSuite: need a SensorRigConfig, got {type(self.config).__name__}")
+        c = self.config
+        self.camera = PinholeCamera.from_config(c.camera)
+        self.kinect = PinholeCamera.from_config(c.kinect)
+        self.stereo_left = PinholeCamera.from_config(c.stereo)
+        self.stereo_right = PinholeCamera.from_config(c.stereo, c.stereo.left_T_right_link)
+        self.kinect_noise = KinectNoise(c.kinect.noise, self.kinect.intrinsics.fx)
+        self.projector = Projector(c.projector)
+        self._shadow_key = None
+        self._shadow_map = None
+
+    # --- projector -------------------------------------------------------------------------------------------
+    def set_projector(self, on: bool) -> None:
+        self.projector.enabled = bool(on)
+
+    def _projected(self, target: str) -> bool:
+        return self.projector.enabled and target in self.projector.config.targets
+
+    def _shadow(self, stamp_s: Optional[float]) -> Optional[np.ndarray]:
+        if not self.projector.config.shadows:
+            return None
+        if stamp_s is None or self._shadow_key != stamp_s:
+            self._shadow_map = self.projector.render_shadow_map(self.client_id)
+            self._shadow_key = stamp_s
+        return self._shadow_map
+
+    def _render_lit(self, camera: PinholeCamera, target: str, with_depth: bool, stamp_s: Optional[float]):
+        lit = self._projected(target)
+        frame = render(self.client_id, camera, with_depth=with_depth or lit)
+        if lit:
+            frame.rgb = self.projector.illuminate(frame.rgb, frame.depth_m, camera, self._shadow(stamp_s))
+        return frame
+
+    # --- sensors ---------------------------------------------------------------------------------------------
+    def render_camera(self, stamp_s: Optional[float] = None) -> CameraImage:
+        """The top camera's RGB image. ``stamp_s`` lets renders of the same instant share the projector's map."""
+        frame = self._render_lit(self.camera, "camera", False, stamp_s)
+        return CameraImage(frame.rgb, self.camera.intrinsics)
+
+    def render_kinect(self, with_cloud: bool = True, stamp_s: Optional[float] = None) -> KinectFrame:
+        """Kinect colour, depth (noise applied if enabled, then the range cutoff) and, optionally, the cloud."""
+        kc = self.config.kinect
+        frame = self._render_lit(self.kinect, "kinect", True, stamp_s)
+        depth = apply_range(self.kinect_noise.apply(frame.depth_m), kc.range_min_m, kc.range_max_m)
+        points = None
+        if with_cloud:
+            points = depth_to_points(depth, self.kinect.intrinsics, organised=kc.organised_cloud,
+                                     rays=self.kinect.rays())
+        return KinectFrame(frame.rgb, depth, points, self.kinect.intrinsics)
+
+    def render_stereo(self, stamp_s: Optional[float] = None) -> StereoFrame:
+        left = self._render_lit(self.stereo_left, "stereo", False, stamp_s)
+        right = self._render_lit(self.stereo_right, "stereo", False, stamp_s)
+        return StereoFrame(left.rgb, right.rgb, self.stereo_left.intrinsics, self.config.stereo.baseline_m)

@@ -1,0 +1,120 @@
+"""ur5_description: the committed URDF is fresh, parses, has the contract's frames and the spec's numbers."""
+import shutil
+import subprocess
+import xml.etree.ElementTree as ET
+
+import numpy as np
+import pybullet as p
+import pytest
+
+import ur5_description
+
+ARM_LINKS = ["world", "link0", "link1", "link2", "link3", "link4", "link5", "link6", "ee", "tcp"]
+GRIPPER_LINKS = ["wsg50_base", "wsg50_slider_l", "wsg50_slider_r", "wsg50_finger_l", "wsg50_finger_r",
+                 "wsg50_tip_l", "wsg50_tip_r"]
+HOME_Q = (1.57, -1.57, 1.57, 1.57, 1.57, 0.0)
+
+
+@pytest.fixture(scope="module")
+def default_xml():
+    return ur5_description.urdf_xml()
+
+
+def test_committed_urdf_equals_fresh_xacro_output(default_xml):
+    assert ur5_description.URDF_PATH.read_text(encoding="utf-8") == default_xml, \
+        "urdf/ur5_wsg50.urdf is stale: run `rosrun ur5_description generate_urdf`"
+
+
+@pytest.mark.skipif(shutil.which("check_urdf") is None, reason="check_urdf (liburdfdom-tools) is not installed")
+@pytest.mark.parametrize("kwargs", [{}, {"ee": "none"}, {"base_xyz": (0.1, 0.5, 0.74), "base_yaw": 0.3}])
+def test_check_urdf_passes(tmp_path, kwargs):
+    path = tmp_path / "robot.urdf"
+    path.write_text(ur5_description.urdf_xml(**kwargs), encoding="utf-8")
+    completed = subprocess.run(["check_urdf", str(path)], stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
+                               text=True, check=False)
+    assert completed.returncode == 0, completed.stdout
+    assert "Successfully Parsed XML" in completed.stdout
+
+
+def test_links_joints_and_limits(default_xml):
+    root = ET.fromstring(default_xml)
+    links = {link.get("name") for link in root.findall("link")}
+    assert set(ARM_LINKS + GRIPPER_LINKS) <= links
+    joints = {joint.get("name"): joint for joint in root.findall("joint")}
+    for k in range(1, 7):
+        joint = joints[f"joint{k}"]
+        assert joint.get("type") == "revolute"
+        limit = joint.find("limit")
+        assert float(limit.get("lower")) == pytest.approx(-np.pi) and float(limit.get("upper")) == pytest.approx(np.pi)
+        assert float(limit.get("velocity")) == pytest.approx(np.pi)
+        assert float(limit.get("effort")) == (112.0 if k <= 3 else 28.0)
+        assert float(joint.find("dynamics").get("damping")) == (2.0 if k <= 3 else 0.3)
+    for name in ("joint_r", "joint_l"):
+        joint = joints[name]
+        assert joint.get("type") == "prismatic"
+        limit = joint.find("limit")
+        assert (float(limit.get("lower")), float(limit.get("upper"))) == (0.0, 0.05)
+    tcp = joints["joint_tcp"]
+    assert tcp.find("parent").get("link") == "ee"
+    np.testing.assert_allclose([float(v) for v in tcp.find("origin").get("xyz").split()], [0, 0.1507, 0])
+    base = joints["world_joint"].find("origin")
+    np.testing.assert_allclose([float(v) for v in base.get("xyz").split()], [0.40, 0.55, 0.74])
+
+
+def test_every_link_with_geometry_has_positive_inertia(default_xml):
+    for link in ET.fromstring(default_xml).findall("link"):
+        if link.find("collision") is None:
+            continue
+        inertia = link.find("inertial/inertia")
+        diag = np.array([float(inertia.get(k)) for k in ("ixx", "iyy", "izz")])
+        assert float(link.find("inertial/mass").get("value")) > 0 and np.all(diag > 0), link.get("name")
+        # principal moments of a real body obey the triangle inequality
+        assert np.all(2 * diag <= diag.sum() + 1e-12), link.get("name")
+
+
+def test_ee_none_has_no_gripper():
+    root = ET.fromstring(ur5_description.urdf_xml(ee="none"))
+    links = {link.get("name") for link in root.findall("link")}
+    assert set(ARM_LINKS) <= links and not links & set(GRIPPER_LINKS)
+
+
+@pytest.mark.parametrize("kwargs", [{"ee": "robotiq"}, {"base_xyz": (0.0, 1.0)}, {"base_yaw": float("nan")}])
+def test_bad_arguments_raise(kwargs):
+    with pytest.raises(ValueError):
+        ur5_description.urdf_xml(**kwargs)
+
+
+@pytest.fixture()
+def pybullet_robot():
+    client = p.connect(p.DIRECT)
+    body = p.loadURDF(str(ur5_description.URDF_PATH), useFixedBase=True, flags=p.URDF_USE_INERTIA_FROM_FILE,
+                      physicsClientId=client)
+    info = [p.getJointInfo(body, i, physicsClientId=client) for i in range(p.getNumJoints(body, physicsClientId=client))]
+    joints = {row[1].decode(): row[0] for row in info}
+    links = {row[12].decode(): row[0] for row in info}
+    yield client, body, joints, links
+    p.disconnect(client)
+
+
+def _position(client, body, link):
+    return np.array(p.getLinkState(body, link, computeForwardKinematics=1, physicsClientId=client)[4])
+
+
+def test_home_pose_and_jaw_gap_in_pybullet(pybullet_robot):
+    client, body, joints, links = pybullet_robot
+    for k, value in enumerate(HOME_Q):
+        p.resetJointState(body, joints[f"joint{k + 1}"], value, physicsClientId=client)
+    # workcell-spec 1.3: home TCP in world
+    np.testing.assert_allclose(_position(client, body, links["tcp"]), [0.2909, 0.8482, 1.0211], atol=2e-4)
+    pad_thickness = 0.0113
+    for q_finger, gap in ((0.0, 0.002), (0.05, 0.102), (0.02, 0.042)):
+        p.resetJointState(body, joints["joint_r"], q_finger, physicsClientId=client)
+        p.resetJointState(body, joints["joint_l"], q_finger, physicsClientId=client)
+        tip_r = _position(client, body, links["wsg50_tip_r"])
+        tip_l = _position(client, body, links["wsg50_tip_l"])
+        assert np.linalg.norm(tip_r - tip_l) - pad_thickness == pytest.approx(gap, abs=1e-6)
+        # the tcp lies on the centre line between the pads, within the pads' length along the approach axis
+        tcp = _position(client, body, links["tcp"])
+        offset = tcp - (tip_r + tip_l) / 2
+        assert abs(np.dot(offset, tip_r - tip_l)) < 1e-6
+        assert np.linalg.norm(offset) < 0.053 / 2

@@ -1,0 +1,9 @@
+cmake_minimum_required(VERSION 3.10)
+project(wsg50)
+
+find_package(catkin REQUIRED)
+
+catkin_python_setup()
+catkin_package()
+
+install(DIRECTORY config launch urdf DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})

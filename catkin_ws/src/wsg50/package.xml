@@ -1,0 +1,12 @@
+<?xml version="1.0"?>
+<package format="2">
+  <name>wsg50</name>
+  <version>0.1.0</version>
+  <description>The Schunk WSG50 parallel gripper: xacro macro (base, two prismatic jaws with sliders, fingers and
+    tip pads, tcp frame), its configuration (ee_T_tcp, controller joint names) and the Python gripper controller.</description>
+  <maintainer email="rovi@example.com">ROVI developers</maintainer>
+  <license>BSD-3-Clause</license>
+  <buildtool_depend>catkin</buildtool_depend>
+  <exec_depend>python3-yaml</exec_depend>
+  <test_depend>python3-pytest</test_depend>
+</package>

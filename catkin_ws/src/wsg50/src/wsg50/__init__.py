@@ -1,0 +1,48 @@
+"""WSG50 gripper: configuration constants (from config/wsg50.yaml) and, in submodules, the gripper controller.
+
+``load_config()`` returns the parsed ``config/wsg50.yaml``; ``EE_T_TCP`` is the 4x4 flange-to-TCP transform.
+"""
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+__all__ = ["PACKAGE_PATH", "CONFIG_PATH", "load_config", "EE_T_TCP", "FINGER_JOINT_NAMES", "STROKE_M",
+           "MIN_GAP_M", "jaw_gap_m"]
+
+
+def _package_path() -> Path:
+    # devel space: catkin's generated __init__.py exec's this file, so use __path__ (src/wsg50), not __file__
+    for entry in globals().get("__path__", []):
+        root = Path(entry).resolve().parents[1]
+        if (root / "package.xml").is_file() and (root / "config").is_dir():
+            return root
+    import rospkg  # pylint: disable=import-outside-toplevel
+    return Path(rospkg.RosPack().get_path("wsg50"))
+
+
+PACKAGE_PATH: Path = _package_path()
+CONFIG_PATH: Path = PACKAGE_PATH / "config" / "wsg50.yaml"
+
+
+def load_config(path: Path = CONFIG_PATH) -> dict:
+    """Parse the gripper YAML (default config/wsg50.yaml) into a dict."""
+    import yaml  # pylint: disable=import-outside-toplevel
+    with open(path, encoding="utf-8") as handle:
+        return yaml.safe_load(handle)
+
+
+_CONFIG = load_config()
+EE_T_TCP: np.ndarray = np.eye(4)
+EE_T_TCP[:3, 3] = _CONFIG["ee_T_tcp"]
+EE_T_TCP.setflags(write=False)
+FINGER_JOINT_NAMES = tuple(_CONFIG["finger_joint_names"])
+STROKE_M = float(_CONFIG["stroke_m"])
+MIN_GAP_M = float(_CONFIG["min_gap_m"])
+del _CONFIG
+
+
+def jaw_gap_m(q_r_m: float, q_l_m: float) -> float:
+    """Distance between the two tip pads for finger joint positions q_r, q_l (m)."""
+    return MIN_GAP_M + float(q_r_m) + float(q_l_m)

@@ -1,0 +1,81 @@
+"""Configuration dataclasses of the simulator, loaded with ``ros_utils.params.load_config`` (unknown keys fail)."""
+import math
+from dataclasses import dataclass, field
+from typing import Optional
+
+from ros_utils.params import load_config
+
+HOME_Q = {"joint1": 1.57, "joint2": -1.57, "joint3": 1.57, "joint4": 1.57, "joint5": 1.57, "joint6": 0.0}
+GRIPPER_OPEN_Q = {"joint_r": 0.05, "joint_l": 0.05}
+
+_PYBULLET_NAMES = {"lateral_friction": "lateralFriction", "spinning_friction": "spinningFriction",
+                   "rolling_friction": "rollingFriction", "contact_stiffness": "contactStiffness",
+                   "contact_damping": "contactDamping", "restitution": "restitution"}
+
+
+@dataclass
+class ContactConfig:
+    """Contact parameters of one link or model (pybullet changeDynamics). None leaves pybullet's value.
+
+    pybullet multiplies two bodies' lateral (and spinning/rolling) friction coefficients; stiffness and damping
+    turn the contact soft (a spring-damper along the normal) instead of rigid with ERP error correction.
+    """
+    lateral_friction: Optional[float] = None
+    spinning_friction: Optional[float] = None   # [m] torsional friction about the contact normal
+    rolling_friction: Optional[float] = None    # [m]
+    contact_stiffness: Optional[float] = None   # [N/m]
+    contact_damping: Optional[float] = None     # [N·s/m]
+    restitution: Optional[float] = None
+
+    def validate(self):
+        for name in _PYBULLET_NAMES:
+            v = getattr(self, name)
+            if v is not None and v < 0.0:
+                raise ValueError(f"{name} must be >= 0, got {v}")
+        if (self.contact_stiffness is None) != (self.contact_damping is None):
+            raise ValueError("contact_stiffness and contact_damping must be given together")
+
+    def as_pybullet_kwargs(self):
+        return {pb: float(getattr(self, k)) for k, pb in _PYBULLET_NAMES.items() if getattr(self, k) is not None}
+
+
+@dataclass
+class SimConfig:
+    """The simulator: time step, world and robot loading, solver settings and contact parameters.
+
+    ``robot_links`` maps a robot link name to a ContactConfig mapping; ``model_contacts`` maps a model type (e.g.
+    "milk") to one. ``config/physics.yaml`` holds the tuned grasp physics and says why.
+    """
+    time_step_s: float = 0.001
+    gravity_mps2: float = 9.80665
+    gui: bool = False
+    seed: int = 0
+    world: str = ""                  # SDF world path; "" = rovi_models' default workcell world
+    obstacles: bool = True           # load the world's obstacles (coffecan1, mug1, crate1)
+    objects: bool = False            # spawn the default graspable objects on the pick pad
+    robot_name: str = "ur5"
+    robot_base_link: str = "link0"   # the link whose pose is the robot model's pose
+    initial_joint_positions: dict = field(default_factory=lambda: {**HOME_Q, **GRIPPER_OPEN_Q})
+    solver_iterations: int = 150
+    default_objects: dict = field(default_factory=lambda: {
+        "mug": [0.1, 1.05, 0.75], "milk": [0.3, 1.05, 0.75], "bottle": [0.5, 1.05, 0.75],
+        "coffecan": [0.7, 1.05, 0.75]})
+    robot_links: dict = field(default_factory=dict)
+    model_contacts: dict = field(default_factory=dict)
+
+    def validate(self):
+        if not 1e-5 <= self.time_step_s <= 0.05:
+            raise ValueError(f"time_step_s must be in [1e-5, 0.05] s, got {self.time_step_s}")
+        if self.solver_iterations <= 0:
+            raise ValueError(f"solver_iterations must be > 0, got {self.solver_iterations}")
+        self.robot_links = {k: v if isinstance(v, ContactConfig) else load_config(ContactConfig, v, f"robot_links/{k}")
+                            for k, v in self.robot_links.items()}
+        self.model_contacts = {k: v if isinstance(v, ContactConfig)
+                               else load_config(ContactConfig, v, f"model_contacts/{k}")
+                               for k, v in self.model_contacts.items()}
+        for k, v in self.initial_joint_positions.items():
+            if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v):
+                raise ValueError(f"initial_joint_positions/{k} must be a finite number, got {v!r}")
+        for k, v in self.default_objects.items():
+            if not (isinstance(v, (list, tuple)) and len(v) == 3):
+                raise ValueError(f"default_objects/{k} must be [x, y, z], got {v!r}")

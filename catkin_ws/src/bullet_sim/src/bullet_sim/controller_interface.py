@@ -1,0 +1,123 @@
+"""The controller base class: a guarded init -> starting -> update ... -> stopping lifecycle (as ros_control).
+
+A controller implements ``_init(handles, config)``, ``_starting(t_s)``, ``_update(t_s, dt_s)`` and ``_stopping(t_s)``.
+The public ``init/starting/update/stopping`` methods keep the state machine: a controller that failed to initialise
+cannot start, and ``update`` does nothing unless the controller is running.
+
+Commands from other threads go through a :class:`CommandBuffer` that ``update`` reads once per cycle.
+"""
+import enum
+import threading
+
+from .exceptions import ControllerError
+from .hardware import EFFORT_INTERFACE
+
+
+class ControllerState(enum.Enum):
+    CONSTRUCTED = "constructed"
+    INITIALIZED = "initialized"
+    RUNNING = "running"
+    STOPPED = "stopped"
+    FAILED = "failed"
+
+
+class CommandBuffer:
+    """A lock-protected double buffer: writers ``write()`` from any thread; the control loop ``read()``s once per cycle.
+
+    ``read()`` returns ``(value, is_new)``: the latest written value and whether it arrived since the last read.
+    The lock is held only for a reference swap, so a writer never blocks the loop for long.
+    """
+
+    def __init__(self, initial=None):
+        self._lock = threading.Lock()
+        self._pending = None
+        self._has_pending = False
+        self._current = initial
+
+    def write(self, value):
+        with self._lock:
+            self._pending = value
+            self._has_pending = True
+
+    def read(self):
+        if not self._has_pending:          # a plain attribute read: no lock on the fast path
+            return self._current, False
+        with self._lock:
+            self._current, self._pending = self._pending, None
+            self._has_pending = False
+        return self._current, True
+
+    def reset(self, value=None):
+        with self._lock:
+            self._pending, self._has_pending, self._current = None, False, value
+
+
+class Controller:
+    """Base class of in-loop controllers.
+
+    Subclasses set ``interface`` (the hardware interface they need) and implement the underscore methods.
+    ``_init`` returns ``(ok, message)``; every method but ``_init`` runs in the physics thread.
+    """
+    interface = EFFORT_INTERFACE
+
+    def __init__(self, name):
+        self.name = name
+        self.state = ControllerState.CONSTRUCTED
+        self.message = ""
+
+    # --- lifecycle (public, guarded) --------------------------------------------------------------------------
+    def init(self, hardware, config):
+        """Take the joint handles and read ``config`` (this controller's namespace). Returns True on success."""
+        if self.state is not ControllerState.CONSTRUCTED:
+            raise ControllerError(f"{self.name}: init called twice")
+        if self.interface not in hardware.interfaces:
+            ok, msg = False, f"needs the '{self.interface}' interface, the hardware offers {list(hardware.interfaces)}"
+        else:
+            try:
+                ok, msg = self._init(hardware, dict(config))
+            except (ControllerError, ValueError, KeyError, TypeError) as e:
+                ok, msg = False, str(e)
+        self.message = msg if not ok else ""
+        self.state = ControllerState.INITIALIZED if ok else ControllerState.FAILED
+        return ok
+
+    def starting(self, t_s):
+        if self.state not in (ControllerState.INITIALIZED, ControllerState.STOPPED):
+            raise ControllerError(f"{self.name}: cannot start a controller in state '{self.state.value}'"
+                                  + (f" ({self.message})" if self.message else ""))
+        self._starting(t_s)
+        self.state = ControllerState.RUNNING
+
+    def update(self, t_s, dt_s):
+        if self.state is ControllerState.RUNNING:
+            self._update(t_s, dt_s)
+
+    def stopping(self, t_s):
+        if self.state is ControllerState.RUNNING:
+            self._stopping(t_s)
+            self.state = ControllerState.STOPPED
+
+    @property
+    def running(self):
+        return self.state is ControllerState.RUNNING
+
+    # --- to implement -----------------------------------------------------------------------------------------
+    def _init(self, hardware, config):
+        raise NotImplementedError
+
+    def _starting(self, t_s):
+        pass
+
+    def _update(self, t_s, dt_s):
+        raise NotImplementedError
+
+    def _stopping(self, t_s):
+        pass
+
+
+def pop_known(config, defaults, where):
+    """Return {key: config.get(key, default)} for ``defaults`` and raise ValueError on any unknown key."""
+    unknown = set(config) - set(defaults)
+    if unknown:
+        raise ValueError(f"{where}: unknown parameter(s) {sorted(unknown)}; known: {sorted(defaults)}")
+    return {k: config.get(k, v) for k, v in defaults.items()}

@@ -1,0 +1,349 @@
+"""The ROS side of bullet_sim (imports rospy; used only by ``scripts/bullet_sim_node`` and rostests).
+
+Every callback converts the message, delegates to the Simulator through ``PhysicsLoop.call`` (so it runs in the
+physics thread between two steps) and converts the result back. Failures become ``success=false`` with a message.
+"""
+import actionlib
+import numpy as np
+import rospy
+from geometry_msgs.msg import Twist, Vector3
+from rosgraph_msgs.msg import Clock
+from sensor_msgs.msg import JointState
+from std_msgs.msg import Float64
+from std_srvs.srv import Empty, EmptyResponse, SetBool, SetBoolResponse
+from trajectory_msgs.msg import JointTrajectoryPoint
+
+import rovi_msgs.msg as rm
+import rovi_msgs.srv as rs
+from ros_utils import transforms as tf
+
+from .exceptions import BulletSimError
+
+WORLD_FRAMES = ("", "world")
+
+
+def _twist_msg(tw):
+    return Twist(linear=Vector3(*tw[:3]), angular=Vector3(*tw[3:]))
+
+
+def _twist_array(msg):
+    return np.array([msg.linear.x, msg.linear.y, msg.linear.z, msg.angular.x, msg.angular.y, msg.angular.z])
+
+
+def _point(q, qd=None, qdd=None, effort=None, t_s=0.0):
+    return JointTrajectoryPoint(positions=list(q), velocities=[] if qd is None else list(qd),
+                                accelerations=[] if qdd is None else list(qdd),
+                                effort=[] if effort is None else list(effort), time_from_start=rospy.Duration(t_s))
+
+
+class OnStep:
+    """The per-step hook: /clock at ``clock_rate_hz``, ~model_states at ``model_states_rate_hz`` and the sensor rig.
+
+    Rates are in sim time; a publisher with no subscriber costs one connection check.
+    """
+
+    def __init__(self, sim, clock_rate_hz, model_states_rate_hz, rig=None):
+        self._clock = rospy.Publisher("/clock", Clock, queue_size=10)
+        self._states = rospy.Publisher("~model_states", rm.ModelStates, queue_size=1)
+        self._clock_every = max(1, int(round(1.0 / (clock_rate_hz * sim.dt_s))))
+        self._states_every = max(1, int(round(1.0 / (model_states_rate_hz * sim.dt_s))))
+        self._rig = rig
+        self.publish_clock(sim)
+
+    def publish_clock(self, sim):
+        self._clock.publish(Clock(clock=rospy.Time.from_sec(sim.time_s)))
+
+    def __call__(self, sim):
+        n = sim.step_count
+        if n % self._clock_every == 0:
+            self.publish_clock(sim)
+        if n % self._states_every == 0 and self._states.get_num_connections() > 0:
+            names, Ts, tws = sim.model_states()
+            msg = rm.ModelStates(name=names, pose=[tf.to_pose_msg(T) for T in Ts], twist=[_twist_msg(t) for t in tws])
+            msg.header.stamp = rospy.Time.from_sec(sim.time_s)
+            msg.header.frame_id = "world"
+            self._states.publish(msg)
+        if self._rig is not None:
+            self._rig.update(sim.time_s)
+
+
+class SimServices:
+    """The Gazebo-like services under the node's private namespace (e.g. /bullet_sim/spawn_model)."""
+
+    def __init__(self, loop, rig=None):
+        self._loop = loop
+        self._sim = loop.sim
+        self._rig = rig
+        S = rospy.Service
+        self._services = [
+            S("~spawn_model", rs.SpawnModel, self._spawn), S("~delete_model", rs.DeleteModel, self._delete),
+            S("~get_model_state", rs.GetModelState, self._get_model_state),
+            S("~set_model_state", rs.SetModelState, self._set_model_state),
+            S("~get_link_state", rs.GetLinkState, self._get_link_state),
+            S("~get_world_properties", rs.GetWorldProperties, self._world_properties),
+            S("~pause_physics", Empty, self._pause), S("~unpause_physics", Empty, self._unpause),
+            S("~reset_world", Empty, self._reset), S("~step", rs.Step, self._step),
+        ]
+        if rig is not None:
+            self._services += [S("~capture", rs.Capture, self._capture), S("~set_projector", SetBool, self._projector)]
+
+    def _reference(self, frame):
+        """world_T_ref of a reference frame: '' or 'world', a model name, or 'model::link'."""
+        if frame in WORLD_FRAMES:
+            return np.eye(4)
+        if "::" in frame:
+            model, link = frame.split("::", 1)
+            return self._sim.get_link_state(model, link)[0]
+        return self._sim.get_model_state(frame)[0]
+
+    def _run(self, response, fn):
+        """Call fn in the physics thread; fill success/status_message of ``response``."""
+        try:
+            result = self._loop.call(fn)
+            response.success, response.status_message = True, ""
+            return result
+        except (BulletSimError, ValueError) as e:
+            response.success, response.status_message = False, str(e)
+            rospy.logwarn_throttle(1.0, f"bullet_sim: {e}")
+            return None
+
+    def _spawn(self, req):
+        res = rs.SpawnModelResponse()
+
+        def fn():
+            ref_T_model = tf.from_pose_msg(req.initial_pose, f"initial_pose of '{req.model_name}'")
+            model_type = req.model_type or req.model_name.rstrip("0123456789")
+            self._sim.spawn_model(req.model_name, model_type, self._reference(req.reference_frame) @ ref_T_model)
+        self._run(res, fn)
+        return res
+
+    def _delete(self, req):
+        res = rs.DeleteModelResponse()
+        self._run(res, lambda: self._sim.delete_model(req.model_name))
+        return res
+
+    def _get_model_state(self, req):
+        res = rs.GetModelStateResponse()
+
+        def fn():
+            world_T_model, twist = self._sim.get_model_state(req.model_name)
+            return tf.invert(self._reference(req.relative_entity_name)) @ world_T_model, twist, self._sim.time_s
+        out = self._run(res, fn)
+        if out is not None:
+            res.pose, res.twist = tf.to_pose_msg(out[0]), _twist_msg(out[1])
+            res.header.stamp = rospy.Time.from_sec(out[2])
+            res.header.frame_id = req.relative_entity_name or "world"
+        return res
+
+    def _set_model_state(self, req):
+        res = rs.SetModelStateResponse()
+        s = req.model_state
+
+        def fn():
+            ref_T_model = tf.from_pose_msg(s.pose, f"pose of '{s.model_name}'")
+            self._sim.set_model_state(s.model_name, self._reference(s.reference_frame) @ ref_T_model,
+                                      _twist_array(s.twist))
+        self._run(res, fn)
+        return res
+
+    def _get_link_state(self, req):
+        res = rs.GetLinkStateResponse()
+
+        def fn():
+            if "::" not in req.link_name:
+                raise ValueError(f"link_name '{req.link_name}' must be 'model::link', e.g. 'ur5::tcp'")
+            model, link = req.link_name.split("::", 1)
+            world_T_link, twist = self._sim.get_link_state(model, link)
+            return tf.invert(self._reference(req.reference_frame)) @ world_T_link, twist
+        out = self._run(res, fn)
+        if out is not None:
+            res.link_state = rm.LinkState(link_name=req.link_name, pose=tf.to_pose_msg(out[0]),
+                                          twist=_twist_msg(out[1]), reference_frame=req.reference_frame or "world")
+        return res
+
+    def _world_properties(self, req):
+        res = rs.GetWorldPropertiesResponse()
+        out = self._run(res, lambda: (self._sim.time_s, self._sim.model_names()))
+        if out is not None:
+            res.sim_time, res.model_names = out
+            res.rendering_enabled = self._sim.config.gui
+            res.paused = self._loop.paused
+            res.time_step = self._sim.dt_s
+        return res
+
+    def _pause(self, req):
+        self._loop.pause()
+        return EmptyResponse()
+
+    def _unpause(self, req):
+        self._loop.unpause()
+        return EmptyResponse()
+
+    def _reset(self, req):
+        self._loop.call(self._sim.reset_world)
+        return EmptyResponse()
+
+    def _step(self, req):
+        res = rs.StepResponse()
+        try:
+            res.sim_time = self._loop.step(req.steps)
+            res.success = True
+        except BulletSimError as e:
+            res.success, res.status_message, res.sim_time = False, str(e), self._sim.time_s
+        return res
+
+    def _capture(self, req):
+        res = rs.CaptureResponse()
+        out = self._run(res, lambda: self._rig.capture(req.sensor))
+        if out is not None:
+            res.header = out
+        return res
+
+    def _projector(self, req):
+        self._loop.call(lambda: self._rig.set_projector(bool(req.data)))
+        return SetBoolResponse(success=True, message=f"projector {'on' if req.data else 'off'}")
+
+
+class JointStatePublisher:
+    """The sink of a JointStateController: publishes sensor_msgs/JointState on ``topic``, sim-time stamped."""
+
+    def __init__(self, controller, topic="joint_states"):
+        self._pub = rospy.Publisher(topic, JointState, queue_size=10)
+        controller.set_sink(self)
+
+    def __call__(self, t_s, names, position, velocity, effort):
+        if self._pub.get_num_connections() == 0:
+            return
+        msg = JointState(name=names, position=position.tolist(), velocity=velocity.tolist(), effort=effort.tolist())
+        msg.header.stamp = rospy.Time.from_sec(t_s)
+        self._pub.publish(msg)
+
+
+class EffortControllerRos:
+    """``<name>/command`` (std_msgs/Float64, N) for a wsg50 JointEffortController."""
+
+    def __init__(self, controller):
+        self._c = controller
+        self._sub = rospy.Subscriber(f"{controller.name}/command", Float64, self._cb, queue_size=10,
+                                     tcp_nodelay=True)
+
+    def _cb(self, msg):
+        try:
+            self._c.command(msg.data)
+        except ValueError as e:
+            rospy.logwarn_throttle(1.0, str(e))
+
+
+class TrajectoryControllerRos:
+    """ROS interface of a JointPositionController.
+
+    - ``<name>/command`` (trajectory_msgs/JointTrajectoryPoint): a set-point, positions in the controller's order;
+    - ``<name>/follow_joint_trajectory`` (rovi_msgs/FollowJointTrajectory action);
+    - ``<name>/state`` (rovi_msgs/FollowJointTrajectoryFeedback) at the controller's state rate.
+    """
+
+    def __init__(self, controller, loop, feedback_period_s=0.05):
+        self._c = controller
+        self._loop = loop
+        self._feedback_period_s = feedback_period_s
+        self._state_pub = rospy.Publisher(f"{controller.name}/state", rm.FollowJointTrajectoryFeedback, queue_size=1)
+        controller.set_state_sink(self._publish_state)
+        self._sub = rospy.Subscriber(f"{controller.name}/command", JointTrajectoryPoint, self._setpoint,
+                                     queue_size=1, tcp_nodelay=True)
+        self._server = actionlib.SimpleActionServer(f"{controller.name}/follow_joint_trajectory",
+                                                    rm.FollowJointTrajectoryAction, execute_cb=self._execute,
+                                                    auto_start=False)
+        self._server.start()
+
+    def _feedback(self, s):
+        fb = rm.FollowJointTrajectoryFeedback(joint_names=list(s.joint_names))
+        fb.header.stamp = rospy.Time.from_sec(s.t_s)
+        fb.desired = _point(s.desired_position, s.desired_velocity, s.desired_acceleration)
+        fb.actual = _point(s.actual_position, s.actual_velocity, effort=s.effort)
+        fb.error = _point(s.desired_position - s.actual_position, s.desired_velocity - s.actual_velocity)
+        return fb
+
+    def _publish_state(self, sample):
+        if self._state_pub.get_num_connections() > 0:
+            self._state_pub.publish(self._feedback(sample))
+
+    def _setpoint(self, msg):
+        try:
+            self._c.command_setpoint(msg.positions, msg.velocities, msg.accelerations)
+        except ValueError as e:
+            rospy.logwarn_throttle(1.0, str(e))
+
+    def _tolerances(self, tolerances, field, default):
+        out = np.array(default, dtype=float)
+        for tol in tolerances:
+            if tol.name not in self._c.joint_names:
+                raise ValueError(f"tolerance for unknown joint '{tol.name}'")
+            v = getattr(tol, field)
+            i = self._c.joint_names.index(tol.name)
+            out[i] = out[i] if v == 0 else (v if v > 0 else 0.0)   # 0: default; < 0: no check
+        return out
+
+    def _execute(self, goal_msg):
+        from ur5_controllers import trajectory as tj
+        c, result = self._c, rm.FollowJointTrajectoryResult()
+        traj = goal_msg.trajectory
+        try:
+            pts = traj.points
+            trajectory = c.validate_trajectory(traj.joint_names, [p.time_from_start.to_sec() for p in pts],
+                                               [p.positions for p in pts], [p.velocities for p in pts],
+                                               [p.accelerations for p in pts])
+            stamp = traj.header.stamp.to_sec()
+            now = self._loop.sim.time_s
+            if stamp > 0.0 and stamp + trajectory.duration_s < now:
+                raise tj.TrajectoryError(tj.OLD_HEADER_TIMESTAMP, f"the trajectory ended before now ({now:.3f} s)")
+            default_goal_t = c.config.goal_time
+            goal = c.make_goal(
+                trajectory,
+                self._tolerances(goal_msg.path_tolerance, "position", c.path_tolerance),
+                self._tolerances(goal_msg.goal_tolerance, "position", c.goal_tolerance),
+                self._tolerances(goal_msg.goal_tolerance, "velocity",
+                                 np.full(len(c.joint_names), c.config.stopped_velocity_tolerance)),
+                goal_msg.goal_time_tolerance.to_sec() or default_goal_t,
+                start_time_s=stamp if stamp > 0.0 else None)
+        except (tj.TrajectoryError, ValueError) as e:
+            result.error_code = getattr(e, "code", tj.INVALID_GOAL)
+            result.error_string = str(e)
+            self._server.set_aborted(result, str(e))
+            return
+        c.command_trajectory(goal)
+        while not goal.done.wait(self._feedback_period_s):
+            if self._server.is_preempt_requested() or rospy.is_shutdown():
+                goal.cancel()
+                goal.done.wait(2.0)
+                break
+            if goal.feedback is not None:
+                self._server.publish_feedback(self._feedback(goal.feedback))
+        result.error_code = goal.error_code if goal.error_code not in (None, tj.PREEMPTED) else tj.SUCCESSFUL
+        result.error_string = goal.error_string
+        if goal.error_code == tj.SUCCESSFUL:
+            self._server.set_succeeded(result)
+        elif goal.error_code in (None, tj.PREEMPTED):
+            self._server.set_preempted(result, goal.error_string or "preempted")
+        else:
+            self._server.set_aborted(result, goal.error_string)
+
+
+def attach_controllers(sim, loop):
+    """Give every loaded controller its ROS interface, chosen by what the controller offers."""
+    from ur5_controllers.joint_position_controller import JointPositionController
+    from wsg50.joint_effort_controller import JointEffortController
+
+    from .joint_state_controller import JointStateController
+    adapters = []
+    for name in sim.controller_manager.names:
+        c = sim.controller(name)
+        if isinstance(c, JointStateController):
+            adapters.append(JointStatePublisher(c))
+        elif isinstance(c, JointPositionController):
+            adapters.append(TrajectoryControllerRos(c, loop))
+        elif isinstance(c, JointEffortController):
+            adapters.append(EffortControllerRos(c))
+        else:
+            rospy.logwarn(f"bullet_sim: controller '{name}' ({type(c).__name__}) has no ROS interface")
+    return adapters
+

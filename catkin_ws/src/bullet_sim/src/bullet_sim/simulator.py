@@ -1,0 +1,330 @@
+"""The Simulator: one pybullet client with the workcell world, the robot, its hardware interface and controllers.
+
+No ROS here. Only the owner of a Simulator steps it (the ROS node does so from its physics thread); pybullet is not
+thread-safe, so every call on one Simulator must come from one thread.
+
+Model frames: a model's pose is its URDF root-link frame (for the robot: ``robot_base_link``, i.e. link0). pybullet
+keeps a body's base in its centre-of-mass frame; the conversion is done here, so callers never see it.
+"""
+import os
+import re
+import tempfile
+from dataclasses import dataclass
+
+import numpy as np
+import pybullet
+
+from ros_utils import transforms as tf
+from ros_utils.params import load_config
+
+from .config import SimConfig
+from .controller_manager import ControllerManager
+from .exceptions import BulletSimError, ModelError
+from .hardware import RobotHardware
+
+_NAME_RE = re.compile(r"^[A-Za-z_][A-Za-z0-9_\-]*$")
+
+
+@dataclass
+class _Model:
+    name: str
+    type: str
+    body: int
+    static: bool
+    initial_world_T_model: np.ndarray
+    com_T_model: np.ndarray          # inverse of the base inertial frame (model frame in the COM frame)
+    links: dict                      # link name -> pybullet link index (-1 = base)
+
+
+def resolve_package_uris(urdf_xml):
+    """Replace ``package://<pkg>/`` URIs with absolute paths (pybullet cannot resolve them)."""
+    import rospkg                    # lazy: only robot descriptions with package URIs need it
+    rospack = rospkg.RosPack()
+    cache = {}
+
+    def repl(m):
+        pkg = m.group(1)
+        if pkg not in cache:
+            try:
+                cache[pkg] = rospack.get_path(pkg)
+            except rospkg.ResourceNotFound as e:
+                raise BulletSimError(f"robot_description refers to unknown package '{pkg}'") from e
+        return cache[pkg] + "/"
+    return re.sub(r"package://([^/]+)/", repl, urdf_xml)
+
+
+def _twist_of_point(v_com, w, com_p_point_world):
+    return np.concatenate([np.asarray(v_com) + np.cross(w, com_p_point_world), w])
+
+
+class Simulator:
+    """The workcell in pybullet, stepped at a fixed time step with in-loop controllers.
+
+    Args:
+        config: SimConfig (or a dict for SimConfig.from_dict).
+        robot_description: the robot's URDF as a string (e.g. ``ur5_description.urdf_xml()``); None for no robot.
+        controllers: ``{name: namespace dict with 'type'}``; all are loaded and started.
+        world: a ``rovi_models.World`` to use instead of loading ``config.world`` (None: load it; False: empty).
+    """
+
+    def __init__(self, config=None, robot_description=None, controllers=None, world=None):
+        self.config = config if isinstance(config, SimConfig) else load_config(SimConfig, config, "bullet_sim")
+        cfg = self.config
+        self._client = pybullet.connect(pybullet.GUI if cfg.gui else pybullet.DIRECT)
+        if self._client < 0:
+            raise BulletSimError("cannot connect to pybullet (GUI requested without a display?)")
+        c = self._client
+        pybullet.resetSimulation(physicsClientId=c)
+        pybullet.setPhysicsEngineParameter(fixedTimeStep=cfg.time_step_s, numSolverIterations=cfg.solver_iterations,
+                                           numSubSteps=0, deterministicOverlappingPairs=1, physicsClientId=c)
+        pybullet.setGravity(0.0, 0.0, -cfg.gravity_mps2, physicsClientId=c)
+        if cfg.gui:
+            pybullet.configureDebugVisualizer(pybullet.COV_ENABLE_GUI, 0, physicsClientId=c)
+        self.dt_s = cfg.time_step_s
+        self._steps = 0
+        self._models = {}
+        self.robot = None
+        self.hardware = None
+        self.controller_manager = None
+        self._world = None
+        if world is None:
+            import rovi_models
+            world = rovi_models.load_world(cfg.world or None)
+        if world:
+            self._world = world
+            self._load_world(world)
+        if robot_description is not None:
+            self._load_robot(robot_description)
+            self.controller_manager = ControllerManager(self.hardware)
+            self.controller_manager.load_all(controllers or {})
+            self.controller_manager.start(self.controller_manager.names, self.time_s)
+        elif controllers:
+            raise BulletSimError("controllers need a robot (robot_description is None)")
+
+    # --- loading ----------------------------------------------------------------------------------------------
+    def _load_world(self, world):
+        for m in world.models:
+            obstacle = bool(getattr(m, "obstacle", False))
+            if obstacle and not self.config.obstacles:
+                continue
+            self.spawn_model(m.name, m.type, m.world_T_model, static=getattr(m, "static", None))
+        if self.config.objects:
+            for model_type, xyz in self.config.default_objects.items():
+                T = np.eye(4)
+                T[:3, 3] = xyz
+                self.spawn_model(model_type, model_type, T)
+
+    def _load_robot(self, urdf_xml):
+        name = self.config.robot_name
+        if name in self._models:
+            raise ModelError(f"robot name '{name}' is already used by a world model")
+        xml = resolve_package_uris(urdf_xml)
+        with tempfile.NamedTemporaryFile("w", suffix=".urdf", delete=False) as f:
+            f.write(xml)
+            path = f.name
+        try:
+            flags = pybullet.URDF_USE_INERTIA_FROM_FILE | pybullet.URDF_MAINTAIN_LINK_ORDER
+            body = pybullet.loadURDF(path, useFixedBase=True, flags=flags, physicsClientId=self._client)
+        except pybullet.error as e:
+            raise BulletSimError(f"pybullet cannot load robot_description: {e}") from e
+        finally:
+            os.unlink(path)
+        model = self._register(name, "robot", body, static=True)
+        self.robot = model
+        if self.config.robot_base_link not in model.links:
+            raise BulletSimError(f"robot_base_link '{self.config.robot_base_link}' is not a link of the robot "
+                                 f"(links: {sorted(model.links)})")
+        for link, contact in self.config.robot_links.items():
+            if link not in model.links:
+                raise BulletSimError(f"robot_links: '{link}' is not a link of the robot")
+            self._apply_contact(body, model.links[link], contact)
+        self.hardware = RobotHardware(self._client, body)
+        self.hardware.reset(self._initial_q())
+
+    def _initial_q(self):
+        known = set(self.hardware.joint_names)
+        q = {k: v for k, v in self.config.initial_joint_positions.items() if k in known}
+        missing = set(self.config.initial_joint_positions) - known
+        if missing:
+            raise BulletSimError(f"initial_joint_positions: unknown joint(s) {sorted(missing)}")
+        return q
+
+    def _register(self, name, model_type, body, static, initial=None):
+        c = self._client
+        links = {pybullet.getBodyInfo(body, physicsClientId=c)[0].decode(): -1}
+        for j in range(pybullet.getNumJoints(body, physicsClientId=c)):
+            links[pybullet.getJointInfo(body, j, physicsClientId=c)[12].decode()] = j
+        dyn = pybullet.getDynamicsInfo(body, -1, physicsClientId=c)
+        model_T_com = tf.make_transform(dyn[3], quat_xyzw=dyn[4])
+        m = _Model(name, model_type, body, static, None, tf.invert(model_T_com), links)
+        self._models[name] = m
+        m.initial_world_T_model = initial if initial is not None else self.get_model_state(name)[0]
+        return m
+
+    def _apply_contact(self, body, link, contact):
+        kwargs = contact.as_pybullet_kwargs()
+        if kwargs:
+            pybullet.changeDynamics(body, link, physicsClientId=self._client, **kwargs)
+
+    # --- time -------------------------------------------------------------------------------------------------
+    @property
+    def time_s(self):
+        """Sim time [s] (step count × time step, so it never drifts)."""
+        return self._steps * self.dt_s
+
+    @property
+    def step_count(self):
+        return self._steps
+
+    @property
+    def client_id(self):
+        return self._client
+
+    def step(self, n=1):
+        """Advance ``n`` physics steps; each reads the joints, updates the controllers and writes the efforts."""
+        c, dt = self._client, self.dt_s
+        hw, cm = self.hardware, self.controller_manager
+        step_simulation = pybullet.stepSimulation
+        for _ in range(int(n)):
+            if hw is not None:
+                hw.read()
+                cm.update(self._steps * dt, dt)
+                hw.write()
+            step_simulation(physicsClientId=c)
+            self._steps += 1
+        if hw is not None and n:
+            hw.read()
+
+    # --- models -----------------------------------------------------------------------------------------------
+    def _model(self, name):
+        try:
+            return self._models[name]
+        except (KeyError, TypeError):
+            raise ModelError(f"no model named '{name}' (models: {sorted(self._models)})") from None
+
+    def model_names(self):
+        return list(self._models)
+
+    def model_type(self, name):
+        return self._model(name).type
+
+    def spawn_model(self, name, model_type, world_T_model, static=None):
+        """Load model ``model_type`` from rovi_models as ``name`` at ``world_T_model``.
+
+        ``static`` fixes the base (None: the model's URDF decides, a massless base being static).
+        """
+        if not isinstance(name, str) or not _NAME_RE.match(name):
+            raise ModelError(f"invalid model name {name!r} (letters, digits, '_' and '-', not starting with a digit)")
+        if name in self._models:
+            raise ModelError(f"a model named '{name}' already exists")
+        T = tf.check_rigid(world_T_model, f"spawn pose of '{name}'")
+        import rovi_models
+        try:
+            urdf = rovi_models.model_urdf(model_type)
+        except Exception as e:             # rovi_models raises its own error types for unknown/invalid names
+            raise ModelError(f"unknown model type {model_type!r}: {e}") from e
+        pos, quat = tf.to_xyz_quat(T)
+        body = pybullet.loadURDF(str(urdf), pos, quat, useFixedBase=bool(static),
+                                 flags=pybullet.URDF_USE_INERTIA_FROM_FILE, physicsClientId=self._client)
+        contact = self.config.model_contacts.get(model_type)
+        if contact is not None:
+            for link in range(-1, pybullet.getNumJoints(body, physicsClientId=self._client)):
+                self._apply_contact(body, link, contact)
+        mass = pybullet.getDynamicsInfo(body, -1, physicsClientId=self._client)[0]
+        self._register(name, model_type, body, static=bool(static) or mass == 0.0, initial=T)
+        return name
+
+    def delete_model(self, name):
+        m = self._model(name)
+        if m is self.robot:
+            raise ModelError(f"the robot '{name}' cannot be deleted")
+        pybullet.removeBody(m.body, physicsClientId=self._client)
+        del self._models[name]
+
+    def get_model_state(self, name):
+        """Return ``(world_T_model (4,4), twist (6,))``: the model frame's pose and its [v, ω] in the world frame."""
+        m = self._model(name)
+        c = self._client
+        if m is self.robot:
+            return self.get_link_state(name, self.config.robot_base_link)
+        pos, quat = pybullet.getBasePositionAndOrientation(m.body, physicsClientId=c)
+        world_T_model = tf.make_transform(pos, quat_xyzw=quat) @ m.com_T_model
+        v, w = pybullet.getBaseVelocity(m.body, physicsClientId=c)
+        return world_T_model, _twist_of_point(v, w, world_T_model[:3, 3] - np.asarray(pos))
+
+    def set_model_state(self, name, world_T_model, twist=None):
+        """Teleport a model to ``world_T_model`` with ``twist`` = [v, ω] of its frame (default zero)."""
+        m = self._model(name)
+        if m is self.robot:
+            raise ModelError(f"the robot '{name}' is fixed by robot_description; its pose cannot be set")
+        T = tf.check_rigid(world_T_model, f"pose of '{name}'")
+        tw = np.zeros(6) if twist is None else np.asarray(twist, dtype=float).reshape(-1)
+        if tw.shape != (6,) or not np.all(np.isfinite(tw)):
+            raise ValueError(f"twist of '{name}': expected 6 finite numbers, got {tw.tolist()}")
+        world_T_com = T @ tf.invert(m.com_T_model)
+        pos, quat = tf.to_xyz_quat(world_T_com)
+        c = self._client
+        pybullet.resetBasePositionAndOrientation(m.body, pos, quat, physicsClientId=c)
+        v_com = tw[:3] + np.cross(tw[3:], world_T_com[:3, 3] - T[:3, 3])
+        pybullet.resetBaseVelocity(m.body, v_com.tolist(), tw[3:].tolist(), physicsClientId=c)
+
+    def get_link_state(self, model_name, link_name):
+        """Return ``(world_T_link (4,4), twist (6,))`` of a link's URDF frame."""
+        m = self._model(model_name)
+        if link_name not in m.links:
+            raise ModelError(f"model '{model_name}' has no link '{link_name}' (links: {sorted(m.links)})")
+        idx = m.links[link_name]
+        if idx == -1 and m is not self.robot:
+            return self.get_model_state(model_name)
+        if idx == -1:      # the robot's fixed root link
+            pos, quat = pybullet.getBasePositionAndOrientation(m.body, physicsClientId=self._client)
+            return tf.make_transform(pos, quat_xyzw=quat) @ m.com_T_model, np.zeros(6)
+        s = pybullet.getLinkState(m.body, idx, computeLinkVelocity=1, computeForwardKinematics=1,
+                                  physicsClientId=self._client)
+        world_T_link = tf.make_transform(s[4], quat_xyzw=s[5])
+        return world_T_link, _twist_of_point(s[6], s[7], world_T_link[:3, 3] - np.asarray(s[0]))
+
+    def model_states(self):
+        """Return ``(names, world_T_models (N,4,4), twists (N,6))`` of every model."""
+        names = list(self._models)
+        Ts = np.empty((len(names), 4, 4))
+        tws = np.empty((len(names), 6))
+        for i, n in enumerate(names):
+            Ts[i], tws[i] = self.get_model_state(n)
+        return names, Ts, tws
+
+    def link_names(self, model_name):
+        return list(self._model(model_name).links)
+
+    def body_id(self, model_name):
+        """The pybullet body id of a model (for sensors that render the scene in this client)."""
+        return self._model(model_name).body
+
+    def reset_world(self):
+        """Put every model back at its spawn pose at rest, the robot at its initial joints, and restart controllers.
+
+        Sim time keeps running (it must stay monotonic for ROS nodes on /clock), as in Gazebo's reset_world.
+        """
+        for m in self._models.values():
+            if m is not self.robot:
+                self.set_model_state(m.name, m.initial_world_T_model)
+        if self.hardware is not None:
+            self.hardware.reset(self._initial_q())
+            self.controller_manager.restart_all(self.time_s)
+
+    # --- controllers ------------------------------------------------------------------------------------------
+    def controller(self, name):
+        if self.controller_manager is None:
+            raise BulletSimError("no robot, so no controllers")
+        return self.controller_manager.get(name)
+
+    def close(self):
+        if self._client is not None and self._client >= 0:
+            pybullet.disconnect(physicsClientId=self._client)
+        self._client = None
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc):
+        self.close()

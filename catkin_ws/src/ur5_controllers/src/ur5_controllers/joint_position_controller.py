@@ -1,0 +1,263 @@
+"""JointPositionController: computed-torque joint position control of the UR5 in the physics loop.
+
+    τ = M(q) (q̈d + Kd (q̇d − q̇) + Kp (qd − q)) + C(q, q̇) q̇ + g(q)
+
+evaluated as one recursive Newton-Euler call ``dynamics.inverse_dynamics(q, q̇, a)`` with the commanded acceleration
+a = q̈d + Kd ė_v + Kp e (``ur5_dynamics``, gripper payload included). With an exact model the error obeys
+ë + Kd ė + Kp e = 0 per joint: Kp = 800, Kd = 200 give real poles at −Kd/2 ± sqrt(Kd²/4 − Kp) = −4.10 and
+−195.9 rad/s. Efforts are clamped to the URDF limits and saturation is counted.
+
+The desired state comes from a set-point (``command_setpoint``) or a trajectory (``command_trajectory``), both via
+a double buffer read once per cycle; trajectories are interpolated in the loop (see ``ur5_controllers.trajectory``).
+"""
+import importlib
+from dataclasses import dataclass, field
+
+import numpy as np
+from ros_utils.params import load_config
+
+from bullet_sim.controller_interface import CommandBuffer, Controller
+from bullet_sim.hardware import JointGroup
+
+from . import trajectory as tj
+
+UR5_JOINTS = ["joint1", "joint2", "joint3", "joint4", "joint5", "joint6"]
+
+
+@dataclass
+class JointConstraint:
+    trajectory: float = 0.1     # path tolerance on |qd - q| [rad]; <= 0 disables
+    goal: float = 0.01          # goal tolerance on |q_final - q| [rad]; <= 0 disables
+
+
+@dataclass
+class JointPositionControllerConfig:
+    joint_names: list = field(default_factory=lambda: list(UR5_JOINTS))
+    kp: float = 800.0                          # [1/s²] default for every joint
+    kd: float = 200.0                          # [1/s]
+    gains: dict = field(default_factory=dict)  # per joint overrides: {joint: {p: .., d: ..}}
+    dynamics: str = "ur5_dynamics"             # a module with inverse_dynamics(q, qd, qdd) -> (n,)
+    state_publish_rate_hz: float = 50.0
+    goal_time: float = 0.5                     # [s] allowed past the trajectory end to meet goal tolerances
+    stopped_velocity_tolerance: float = 0.05   # [rad/s] at the goal; <= 0 disables
+    constraints: dict = field(default_factory=dict)  # {joint: {trajectory: .., goal: ..}}
+
+    def validate(self):
+        if len(self.joint_names) == 0 or len(set(self.joint_names)) != len(self.joint_names):
+            raise ValueError(f"joint_names must be a non-empty list of distinct names, got {self.joint_names}")
+        unknown = (set(self.gains) | set(self.constraints)) - set(self.joint_names)
+        if unknown:
+            raise ValueError(f"gains/constraints for unknown joints {sorted(unknown)}")
+        if self.state_publish_rate_hz <= 0:
+            raise ValueError(f"state_publish_rate_hz must be > 0, got {self.state_publish_rate_hz}")
+
+
+@dataclass
+class ControllerStateSample:
+    """The controller's state at one instant, in its joint order (positions [rad], velocities [rad/s])."""
+    t_s: float
+    joint_names: list
+    desired_position: np.ndarray
+    desired_velocity: np.ndarray
+    desired_acceleration: np.ndarray
+    actual_position: np.ndarray
+    actual_velocity: np.ndarray
+    effort: np.ndarray
+    saturated: np.ndarray                      # bool per joint: effort clamped in this cycle
+
+
+class JointPositionController(Controller):
+    """Type ``ur5_controllers/JointPositionController`` (effort interface)."""
+
+    def _init(self, hardware, config):
+        cfg = load_config(JointPositionControllerConfig, config, self.name)
+        self.config = cfg
+        self.joint_names = list(cfg.joint_names)
+        self._g = JointGroup([hardware.handle(j) for j in cfg.joint_names])
+        n = len(cfg.joint_names)
+        self.kp = np.full(n, cfg.kp)
+        self.kd = np.full(n, cfg.kd)
+        for j, gains in cfg.gains.items():
+            i = cfg.joint_names.index(j)
+            unknown = set(gains) - {"p", "d"}
+            if unknown:
+                return False, f"gains/{j}: unknown key(s) {sorted(unknown)} (use p, d)"
+            self.kp[i] = float(gains.get("p", self.kp[i]))
+            self.kd[i] = float(gains.get("d", self.kd[i]))
+        if np.any(self.kp <= 0) or np.any(self.kd <= 0):
+            return False, f"gains must be > 0 (kp {self.kp.tolist()}, kd {self.kd.tolist()})"
+        self.path_tolerance = np.full(n, JointConstraint.trajectory)
+        self.goal_tolerance = np.full(n, JointConstraint.goal)
+        for j, c in cfg.constraints.items():
+            jc = load_config(JointConstraint, c, f"{self.name}/constraints/{j}")
+            i = cfg.joint_names.index(j)
+            self.path_tolerance[i], self.goal_tolerance[i] = jc.trajectory, jc.goal
+        try:
+            dyn = importlib.import_module(cfg.dynamics)
+        except ImportError as e:
+            return False, f"cannot import dynamics module '{cfg.dynamics}': {e}"
+        self._inverse_dynamics = dyn.inverse_dynamics
+        self._effort_limit = self._g.effort_limit.copy()
+        self._q_d = np.zeros(n)
+        self._qd_d = np.zeros(n)
+        self._qdd_d = np.zeros(n)
+        self._tau = np.zeros(n)
+        self._a = np.zeros(n)
+        self.saturated = np.zeros(n, dtype=bool)
+        self.saturation_count = np.zeros(n, dtype=np.int64)   # cycles with the effort clamped, per joint
+        self._cmd = CommandBuffer()
+        self._goal = None
+        self._goal_t0 = 0.0
+        self._goal_end_deadline = 0.0
+        self._period = 1.0 / cfg.state_publish_rate_hz
+        self._next_state_t = 0.0
+        self._sink = None
+        self.latest_state = None
+        return True, ""
+
+    # --- commands (any thread) --------------------------------------------------------------------------------
+    def command_setpoint(self, q, qd=None, qdd=None):
+        """Hold the desired state (q [rad], q̇ [rad/s], q̈ [rad/s²]); cancels a running trajectory (PREEMPTED)."""
+        n = len(self.joint_names)
+        vecs = []
+        for what, v in (("q", q), ("qd", qd), ("qdd", qdd)):
+            a = np.zeros(n) if v is None or len(v) == 0 else np.asarray(v, dtype=float).reshape(-1)
+            if a.shape != (n,) or not np.all(np.isfinite(a)):
+                raise ValueError(f"{self.name}: set-point {what} needs {n} finite values, got {np.asarray(v).tolist()}")
+            vecs.append(a.copy())
+        if np.any(vecs[0] < self._g.lower) or np.any(vecs[0] > self._g.upper):
+            raise ValueError(f"{self.name}: set-point {vecs[0].tolist()} is outside the joint limits")
+        self._cmd.write(("setpoint", vecs))
+
+    def validate_trajectory(self, joint_names, times_s, positions, velocities=(), accelerations=()):
+        """Return a JointTrajectory in this controller's joint order, or raise TrajectoryError (with .code)."""
+        K = len(times_s)
+        return tj.trajectory_from_points(joint_names, times_s, positions, velocities or [[]] * K,
+                                         accelerations or [[]] * K, self.joint_names, self._g.lower, self._g.upper,
+                                         self._g.velocity_limit)
+
+    def make_goal(self, trajectory, path_tolerance=None, goal_tolerance=None, goal_velocity_tolerance=None,
+                  goal_time_tolerance_s=None, start_time_s=None):
+        """A TrajectoryGoal with this controller's default tolerances where none are given."""
+        cfg = self.config
+        n = len(self.joint_names)
+        return tj.TrajectoryGoal(
+            trajectory,
+            self.path_tolerance if path_tolerance is None else path_tolerance,
+            self.goal_tolerance if goal_tolerance is None else goal_tolerance,
+            np.full(n, cfg.stopped_velocity_tolerance) if goal_velocity_tolerance is None else goal_velocity_tolerance,
+            cfg.goal_time if goal_time_tolerance_s is None else goal_time_tolerance_s,
+            start_time_s)
+
+    def command_trajectory(self, goal):
+        """Execute a TrajectoryGoal (replacing and preempting any running one); wait on ``goal.done``."""
+        self._cmd.write(("goal", goal))
+
+    def set_state_sink(self, sink):
+        """``sink(ControllerStateSample)`` is called from the physics thread at ``state_publish_rate_hz``."""
+        self._sink = sink
+
+    @property
+    def setpoint(self):
+        return self._q_d.copy()
+
+    # --- lifecycle --------------------------------------------------------------------------------------------
+    def _starting(self, t_s):
+        self._q_d[:] = self._g.position
+        self._qd_d[:] = 0.0
+        self._qdd_d[:] = 0.0
+        self._cmd.reset()
+        self._finish_goal(tj.PREEMPTED, "controller restarted")
+        self._next_state_t = t_s
+
+    def _stopping(self, t_s):
+        self._finish_goal(tj.PREEMPTED, "controller stopped")
+        self._g.set_command(0.0)
+
+    def _finish_goal(self, code, message=""):
+        if self._goal is not None:
+            self._goal.finish(code, message)
+            self._goal = None
+
+    def _take_command(self, t_s):
+        cmd, new = self._cmd.read()
+        if not new:
+            return
+        kind, value = cmd
+        if kind == "setpoint":
+            self._finish_goal(tj.PREEMPTED, "preempted by a set-point")
+            self._q_d[:], self._qd_d[:], self._qdd_d[:] = value
+        else:
+            self._finish_goal(tj.PREEMPTED, "preempted by a new trajectory")
+            goal = value
+            self._goal_t0 = t_s if goal.start_time_s is None else max(goal.start_time_s, t_s)
+            goal.trajectory.build(self._q_d, self._qd_d, self._qdd_d)
+            self._goal_end_deadline = self._goal_t0 + goal.trajectory.duration_s + goal.goal_time_tolerance_s
+            self._goal = goal
+
+    def _track_goal(self, t_s, q, qd):
+        goal = self._goal
+        if goal._cancel:
+            self._finish_goal(tj.PREEMPTED, "cancelled")
+            self._qd_d[:] = 0.0          # stop where the desired state is now
+            self._qdd_d[:] = 0.0
+            return
+        past_end = goal.trajectory.sample(t_s - self._goal_t0, self._q_d, self._qd_d, self._qdd_d)
+        err = np.abs(self._q_d - q)
+        goal.max_error = max(goal.max_error, float(err.max()))
+        if not past_end:
+            viol = (goal.path_tolerance > 0) & (err > goal.path_tolerance)
+            if viol.any():
+                j = int(np.argmax(viol))
+                self._finish_goal(tj.PATH_TOLERANCE_VIOLATED,
+                                  f"{self.joint_names[j]}: error {err[j]:.4g} rad > path tolerance "
+                                  f"{goal.path_tolerance[j]:.4g} at t = {t_s - self._goal_t0:.3f} s")
+                self._q_d[:] = q          # hold where the arm is
+                self._qd_d[:] = 0.0
+                self._qdd_d[:] = 0.0
+            return
+        ok_pos = (goal.goal_tolerance <= 0) | (err <= goal.goal_tolerance)
+        ok_vel = (goal.goal_velocity_tolerance <= 0) | (np.abs(qd) <= goal.goal_velocity_tolerance)
+        if ok_pos.all() and ok_vel.all():
+            self._finish_goal(tj.SUCCESSFUL, "")
+        elif t_s > self._goal_end_deadline:
+            j = int(np.argmax(~(ok_pos & ok_vel)))
+            self._finish_goal(tj.GOAL_TOLERANCE_VIOLATED,
+                              f"{self.joint_names[j]}: error {err[j]:.4g} rad, velocity {qd[j]:.4g} rad/s not within "
+                              f"the goal tolerances {goal.goal_tolerance[j]:.4g} / "
+                              f"{goal.goal_velocity_tolerance[j]:.4g} after goal_time")
+
+    def _update(self, t_s, dt_s):
+        self._take_command(t_s)
+        g = self._g
+        q, qd = g.position, g.velocity
+        if self._goal is not None:
+            self._track_goal(t_s, q, qd)
+        a = self._a
+        np.subtract(self._q_d, q, out=a)
+        a *= self.kp
+        a += self.kd * (self._qd_d - qd)
+        a += self._qdd_d
+        tau = self._inverse_dynamics(q, qd, a)
+        lim = self._effort_limit
+        np.greater(np.abs(tau), lim, out=self.saturated)
+        if self.saturated.any():
+            self.saturation_count += self.saturated
+            np.clip(tau, -lim, lim, out=tau)
+        g.set_command(tau)
+        self._tau = tau
+        if t_s + 0.5 * dt_s >= self._next_state_t:
+            self._next_state_t += self._period
+            if self._next_state_t <= t_s:
+                self._next_state_t = t_s + self._period
+            self._publish_state(t_s, q, qd)
+
+    def _publish_state(self, t_s, q, qd):
+        sample = ControllerStateSample(t_s, self.joint_names, self._q_d.copy(), self._qd_d.copy(),
+                                       self._qdd_d.copy(), np.array(q), np.array(qd), np.array(self._tau),
+                                       self.saturated.copy())
+        self.latest_state = sample
+        if self._goal is not None:
+            self._goal.feedback = sample
+        if self._sink is not None:
+            self._sink(sample)

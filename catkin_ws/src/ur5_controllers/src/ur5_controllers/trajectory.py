@@ -1,0 +1,209 @@
+"""Joint trajectory validation and piecewise-polynomial interpolation (as ros_controllers' joint_trajectory_controller).
+
+Between two points the interpolant is chosen by what the points give, as in control_msgs:
+positions only -> linear; positions and velocities -> cubic (Hermite); positions, velocities and accelerations ->
+quintic. Every segment is stored as quintic coefficients, so sampling is one polynomial evaluation.
+"""
+import threading
+
+import numpy as np
+
+SUCCESSFUL = 0
+INVALID_GOAL = -1
+INVALID_JOINTS = -2
+OLD_HEADER_TIMESTAMP = -3
+PATH_TOLERANCE_VIOLATED = -4
+GOAL_TOLERANCE_VIOLATED = -5
+PREEMPTED = -100            # not a control_msgs code: the goal was replaced or cancelled (action status PREEMPTED)
+
+LIMIT_MARGIN = 1e-9
+
+
+class TrajectoryError(ValueError):
+    """An invalid trajectory; ``code`` is the control_msgs error code."""
+
+    def __init__(self, code, message):
+        super().__init__(message)
+        self.code = code
+
+
+def quintic_coefficients(T, p0, v0, a0, p1, v1, a1):
+    """Coefficients c (6, n) of p(s) = sum c_k s^k on [0, T] matching position, velocity and acceleration."""
+    T2, T3 = T * T, T * T * T
+    c = np.empty((6,) + np.shape(p0))
+    c[0], c[1], c[2] = p0, v0, 0.5 * a0
+    h = p1 - p0 - v0 * T - 0.5 * a0 * T2
+    dv = v1 - v0 - a0 * T
+    da = a1 - a0
+    c[3] = (10.0 * h - 4.0 * dv * T + 0.5 * da * T2) / T3
+    c[4] = (-15.0 * h + 7.0 * dv * T - da * T2) / (T3 * T)
+    c[5] = (6.0 * h - 3.0 * dv * T + 0.5 * da * T2) / (T3 * T2)
+    return c
+
+
+def cubic_coefficients(T, p0, v0, p1, v1):
+    c = np.zeros((6,) + np.shape(p0))
+    c[0], c[1] = p0, v0
+    c[2] = (3.0 * (p1 - p0) - (2.0 * v0 + v1) * T) / (T * T)
+    c[3] = (2.0 * (p0 - p1) + (v0 + v1) * T) / (T * T * T)
+    return c
+
+
+def linear_coefficients(T, p0, p1):
+    c = np.zeros((6,) + np.shape(p0))
+    c[0], c[1] = p0, (p1 - p0) / T
+    return c
+
+
+class JointTrajectory:
+    """A validated trajectory for a fixed joint order: times (K,) [s] from its start, positions (K, n) [rad] and
+    optional velocities/accelerations (K, n). Sample it with :meth:`sample` after :meth:`build`."""
+
+    def __init__(self, times_s, positions, velocities=None, accelerations=None):
+        self.times_s = np.asarray(times_s, dtype=float)
+        self.positions = np.asarray(positions, dtype=float)
+        self.velocities = None if velocities is None else np.asarray(velocities, dtype=float)
+        self.accelerations = None if accelerations is None else np.asarray(accelerations, dtype=float)
+        self._t = None
+        self._c = None
+
+    @property
+    def duration_s(self):
+        return float(self.times_s[-1])
+
+    def build(self, p0, v0, a0):
+        """Precompute the segments, starting from the current state (p0, v0, a0) at time 0."""
+        t, P = self.times_s, self.positions
+        V = self.velocities
+        A = self.accelerations
+        knots_t = [0.0] if t[0] > 0.0 else []
+        if t[0] > 0.0:
+            knots = [(np.asarray(p0, float), np.asarray(v0, float), np.asarray(a0, float))]
+        else:
+            knots = []
+        n = P.shape[1]
+        for k in range(len(t)):
+            knots_t.append(float(t[k]))
+            knots.append((P[k], V[k] if V is not None else np.zeros(n), A[k] if A is not None else np.zeros(n)))
+        coeffs = []
+        for k in range(len(knots) - 1):
+            T = knots_t[k + 1] - knots_t[k]
+            (pa, va, aa), (pb, vb, ab) = knots[k], knots[k + 1]
+            first_from_state = (k == 0 and t[0] > 0.0)
+            if A is not None:
+                coeffs.append(quintic_coefficients(T, pa, va, aa, pb, vb, ab))
+            elif V is not None:
+                coeffs.append(cubic_coefficients(T, pa, va, pb, vb))
+            elif first_from_state:       # from a moving state to the first point: keep velocity continuity
+                coeffs.append(cubic_coefficients(T, pa, va, pb, np.zeros(n)))
+            else:
+                coeffs.append(linear_coefficients(T, pa, pb))
+        self._t = np.array(knots_t)
+        self._c = np.array(coeffs) if coeffs else np.zeros((0, 6, n))
+        self._end = knots[-1]
+        self._cursor = 0
+        return self
+
+    def sample(self, t_s, p_out, v_out, a_out):
+        """Write the desired position, velocity and acceleration at ``t_s`` (from the start) into the outputs.
+
+        Before the start: the first knot. After the end: the last point, at rest. Returns True once past the end.
+        """
+        times = self._t
+        if t_s >= times[-1]:
+            p_out[:] = self._end[0]
+            v_out[:] = 0.0
+            a_out[:] = 0.0
+            return True
+        k = self._cursor
+        if not (times[k] <= t_s < times[k + 1]):
+            k = max(0, min(int(np.searchsorted(times, t_s, side="right")) - 1, len(times) - 2))
+            self._cursor = k
+        s = max(0.0, t_s - times[k])
+        c = self._c[k]
+        s2, s3 = s * s, s * s * s
+        p_out[:] = c[0] + s * c[1] + s2 * c[2] + s3 * c[3] + s2 * s2 * c[4] + s3 * s2 * c[5]
+        v_out[:] = c[1] + 2.0 * s * c[2] + 3.0 * s2 * c[3] + 4.0 * s3 * c[4] + 5.0 * s2 * s2 * c[5]
+        a_out[:] = 2.0 * c[2] + 6.0 * s * c[3] + 12.0 * s2 * c[4] + 20.0 * s3 * c[5]
+        return False
+
+
+def trajectory_from_points(joint_names, times_s, positions, velocities, accelerations, expected_names,
+                           lower, upper, velocity_limit):
+    """Validate a trajectory given in message order and return it as a JointTrajectory in ``expected_names`` order.
+
+    ``velocities``/``accelerations`` are per-point lists that may be empty (not given) for every point.
+    Raises TrajectoryError(INVALID_JOINTS | INVALID_GOAL, message).
+    """
+    names = list(joint_names)
+    if sorted(names) != sorted(expected_names) or len(set(names)) != len(names):
+        raise TrajectoryError(INVALID_JOINTS, f"joint names {names} do not match the controller's {list(expected_names)}")
+    n = len(names)
+    perm = [names.index(j) for j in expected_names]
+    K = len(times_s)
+    if K == 0:
+        raise TrajectoryError(INVALID_GOAL, "the trajectory has no points")
+    t = np.asarray(times_s, dtype=float)
+    if not np.all(np.isfinite(t)) or t[0] < 0.0 or np.any(np.diff(t) <= 0.0):
+        raise TrajectoryError(INVALID_GOAL, f"time_from_start must be >= 0 and strictly increasing, got {t.tolist()}")
+
+    def matrix(rows, what, required):
+        given = [len(r) for r in rows]
+        if not required and all(g == 0 for g in given):
+            return None
+        if any(g != n for g in given):
+            raise TrajectoryError(INVALID_GOAL, f"every point needs {n} {what} (got lengths {given})")
+        M = np.asarray(rows, dtype=float)[:, perm]
+        if not np.all(np.isfinite(M)):
+            raise TrajectoryError(INVALID_GOAL, f"{what} contain NaN or inf")
+        return M
+
+    P = matrix(positions, "positions", True)
+    V = matrix(velocities, "velocities", False)
+    A = matrix(accelerations, "accelerations", False)
+    if A is not None and V is None:
+        raise TrajectoryError(INVALID_GOAL, "accelerations given without velocities")
+    bad = np.argwhere((P < lower - LIMIT_MARGIN) | (P > upper + LIMIT_MARGIN))
+    if len(bad):
+        k, j = bad[0]
+        raise TrajectoryError(INVALID_GOAL, f"point {k}: {expected_names[j]} = {P[k, j]:.4f} rad is outside "
+                                            f"[{lower[j]:.4f}, {upper[j]:.4f}]")
+    if V is not None:
+        bad = np.argwhere(np.abs(V) > velocity_limit + LIMIT_MARGIN)
+        if len(bad):
+            k, j = bad[0]
+            raise TrajectoryError(INVALID_GOAL, f"point {k}: {expected_names[j]} velocity {V[k, j]:.4f} rad/s "
+                                                f"exceeds {velocity_limit[j]:.4f}")
+    return JointTrajectory(t, P, V, A)
+
+
+class TrajectoryGoal:
+    """A trajectory handed to the controller, shared between the caller's thread and the physics thread.
+
+    The physics thread sets ``error_code``/``error_string`` and then ``done``; ``feedback`` holds the latest
+    ``(t_s, desired, actual, error)`` positions sample. Tolerances are arrays in the controller's joint order
+    (<= 0 means no check); ``start_time_s`` is the sim time at which time_from_start = 0 (None: when picked up).
+    """
+
+    def __init__(self, trajectory, path_tolerance, goal_tolerance, goal_velocity_tolerance, goal_time_tolerance_s,
+                 start_time_s=None):
+        self.trajectory = trajectory
+        self.path_tolerance = np.asarray(path_tolerance, dtype=float)
+        self.goal_tolerance = np.asarray(goal_tolerance, dtype=float)
+        self.goal_velocity_tolerance = np.asarray(goal_velocity_tolerance, dtype=float)
+        self.goal_time_tolerance_s = float(goal_time_tolerance_s)
+        self.start_time_s = start_time_s
+        self.done = threading.Event()
+        self.error_code = None
+        self.error_string = ""
+        self.max_error = 0.0
+        self.feedback = None
+        self._cancel = False
+
+    def cancel(self):
+        self._cancel = True
+
+    def finish(self, code, message=""):
+        if not self.done.is_set():
+            self.error_code, self.error_string = code, message
+            self.done.set()

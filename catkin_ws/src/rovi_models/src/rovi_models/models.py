@@ -1,0 +1,31 @@
+"""Model files by name: the model cloud and the metadata."""
+from __future__ import annotations
+
+from typing import Dict
+
+import numpy as np
+import yaml
+
+from .exceptions import ModelFileError, UnknownModelError
+from .paths import model_path
+from .pcd import read_pcd
+
+
+def model_info(name: str) -> Dict:
+    """models/<name>/model.yaml as a dict (mass, inertia, friction, symmetry, dimensions, sensor data)."""
+    path = model_path(name) / "model.yaml"
+    try:
+        info = yaml.safe_load(path.read_text())
+    except (OSError, yaml.YAMLError) as error:
+        raise ModelFileError(f"cannot read {path}: {error}") from error
+    if not isinstance(info, dict) or info.get("name") != name:
+        raise ModelFileError(f"{path}: not the metadata of model {name!r}")
+    return info
+
+
+def model_cloud(name: str) -> np.ndarray:
+    """The model cloud of an object model, (N, 3) float64 [m] in the model frame (z up)."""
+    info = model_info(name)
+    if "cloud" not in info:
+        raise UnknownModelError(f"model {name!r} is a {info.get('kind', '?')} and has no model cloud")
+    return read_pcd(model_path(name) / info["cloud"]["file"])

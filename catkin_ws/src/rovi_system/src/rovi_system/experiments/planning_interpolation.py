@@ -1,0 +1,439 @@
+"""planning_interpolation: the original's interpolation test (report §3.2, Table 3) on rovi_planner.
+
+For each pick location, the 7 flange waypoints of workcell-spec §4.3 (start, orient, move down, pre-fork, fork,
+pre-pick, pick) are joined by a linear trajectory (stops at every waypoint) and a rounded ("parabolic") one. The run
+records, per pick location, start pose and method:
+  * the duration (deterministic) against the report's Table 3, and the EE path length against the original's data;
+  * planning times over the repetitions (mean, sd, median, min, max and the first call), measured around the Python
+    call and inside the C++ core; the trials run in an order shuffled with the seed;
+  * the joint trajectory through the analytic IK (nearest-solution rule from the home joints) and its maximum joint
+    velocity against the UR5's limit (needs ur5_dynamics);
+and writes CSV files, summary.json and plots to the output folder.
+
+Executing the trajectories in the simulator (tracking error) is not part of this module yet: summary.json says so in
+its "sim_execution" entry. It belongs in run(), after the joint conversion, on the joint trajectories computed there.
+"""
+from __future__ import annotations
+
+import argparse
+import csv
+import dataclasses
+import importlib
+import json
+import subprocess
+import sys
+import time
+from pathlib import Path
+from typing import List, Tuple
+
+import numpy as np
+
+from ros_utils.params import ConfigError, load_yaml_config, to_dict
+from ros_utils.transforms import check_rigid, invert, make_transform, rot_z
+from rovi_system.stats import describe
+
+METHODS = ("lin", "par")
+STARTS = ("home", "original")
+NUM_WAYPOINTS = 7
+
+
+@dataclasses.dataclass
+class StartPose:
+    xyz: Tuple[float, float, float]
+    R: List[List[float]]
+
+
+@dataclasses.dataclass
+class Reference:
+    duration_lin_s: List[float]
+    duration_par_s: List[float]
+    path_length_lin_m: List[float]
+    path_length_par_m: List[float]
+    duration_rel_tolerance: float = 0.005
+
+
+@dataclasses.dataclass
+class PlanningInterpolationConfig:
+    repetitions: int
+    v_max_m_s: float
+    a_max_m_s2: float
+    corner_radius_m: float
+    eq_radius_m: float
+    export_dt_s: float
+    joint_dt_s: float
+    robot_base_xyz_m: Tuple[float, float, float]
+    robot_base_yaw_rad: float
+    home_q_rad: List[float]
+    ee_T_tcp_xyz_m: Tuple[float, float, float]
+    pick_locations_m: List[Tuple[float, float, float]]
+    pick_offset_m: Tuple[float, float, float]
+    pre_pick_offset_m: Tuple[float, float, float]
+    via_points_tcp_m: List[Tuple[float, float, float]]
+    starts: List[str]
+    original_start_base_T_ee: List[StartPose]
+    reference: Reference
+
+    def validate(self):
+        if self.repetitions < 1:
+            raise ValueError(f"'repetitions' must be >= 1, got {self.repetitions}")
+        for name in ("v_max_m_s", "a_max_m_s2", "corner_radius_m", "eq_radius_m", "export_dt_s", "joint_dt_s"):
+            if getattr(self, name) <= 0.0:
+                raise ValueError(f"'{name}' must be positive, got {getattr(self, name)}")
+        if len(self.home_q_rad) != 6:
+            raise ValueError(f"'home_q_rad' needs 6 joint angles, got {len(self.home_q_rad)}")
+        if len(self.via_points_tcp_m) != NUM_WAYPOINTS - 3:
+            raise ValueError(f"'via_points_tcp_m' needs {NUM_WAYPOINTS - 3} points, got {len(self.via_points_tcp_m)}")
+        unknown = sorted(set(self.starts) - set(STARTS))
+        if unknown or not self.starts:
+            raise ValueError(f"'starts' must be a non-empty subset of {list(STARTS)}, got {self.starts}")
+        n = len(self.pick_locations_m)
+        if len(self.original_start_base_T_ee) != n:
+            raise ValueError(f"'original_start_base_T_ee' needs one pose per pick location ({n})")
+        for i, start in enumerate(self.original_start_base_T_ee):
+            check_rigid(make_transform(start.xyz, R=start.R), f"'original_start_base_T_ee[{i}]'", tol=1e-5)
+        ref = self.reference
+        for name in ("duration_lin_s", "duration_par_s", "path_length_lin_m", "path_length_par_m"):
+            if len(getattr(ref, name)) != n:
+                raise ValueError(f"'reference/{name}' needs {n} values, one per pick location")
+
+
+def default_config_path() -> Path:
+    """config/experiments/planning_interpolation.yaml of the rovi_system package (source or install space)."""
+    try:
+        import rospkg
+
+        return Path(rospkg.RosPack().get_path("rovi_system")) / "config" / "experiments" / "planning_interpolation.yaml"
+    except Exception:  # rospkg missing or package not on ROS_PACKAGE_PATH: use the source tree
+        return Path(__file__).resolve().parents[3] / "config" / "experiments" / "planning_interpolation.yaml"
+
+
+def load_config(path=None) -> PlanningInterpolationConfig:
+    return load_yaml_config(PlanningInterpolationConfig, path or default_config_path())
+
+
+# --- waypoints -------------------------------------------------------------------------------------------------------
+
+def home_base_T_ee(config, kinematics) -> np.ndarray:
+    """The flange at the home joints, by the project's FK."""
+    return np.asarray(kinematics.fwd_kin(np.asarray(config.home_q_rad, dtype=float)), dtype=float)
+
+
+def waypoints_base_T_ee(config, pick_index: int, start_base_T_ee) -> np.ndarray:
+    """The 7 flange waypoints (7, 4, 4) in the robot base: the start, the 4 TCP via points, pre-pick and pick.
+
+    Every TCP target has the identity orientation in the world (the side grasp); the flange pose follows as
+    base_T_ee = base_T_world @ world_T_tcp @ tcp_T_ee (the original's get_ee_given_pose_at_tcp).
+    """
+    if not 0 <= pick_index < len(config.pick_locations_m):
+        raise ValueError(f"pick_index must be in [0, {len(config.pick_locations_m)}), got {pick_index}")
+    base_T_world = invert(make_transform(config.robot_base_xyz_m) @ rot_z(config.robot_base_yaw_rad))
+    tcp_T_ee = invert(make_transform(config.ee_T_tcp_xyz_m))
+    world_T_obj = make_transform(config.pick_locations_m[pick_index])
+    world_T_tcps = [make_transform(p) for p in config.via_points_tcp_m]
+    world_T_tcps += [world_T_obj @ make_transform(config.pre_pick_offset_m), world_T_obj @ make_transform(config.pick_offset_m)]
+    rows = [check_rigid(np.asarray(start_base_T_ee, dtype=float), "start_base_T_ee", tol=1e-5)]
+    rows += [base_T_world @ world_T_tcp @ tcp_T_ee for world_T_tcp in world_T_tcps]
+    return np.array(rows)
+
+
+def start_pose(config, start: str, pick_index: int, home_T) -> np.ndarray:
+    if start == "home":
+        return home_T
+    pose = config.original_start_base_T_ee[pick_index]
+    return make_transform(pose.xyz, R=pose.R)
+
+
+# --- planning --------------------------------------------------------------------------------------------------------
+
+def plan(rp, method: str, waypoints, config):
+    if method == "lin":
+        return rp.traj_lin(waypoints, config.v_max_m_s, config.a_max_m_s2, config.eq_radius_m)
+    return rp.traj_par(waypoints, config.v_max_m_s, config.a_max_m_s2, config.corner_radius_m, config.eq_radius_m)
+
+
+def _software_version() -> str:
+    try:
+        out = subprocess.run(["git", "describe", "--always", "--dirty"], cwd=Path(__file__).resolve().parent,
+                             capture_output=True, text=True, timeout=5, check=True)
+        return out.stdout.strip()
+    except (OSError, subprocess.SubprocessError):
+        return "unknown"
+
+
+def _write_csv(path: Path, header, rows):
+    with path.open("w", newline="") as handle:
+        writer = csv.writer(handle)
+        writer.writerow(header)
+        writer.writerows(rows)
+
+
+def _load_kinematics():
+    try:
+        return importlib.import_module("ur5_dynamics"), None
+    except ImportError as error:
+        return None, f"ur5_dynamics cannot be imported ({error})"
+
+
+def run(config: PlanningInterpolationConfig, out_dir, seed: int, *, with_plots: bool = True,
+        kinematics=None) -> dict:
+    """Run the experiment, write its files to out_dir and return the summary (also saved as summary.json).
+
+    kinematics: the ur5_dynamics module (default: imported). Without it only the "original" start can run (the
+    "home" start needs the FK) and the joint conversion is skipped, which the summary states.
+    """
+    import rovi_planner as rp
+
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    kin_error = None
+    if kinematics is None:
+        kinematics, kin_error = _load_kinematics()
+    if kinematics is not None:
+        home_T, home_source = home_base_T_ee(config, kinematics), "ur5_dynamics.fwd_kin(home_q_rad)"
+    elif "home" in config.starts:
+        raise RuntimeError(f"the 'home' start needs the home flange pose by FK, but {kin_error}; "
+                           "run with starts [original] only")
+    else:
+        home_T, home_source = None, "not used"
+
+    cases = [(pick, start) for pick in range(len(config.pick_locations_m)) for start in config.starts]
+    waypoints = {case: waypoints_base_T_ee(config, case[0], start_pose(config, case[1], case[0], home_T))
+                 for case in cases}
+
+    # Planning times: every (case, method) repetition once, in an order shuffled with the seed.
+    rng = np.random.default_rng(seed)
+    trials = [(case, method, rep) for case in cases for method in METHODS for rep in range(config.repetitions)]
+    order = rng.permutation(len(trials))
+    timing_rows, durations = [], {}
+    for position, index in enumerate(order):
+        (pick, start), method, rep = trials[index]
+        t0 = time.perf_counter_ns()
+        traj = plan(rp, method, waypoints[(pick, start)], config)
+        call_ms = (time.perf_counter_ns() - t0) * 1e-6
+        durations.setdefault((pick, start, method), set()).add(traj.duration_s)
+        timing_rows.append([pick, config.pick_locations_m[pick][0], start, method, rep, position, f"{call_ms:.6f}",
+                            f"{traj.build_time_s * 1e3:.6f}", f"{traj.duration_s:.9f}"])
+    timing_rows.sort(key=lambda r: (r[0], r[2], r[3], r[4]))
+    _write_csv(out / "plan.csv", ["pick_index", "pick_x_m", "start", "method", "repetition", "run_position",
+                                  "planning_time_ms", "core_time_ms", "duration_s"], timing_rows)
+
+    waypoint_rows, sample_rows, joint_rows, results = [], [], [], []
+    trajectories, joint_results = {}, {}
+    ref = config.reference
+    for pick, start in cases:
+        W = waypoints[(pick, start)]
+        for row, T in enumerate(W):
+            waypoint_rows.append([pick, start, row] + [f"{v:.9g}" for v in T.reshape(-1)])
+        for method in METHODS:
+            traj = plan(rp, method, W, config)
+            trajectories[(pick, start, method)] = traj
+            t_s, P, V, _ = traj.sample_states(config.export_dt_s)
+            speed = np.linalg.norm(V[:, :3], axis=1)
+            for t, T, v, s in zip(t_s, P, V, speed):
+                sample_rows.append([pick, start, method, f"{t:.6f}", *(f"{x:.7f}" for x in T[:3, 3]),
+                                    *(f"{x:.7f}" for x in v), f"{s:.7f}"])
+            mine = [r for r in timing_rows if (r[0], r[2], r[3]) == (pick, start, method)]
+            call_ms = [float(r[6]) for r in mine]
+            core_ms = [float(r[7]) for r in mine]
+            first_call_ms = float(min(mine, key=lambda r: r[5])[6])  # the earliest of this case in the run order
+            ref_duration = (ref.duration_lin_s if method == "lin" else ref.duration_par_s)[pick]
+            ref_length = (ref.path_length_lin_m if method == "lin" else ref.path_length_par_m)[pick]
+            rel_error = traj.duration_s / ref_duration - 1.0
+            entry = {
+                "pick_index": pick, "pick_x_m": config.pick_locations_m[pick][0], "start": start, "method": method,
+                "duration_s": traj.duration_s,
+                "deterministic": len(durations[(pick, start, method)]) == 1,
+                "table3_duration_s": ref_duration, "duration_rel_error": rel_error,
+                "within_tolerance": abs(rel_error) <= ref.duration_rel_tolerance,
+                "path_length_kdl_m": traj.path_length_m, "path_length_sampled_m": rp.sampled_path_length_m(P),
+                "spec_path_length_m": ref_length,
+                "max_speed_m_s": float(speed.max()),
+                "planning_time_ms": dict(describe(call_ms), first_call=first_call_ms),
+                "core_time_ms": describe(core_ms),
+            }
+            entry["joint"], joint_results[(pick, start, method)] = _convert_to_joints(
+                rp, traj, config, kinematics, kin_error, joint_rows, pick, start, method)
+            results.append(entry)
+
+    _write_csv(out / "waypoints.csv", ["pick_index", "start", "row"] + [f"T{r}{c}" for r in range(4) for c in range(4)],
+               waypoint_rows)
+    _write_csv(out / "samples.csv", ["pick_index", "start", "method", "t_s", "x_m", "y_m", "z_m", "vx_m_s", "vy_m_s",
+                                     "vz_m_s", "wx_rad_s", "wy_rad_s", "wz_rad_s", "speed_m_s"], sample_rows)
+    if joint_rows:
+        _write_csv(out / "joints.csv", ["pick_index", "start", "method", "t_s"] + [f"q{j}_rad" for j in range(1, 7)]
+                   + [f"qd{j}_rad_s" for j in range(1, 7)], joint_rows)
+
+    all_times = {m: [float(r[6]) for r in timing_rows if r[3] == m] for m in METHODS}
+    reproduced = [r for r in results if r["start"] == "original"]
+    summary = {
+        "experiment": "planning_interpolation",
+        "seed": seed,
+        "software_version": _software_version(),
+        "config": to_dict(config),
+        "home_start_source": home_source,
+        "home_start_base_T_ee": None if home_T is None else home_T.tolist(),
+        "results": results,
+        "planning_time_ms_all": {m: describe(v) for m, v in all_times.items()},
+        # The first trajectory this process built (any case): it pays for the first-use costs.
+        "first_trial": dict(zip(("pick_index", "start", "method", "planning_time_ms"),
+                                [(r[0], r[2], r[3], float(r[6])) for r in timing_rows if r[5] == 0][0])),
+        "table3_reproduced": bool(reproduced) and all(r["within_tolerance"] for r in reproduced),
+        "sim_execution": {"status": "not_run", "reason": "executing the joint trajectories in bullet_sim (tracking "
+                                                         "error) is not implemented in this experiment yet"},
+    }
+    (out / "summary.json").write_text(json.dumps(summary, indent=2))
+    if with_plots:
+        write_plots(out, config, waypoints, trajectories, joint_results, timing_rows)
+    return summary
+
+
+def _convert_to_joints(rp, traj, config, kinematics, kin_error, joint_rows, pick, start, method):
+    """The joint trajectory from the home joints, its summary entry, and its CSV rows (appended to joint_rows)."""
+    if kinematics is None:
+        return {"status": "skipped", "reason": kin_error}, None
+    result = rp.to_joint_trajectory(traj, config.joint_dt_s, config.home_q_rad, kinematics=kinematics)
+    for t, q, qd in zip(result.times_s, result.q_rad, result.qd_rad_s):
+        joint_rows.append([pick, start, method, f"{t:.6f}", *(f"{v:.7f}" for v in q), *(f"{v:.7f}" for v in qd)])
+    return {
+        "status": result.status.name, "message": result.message, "samples": int(len(result.times_s)),
+        "max_abs_qd_rad_s": result.max_abs_qd_rad_s.tolist(), "qd_limit_rad_s": result.qd_limit_rad_s.tolist(),
+        "max_qd_ratio": result.max_qd_ratio, "start_jump_rad": result.start_jump_rad,
+        "unreachable_samples": int(len(result.unreachable_indices)),
+        "violation_index": result.violation_index, "violation_time_s": result.violation_time_s,
+    }, result
+
+
+# --- plots -----------------------------------------------------------------------------------------------------------
+
+def write_plots(out: Path, config, waypoints, trajectories, joint_results, timing_rows):
+    """paths_<start>.png (3D and top view, base frame, like the report's Fig. 11), velocity_<start>.png (speed and
+    velocity components, like Figs. 9 and 10), joint_velocity_<start>.png and planning_time.png."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    colours = {"lin": "tab:blue", "par": "tab:orange"}
+    labels = {"lin": "linear", "par": "parabolic (rounded)"}
+    picks = range(len(config.pick_locations_m))
+    for start in config.starts:
+        fig = plt.figure(figsize=(11, 4.2 * len(picks)))
+        for pick in picks:
+            W = waypoints[(pick, start)]
+            ax3 = fig.add_subplot(len(picks), 2, 2 * pick + 1, projection="3d")
+            ax2 = fig.add_subplot(len(picks), 2, 2 * pick + 2)
+            for method in METHODS:
+                _, P = trajectories[(pick, start, method)].sample(config.export_dt_s)
+                p = P[:, :3, 3]
+                ax3.plot(p[:, 0], p[:, 1], p[:, 2], color=colours[method], label=labels[method])
+                ax2.plot(p[:, 0], p[:, 1], color=colours[method], label=labels[method])
+            ax3.scatter(W[:, 0, 3], W[:, 1, 3], W[:, 2, 3], color="k", s=12, label="waypoints")
+            ax2.scatter(W[:, 0, 3], W[:, 1, 3], color="k", s=12, label="waypoints")
+            for row, T in enumerate(W):
+                ax2.annotate(str(row), T[:2, 3], textcoords="offset points", xytext=(4, 4), fontsize=8)
+            x_world = config.pick_locations_m[pick][0]
+            ax3.set_title(f"pick {pick} (x = {x_world:.2f} m), start: {start}")
+            ax3.set_xlabel("x [m]"), ax3.set_ylabel("y [m]"), ax3.set_zlabel("z [m]")
+            ax2.set_title("top view (base frame)")
+            ax2.set_xlabel("x [m]"), ax2.set_ylabel("y [m]"), ax2.set_aspect("equal"), ax2.grid(alpha=0.3)
+            ax2.legend(fontsize=8)
+        fig.tight_layout()
+        fig.savefig(out / f"paths_{start}.png", dpi=110)
+        plt.close(fig)
+
+        fig, axes = plt.subplots(len(picks), 2, figsize=(12, 3.2 * len(picks)), squeeze=False, sharey=True)
+        for pick in picks:
+            for col, method in enumerate(METHODS):
+                traj = trajectories[(pick, start, method)]
+                t, _, V, _ = traj.sample_states(config.export_dt_s)
+                ax = axes[pick][col]
+                for k, name in enumerate("xyz"):
+                    ax.plot(t, V[:, k], lw=1, label=f"v{name}")
+                ax.plot(t, np.linalg.norm(V[:, :3], axis=1), color="k", lw=1.5, label="|v|")
+                for t_end in traj.segment_end_times_s[:-1]:
+                    ax.axvline(t_end, color="grey", lw=0.5, ls=":")
+                ax.set_title(f"pick {pick}, {labels[method]}: {traj.duration_s:.2f} s")
+                ax.set_xlabel("t [s]"), ax.set_ylabel("EE velocity [m/s]"), ax.grid(alpha=0.3)
+        axes[0][0].legend(fontsize=8, ncol=4)
+        fig.tight_layout()
+        fig.savefig(out / f"velocity_{start}.png", dpi=110)
+        plt.close(fig)
+
+        if all(joint_results.get((pick, start, m)) is not None for pick in picks for m in METHODS):
+            fig, axes = plt.subplots(len(picks), 2, figsize=(12, 3.2 * len(picks)), squeeze=False, sharey=True)
+            for pick in picks:
+                for col, method in enumerate(METHODS):
+                    result = joint_results[(pick, start, method)]
+                    ax = axes[pick][col]
+                    for j in range(result.qd_rad_s.shape[1]):
+                        ax.plot(result.times_s, result.qd_rad_s[:, j], lw=1, label=f"joint {j + 1}")
+                    ax.axhline(result.qd_limit_rad_s[0], color="r", ls="--", lw=1, label="limit")
+                    ax.axhline(-result.qd_limit_rad_s[0], color="r", ls="--", lw=1)
+                    ax.set_title(f"pick {pick}, {labels[method]}: {result.status.name}, "
+                                 f"max |qd| {np.nanmax(result.max_abs_qd_rad_s):.2f} rad/s")
+                    ax.set_xlabel("t [s]"), ax.set_ylabel("qd [rad/s]"), ax.grid(alpha=0.3)
+            axes[0][0].legend(fontsize=7, ncol=4)
+            fig.tight_layout()
+            fig.savefig(out / f"joint_velocity_{start}.png", dpi=110)
+            plt.close(fig)
+
+    fig, axes = plt.subplots(1, 2, figsize=(12, 4), squeeze=False)
+    keys = [(pick, start, method) for start in config.starts for pick in picks for method in METHODS]
+    for ax, column, title in ((axes[0][0], 6, "Python call"), (axes[0][1], 7, "C++ core")):
+        data = [[float(r[column]) for r in timing_rows if (r[0], r[2], r[3]) == key] for key in keys]
+        ax.boxplot(data, tick_labels=[f"{p}/{m}\n{s}" for p, s, m in keys], showfliers=True)
+        ax.set_yscale("log")
+        ax.set_ylabel("planning time [ms]"), ax.set_title(f"planning time ({title}), {config.repetitions} repetitions")
+        ax.tick_params(axis="x", labelsize=7)
+        ax.grid(alpha=0.3, axis="y")
+    fig.tight_layout()
+    fig.savefig(out / "planning_time.png", dpi=110)
+    plt.close(fig)
+
+
+def _print_table(summary, stream=sys.stdout):
+    print(f"{'pick':>4} {'x':>5} {'start':>8} {'meth':>4} {'duration':>9} {'Table 3':>8} {'error':>7} "
+          f"{'length':>7} {'spec':>6} {'plan ms (median)':>16} {'joints':>21} {'max|qd|':>8}", file=stream)
+    for r in summary["results"]:
+        joint = r["joint"]
+        qd = f"{max(joint['max_abs_qd_rad_s']):.3f}" if "max_abs_qd_rad_s" in joint else "-"
+        print(f"{r['pick_index']:>4} {r['pick_x_m']:>5.2f} {r['start']:>8} {r['method']:>4} {r['duration_s']:>9.3f} "
+              f"{r['table3_duration_s']:>8.2f} {100 * r['duration_rel_error']:>6.2f}% {r['path_length_kdl_m']:>7.3f} "
+              f"{r['spec_path_length_m']:>6.3f} {r['planning_time_ms']['median']:>16.4f} {joint['status']:>21} {qd:>8}",
+              file=stream)
+    print(f"Table 3 reproduced (original starts, ±{100 * summary['config']['reference']['duration_rel_tolerance']}%): "
+          f"{summary['table3_reproduced']}", file=stream)
+
+
+def main(argv=None) -> int:
+    parser = argparse.ArgumentParser(prog="planning_interpolation", description=__doc__,
+                                     formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("--out", required=True, type=Path, help="output folder (created if missing)")
+    parser.add_argument("--seed", type=int, default=0, help="seed of the trial order (default 0)")
+    parser.add_argument("--repetitions", type=int, default=None,
+                        help="planning-time repetitions per case (default: the config's, 50)")
+    parser.add_argument("--config", type=Path, default=None,
+                        help=f"experiment YAML (default {default_config_path()})")
+    parser.add_argument("--starts", nargs="+", choices=STARTS, default=None,
+                        help="start poses (waypoint row 0) to run (default: the config's, home and original)")
+    parser.add_argument("--no-plots", action="store_true", help="skip the PNG plots")
+    args = parser.parse_args(argv)
+    try:
+        config = load_config(args.config)
+        if args.repetitions is not None:
+            if args.repetitions < 1:
+                raise ConfigError(f"--repetitions must be >= 1, got {args.repetitions}")
+            config = dataclasses.replace(config, repetitions=args.repetitions)
+        if args.starts is not None:
+            config = dataclasses.replace(config, starts=list(dict.fromkeys(args.starts)))
+    except ConfigError as error:
+        print(f"planning_interpolation: {error}", file=sys.stderr)
+        return 2
+    try:
+        summary = run(config, args.out, args.seed, with_plots=not args.no_plots)
+    except RuntimeError as error:
+        print(f"planning_interpolation: {error}", file=sys.stderr)
+        return 2
+    _print_table(summary)
+    print(f"results in {args.out}")
+    return 0 if summary["table3_reproduced"] else 1

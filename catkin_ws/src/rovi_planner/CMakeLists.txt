@@ -16,25 +16,25 @@ catkin_python_setup()
 
 catkin_package(
   INCLUDE_DIRS include
-  LIBRARIES rovi_planner_core
-  DEPENDS orocos_kdl EIGEN3
+  LIBRARIES ${PROJECT_NAME}_core
+  DEPENDS EIGEN3 orocos_kdl
 )
 
-# C++ core: KDL trajectories, no ROS and no Python.
-add_library(rovi_planner_core src/core/cartesian_trajectory.cpp)
-target_include_directories(rovi_planner_core PUBLIC include)
-target_include_directories(rovi_planner_core SYSTEM PUBLIC ${EIGEN3_INCLUDE_DIR} ${orocos_kdl_INCLUDE_DIRS})
-target_link_libraries(rovi_planner_core PUBLIC ${orocos_kdl_LIBRARIES})
-target_compile_options(rovi_planner_core PRIVATE -Wall -Wextra)
-set_target_properties(rovi_planner_core PROPERTIES POSITION_INDEPENDENT_CODE ON)
+# C++ core: KDL trajectories, no ROS and no Python. Its header needs only Eigen (KDL is forward-declared).
+add_library(${PROJECT_NAME}_core src/core/cartesian_trajectory.cpp)
+target_include_directories(${PROJECT_NAME}_core PUBLIC include)
+target_include_directories(${PROJECT_NAME}_core SYSTEM PRIVATE ${orocos_kdl_INCLUDE_DIRS})
+target_link_libraries(${PROJECT_NAME}_core PUBLIC Eigen3::Eigen PRIVATE ${orocos_kdl_LIBRARIES})
+target_compile_options(${PROJECT_NAME}_core PRIVATE -Wall -Wextra)
 
-# Private extension module rovi_planner._core.
-pybind11_add_module(_core src/bindings/rovi_planner_py.cpp)
-target_link_libraries(_core PRIVATE rovi_planner_core)
-set_target_properties(_core PROPERTIES LIBRARY_OUTPUT_DIRECTORY
+# Private extension module rovi_planner._core (pybind11::module + pybind11_extension = pybind11_add_module).
+add_library(_core MODULE src/bindings/rovi_planner_py.cpp)
+target_link_libraries(_core PRIVATE ${PROJECT_NAME}_core pybind11::module)
+pybind11_extension(_core)
+set_target_properties(_core PROPERTIES CXX_VISIBILITY_PRESET hidden LIBRARY_OUTPUT_DIRECTORY
   ${CATKIN_DEVEL_PREFIX}/${CATKIN_PACKAGE_PYTHON_DESTINATION})
 
-install(TARGETS rovi_planner_core
+install(TARGETS ${PROJECT_NAME}_core
   ARCHIVE DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
   LIBRARY DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
 )

@@ -21,7 +21,7 @@ catkin_package(
 )
 
 # C++ core: KDL trajectories, no ROS and no Python. Its header needs only Eigen (KDL is forward-declared).
-add_library(${PROJECT_NAME}_core src/core/cartesian_trajectory.cpp)
+add_library(${PROJECT_NAME}_core src/core/cartesian_trajectory.cpp src/core/joint_selection.cpp)
 target_include_directories(${PROJECT_NAME}_core PUBLIC include)
 target_include_directories(${PROJECT_NAME}_core SYSTEM PRIVATE ${orocos_kdl_INCLUDE_DIRS})
 target_link_libraries(${PROJECT_NAME}_core PUBLIC Eigen3::Eigen PRIVATE ${orocos_kdl_LIBRARIES})

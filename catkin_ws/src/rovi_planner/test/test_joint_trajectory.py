@@ -217,3 +217,22 @@ def test_ur5_dynamics_round_trip(pick_x_base):
         np.testing.assert_allclose(ur5.fwd_kin_batch(result.q_rad[reachable]), poses[reachable], atol=1e-6)
         assert result.ok, result.message
         assert result.start_jump_rad < 1e-3
+
+
+def test_nearest_rule_on_synthetic_solution_sets():
+    """Candidate order does not matter, NaN padding is skipped, and a gap keeps the last choice as reference."""
+    from rovi_planner.joint_trajectory import _nearest_solutions
+
+    a, b = np.zeros(6), np.full(6, 1.0)
+    nan = np.full(6, np.nan)
+    solutions = np.array([[a, b, nan], [nan, nan, nan], [b + 0.1, a + 0.1, nan], [nan, a, b]])
+    counts = np.array([2, 0, 2, 3])
+    q, unreachable = _nearest_solutions(solutions, counts, q0=np.full(6, 0.9))
+    np.testing.assert_array_equal(q[0], b)
+    assert np.all(np.isnan(q[1])) and unreachable.tolist() == [1]
+    np.testing.assert_array_equal(q[2], b + 0.1)
+    np.testing.assert_array_equal(q[3], b)
+    with pytest.raises(ValueError, match="count 4 of sample 0 is outside"):
+        _nearest_solutions(solutions, np.array([4, 0, 2, 3]), np.zeros(6))
+    with pytest.raises(ValueError, match="expected"):
+        _nearest_solutions(solutions[:, :, :5], counts, np.zeros(6))

@@ -1,5 +1,6 @@
 // pybind11 bindings of rovi_planner/cartesian_trajectory.hpp: type conversions and docstrings only.
 #include "rovi_planner/cartesian_trajectory.hpp"
+#include "rovi_planner/joint_selection.hpp"
 
 #include <pybind11/eigen.h>
 #include <pybind11/numpy.h>
@@ -147,4 +148,27 @@ PYBIND11_MODULE(_core, m)
       },
       py::arg("waypoints"), py::arg("v_max"), py::arg("a_max"), py::arg("corner_radius"), py::arg("eq_radius"),
       "A KDL::Path_RoundedComposite with one trapezoidal profile.");
+
+  m.def(
+      "select_nearest",
+      [](const Array& solutions, const py::array_t<std::int64_t, py::array::c_style | py::array::forcecast>& counts,
+         const Eigen::VectorXd& q0) {
+        if (solutions.ndim() != 3 || counts.ndim() != 1)
+          throw std::invalid_argument("select_nearest: solutions must be (N, K, dof) and counts (N,)");
+        const Eigen::Map<const rovi_planner::RowMatrixXd> sols(solutions.data(), solutions.shape(0),
+                                                               solutions.shape(1) * solutions.shape(2));
+        const Eigen::Map<const Eigen::Matrix<std::int64_t, Eigen::Dynamic, 1>> n(counts.data(), counts.shape(0));
+        if (solutions.shape(2) != q0.size())
+          throw std::invalid_argument("select_nearest: solutions have " + std::to_string(solutions.shape(2)) +
+                                      " joints, q0 has " + std::to_string(q0.size()));
+        rovi_planner::NearestSelection s;
+        {
+          py::gil_scoped_release release;
+          s = rovi_planner::select_nearest(sols, n, q0);
+        }
+        return py::make_tuple(s.q, s.unreachable);
+      },
+      py::arg("solutions"), py::arg("counts"), py::arg("q0"),
+      "Nearest-solution rule: (q (N, dof) with NaN rows where unreachable, unreachable indices) from IK solution "
+      "sets (N, K, dof) (NaN-padded), their counts (N,) and the start joints q0.");
 }

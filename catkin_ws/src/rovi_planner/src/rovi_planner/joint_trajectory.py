@@ -102,19 +102,13 @@ def _check_rigid(name, T):
 
 
 def _nearest_solutions(solutions, counts, q0):
-    """Walk the samples, keeping the IK solution nearest to the previous joints. Returns (q (M, 6), unreachable)."""
-    q = np.full((len(counts), NUM_JOINTS), np.nan)
-    unreachable = []
-    q_prev = q0
-    for i, (sols, count) in enumerate(zip(solutions, counts)):
-        candidates = sols[: int(count)]
-        candidates = candidates[np.all(np.isfinite(candidates), axis=1)]
-        if len(candidates) == 0:
-            unreachable.append(i)
-            continue
-        best = candidates[np.argmin(np.sum((candidates - q_prev) ** 2, axis=1))]
-        q[i] = best
-        q_prev = best
+    """Walk the samples, keeping the IK solution nearest to the previous joints (C++). Returns (q (M, 6), unreachable)."""
+    solutions = np.asarray(solutions, dtype=np.float64)
+    counts = np.asarray(counts, dtype=np.int64).reshape(-1)
+    if solutions.ndim != 3 or solutions.shape[0] != counts.shape[0] or solutions.shape[2] != NUM_JOINTS:
+        raise ValueError(f"inv_kin_batch returned solutions {solutions.shape} and counts {counts.shape}; expected "
+                         f"(N, K, {NUM_JOINTS}) and (N,)")
+    q, unreachable = _core.select_nearest(solutions, counts, q0)
     return q, np.asarray(unreachable, dtype=np.int64)
 
 

@@ -1,0 +1,62 @@
+cmake_minimum_required(VERSION 3.10)
+project(ur5_planner)
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE Release)
+endif()
+
+find_package(catkin REQUIRED)
+# The analytic IK of ur5_dynamics samples pose goals; without it, only joint goals can be planned.
+find_package(ur5_dynamics QUIET)
+find_package(ompl REQUIRED)
+find_package(Bullet REQUIRED)
+find_package(Eigen3 REQUIRED)
+find_package(Threads REQUIRED)
+find_package(pybind11 CONFIG REQUIRED)
+
+catkin_python_setup()
+
+catkin_package(
+  INCLUDE_DIRS include
+  LIBRARIES ur5_planner_core
+  DEPENDS OMPL BULLET EIGEN3
+)
+
+# C++ core: collision scene and OMPL planning, no ROS and no Python.
+add_library(ur5_planner_core
+  src/core/kinematic_model.cpp
+  src/core/collision_scene.cpp
+  src/core/motion_planner.cpp
+)
+target_include_directories(ur5_planner_core PUBLIC include)
+target_include_directories(ur5_planner_core SYSTEM PUBLIC ${EIGEN3_INCLUDE_DIR} ${OMPL_INCLUDE_DIRS}
+  ${BULLET_INCLUDE_DIRS})
+target_link_libraries(ur5_planner_core PUBLIC ${OMPL_LIBRARIES} ${BULLET_COLLISION_LIBRARY} ${BULLET_MATH_LIBRARY}
+  Threads::Threads)
+target_compile_options(ur5_planner_core PRIVATE -Wall -Wextra)
+set_target_properties(ur5_planner_core PROPERTIES POSITION_INDEPENDENT_CODE ON)
+
+# Private extension module ur5_planner._core.
+pybind11_add_module(_core src/bindings/ur5_planner_py.cpp)
+target_link_libraries(_core PRIVATE ur5_planner_core)
+if(ur5_dynamics_FOUND)
+  target_include_directories(_core SYSTEM PRIVATE ${ur5_dynamics_INCLUDE_DIRS})
+  target_link_libraries(_core PRIVATE ${ur5_dynamics_LIBRARIES})
+  target_compile_definitions(_core PRIVATE UR5_PLANNER_WITH_UR5_DYNAMICS)
+else()
+  message(WARNING "ur5_planner: ur5_dynamics not found; pose goals (IK) are disabled")
+endif()
+set_target_properties(_core PROPERTIES LIBRARY_OUTPUT_DIRECTORY
+  ${CATKIN_DEVEL_PREFIX}/${CATKIN_PACKAGE_PYTHON_DESTINATION})
+
+catkin_install_python(PROGRAMS scripts/planner_node scripts/benchmark_collision
+  DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
+install(TARGETS ur5_planner_core
+  ARCHIVE DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
+  LIBRARY DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
+)
+install(TARGETS _core LIBRARY DESTINATION ${CATKIN_PACKAGE_PYTHON_DESTINATION})
+install(DIRECTORY include/${PROJECT_NAME}/ DESTINATION ${CATKIN_PACKAGE_INCLUDE_DESTINATION})
+install(DIRECTORY config launch DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})

@@ -1,0 +1,270 @@
+// pybind11 bindings of the ur5_planner C++ core (private module ur5_planner._core): conversions and docs only.
+#include "ur5_planner/collision_scene.hpp"
+#include "ur5_planner/motion_planner.hpp"
+
+#ifdef UR5_PLANNER_WITH_UR5_DYNAMICS
+#include <ur5_dynamics/ur5_kinematics.hpp>
+#endif
+
+#include <ompl/util/Console.h>
+#include <ompl/util/RandomNumbers.h>
+
+#include <pybind11/eigen.h>
+#include <pybind11/pybind11.h>
+#include <pybind11/stl.h>
+
+namespace py = pybind11;
+using namespace ur5_planner;
+
+namespace
+{
+Eigen::Isometry3d toIsometry(const Eigen::Matrix4d& T)
+{
+  Eigen::Isometry3d out;
+  out.matrix() = T;
+  return out;
+}
+
+IkFunction defaultIk()
+{
+#ifdef UR5_PLANNER_WITH_UR5_DYNAMICS
+  return [](const Eigen::Isometry3d& base_T_ee) {
+    std::vector<Vector6d> out;
+    for (const auto& q : ur5::inv_kin(base_T_ee))
+      out.push_back(q);
+    return out;
+  };
+#else
+  return nullptr;
+#endif
+}
+
+using RowMatrixX6 = Eigen::Matrix<double, Eigen::Dynamic, 6, Eigen::RowMajor>;
+}  // namespace
+
+PYBIND11_MODULE(_core, m)
+{
+  m.doc() = "ur5_planner C++ core: collision scene (Bullet GJK) and OMPL motion planning";
+#ifdef UR5_PLANNER_WITH_UR5_DYNAMICS
+  m.attr("HAVE_IK") = true;
+#else
+  m.attr("HAVE_IK") = false;
+#endif
+
+  m.def(
+      "set_log_level", [](const std::string& level) {
+        const std::map<std::string, ompl::msg::LogLevel> levels = {{"debug", ompl::msg::LOG_DEBUG},
+                                                                   {"info", ompl::msg::LOG_INFO},
+                                                                   {"warn", ompl::msg::LOG_WARN},
+                                                                   {"error", ompl::msg::LOG_ERROR},
+                                                                   {"none", ompl::msg::LOG_NONE}};
+        const auto it = levels.find(level);
+        if (it == levels.end())
+          throw std::invalid_argument("set_log_level: unknown level '" + level + "' (debug, info, warn, error, none)");
+        ompl::msg::setLogLevel(it->second);
+      },
+      py::arg("level"), "OMPL console log level: debug, info, warn, error or none.");
+  m.def(
+      "set_random_seed", [](unsigned long seed) { ompl::RNG::setSeed(seed); }, py::arg("seed"),
+      "Seed OMPL's random number generators (effective when called before the first planner is built).");
+
+  py::enum_<JointType>(m, "JointType")
+      .value("Fixed", JointType::Fixed)
+      .value("Revolute", JointType::Revolute)
+      .value("Prismatic", JointType::Prismatic);
+
+  py::class_<LinkSpec>(m, "LinkSpec")
+      .def(py::init<>())
+      .def_readwrite("name", &LinkSpec::name)
+      .def_readwrite("parent", &LinkSpec::parent)
+      .def_readwrite("joint_name", &LinkSpec::joint_name)
+      .def_readwrite("joint_type", &LinkSpec::joint_type)
+      .def_property(
+          "parent_T_joint", [](const LinkSpec& s) { return Eigen::Matrix4d(s.parent_T_joint.matrix()); },
+          [](LinkSpec& s, const Eigen::Matrix4d& T) { s.parent_T_joint = toIsometry(T); })
+      .def_readwrite("axis", &LinkSpec::axis)
+      .def_readwrite("arm_index", &LinkSpec::arm_index);
+
+  py::class_<KinematicModel>(m, "KinematicModel")
+      .def(py::init<std::vector<LinkSpec>>(), py::arg("links"))
+      .def("num_links", &KinematicModel::numLinks)
+      .def("link_index", &KinematicModel::linkIndex, py::arg("name"))
+      .def("link_name", [](const KinematicModel& k, int i) { return k.link(i).name; }, py::arg("index"));
+
+  py::enum_<ShapeType>(m, "ShapeType")
+      .value("Box", ShapeType::Box)
+      .value("Cylinder", ShapeType::Cylinder)
+      .value("Sphere", ShapeType::Sphere)
+      .value("Capsule", ShapeType::Capsule)
+      .value("ConvexHull", ShapeType::ConvexHull);
+
+  py::class_<ShapeSpec>(m, "ShapeSpec")
+      .def(py::init<>())
+      .def_readwrite("type", &ShapeSpec::type)
+      .def_readwrite("size", &ShapeSpec::size)
+      .def_property(
+          "vertices",
+          [](const ShapeSpec& s) {
+            Eigen::Matrix<double, Eigen::Dynamic, 3, Eigen::RowMajor> v(s.vertices.size(), 3);
+            for (std::size_t i = 0; i < s.vertices.size(); ++i)
+              v.row(i) = s.vertices[i].transpose();
+            return v;
+          },
+          [](ShapeSpec& s, const Eigen::Matrix<double, Eigen::Dynamic, 3, Eigen::RowMajor>& v) {
+            s.vertices.clear();
+            for (Eigen::Index i = 0; i < v.rows(); ++i)
+              s.vertices.push_back(v.row(i).transpose());
+          })
+      .def_property(
+          "origin", [](const ShapeSpec& s) { return Eigen::Matrix4d(s.origin.matrix()); },
+          [](ShapeSpec& s, const Eigen::Matrix4d& T) { s.origin = toIsometry(T); });
+
+  py::class_<Contact>(m, "Contact")
+      .def_readonly("first", &Contact::first)
+      .def_readonly("second", &Contact::second)
+      .def_readonly("distance_m", &Contact::distance_m)
+      .def("__repr__", [](const Contact& c) {
+        return "Contact(" + c.first + " <-> " + c.second + ", " + std::to_string(c.distance_m) + " m)";
+      });
+
+  py::class_<AllowedPair>(m, "AllowedPair")
+      .def_readonly("first", &AllowedPair::first)
+      .def_readonly("second", &AllowedPair::second)
+      .def_readonly("reason", &AllowedPair::reason);
+
+  // Held by shared_ptr: a MotionPlanner keeps its scene alive.
+  py::class_<CollisionScene, std::shared_ptr<CollisionScene>>(m, "CollisionScene")
+      .def(py::init<KinematicModel, const std::vector<std::vector<ShapeSpec>>&>(), py::arg("model"),
+           py::arg("link_shapes"))
+      .def(
+          "set_world_T_base", [](CollisionScene& s, const Eigen::Matrix4d& T) { s.setWorldTBase(toIsometry(T)); },
+          py::arg("world_T_base"))
+      .def("world_T_base", [](const CollisionScene& s) { return Eigen::Matrix4d(s.worldTBase().matrix()); })
+      .def("set_passive_joint", &CollisionScene::setPassiveJoint, py::arg("joint_name"), py::arg("value"))
+      .def("passive_joint", &CollisionScene::passiveJoint, py::arg("joint_name"))
+      .def("set_padding", &CollisionScene::setPadding, py::arg("padding_m"))
+      .def("padding", &CollisionScene::padding)
+      .def(
+          "add_object",
+          [](CollisionScene& s, const std::string& name, const Eigen::Matrix4d& T, const std::vector<ShapeSpec>& shapes) {
+            s.addObject(name, toIsometry(T), shapes);
+          },
+          py::arg("name"), py::arg("world_T_obj"), py::arg("shapes"))
+      .def(
+          "move_object",
+          [](CollisionScene& s, const std::string& name, const Eigen::Matrix4d& T) { s.moveObject(name, toIsometry(T)); },
+          py::arg("name"), py::arg("world_T_obj"))
+      .def("remove_object", &CollisionScene::removeObject, py::arg("name"))
+      .def("clear_objects", &CollisionScene::clearObjects)
+      .def("object_names", &CollisionScene::objectNames)
+      .def("has_object", &CollisionScene::hasObject, py::arg("name"))
+      .def(
+          "object_pose",
+          [](const CollisionScene& s, const std::string& name, const Vector6d& q) {
+            return Eigen::Matrix4d(s.objectPose(name, q).matrix());
+          },
+          py::arg("name"), py::arg("q_rad"))
+      .def("attach_object", &CollisionScene::attachObject, py::arg("name"), py::arg("link_name"), py::arg("q_rad"),
+           py::arg("touch_links"))
+      .def("detach_object", &CollisionScene::detachObject, py::arg("name"), py::arg("q_rad"))
+      .def("attached_object_names", &CollisionScene::attachedObjectNames)
+      .def("set_allowed_collision", &CollisionScene::setAllowedCollision, py::arg("first"), py::arg("second"),
+           py::arg("allowed"))
+      .def("compute_self_collision_rules", &CollisionScene::computeSelfCollisionRules, py::arg("home_q_rad"),
+           py::arg("samples"), py::arg("seed"), py::arg("q_min_rad"), py::arg("q_max_rad"),
+           py::call_guard<py::gil_scoped_release>())
+      .def("allowed_pairs", &CollisionScene::allowedPairs)
+      .def("version", &CollisionScene::version)
+      .def("is_valid", &CollisionScene::isValid, py::arg("q_rad"))
+      .def("is_valid_batch", &CollisionScene::isValidBatch, py::arg("q_rad"), py::arg("num_threads"),
+           py::call_guard<py::gil_scoped_release>())
+      .def("contacts", &CollisionScene::contacts, py::arg("q_rad"), py::arg("first_only"))
+      .def("link_poses",
+           [](const CollisionScene& s, const Vector6d& q) {
+             std::vector<Eigen::Matrix4d> out;
+             for (const Eigen::Isometry3d& T : s.linkPoses(q))
+               out.push_back(T.matrix());
+             return out;
+           },
+           py::arg("q_rad"))
+      .def("num_checked_pairs", &CollisionScene::numCheckedPairs);
+
+  py::enum_<PlanStatus>(m, "PlanStatus")
+      .value("Exact", PlanStatus::Exact)
+      .value("Approximate", PlanStatus::Approximate)
+      .value("Timeout", PlanStatus::Timeout)
+      .value("InvalidStart", PlanStatus::InvalidStart)
+      .value("InvalidGoal", PlanStatus::InvalidGoal)
+      .value("UnrecognizedGoal", PlanStatus::UnrecognizedGoal)
+      .value("Crash", PlanStatus::Crash)
+      .value("Abort", PlanStatus::Abort)
+      .value("InvalidPath", PlanStatus::InvalidPath);
+
+  py::class_<PoseGoalSpec>(m, "PoseGoalSpec")
+      .def(py::init<>())
+      .def_property(
+          "base_T_tcp", [](const PoseGoalSpec& g) { return Eigen::Matrix4d(g.base_T_tcp.matrix()); },
+          [](PoseGoalSpec& g, const Eigen::Matrix4d& T) { g.base_T_tcp = toIsometry(T); })
+      .def_readwrite("position_tolerance_m", &PoseGoalSpec::position_tolerance_m)
+      .def_readwrite("orientation_tolerance_rad", &PoseGoalSpec::orientation_tolerance_rad);
+
+  py::class_<PlannerSettings>(m, "PlannerSettings")
+      .def(py::init<>())
+      .def_readwrite("max_planning_time_s", &PlannerSettings::max_planning_time_s)
+      .def_readwrite("planning_attempts", &PlannerSettings::planning_attempts)
+      .def_readwrite("reuse_roadmap", &PlannerSettings::reuse_roadmap)
+      .def_readwrite("simplify", &PlannerSettings::simplify)
+      .def_readwrite("simplify_time_s", &PlannerSettings::simplify_time_s)
+      .def_readwrite("stop_at_first_solution", &PlannerSettings::stop_at_first_solution)
+      .def_readwrite("params", &PlannerSettings::params);
+
+  py::class_<PlanResult>(m, "PlanResult")
+      .def_readonly("status", &PlanResult::status)
+      .def_readonly("message", &PlanResult::message)
+      .def_property_readonly("path",
+                             [](const PlanResult& r) {
+                               RowMatrixX6 out(r.path.size(), 6);
+                               for (std::size_t i = 0; i < r.path.size(); ++i)
+                                 out.row(i) = r.path[i].transpose();
+                               return out;
+                             })
+      .def_readonly("planning_time_s", &PlanResult::planning_time_s)
+      .def_readonly("simplify_time_s", &PlanResult::simplify_time_s)
+      .def_readonly("path_length_rad", &PlanResult::path_length_rad)
+      .def_readonly("attempts", &PlanResult::attempts)
+      .def_readonly("roadmap_reused", &PlanResult::roadmap_reused)
+      .def_readonly("roadmap_vertices", &PlanResult::roadmap_vertices)
+      .def_readonly("start_contacts", &PlanResult::start_contacts);
+
+  py::class_<MotionPlanner>(m, "MotionPlanner")
+      .def(py::init([](std::shared_ptr<CollisionScene> scene, const Vector6d& q_min, const Vector6d& q_max,
+                       const std::string& ee_link, const std::string& tcp_link, double resolution) {
+             return std::make_unique<MotionPlanner>(scene, q_min, q_max, ee_link, tcp_link, resolution, defaultIk());
+           }),
+           py::arg("scene"), py::arg("q_min_rad"), py::arg("q_max_rad"), py::arg("ee_link"), py::arg("tcp_link"),
+           py::arg("motion_resolution_rad"))
+      .def_static("planner_names", &MotionPlanner::plannerNames)
+      .def_static("planner_params", &MotionPlanner::plannerParams, py::arg("planner"))
+      .def("plan_to_joints", &MotionPlanner::planToJoints, py::arg("start_rad"), py::arg("goal_rad"),
+           py::arg("planner"), py::arg("settings"), py::call_guard<py::gil_scoped_release>())
+      .def("plan_to_pose", &MotionPlanner::planToPose, py::arg("start_rad"), py::arg("goal"), py::arg("planner"),
+           py::arg("settings"), py::call_guard<py::gil_scoped_release>())
+      .def(
+          "goal_solutions",
+          [](const MotionPlanner& p, const PoseGoalSpec& goal, int yaw_samples) {
+            std::vector<bool> valid;
+            const std::vector<Vector6d> q = p.goalSolutions(goal, yaw_samples, &valid);
+            RowMatrixX6 out(q.size(), 6);
+            for (std::size_t i = 0; i < q.size(); ++i)
+              out.row(i) = q[i].transpose();
+            return py::make_tuple(out, valid);
+          },
+          py::arg("goal"), py::arg("yaw_samples"))
+      .def("has_ik", &MotionPlanner::hasIk)
+      .def("check_motion", &MotionPlanner::checkMotion, py::arg("a_rad"), py::arg("b_rad"))
+      .def("base_T_tcp", [](const MotionPlanner& p, const Vector6d& q) { return Eigen::Matrix4d(p.baseTTcp(q).matrix()); },
+           py::arg("q_rad"))
+      .def("ee_T_tcp", [](const MotionPlanner& p) { return Eigen::Matrix4d(p.eeTTcp().matrix()); })
+      .def("clear_roadmaps", &MotionPlanner::clearRoadmaps)
+      .def("motion_resolution", &MotionPlanner::motionResolution);
+}

@@ -1,0 +1,11 @@
+"""ur5_planner: collision-aware OMPL planning, time-optimal trajectories and reachability for the UR5 + WSG50.
+
+- ``PlanningScene`` (``scene.py``): URDF collision primitives of the robot, workcell models, attach/detach,
+  allowed collisions, ``is_valid`` / ``check_batch`` / ``contacts``;
+- ``MotionPlanner`` (``planner.py``): OMPL planners by name, joint or TCP-pose goals, ``PlanResult`` with a
+  ``PlanStatus``, the path and a time-parameterised ``Trajectory`` (``timing.py``);
+- ``get_tcp_given_pose`` and the grasps ``T_SIDE`` / ``T_TOP`` (``grasp.py``); ``reachability`` (report §3.1).
+No rospy here: the ROS conversions live in ``ur5_planner.ros_adapter``.
+"""
+from .exceptions import InvalidInputError, NoIkError, UnknownPlannerError, UrdfError, Ur5PlannerError
+from .scene import GRIPPER_LINKS, HOME_Q_RAD, PlanningScene, SceneConfig

@@ -23,13 +23,14 @@ def client():
     pybullet.disconnect(cid)
 
 
-def _plane(cid, centre, normal, half=3.0):
+def _plane(cid, centre, normal, half=3.0, rgba=(1.0, 1.0, 1.0, 1.0)):
     """A thin static box whose +z face (the one the cameras see) passes through ``centre`` with ``normal``."""
     normal = np.asarray(normal, float) / np.linalg.norm(normal)
     rot, _ = Rotation.align_vectors([normal], [[0.0, 0.0, 1.0]])
     box_centre = np.asarray(centre, float) - 0.005 * normal
     col = pybullet.createCollisionShape(pybullet.GEOM_BOX, halfExtents=[half, half, 0.005], physicsClientId=cid)
-    vis = pybullet.createVisualShape(pybullet.GEOM_BOX, halfExtents=[half, half, 0.005], physicsClientId=cid)
+    vis = pybullet.createVisualShape(pybullet.GEOM_BOX, halfExtents=[half, half, 0.005], rgbaColor=list(rgba),
+                                     physicsClientId=cid)
     pybullet.createMultiBody(0, col, vis, box_centre.tolist(), rot.as_quat().tolist(), physicsClientId=cid)
     return normal
 
@@ -325,3 +326,100 @@ def test_benchmark_returns_timings(client):
         assert out[key]["n"] == 1 and out[key]["mean"] > 0
     assert out["resolution"]["kinect"] == [640, 480]
     assert out["kinect_valid_points"] > 100000
+
+
+# --- image noise, PNG patterns, world files ------------------------------------------------------------------------
+def test_image_noise_is_gaussian_and_seeded(client):
+    _plane(client, (0.4, 1.0, 0.75), (0, 0, 1), rgba=(0.5, 0.5, 0.5, 1.0))
+    clean = SensorSuite(client).render_camera().rgb
+    assert 40 < clean.mean() < 215  # mid-grey, so clipping does not bias the noise
+    cfg = SensorRigConfig(camera=CameraConfig(image_noise_stddev=0.02, image_noise_seed=4))
+    noisy = SensorSuite(client, cfg).render_camera().rgb
+    diff = noisy.astype(float) - clean
+    assert diff.std() == pytest.approx(0.02 * 255, rel=0.03) and abs(diff.mean()) < 0.05
+    np.testing.assert_array_equal(noisy, SensorSuite(client, cfg).render_camera().rgb)
+
+
+def test_png_pattern_projects_its_own_colour(tmp_path):
+    import cv2
+    rgb = np.zeros((40, 60, 3), np.uint8)
+    rgb[10:20, 10:20] = (255, 0, 0)   # a red square
+    rgb[25:30, 40:50] = (0, 128, 0)   # a half-bright green one
+    path = str(tmp_path / "pattern.png")
+    assert cv2.imwrite(path, rgb[..., ::-1])
+    proj = Projector(ProjectorConfig(enabled=True, pattern=path, intensity=1.0, shadows=False))
+    assert proj.pattern.shape == (40, 60) and proj.camera.intrinsics.width == 60
+    np.testing.assert_allclose(proj.pattern[15, 15], 1.0)
+    np.testing.assert_allclose(proj.pattern[27, 45], 128 / 255, atol=1e-6)
+    assert proj.pattern[0, 0] == 0.0
+    # A camera at the projector with the projector's intrinsics sees the texture pixel for pixel.
+    cam = PinholeCamera(proj.camera.intrinsics, proj.camera.world_T_link, 0.05, 3.0)
+    grey = np.full((40, 60, 3), 100, np.uint8)
+    lit = proj.illuminate(grey, np.full((40, 60), 0.8, np.float32), cam)
+    np.testing.assert_array_equal(lit[15, 15], (255, 0, 0))
+    np.testing.assert_array_equal(lit[27, 45], np.rint(100 * (1 - 128 / 255) + (128 / 255) * np.array((0, 255, 0))))
+    np.testing.assert_array_equal(lit[0, 0], (100, 100, 100))
+    with pytest.raises(SensorError, match="does not exist"):
+        Projector(ProjectorConfig(pattern=str(tmp_path / "missing.png")))
+
+
+def _fake_world():
+    from types import SimpleNamespace as NS
+    noise = NS(image_mean=0.0, image_stddev=0.0, depth_stddev_m=0.0, depth_quantization=False,
+               disparity_baseline_m=0.075, disparity_subpixel_px=0.125)
+    kinect_noise = NS(**{**vars(noise), "depth_stddev_m": 0.003, "depth_quantization": True})
+    base = dict(noise=noise, frame_id="", optical_frame_id="", baseline_m=0.0, right_optical_frame_id="",
+                cloud_min_m=0.0, cloud_max_m=0.0, texture="", always_on=False)
+    sensors = (
+        NS(**{**base, "name": "camera", "type": "camera", "world_T_sensor": pose_matrix((0.4, 1.0, 1.7), (0, 1.57, 0)),
+              "width": 320, "height": 240, "hfov_rad": 1.2, "near_m": 0.02, "far_m": 300.0, "rate_hz": 1000.0,
+              "frame_id": "camera_link", "optical_frame_id": "camera_optical_frame"}),
+        NS(**{**base, "name": "kinect", "type": "depth", "world_T_sensor": KinectConfig().world_T_link,
+              "width": 640, "height": 480, "hfov_rad": 1.047198, "near_m": 0.05, "far_m": 3.0, "rate_hz": 1.0,
+              "noise": kinect_noise, "cloud_min_m": 0.6, "cloud_max_m": 2.5, "frame_id": "kinect_link",
+              "optical_frame_id": "kinect_optical_frame"}),
+        NS(**{**base, "name": "stereo_camera", "type": "multicamera", "world_T_sensor": StereoConfig().world_T_link,
+              "width": 800, "height": 800, "hfov_rad": 1.0, "near_m": 0.02, "far_m": 300.0, "rate_hz": 30.0,
+              "baseline_m": 0.08, "frame_id": "stereo_camera_link", "optical_frame_id": "stereo_left_optical_frame",
+              "right_optical_frame_id": "stereo_right_optical_frame"}),
+    )
+    return NS(sensors=sensors)
+
+
+def test_config_from_world():
+    cfg = SensorRigConfig.from_world(_fake_world(), rates_hz={"kinect": 2.0})
+    assert (cfg.camera.width, cfg.camera.rate_hz) == (320, 30.0)   # Gazebo's 1000 Hz is not taken over
+    assert cfg.kinect.rate_hz == 2.0 and (cfg.kinect.range_min_m, cfg.kinect.range_max_m) == (0.6, 2.5)
+    assert cfg.kinect.noise.enabled and cfg.kinect.noise.quantise and cfg.kinect.noise.depth_sigma_m == 0.003
+    assert cfg.stereo.link_frame == "stereo_camera_link" and cfg.stereo.name == "stereo"
+    assert cfg.stereo.side_frames("right") == ("stereo_right_link", "stereo_right_optical_frame")
+    assert cfg.projector.world_T_link.tolist() == ProjectorConfig().world_T_link.tolist()  # not in this world
+    assert SensorRigConfig.from_world(_fake_world(), use_world_rates=True).camera.rate_hz == 1000.0
+    with pytest.raises(SensorError, match="lidar"):
+        SensorRigConfig.from_world(_fake_world(), rates_hz={"lidar": 1.0})
+    over = SensorRigConfig.from_world(_fake_world(), overrides={"kinect": {"noise": {"seed": 3}},
+                                                                "projector": {"targets": ["stereo"]}})
+    assert over.kinect.noise.seed == 3 and over.kinect.noise.depth_sigma_m == 0.003  # world values kept
+    assert over.projector.targets == ("stereo",) and over.kinect.range_min_m == 0.6
+    with pytest.raises(SensorError, match="kinect.noise: unknown keys \\['sigma'\\]"):
+        SensorRigConfig.from_world(_fake_world(), overrides={"kinect": {"noise": {"sigma": 3}}})
+
+
+def test_config_from_the_rovi_models_world_file():
+    rovi_models = pytest.importorskip("rovi_models")
+    try:
+        world = rovi_models.load_world()
+    except Exception as exc:  # the world file is generated by the models package
+        pytest.skip(f"rovi_models.load_world() not available: {exc}")
+    cfg = SensorRigConfig.from_world(world)
+    defaults = SensorRigConfig()
+    for name in ("camera", "kinect", "stereo"):
+        got, want = cfg.sensor(name), defaults.sensor(name)
+        np.testing.assert_allclose(got.world_T_link, want.world_T_link, atol=1e-6)
+        assert (got.width, got.height, got.hfov_rad) == (want.width, want.height, pytest.approx(want.hfov_rad))
+    assert cfg.kinect.optical_frame == "kinect_optical_frame" and not cfg.kinect.noise.enabled
+    assert (cfg.kinect.range_min_m, cfg.kinect.range_max_m) == (0.5, 3.0)
+    assert cfg.stereo.baseline_m == pytest.approx(0.08)
+    np.testing.assert_allclose(PinholeCamera.from_config(cfg.kinect).optical_axis_world, (0, -0.771, -0.637),
+                               atol=1e-3)
+    np.testing.assert_allclose(Projector(cfg.projector).camera.optical_axis_world, (0, 0, -1), atol=1e-3)

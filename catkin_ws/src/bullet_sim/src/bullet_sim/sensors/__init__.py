@@ -10,15 +10,16 @@ from bullet_sim.sensors.camera import LINK_T_OPTICAL, Intrinsics, PinholeCamera,
 from bullet_sim.sensors.config import (SENSOR_NAMES, CameraConfig, KinectConfig, KinectNoiseConfig,
                                        ProjectorConfig, SensorRigConfig, StereoConfig, pose_matrix)
 from bullet_sim.sensors.errors import SensorError, UnknownSensorError
-from bullet_sim.sensors.noise import KinectNoise, quantise_depth
-from bullet_sim.sensors.projector import Projector, make_pattern, write_pattern_png
+from bullet_sim.sensors.noise import KinectNoise, add_image_noise, quantise_depth
+from bullet_sim.sensors.projector import Projector, load_pattern_png, make_pattern, write_pattern_png
 from bullet_sim.sensors.render import Frame, apply_range, depth_to_points, linearize_depth, render, transform_points
 from bullet_sim.sensors.suite import CameraImage, KinectFrame, RateSchedule, SensorSuite, StereoFrame
 
 __all__ = [
     "benchmark_sensors", "LINK_T_OPTICAL", "Intrinsics", "PinholeCamera", "focal_from_hfov", "SENSOR_NAMES",
     "CameraConfig", "KinectConfig", "KinectNoiseConfig", "ProjectorConfig", "SensorRigConfig", "StereoConfig",
-    "pose_matrix", "SensorError", "UnknownSensorError", "KinectNoise", "quantise_depth", "Projector", "make_pattern",
-    "write_pattern_png", "Frame", "apply_range", "depth_to_points", "linearize_depth", "render", "transform_points",
-    "CameraImage", "KinectFrame", "RateSchedule", "SensorSuite", "StereoFrame",
+    "pose_matrix", "SensorError", "UnknownSensorError", "KinectNoise", "add_image_noise", "quantise_depth",
+    "Projector", "load_pattern_png", "make_pattern", "write_pattern_png", "Frame", "apply_range", "depth_to_points",
+    "linearize_depth", "render", "transform_points", "CameraImage", "KinectFrame", "RateSchedule", "SensorSuite",
+    "StereoFrame",
 ]

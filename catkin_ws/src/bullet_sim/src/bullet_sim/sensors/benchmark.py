@@ -17,21 +17,26 @@ def _stats_ms(samples_s) -> Dict[str, float]:
 
 
 def _time(fn, repeats: int, warmup: int):
+    """Wall-clock statistics plus ``cpu_median`` (this thread's CPU time, which a loaded machine inflates less)."""
     for _ in range(warmup):
         fn()
-    samples = []
+    wall, cpu = [], []
     for _ in range(repeats):
-        t0 = time.perf_counter()
+        t0, c0 = time.perf_counter(), time.thread_time()
         fn()
-        samples.append(time.perf_counter() - t0)
-    return _stats_ms(samples)
+        cpu.append(time.thread_time() - c0)
+        wall.append(time.perf_counter() - t0)
+    out = _stats_ms(wall)
+    out["cpu_median"] = float(1e3 * np.median(cpu))
+    return out
 
 
 def benchmark_sensors(client_id: int, config: Optional[SensorRigConfig] = None, repeats: int = 10,
                       warmup: int = 1, include_messages: bool = True, include_projector: bool = True) -> dict:
     """Time every sensor on the scene currently loaded in ``client_id`` (load the workcell first).
 
-    Returns a JSON-ready dict: per item {"mean", "median", "min", "max", "n"} in milliseconds, plus the resolutions.
+    Returns a JSON-ready dict: per item {"mean", "median", "min", "max", "n", "cpu_median"} in milliseconds (wall
+    clock; cpu_median = CPU time of the rendering thread), plus the resolutions.
     ``kinect_rgbd_cloud_ms`` is one Kinect frame (render RGB + depth, linearise, range cut, cloud);
     ``kinect_ros_messages_ms`` the conversion of that frame to Image/Image/PointCloud2 (needs the ROS Python
     messages); ``camera_ms`` one top-camera frame; ``stereo_pair_ms`` both stereo images; ``*_projector_ms`` the
@@ -68,3 +73,60 @@ def benchmark_sensors(client_id: int, config: Optional[SensorRigConfig] = None, 
         result["camera_projector_ms"] = _time(suite.render_camera, repeats, warmup)
         suite.set_projector(False)
     return result
+
+
+def _load_scene(kind: str):
+    """A pybullet client with the scene to time: 'workcell' (bullet_sim.Simulator with the rovi_models world, the
+    default objects and the UR5 + WSG50) or 'primitive' (bullet_sim.sensors.scene boxes and cylinders)."""
+    import pybullet
+    if kind == "primitive":
+        from bullet_sim.sensors import scene
+        client_id = pybullet.connect(pybullet.DIRECT)
+        scene.load_primitive_workcell(client_id)
+        return client_id, (lambda: pybullet.disconnect(client_id))
+    from bullet_sim.simulator import Simulator
+    import ur5_description
+    sim = Simulator({"objects": True}, ur5_description.urdf_xml())
+    return sim.client_id, sim.close
+
+
+def main(argv=None) -> int:
+    import argparse
+    import json
+    import os
+    import platform
+
+    parser = argparse.ArgumentParser(
+        prog="python -m bullet_sim.sensors",
+        description="Time the simulated sensors (Kinect RGB + depth + cloud, top camera, stereo pair, projector) "
+                    "on the workcell and write DIR/summary.json.")
+    parser.add_argument("--out", required=True, help="output folder (created if missing)")
+    parser.add_argument("--scene", choices=("workcell", "primitive"), default="workcell",
+                        help="workcell: the rovi_models world with objects and robot (default); primitive: boxes")
+    parser.add_argument("--repeats", type=int, default=10, help="timed frames per item (default 10)")
+    args = parser.parse_args(argv)
+    if args.repeats < 1:
+        parser.error("--repeats must be >= 1")
+    os.makedirs(args.out, exist_ok=True)
+    client_id, close = _load_scene(args.scene)
+    try:
+        load_before = os.getloadavg()
+        result = benchmark_sensors(client_id, repeats=args.repeats)
+        result.update(scene=args.scene, machine={"cpus": os.cpu_count(), "platform": platform.platform(),
+                                                 "loadavg_1min_before": load_before[0],
+                                                 "loadavg_1min_after": os.getloadavg()[0]},
+                      targets_ms={"kinect_rgbd_cloud_ms": 150.0})
+        result["kinect_meets_target"] = result["kinect_rgbd_cloud_ms"]["median"] <= 150.0
+    finally:
+        close()
+    path = os.path.join(args.out, "summary.json")
+    with open(path, "w") as f:
+        json.dump(result, f, indent=2)
+    k, c = result["kinect_rgbd_cloud_ms"], result["camera_ms"]
+    print(f"kinect rgb+depth+cloud: median {k['median']:.1f} ms (cpu {k['cpu_median']:.1f}); "
+          f"camera: median {c['median']:.1f} ms; wrote {path}")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

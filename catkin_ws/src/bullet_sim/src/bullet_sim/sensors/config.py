@@ -11,7 +11,7 @@ from dataclasses import dataclass, field
 from typing import Optional, Tuple
 
 import numpy as np
-from scipy.spatial.transform import Rotation
+from ros_utils import transforms
 
 from bullet_sim.sensors.errors import SensorError
 
@@ -19,27 +19,19 @@ SENSOR_NAMES = ("camera", "kinect", "stereo")
 
 
 def pose_matrix(xyz_m, rpy_rad) -> np.ndarray:
-    """4x4 transform from a translation and Gazebo/URDF roll-pitch-yaw (R = Rz(yaw) Ry(pitch) Rx(roll))."""
-    xyz = np.asarray(xyz_m, dtype=float).reshape(-1)
-    rpy = np.asarray(rpy_rad, dtype=float).reshape(-1)
-    if xyz.shape != (3,) or rpy.shape != (3,) or not (np.all(np.isfinite(xyz)) and np.all(np.isfinite(rpy))):
-        raise SensorError(f"pose_matrix: need finite xyz (3,) and rpy (3,), got {xyz_m!r} and {rpy_rad!r}")
-    T = np.eye(4)
-    T[:3, :3] = Rotation.from_euler("xyz", rpy).as_matrix()  # extrinsic x-y-z = Rz @ Ry @ Rx
-    T[:3, 3] = xyz
-    return T
+    """4x4 transform from a translation and URDF/SDF roll-pitch-yaw (R = Rz(yaw) Ry(pitch) Rx(roll))."""
+    try:
+        return transforms.make_transform(xyz_m, rpy=rpy_rad)
+    except transforms.TransformError as exc:
+        raise SensorError(f"pose_matrix: {exc}") from exc
 
 
 def check_rigid(T, what: str) -> np.ndarray:
-    """Return T as a float64 (4, 4) array, or raise SensorError if it is not a finite rigid transform."""
-    T = np.asarray(T, dtype=float)
-    if T.shape != (4, 4) or not np.all(np.isfinite(T)):
-        raise SensorError(f"{what}: need a finite 4x4 transform, got shape {T.shape}")
-    R = T[:3, :3]
-    if (not np.allclose(R @ R.T, np.eye(3), atol=1e-6) or abs(np.linalg.det(R) - 1.0) > 1e-6
-            or not np.allclose(T[3], (0, 0, 0, 1))):
-        raise SensorError(f"{what}: not a rigid transform (rotation not orthonormal or bottom row not 0 0 0 1)")
-    return T
+    """Return T as a float64 (4, 4) array, or raise SensorError (naming ``what``) if it is not rigid."""
+    try:
+        return transforms.check_rigid(T, what)
+    except transforms.TransformError as exc:
+        raise SensorError(str(exc)) from exc
 
 
 def _check_positive(value, what: str, integer: bool = False):
@@ -63,6 +55,11 @@ class CameraConfig:
     near_m: float = 0.02
     far_m: float = 300.0
     rate_hz: float = 30.0
+    image_noise_mean: float = 0.0
+    image_noise_stddev: float = 0.0
+    image_noise_seed: int = 0
+    frame_id: str = ""
+    optical_frame_id: str = ""
 
     def __post_init__(self):
         if not isinstance(self.name, str) or not self.name.isidentifier():
@@ -78,14 +75,29 @@ class CameraConfig:
         if self.far_m <= self.near_m:
             raise SensorError(f"{self.name}: far_m ({self.far_m}) must exceed near_m ({self.near_m})")
         _check_positive(self.rate_hz, f"{self.name}.rate_hz")
+        if not (math.isfinite(self.image_noise_mean) and math.isfinite(self.image_noise_stddev)
+                and self.image_noise_stddev >= 0):
+            raise SensorError(f"{self.name}: image noise (intensity in [0, 1]) needs finite mean and stddev >= 0, "
+                              f"got {self.image_noise_mean!r}, {self.image_noise_stddev!r}")
+        if not isinstance(self.image_noise_seed, (int, np.integer)) or self.image_noise_seed < 0:
+            raise SensorError(f"{self.name}.image_noise_seed: need a non-negative integer, "
+                              f"got {self.image_noise_seed!r}")
+        for key in ("frame_id", "optical_frame_id"):
+            if not isinstance(getattr(self, key), str):
+                raise SensorError(f"{self.name}.{key}: need a string, got {getattr(self, key)!r}")
+
+    @property
+    def image_noise_enabled(self) -> bool:
+        """Gazebo-style Gaussian image noise on intensities in [0, 1] (off when mean = stddev = 0)."""
+        return self.image_noise_stddev > 0 or self.image_noise_mean != 0
 
     @property
     def link_frame(self) -> str:
-        return f"{self.name}_link"
+        return self.frame_id or f"{self.name}_link"
 
     @property
     def optical_frame(self) -> str:
-        return f"{self.name}_optical_frame"
+        return self.optical_frame_id or f"{self.name}_optical_frame"
 
 
 @dataclass
@@ -139,7 +151,7 @@ class KinectConfig(CameraConfig):
         if self.range_max_m <= self.range_min_m:
             raise SensorError(f"kinect: range_max_m ({self.range_max_m}) must exceed range_min_m ({self.range_min_m})")
         if isinstance(self.noise, dict):
-            self.noise = _from_dict(KinectNoiseConfig, self.noise, "kinect.noise")
+            self.noise = _override(KinectNoiseConfig(), self.noise, "kinect.noise")
         if not isinstance(self.noise, KinectNoiseConfig):
             raise SensorError(f"kinect.noise: need a KinectNoiseConfig, got {type(self.noise).__name__}")
 
@@ -158,10 +170,16 @@ class StereoConfig(CameraConfig):
     far_m: float = 300.0
     rate_hz: float = 30.0
     baseline_m: float = 0.08
+    right_frame_id: str = ""
+    right_optical_frame_id: str = ""
 
     def __post_init__(self):
         super().__post_init__()
         _check_positive(self.baseline_m, "stereo.baseline_m")
+
+    @property
+    def optical_frame(self) -> str:
+        return self.side_frames("left")[1]
 
     @property
     def left_T_right_link(self) -> np.ndarray:
@@ -172,9 +190,10 @@ class StereoConfig(CameraConfig):
     def side_frames(self, side: str) -> Tuple[str, str]:
         """(link frame, optical frame) of side 'left' or 'right'."""
         if side == "left":
-            return self.link_frame, f"{self.name}_left_optical_frame"
+            return self.link_frame, self.optical_frame_id or f"{self.name}_left_optical_frame"
         if side == "right":
-            return f"{self.name}_right_link", f"{self.name}_right_optical_frame"
+            return (self.right_frame_id or f"{self.name}_right_link",
+                    self.right_optical_frame_id or f"{self.name}_right_optical_frame")
         raise SensorError(f"stereo side: need 'left' or 'right', got {side!r}")
 
 
@@ -249,7 +268,7 @@ class SensorRigConfig:
         for key, cls in _RIG_FIELDS.items():
             value = getattr(self, key)
             if isinstance(value, dict):
-                setattr(self, key, _from_dict(cls, value, key))
+                setattr(self, key, _override(cls(), value, key))
             elif not isinstance(value, cls):
                 raise SensorError(f"SensorRigConfig.{key}: need a {cls.__name__}, got {type(value).__name__}")
 
@@ -259,33 +278,111 @@ class SensorRigConfig:
         return getattr(self, name)
 
     @classmethod
+    def from_world(cls, world, rates_hz: Optional[dict] = None, use_world_rates: bool = False,
+                   overrides: Optional[dict] = None) -> "SensorRigConfig":
+        """Sensor poses, intrinsics, clip planes, noise, cutoffs and frame names from a ``rovi_models.World``.
+
+        Sensors are matched by type (camera, depth, multicamera, projector); a type the world lacks keeps its
+        default. Rates come from the defaults (30 / 5 / 30 Hz) or ``rates_hz`` ({"camera": 30.0, ...}), not from
+        the world, unless ``use_world_rates`` (Gazebo's rates were artefacts: the top camera's was 1000 Hz).
+        ``overrides`` (nested dicts, e.g. the node's ``~sensors`` parameter) is applied last, see with_overrides.
+        """
+        rates = dict(rates_hz or {})
+        unknown = sorted(set(rates) - set(SENSOR_NAMES))
+        if unknown:
+            raise SensorError(f"from_world: unknown sensors in rates_hz: {unknown}; known: {SENSOR_NAMES}")
+        slots = {"camera": "camera", "depth": "kinect", "multicamera": "stereo", "projector": "projector"}
+        found = {}
+        for sensor in getattr(world, "sensors", ()):
+            slot = slots.get(sensor.type)
+            if slot is None:
+                raise SensorError(f"from_world: sensor {sensor.name!r} has unsupported type {sensor.type!r}")
+            if slot in found:
+                raise SensorError(f"from_world: two sensors of type {sensor.type!r}: {found[slot].name!r}, "
+                                  f"{sensor.name!r}")
+            found[slot] = sensor
+        defaults = cls()
+        out = {}
+        for slot in SENSOR_NAMES:
+            base = getattr(defaults, slot)
+            s = found.get(slot)
+            if s is None:
+                out[slot] = dataclasses.replace(base, rate_hz=rates.get(slot, base.rate_hz))
+                continue
+            rate = s.rate_hz if use_world_rates else base.rate_hz
+            kw = dict(world_T_link=np.asarray(s.world_T_sensor, dtype=float), width=int(s.width),
+                      height=int(s.height), hfov_rad=float(s.hfov_rad), near_m=float(s.near_m),
+                      far_m=float(s.far_m), rate_hz=float(rates.get(slot, rate)),
+                      image_noise_mean=float(s.noise.image_mean), image_noise_stddev=float(s.noise.image_stddev),
+                      frame_id=s.frame_id, optical_frame_id=s.optical_frame_id)
+            if slot == "kinect":
+                n = s.noise
+                kw.update(range_min_m=float(s.cloud_min_m), range_max_m=float(s.cloud_max_m),
+                          noise=KinectNoiseConfig(enabled=bool(n.depth_stddev_m > 0 or n.depth_quantization),
+                                                  depth_sigma_m=float(n.depth_stddev_m),
+                                                  quantise=bool(n.depth_quantization),
+                                                  baseline_m=float(n.disparity_baseline_m),
+                                                  disparity_step_px=float(n.disparity_subpixel_px),
+                                                  seed=base.noise.seed))
+            if slot == "stereo":
+                kw.update(baseline_m=float(s.baseline_m), right_optical_frame_id=s.right_optical_frame_id)
+            out[slot] = dataclasses.replace(base, **kw)
+        proj = found.get("projector")
+        if proj is None:
+            out["projector"] = defaults.projector
+        else:
+            out["projector"] = dataclasses.replace(
+                defaults.projector, world_T_link=np.asarray(proj.world_T_sensor, dtype=float),
+                fov_rad=float(proj.hfov_rad), near_m=float(proj.near_m), far_m=float(proj.far_m),
+                enabled=bool(proj.always_on), pattern=proj.texture or defaults.projector.pattern)
+        return cls(**out).with_overrides(overrides)
+
+    @classmethod
     def from_dict(cls, values: Optional[dict]) -> "SensorRigConfig":
-        """Build from nested dicts (e.g. ROS parameters); unknown keys raise SensorError.
+        """The defaults with ``values`` applied (see ``with_overrides``)."""
+        return cls().with_overrides(values)
+
+    def with_overrides(self, values: Optional[dict]) -> "SensorRigConfig":
+        """A copy with nested dict values (e.g. ROS parameters) applied; unknown keys raise SensorError.
 
         A pose may be given as ``world_T_link`` (4x4 nested list) or as ``xyz_m`` plus ``rpy_rad``.
         Example: ``{"kinect": {"rate_hz": 1.0, "noise": {"enabled": True}}, "projector": {"enabled": True}}``.
         """
-        return _from_dict(cls, values or {}, "sensors")
+        values = {} if values is None else values
+        _check_keys(values, _RIG_FIELDS, "sensors")
+        return SensorRigConfig(**{key: _override(getattr(self, key), values.get(key, {}), key)
+                                  for key in _RIG_FIELDS})
 
 
 _RIG_FIELDS = {"camera": CameraConfig, "kinect": KinectConfig, "stereo": StereoConfig, "projector": ProjectorConfig}
 
 
-def _from_dict(cls, values: dict, where: str):
+def _check_keys(values, known, where: str):
+    if not isinstance(values, dict):
+        raise SensorError(f"{where}: need a mapping, got {type(values).__name__}")
+    unknown = sorted(set(values) - set(known))
+    if unknown:
+        raise SensorError(f"{where}: unknown keys {unknown}; known: {sorted(known)}")
+
+
+def _override(config, values: dict, where: str):
+    """dataclasses.replace(config, **values) with nested dataclasses, poses as xyz_m + rpy_rad, and validation."""
+    names = {f.name for f in dataclasses.fields(config)}
     if not isinstance(values, dict):
         raise SensorError(f"{where}: need a mapping, got {type(values).__name__}")
     values = dict(values)
-    names = {f.name for f in dataclasses.fields(cls)}
     if "xyz_m" in values or "rpy_rad" in values:
         if "world_T_link" not in names or "world_T_link" in values:
             raise SensorError(f"{where}: give either world_T_link or xyz_m + rpy_rad")
         values["world_T_link"] = pose_matrix(values.pop("xyz_m", (0, 0, 0)), values.pop("rpy_rad", (0, 0, 0)))
-    unknown = sorted(set(values) - names)
-    if unknown:
-        raise SensorError(f"{where}: unknown keys {unknown}; known: {sorted(names)}")
-    if cls is SensorRigConfig:
-        return cls(**{k: _from_dict(_RIG_FIELDS[k], v, k) if isinstance(v, dict) else v for k, v in values.items()})
+    _check_keys(values, names, where)
+    for key, value in values.items():
+        current = getattr(config, key)
+        if dataclasses.is_dataclass(current) and isinstance(value, dict):
+            values[key] = _override(current, value, f"{where}.{key}")
+        elif isinstance(current, tuple) and isinstance(value, list):
+            values[key] = tuple(value)
     try:
-        return cls(**values)
+        return dataclasses.replace(config, **values)
     except TypeError as exc:
         raise SensorError(f"{where}: {exc}") from exc

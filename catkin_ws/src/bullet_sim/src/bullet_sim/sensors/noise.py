@@ -23,6 +23,14 @@ def quantise_depth(depth_m: np.ndarray, focal_px: float, baseline_m: float, disp
     return out.astype(np.float32)
 
 
+def add_image_noise(rgb: np.ndarray, mean: float, stddev: float, rng: np.random.Generator) -> np.ndarray:
+    """Gazebo-style image noise: add N(mean, stddev^2) per channel on intensities in [0, 1], clip, back to uint8."""
+    if not (np.isfinite(mean) and np.isfinite(stddev) and stddev >= 0):
+        raise SensorError(f"add_image_noise: need finite mean and stddev >= 0, got {mean!r}, {stddev!r}")
+    noisy = np.asarray(rgb, dtype=np.float32) + 255.0 * rng.normal(mean, stddev, size=np.shape(rgb)).astype(np.float32)
+    return np.clip(np.rint(noisy), 0, 255).astype(np.uint8)
+
+
 class KinectNoise:
     """Stateful noise source: the same seed gives the same sequence of noisy frames.
 

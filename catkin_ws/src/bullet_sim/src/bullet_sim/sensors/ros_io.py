@@ -14,7 +14,7 @@ from typing import Callable, Dict, List, Optional
 import numpy as np
 import rospy
 from geometry_msgs.msg import TransformStamped
-from scipy.spatial.transform import Rotation
+from ros_utils import transforms
 from sensor_msgs.msg import CameraInfo, Image, PointCloud2, PointField
 from std_msgs.msg import Header
 
@@ -83,14 +83,7 @@ def pointcloud2_msg(points: np.ndarray, header: Header) -> PointCloud2:
 
 
 def transform_msg(parent_T_child: np.ndarray, parent: str, child: str, stamp_s: float = 0.0) -> TransformStamped:
-    msg = TransformStamped()
-    msg.header = make_header(stamp_s, parent)
-    msg.child_frame_id = child
-    t = msg.transform.translation
-    t.x, t.y, t.z = (float(v) for v in parent_T_child[:3, 3])
-    q = msg.transform.rotation
-    q.x, q.y, q.z, q.w = (float(v) for v in Rotation.from_matrix(parent_T_child[:3, :3]).as_quat())  # x, y, z, w
-    return msg
+    return transforms.to_transform_stamped(parent_T_child, parent, child, rospy.Time.from_sec(float(stamp_s)))
 
 
 def static_transforms(config: SensorRigConfig, world_frame: str = "world") -> List[TransformStamped]:

@@ -10,9 +10,9 @@ from typing import Optional
 import numpy as np
 
 from bullet_sim.sensors.camera import Intrinsics, PinholeCamera
-from bullet_sim.sensors.config import SensorRigConfig
+from bullet_sim.sensors.config import SENSOR_NAMES, SensorRigConfig
 from bullet_sim.sensors.errors import SensorError
-from bullet_sim.sensors.noise import KinectNoise
+from bullet_sim.sensors.noise import KinectNoise, add_image_noise
 from bullet_sim.sensors.projector import Projector
 from bullet_sim.sensors.render import apply_range, depth_to_points, render
 
@@ -84,6 +84,7 @@ class SensorSuite:
         self.stereo_right = PinholeCamera.from_config(c.stereo, c.stereo.left_T_right_link)
         self.kinect_noise = KinectNoise(c.kinect.noise, self.kinect.intrinsics.fx)
         self.projector = Projector(c.projector)
+        self._image_rng = {name: np.random.default_rng(c.sensor(name).image_noise_seed) for name in SENSOR_NAMES}
         self._shadow_key = None
         self._shadow_map = None
 
@@ -107,6 +108,10 @@ class SensorSuite:
         frame = render(self.client_id, camera, with_depth=with_depth or lit)
         if lit:
             frame.rgb = self.projector.illuminate(frame.rgb, frame.depth_m, camera, self._shadow(stamp_s))
+        cfg = self.config.sensor(target)
+        if cfg.image_noise_enabled:
+            frame.rgb = add_image_noise(frame.rgb, cfg.image_noise_mean, cfg.image_noise_stddev,
+                                        self._image_rng[target])
         return frame
 
     # --- sensors ---------------------------------------------------------------------------------------------

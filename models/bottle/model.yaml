@@ -5,9 +5,8 @@ static: false
 frame: z up; origin at the bottom centre
 link: bottle_link
 mass_kg: 0.1
-com_m: [-3.46114839e-18, -1.11825272e-18, 0.0818598297]
-inertia_kgm2: {ixx: 0.000404558906, iyy: 0.000404558906, izz: 0.00013025649, ixy: -7.00959676e-22, ixz: -1.07306288e-20,
-  iyz: -1.35666148e-20}
+com_m: [0.0, 0.0, 0.0818598297]
+inertia_kgm2: {ixx: 0.000404558906, iyy: 0.000404558906, izz: 0.00013025649, ixy: 0.0, ixz: 0.0, iyz: 0.0}
 inertia_source: 'computed: thin-walled shell with base'
 friction: {mu: 3.0, mu2: 1.5, note: pybullet uses mu as lateral_friction (isotropic); mu2 is the spec's second direction}
 symmetry: {type: continuous, axis: z}

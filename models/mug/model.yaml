@@ -5,9 +5,8 @@ static: true
 frame: z up; origin at the bottom centre
 link: mug_link
 mass_kg: 0.255
-com_m: [0.00385972288, 7.99298301e-18, 0.0383038514]
-inertia_kgm2: {ixx: 0.00047311456, iyy: 0.00053096964, izz: 0.000472606329, ixy: 2.75259179e-20, ixz: -1.49564952e-05,
-  iyz: 1.76969399e-19}
+com_m: [0.00385972288, 0.0, 0.0383038514]
+inertia_kgm2: {ixx: 0.00047311456, iyy: 0.00053096964, izz: 0.000472606329, ixy: 0.0, ixz: -1.49564952e-05, iyz: 0.0}
 inertia_source: 'computed: uniform solid cup and handle'
 friction: {mu: 3.0, mu2: 1.5, note: pybullet uses mu as lateral_friction (isotropic); mu2 is the spec's second direction}
 symmetry: {type: none, note: mirror symmetric about the xz plane}

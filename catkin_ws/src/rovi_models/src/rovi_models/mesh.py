@@ -249,7 +249,11 @@ class MassProperties:
         return MassProperties(mass, com, inertia)
 
     def scaled_to(self, mass_kg: float) -> "MassProperties":
-        return MassProperties(mass_kg, self.com_m, self.inertia_kgm2 * (mass_kg / self.mass_kg))
+        """The same shape with mass_kg, with round-off (|value| below 1e-12 of the scale) set to zero."""
+        inertia = self.inertia_kgm2 * (mass_kg / self.mass_kg)
+        inertia = np.where(np.abs(inertia) < 1e-12 * np.abs(np.diag(inertia)).max(), 0.0, inertia)
+        com = np.where(np.abs(self.com_m) < 1e-12, 0.0, self.com_m)
+        return MassProperties(mass_kg, com, inertia)
 
 
 class Solid:

@@ -9,6 +9,6 @@ Library modules never import rospy; the node ``scripts/bullet_sim_node`` and ``b
 """
 from .config import ContactConfig, SimConfig
 from .exceptions import BulletSimError, ControllerError, ModelError
-from .simulator import Simulator
+from .simulator import Simulator, config_dir, load_workcell
 
-__all__ = ["Simulator", "SimConfig", "ContactConfig", "BulletSimError", "ControllerError", "ModelError"]
+__all__ = ["Simulator", "load_workcell", "config_dir", "SimConfig", "ContactConfig", "BulletSimError", "ControllerError", "ModelError"]

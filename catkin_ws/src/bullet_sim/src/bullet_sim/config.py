@@ -10,7 +10,8 @@ GRIPPER_OPEN_Q = {"joint_r": 0.05, "joint_l": 0.05}
 
 _PYBULLET_NAMES = {"lateral_friction": "lateralFriction", "spinning_friction": "spinningFriction",
                    "rolling_friction": "rollingFriction", "contact_stiffness": "contactStiffness",
-                   "contact_damping": "contactDamping", "restitution": "restitution"}
+                   "contact_damping": "contactDamping", "restitution": "restitution",
+                   "friction_anchor": "frictionAnchor"}
 
 
 @dataclass
@@ -26,9 +27,12 @@ class ContactConfig:
     contact_stiffness: Optional[float] = None   # [N/m]
     contact_damping: Optional[float] = None     # [N·s/m]
     restitution: Optional[float] = None
+    friction_anchor: Optional[bool] = None      # pin contact points between steps (less creep under load)
 
     def validate(self):
         for name in _PYBULLET_NAMES:
+            if name == "friction_anchor":
+                continue
             v = getattr(self, name)
             if v is not None and v < 0.0:
                 raise ValueError(f"{name} must be >= 0, got {v}")
@@ -36,7 +40,10 @@ class ContactConfig:
             raise ValueError("contact_stiffness and contact_damping must be given together")
 
     def as_pybullet_kwargs(self):
-        return {pb: float(getattr(self, k)) for k, pb in _PYBULLET_NAMES.items() if getattr(self, k) is not None}
+        out = {pb: float(getattr(self, k)) for k, pb in _PYBULLET_NAMES.items() if getattr(self, k) is not None}
+        if "frictionAnchor" in out:
+            out["frictionAnchor"] = int(out["frictionAnchor"])
+        return out
 
 
 @dataclass
@@ -51,12 +58,16 @@ class SimConfig:
     gui: bool = False
     seed: int = 0
     world: str = ""                  # SDF world path; "" = rovi_models' default workcell world
-    obstacles: bool = True           # load the world's obstacles (coffecan1, mug1, crate1)
+    obstacles: bool = True           # load the world's obstacle_models
+    obstacle_models: list = field(default_factory=lambda: ["coffecan1", "mug1", "crate1"])
     objects: bool = False            # spawn the default graspable objects on the pick pad
     robot_name: str = "ur5"
     robot_base_link: str = "link0"   # the link whose pose is the robot model's pose
     initial_joint_positions: dict = field(default_factory=lambda: {**HOME_Q, **GRIPPER_OPEN_Q})
     solver_iterations: int = 150
+    contact_breaking_threshold_m: float = 0.02   # pairs closer than this keep contact points (pybullet default)
+    allow_sleeping: bool = True      # dynamic models at rest sleep (no collision/solver cost) until touched
+    robot_collision_disabled_links: list = field(default_factory=lambda: ["world", "link0"])  # fixed: no contacts
     default_objects: dict = field(default_factory=lambda: {
         "mug": [0.1, 1.05, 0.75], "milk": [0.3, 1.05, 0.75], "bottle": [0.5, 1.05, 0.75],
         "coffecan": [0.7, 1.05, 0.75]})

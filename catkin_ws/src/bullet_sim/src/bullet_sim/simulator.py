@@ -76,7 +76,8 @@ class Simulator:
         c = self._client
         pybullet.resetSimulation(physicsClientId=c)
         pybullet.setPhysicsEngineParameter(fixedTimeStep=cfg.time_step_s, numSolverIterations=cfg.solver_iterations,
-                                           numSubSteps=0, deterministicOverlappingPairs=1, physicsClientId=c)
+                                           numSubSteps=0, deterministicOverlappingPairs=1,
+                                           contactBreakingThreshold=cfg.contact_breaking_threshold_m, physicsClientId=c)
         pybullet.setGravity(0.0, 0.0, -cfg.gravity_mps2, physicsClientId=c)
         if cfg.gui:
             pybullet.configureDebugVisualizer(pybullet.COV_ENABLE_GUI, 0, physicsClientId=c)
@@ -103,11 +104,15 @@ class Simulator:
 
     # --- loading ----------------------------------------------------------------------------------------------
     def _load_world(self, world):
+        if world.ground_plane:
+            c = self._client
+            shape = pybullet.createCollisionShape(pybullet.GEOM_PLANE, physicsClientId=c)
+            body = pybullet.createMultiBody(0.0, shape, physicsClientId=c)
+            self._register("ground_plane", "ground_plane", body, static=True, initial=np.eye(4))
         for m in world.models:
-            obstacle = bool(getattr(m, "obstacle", False))
-            if obstacle and not self.config.obstacles:
+            if m.name in self.config.obstacle_models and not self.config.obstacles:
                 continue
-            self.spawn_model(m.name, m.type, m.world_T_model, static=getattr(m, "static", None))
+            self.spawn_model(m.name, m.type, m.world_T_model, static=m.static)
         if self.config.objects:
             for model_type, xyz in self.config.default_objects.items():
                 T = np.eye(4)
@@ -138,6 +143,10 @@ class Simulator:
             if link not in model.links:
                 raise BulletSimError(f"robot_links: '{link}' is not a link of the robot")
             self._apply_contact(body, model.links[link], contact)
+        for link in self.config.robot_collision_disabled_links:
+            if link not in model.links:
+                raise BulletSimError(f"robot_collision_disabled_links: '{link}' is not a link of the robot")
+            pybullet.setCollisionFilterGroupMask(body, model.links[link], 0, 0, physicsClientId=self._client)
         self.hardware = RobotHardware(self._client, body)
         self.hardware.reset(self._initial_q())
 
@@ -231,6 +240,9 @@ class Simulator:
             for link in range(-1, pybullet.getNumJoints(body, physicsClientId=self._client)):
                 self._apply_contact(body, link, contact)
         mass = pybullet.getDynamicsInfo(body, -1, physicsClientId=self._client)[0]
+        if self.config.allow_sleeping and not static and mass > 0.0:
+            pybullet.changeDynamics(body, -1, activationState=pybullet.ACTIVATION_STATE_ENABLE_SLEEPING,
+                                    physicsClientId=self._client)
         self._register(name, model_type, body, static=bool(static) or mass == 0.0, initial=T)
         return name
 
@@ -328,3 +340,28 @@ class Simulator:
 
     def __exit__(self, *exc):
         self.close()
+
+
+def config_dir():
+    """bullet_sim's config/ folder (source or install space)."""
+    from pathlib import Path
+    here = Path(__file__).resolve().parents[2] / "config"
+    if (here / "controllers.yaml").is_file():
+        return here
+    import rospkg
+    return Path(rospkg.RosPack().get_path("bullet_sim")) / "config"
+
+
+def load_workcell(physics=None, controllers=None, robot_description=None, world=None):
+    """The standard workcell Simulator: config/physics.yaml (updated by ``physics``), config/controllers.yaml (or
+    ``controllers``), the UR5 + WSG50 from ``ur5_description.urdf_xml()`` (or ``robot_description``), and the
+    default world (or ``world``, see Simulator)."""
+    import yaml
+    data = yaml.safe_load((config_dir() / "physics.yaml").read_text()) or {}
+    data.update(physics or {})
+    if controllers is None:
+        controllers = yaml.safe_load((config_dir() / "controllers.yaml").read_text())
+    if robot_description is None:
+        import ur5_description
+        robot_description = ur5_description.urdf_xml()
+    return Simulator(data, robot_description, controllers, world=world)

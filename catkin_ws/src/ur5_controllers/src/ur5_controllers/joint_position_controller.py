@@ -3,7 +3,9 @@
     τ = M(q) (q̈d + Kd (q̇d − q̇) + Kp (qd − q)) + C(q, q̇) q̇ + g(q)
 
 evaluated as one recursive Newton-Euler call ``dynamics.inverse_dynamics(q, q̇, a)`` with the commanded acceleration
-a = q̈d + Kd ė_v + Kp e (``ur5_dynamics``, gripper payload included). With an exact model the error obeys
+a = q̈d + Kd ė_v + Kp e (``ur5_dynamics``, gripper payload included). The joints' viscous damping D q̇ (URDF
+``<dynamics damping>``, which the simulated joints have) is added when ``damping_compensation`` is on, so the model
+matches the plant; without it a 1 rad/s motion of joints 1-3 (D = 2 N·m·s/rad) lags by several mrad. With an exact model the error obeys
 ë + Kd ė + Kp e = 0 per joint: Kp = 800, Kd = 200 give real poles at −Kd/2 ± sqrt(Kd²/4 − Kp) = −4.10 and
 −195.9 rad/s. Efforts are clamped to the URDF limits and saturation is counted.
 
@@ -37,6 +39,7 @@ class JointPositionControllerConfig:
     kd: float = 200.0                          # [1/s]
     gains: dict = field(default_factory=dict)  # per joint overrides: {joint: {p: .., d: ..}}
     dynamics: str = "ur5_dynamics"             # a module with inverse_dynamics(q, qd, qdd) -> (n,)
+    damping_compensation: bool = True          # add the joints' viscous damping D q̇ (from the URDF) to τ
     state_publish_rate_hz: float = 50.0
     goal_time: float = 0.5                     # [s] allowed past the trajectory end to meet goal tolerances
     stopped_velocity_tolerance: float = 0.05   # [rad/s] at the goal; <= 0 disables
@@ -98,6 +101,7 @@ class JointPositionController(Controller):
             return False, f"cannot import dynamics module '{cfg.dynamics}': {e}"
         self._inverse_dynamics = dyn.inverse_dynamics
         self._effort_limit = self._g.effort_limit.copy()
+        self._damping = self._g.damping.copy() if cfg.damping_compensation else None
         self._q_d = np.zeros(n)
         self._qd_d = np.zeros(n)
         self._qdd_d = np.zeros(n)
@@ -132,9 +136,10 @@ class JointPositionController(Controller):
     def validate_trajectory(self, joint_names, times_s, positions, velocities=(), accelerations=()):
         """Return a JointTrajectory in this controller's joint order, or raise TrajectoryError (with .code)."""
         K = len(times_s)
-        return tj.trajectory_from_points(joint_names, times_s, positions, velocities or [[]] * K,
-                                         accelerations or [[]] * K, self.joint_names, self._g.lower, self._g.upper,
-                                         self._g.velocity_limit)
+        velocities = [[]] * K if velocities is None or len(velocities) == 0 else velocities
+        accelerations = [[]] * K if accelerations is None or len(accelerations) == 0 else accelerations
+        return tj.trajectory_from_points(joint_names, times_s, positions, velocities, accelerations,
+                                         self.joint_names, self._g.lower, self._g.upper, self._g.velocity_limit)
 
     def make_goal(self, trajectory, path_tolerance=None, goal_tolerance=None, goal_velocity_tolerance=None,
                   goal_time_tolerance_s=None, start_time_s=None):
@@ -239,6 +244,8 @@ class JointPositionController(Controller):
         a += self.kd * (self._qd_d - qd)
         a += self._qdd_d
         tau = self._inverse_dynamics(q, qd, a)
+        if self._damping is not None:
+            tau += self._damping * qd
         lim = self._effort_limit
         np.greater(np.abs(tau), lim, out=self.saturated)
         if self.saturated.any():

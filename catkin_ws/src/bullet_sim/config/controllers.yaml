@@ -1,0 +1,31 @@
+# In-loop controllers of the bullet_sim node (~controllers). Each entry is one controller's namespace; `type` picks
+# the class ("<package>/<ClassName>" -> <package>.<class_name>.ClassName). Other keys go to the controller's init.
+ur5_joint_state_controller:
+  type: bullet_sim/JointStateController
+  publish_rate_hz: 100.0                 # /joint_states, in sim time
+ur5_joint_position_controller:
+  type: ur5_controllers/JointPositionController
+  joint_names: [joint1, joint2, joint3, joint4, joint5, joint6]
+  kp: 800.0                              # [1/s^2]; error poles -4.1 and -196 rad/s with kd 200
+  kd: 200.0                              # [1/s]
+  dynamics: ur5_dynamics                 # inverse_dynamics(q, qd, qdd) with the WSG50 payload
+  damping_compensation: true             # add the URDF joint damping D qd to the torque
+  state_publish_rate_hz: 50.0
+  goal_time: 0.5                         # [s] after the end of a trajectory to reach the goal tolerances
+  stopped_velocity_tolerance: 0.05       # [rad/s]
+  constraints:                           # [rad] path (trajectory) and goal tolerances
+    joint1: {trajectory: 0.1, goal: 0.01}
+    joint2: {trajectory: 0.1, goal: 0.01}
+    joint3: {trajectory: 0.1, goal: 0.01}
+    joint4: {trajectory: 0.1, goal: 0.01}
+    joint5: {trajectory: 0.1, goal: 0.01}
+    joint6: {trajectory: 0.1, goal: 0.01}
+wsg50_joint_effort_controller:
+  type: wsg50/JointEffortController
+  joint_names: [joint_r, joint_l]
+  grasp_effort_n: -10.0                  # spec 3.4 (N: the jaws are prismatic)
+  release_effort_n: 10.0
+  initial_effort_n: 10.0                 # start open (pushing against the open stop)
+  effort_rate_max_n_per_s: 50.0          # a full -10 <-> +10 swing takes 0.4 s
+  symmetry_stiffness_n_per_m: 20000.0    # jaw centring coupling (see wsg50/joint_effort_controller.py):
+  symmetry_damping_n_s_per_m: 100.0      #   a 5 N sideways load shifts the jaw pair by 0.25 mm

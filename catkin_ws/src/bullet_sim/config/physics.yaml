@@ -1,0 +1,30 @@
+# Physics and grasp-contact parameters of bullet_sim (~physics; SimConfig keys).
+#
+# Grasp physics (issue item 4), tuned with test/test_grasp.py: the WSG50 closes on the 1.011 kg milk with 10 N per
+# jaw, lifts it 0.3 m and swings it at 1 m/s TCP speed (5 m/s^2 tangential, 2 m/s^2 centripetal); the carton must
+# move <= 2 mm relative to the TCP. What mattered, measured on that test:
+#   - friction: pybullet multiplies the two bodies' coefficients. Pad 1.5 x carton 1.0 = 1.5 (rubber on cardboard)
+#     gives a 30 N friction limit for the 10 N + 10 N squeeze against 9.9 N weight plus ~5 N inertial load.
+#     With pybullet's default 0.5 x 0.5 the carton drops at once.
+#   - friction anchors (frictionAnchor) on the pads and the objects: without them the box-box contact points
+#     creep under a steady tangential load and the carton rotated about the jaw axis and fell (43 mm) at mu 1.5;
+#     with them the slip during the whole carry stays below 0.1 mm.
+#   - spinning friction: not needed (and 0.005 m made the creep worse without anchors): the 53 x 19 mm pad face
+#     gives four contact points whose lateral friction resists torques about the jaw axis.
+#   - contact stiffness/damping: a soft contact (3e4 N/m, 300 N s/m) behaved like the default rigid contact with
+#     ERP correction; the rigid default is kept, so the pads do not visibly sink into objects.
+#   - the jaw centring coupling of the effort controller (controllers.yaml): at 2000 N/m the jaw pair shifted
+#     1.5 mm under the sideways inertial load; 20000 N/m keeps it at 0.2 mm.
+time_step_s: 0.001
+solver_iterations: 150
+robot_links:
+  wsg50_tip_l: {lateral_friction: 1.5, friction_anchor: true}
+  wsg50_tip_r: {lateral_friction: 1.5, friction_anchor: true}
+  wsg50_finger_l: {lateral_friction: 1.0}
+  wsg50_finger_r: {lateral_friction: 1.0}
+model_contacts:
+  milk: {lateral_friction: 1.0, friction_anchor: true}
+  bottle: {lateral_friction: 1.0, friction_anchor: true}
+  mug: {lateral_friction: 1.0, friction_anchor: true}
+  coffecan: {lateral_friction: 1.0, friction_anchor: true}
+  table: {lateral_friction: 1.0}

@@ -423,3 +423,42 @@ def test_config_from_the_rovi_models_world_file():
     np.testing.assert_allclose(PinholeCamera.from_config(cfg.kinect).optical_axis_world, (0, -0.771, -0.637),
                                atol=1e-3)
     np.testing.assert_allclose(Projector(cfg.projector).camera.optical_axis_world, (0, 0, -1), atol=1e-3)
+
+
+def test_noiseless_kinect_cloud_of_the_milk_model_within_1mm(client):
+    """The same acceptance check on the real workcell: rovi_models' table, obstacles and gable-top milk carton."""
+    rovi_models = pytest.importorskip("rovi_models")
+    try:
+        world = rovi_models.load_world()
+        milk_urdf = rovi_models.model_urdf("milk")
+    except Exception as exc:
+        pytest.skip(f"rovi_models world or milk model not available: {exc}")
+    for m in world.models:
+        T = m.world_T_model
+        pybullet.loadURDF(str(rovi_models.model_urdf(m.type)), T[:3, 3].tolist(),
+                          Rotation.from_matrix(T[:3, :3]).as_quat().tolist(), useFixedBase=True,
+                          physicsClientId=client)
+    xy, yaw = (0.4, 1.0), 0.3
+    pybullet.loadURDF(str(milk_urdf), [xy[0], xy[1], scene.PAD_TOP_Z_M], pybullet.getQuaternionFromEuler([0, 0, yaw]),
+                      useFixedBase=True, physicsClientId=client)
+    suite = SensorSuite(client, SensorRigConfig.from_world(world))
+    frame = suite.render_kinect()
+    valid = np.isfinite(frame.depth_m)
+    world_pts = transform_points(suite.kinect.world_T_optical, frame.points_optical[valid].astype(np.float64))
+    near = np.linalg.norm(world_pts[:, :2] - xy, axis=1) < 0.1
+    carton = world_pts[near & (world_pts[:, 2] > scene.PAD_TOP_Z_M + 0.002)]
+    assert len(carton) > 3000
+    c, s = math.cos(yaw), math.sin(yaw)
+    d = carton - (xy[0], xy[1], scene.PAD_TOP_Z_M)
+    local = np.stack([c * d[:, 0] + s * d[:, 1], -s * d[:, 0] + c * d[:, 1], d[:, 2]], axis=1)
+    # The carton is convex: 71 x 71 mm walls to z 0.1895, a gable ridge along y at z 0.2205. On its surface the
+    # largest signed plane distance over its faces is zero.
+    half, body, ridge = 0.0355, 0.1895, 0.2205
+    gable = np.array([ridge - body, 0.0, half])
+    gable /= np.linalg.norm(gable)
+    planes = [((1, 0, 0), half), ((-1, 0, 0), half), ((0, 1, 0), half), ((0, -1, 0), half), ((0, 0, -1), 0.0),
+              (tuple(gable), gable[2] * ridge), ((-gable[0], 0.0, gable[2]), gable[2] * ridge)]
+    dist = np.max([local @ np.array(n) - off for n, off in planes], axis=0)
+    assert np.abs(dist).max() < 1e-3
+    on_gable = local[:, 2] > body + 0.002
+    assert on_gable.sum() > 100  # the Kinect sees the gable faces too

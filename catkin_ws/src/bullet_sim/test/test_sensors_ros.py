@@ -126,11 +126,19 @@ def test_static_tf_chain():
 def test_rig_renders_nothing_without_subscribers_and_is_cheap(client):
     rig, pubs, tf = make_rig(client)
     assert len(tf.sent) == 10
+    calls = {"n": 0}
+    for pub in pubs.values():
+        def count(pub=pub):
+            calls["n"] += 1
+            return 0
+        pub.get_num_connections = count
     t0 = time.perf_counter()
-    for i in range(2000):
+    for i in range(2000):  # 2 s of sim time at 1 kHz
         assert rig.update(i * 1e-3) == []
-    assert time.perf_counter() - t0 < 0.5
+    assert time.perf_counter() - t0 < 0.2
     assert all(not p.sent for p in pubs.values())
+    # Connections are counted once per rate slot (camera 60, kinect 10, stereo 60 slots), not every step.
+    assert calls["n"] == 60 * 2 + 10 * 5 + 60 * 4
 
 
 def test_rig_rates_in_sim_time_and_cloud_only_when_watched(client):

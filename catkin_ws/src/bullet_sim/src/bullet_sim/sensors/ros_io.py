@@ -110,7 +110,8 @@ class SensorRig:
     """Publishes the workcell sensors on demand, in sim time.
 
     ``update(sim_time_s)`` (every physics step) renders a sensor only when its rate slot is due *and* one of its
-    topics has a subscriber; ``capture(name)`` renders and publishes at once. The rig never steps physics.
+    topics has a subscriber (a new subscriber is served from the next slot); ``capture(name)`` renders and
+    publishes at once. The rig never steps physics.
 
     ``publisher_factory(topic, msg_class, queue_size=...)`` defaults to rospy.Publisher and ``tf_broadcaster`` to a
     tf2_ros.StaticTransformBroadcaster; tests inject fakes. If the node already owns a static broadcaster, pass
@@ -147,9 +148,12 @@ class SensorRig:
         rendered = []
         for name in SENSOR_NAMES:
             schedule = self._schedules[name]
-            if schedule.due(self.sim_time_s) and self._connections(name) > 0:
+            if not schedule.due(self.sim_time_s):
+                continue
+            # The slot is used up either way: connections are counted once per slot, not once per physics step.
+            schedule.mark(self.sim_time_s)
+            if self._connections(name) > 0:
                 self._render[name](self.sim_time_s, full=False)
-                schedule.mark(self.sim_time_s)
                 rendered.append(name)
         return rendered
 

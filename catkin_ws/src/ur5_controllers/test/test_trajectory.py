@@ -1,0 +1,72 @@
+"""Trajectory segment maths and validation (ur5_controllers.trajectory)."""
+import numpy as np
+import pytest
+
+from ur5_controllers import trajectory as tj
+
+NAMES = ["a", "b"]
+LO, HI, VMAX = np.full(2, -3.0), np.full(2, 3.0), np.full(2, 2.0)
+
+
+def sample_all(traj, ts):
+    p, v, a = np.zeros(2), np.zeros(2), np.zeros(2)
+    out = []
+    for t in ts:
+        traj.sample(t, p, v, a)
+        out.append((p.copy(), v.copy(), a.copy()))
+    return out
+
+
+def test_quintic_meets_its_boundary_conditions():
+    rng = np.random.default_rng(4)
+    p0, v0, a0, p1, v1, a1 = rng.normal(size=(6, 3))
+    T = 0.7
+    c = tj.quintic_coefficients(T, p0, v0, a0, p1, v1, a1)
+    k = np.arange(6)
+    pos = (c * T ** k[:, None]).sum(0)
+    vel = (c[1:] * (k[1:] * T ** (k[1:] - 1))[:, None]).sum(0)
+    acc = (c[2:] * (k[2:] * (k[2:] - 1) * T ** (k[2:] - 2))[:, None]).sum(0)
+    np.testing.assert_allclose([pos, vel, acc], [p1, v1, a1], atol=1e-12)
+
+
+def test_interpolation_order_follows_what_the_points_give():
+    # positions only: linear between points (constant velocity)
+    traj = tj.trajectory_from_points(NAMES, [0.0, 1.0], [[0, 0], [1, 2]], [[], []], [[], []], NAMES, LO, HI, VMAX)
+    traj.build(np.zeros(2), np.zeros(2), np.zeros(2))
+    (p, v, a), = sample_all(traj, [0.25])
+    np.testing.assert_allclose(p, [0.25, 0.5])
+    np.testing.assert_allclose(v, [1.0, 2.0])
+    # with velocities: cubic through the given velocities; continuous at the knot
+    traj = tj.trajectory_from_points(NAMES, [1.0, 2.0], [[1, 1], [2, 0]], [[0.5, 0], [0, 0]], [[], []],
+                                     NAMES, LO, HI, VMAX).build(np.zeros(2), np.zeros(2), np.zeros(2))
+    before, after = sample_all(traj, [1.0 - 1e-9, 1.0 + 1e-9])
+    np.testing.assert_allclose(before[0], after[0], atol=1e-8)
+    np.testing.assert_allclose(before[1], [0.5, 0.0], atol=1e-6)
+    # past the end: the last point, at rest; reports the end
+    p, v, a = np.zeros(2), np.zeros(2), np.zeros(2)
+    assert traj.sample(5.0, p, v, a)
+    np.testing.assert_allclose([p, v, a], [[2, 0], [0, 0], [0, 0]])
+
+
+def test_starts_from_the_current_state():
+    traj = tj.trajectory_from_points(NAMES, [1.0], [[1, 1]], [[]], [[]], NAMES, LO, HI, VMAX)
+    traj.build(np.array([0.2, -0.2]), np.array([0.3, 0.0]), np.zeros(2))
+    (p, v, _), = sample_all(traj, [0.0])
+    np.testing.assert_allclose(p, [0.2, -0.2])
+    np.testing.assert_allclose(v, [0.3, 0.0])
+
+
+@pytest.mark.parametrize("names,times,pos,vel,code", [
+    (["a", "c"], [1.0], [[0, 0]], [[]], tj.INVALID_JOINTS),
+    (["a", "a"], [1.0], [[0, 0]], [[]], tj.INVALID_JOINTS),
+    (NAMES, [], [], [], tj.INVALID_GOAL),
+    (NAMES, [1.0, 0.5], [[0, 0], [0, 0]], [[], []], tj.INVALID_GOAL),
+    (NAMES, [1.0], [[0, 0, 0]], [[]], tj.INVALID_GOAL),
+    (NAMES, [1.0], [[np.nan, 0]], [[]], tj.INVALID_GOAL),
+    (NAMES, [1.0], [[3.5, 0]], [[]], tj.INVALID_GOAL),
+    (NAMES, [1.0], [[0, 0]], [[2.5, 0]], tj.INVALID_GOAL),
+])
+def test_invalid_trajectories(names, times, pos, vel, code):
+    with pytest.raises(tj.TrajectoryError) as e:
+        tj.trajectory_from_points(names, times, pos, vel, [[]] * len(times), NAMES, LO, HI, VMAX)
+    assert e.value.code == code and str(e.value)

@@ -1,0 +1,72 @@
+// UR5 rigid-body dynamics on KDL, built from a URDF: mass matrix, Coriolis matrix, gravity, inverse dynamics,
+// Jacobian and chain forward kinematics, with everything attached beyond the arm (the WSG50 gripper, its fingers at
+// given positions) lumped into the last arm link as a rigid payload.
+//
+// Conventions: base frame = the chain root (link0), joint order = chain order (joint1..joint6), SI units,
+// KDL's twist/wrench ordering (linear first) for Jacobian rows.
+// The Coriolis matrix C(q, qd) is the Christoffel-consistent factorisation (Mdot - 2C skew-symmetric) computed
+// exactly from the spatial link velocities and inertias (Echeandia and Wensing 2021), not by finite differences.
+// Solvers keep work buffers, so one Dynamics object must not be used from two threads at once.
+// KDL stays out of this header (pimpl): users need Eigen only.
+#pragma once
+
+#include <map>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+#include "ur5_dynamics/ur5_kinematics.hpp"
+
+namespace ur5 {
+
+struct DynamicsOptions {
+  std::string root_link = "link0";    ///< base frame of the chain
+  std::string flange_link = "ee";     ///< end of the chain (fixed to the last moving link)
+  /// Positions of the movable joints beyond the arm (payload), e.g. {"joint_r", 0.025}; every one must be given.
+  std::map<std::string, double> payload_joint_positions;
+  Eigen::Vector3d gravity{0.0, 0.0, -9.80665};  ///< m/s^2 in the root frame
+};
+
+/// The lumped payload: what hangs beyond the last moving joint, in that link's frame.
+struct Payload {
+  double mass_kg = 0.0;
+  Eigen::Vector3d com_m = Eigen::Vector3d::Zero();       ///< centre of mass in the last arm link's frame
+  Eigen::Matrix3d inertia_com = Eigen::Matrix3d::Zero();  ///< rotational inertia about the COM, same axes
+  std::vector<std::string> links;                         ///< the lumped links
+};
+
+class Dynamics {
+ public:
+  /// Parses the URDF (throws std::invalid_argument if it cannot be parsed, the chain is missing, it does not have
+  /// 6 joints, or a payload joint position is missing).
+  explicit Dynamics(const std::string& urdf_xml, const DynamicsOptions& options = DynamicsOptions());
+  ~Dynamics();
+  Dynamics(Dynamics&&) noexcept;
+  Dynamics& operator=(Dynamics&&) noexcept;
+
+  Matrix6d mass(const Vector6d& q);                           ///< M(q), KDL ChainDynParam
+  Matrix6d coriolis(const Vector6d& q, const Vector6d& qd);  ///< C(q, qd): C qd = Coriolis/centrifugal torque
+  Vector6d coriolis_torque(const Vector6d& q, const Vector6d& qd);  ///< C qd, KDL ChainDynParam
+  Vector6d gravity(const Vector6d& q);                        ///< g(q), KDL ChainDynParam
+  /// tau = M qdd + C qd + g, KDL recursive Newton-Euler
+  Vector6d inverse_dynamics(const Vector6d& q, const Vector6d& qd, const Vector6d& qdd);
+  /// M, C and g in one spatial-algebra pass (the same numbers as mass/coriolis/gravity, faster together)
+  void mass_coriolis_gravity(const Vector6d& q, const Vector6d& qd, Matrix6d& M, Matrix6d& C, Vector6d& g);
+  Matrix6d jacobian(const Vector6d& q);             ///< of the flange origin, base coordinates, rows (v, w)
+  Eigen::Isometry3d fwd_kin(const Vector6d& q);     ///< root_T_flange through the KDL chain
+
+  const Payload& payload() const { return payload_; }
+  const std::vector<std::string>& joint_names() const { return joint_names_; }
+  const Eigen::Vector3d& gravity_vector() const { return gravity_; }
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+  Payload payload_;
+  std::vector<std::string> joint_names_;
+  Eigen::Vector3d gravity_;
+};
+
+}  // namespace ur5

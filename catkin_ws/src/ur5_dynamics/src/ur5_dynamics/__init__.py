@@ -1,0 +1,82 @@
+"""UR5 kinematics and dynamics (C++ core in ur5_dynamics._core).
+
+All arrays are float64 numpy; the base frame is link0; joint order joint1..joint6; SI units.
+
+Kinematics (closed form, from the report's DH table):
+  fwd_kin(q) -> (4, 4) base_T_ee;  fwd_kin_tcp(q, ee_T_tcp=None) -> (4, 4) base_T_tcp;  fwd_kin_batch(Q) -> (N, 4, 4)
+  inv_kin(base_T_ee) -> (k, 6), every solution within the joint limits, k = 0 when unreachable;
+  inv_kin(base_T_ee, q0) -> (6,) the solution nearest q0 (L2), or an empty (0,) array when unreachable;
+  inv_kin_tcp(base_T_tcp, q0=None, ee_T_tcp=None) likewise; inv_kin_batch(Ts) -> (solutions (N, 8, 6), counts (N,))
+  jacobian(q) -> (6, 6) of the flange origin, base coordinates, rows (v, w).
+Dynamics (KDL, the WSG50 gripper with its fingers at NOMINAL_FINGER_Q_M lumped into link6 as a payload, gravity
+GRAVITY in the base frame):
+  mass(q) -> M (6, 6); coriolis(q, qd) -> C (6, 6) with C @ qd the Coriolis/centrifugal torque and Mdot - 2C
+  skew-symmetric; gravity(q) -> g (6,); inverse_dynamics(q, qd, qdd) -> M qdd + C qd + g (6,), by RNE;
+  mass_coriolis_gravity(q, qd) -> (M, C, g) in one pass; batch forms mass_batch, gravity_batch, jacobian_batch.
+Bad input (wrong length, NaN, a non-rigid transform) raises ValueError saying what is wrong.
+For another URDF, payload or gravity build your own ``Dynamics(urdf_xml, payload_joint_positions, gravity)``.
+"""
+from __future__ import annotations
+
+from typing import Optional
+
+import numpy as np
+
+import ur5_description
+import wsg50
+from ur5_dynamics._core import (DH, Dynamics, Payload, fwd_kin, fwd_kin_batch,  # noqa: F401 (re-exported)
+                                inv_kin, inv_kin_batch)
+from ur5_dynamics import _core
+
+__all__ = ["JOINT_NAMES", "HOME_Q", "Q_MIN", "Q_MAX", "QD_MAX", "TAU_MAX", "EE_T_TCP", "GRAVITY", "DH",
+           "NOMINAL_FINGER_Q_M", "Dynamics", "Payload", "default_dynamics", "fwd_kin", "fwd_kin_tcp",
+           "fwd_kin_batch", "inv_kin", "inv_kin_tcp", "inv_kin_batch", "jacobian", "mass", "coriolis", "gravity",
+           "inverse_dynamics", "mass_coriolis_gravity", "mass_batch", "gravity_batch", "jacobian_batch"]
+
+
+def _constant(values) -> np.ndarray:
+    array = np.array(values, dtype=np.float64)
+    array.setflags(write=False)
+    return array
+
+
+JOINT_NAMES = ur5_description.ARM_JOINT_NAMES
+HOME_Q = _constant(_core.HOME_Q)
+Q_MIN = _constant(_core.Q_MIN)
+Q_MAX = _constant(_core.Q_MAX)
+QD_MAX = _constant(_core.QD_MAX)
+TAU_MAX = _constant(_core.TAU_MAX)
+EE_T_TCP = wsg50.EE_T_TCP
+GRAVITY = _constant([0.0, 0.0, -9.80665])
+#: finger joint positions at which the gripper is lumped into the arm's last link (half open; jaw gap 52 mm)
+NOMINAL_FINGER_Q_M = {name: 0.5 * wsg50.STROKE_M for name in wsg50.FINGER_JOINT_NAMES}
+
+
+def default_dynamics() -> Dynamics:
+    """A new Dynamics object for the committed URDF (UR5 + WSG50, fingers at NOMINAL_FINGER_Q_M, GRAVITY)."""
+    return Dynamics(ur5_description.URDF_PATH.read_text(encoding="utf-8"),
+                    payload_joint_positions=NOMINAL_FINGER_Q_M, gravity=GRAVITY)
+
+
+def fwd_kin_tcp(q, ee_T_tcp: Optional[np.ndarray] = None) -> np.ndarray:
+    """base_T_tcp (4, 4) = fwd_kin(q) @ ee_T_tcp (default EE_T_TCP, the WSG50's)."""
+    return _core.fwd_kin_tcp(q, EE_T_TCP if ee_T_tcp is None else ee_T_tcp)
+
+
+def inv_kin_tcp(base_T_tcp, q0=None, ee_T_tcp: Optional[np.ndarray] = None) -> np.ndarray:
+    """inv_kin(base_T_tcp @ inv(ee_T_tcp), q0): all solutions (k, 6), or the one nearest q0 (6,) / empty (0,)."""
+    return _core.inv_kin_tcp(base_T_tcp, q0, EE_T_TCP if ee_T_tcp is None else ee_T_tcp)
+
+
+# The module-level dynamics functions are bound methods of one model, built at import; it is not thread-safe
+# (KDL work buffers), which is fine under the GIL since its methods never release it.
+_DYNAMICS = default_dynamics()
+mass = _DYNAMICS.mass
+coriolis = _DYNAMICS.coriolis
+gravity = _DYNAMICS.gravity
+inverse_dynamics = _DYNAMICS.inverse_dynamics
+mass_coriolis_gravity = _DYNAMICS.mass_coriolis_gravity
+jacobian = _DYNAMICS.jacobian
+mass_batch = _DYNAMICS.mass_batch
+gravity_batch = _DYNAMICS.gravity_batch
+jacobian_batch = _DYNAMICS.jacobian_batch

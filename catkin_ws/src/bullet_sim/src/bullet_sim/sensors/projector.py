@@ -60,6 +60,8 @@ def write_pattern_png(config: ProjectorConfig, path: str) -> None:
 class Projector:
     """A texture projector at ``config.world_T_link`` (link x = projection axis), switched with ``enabled``."""
 
+    CLIP_TOLERANCE_M = 1e-4
+
     def __init__(self, config: ProjectorConfig):
         if not isinstance(config, ProjectorConfig):
             raise SensorError(f"Projector: need a ProjectorConfig, got {type(config).__name__}")
@@ -102,7 +104,10 @@ class Projector:
         z = q[:, 2]
         pk = self.camera.intrinsics
         with np.errstate(invalid="ignore", divide="ignore"):
-            ok = np.isfinite(z) & (z >= self.config.near_m) & (z <= self.config.far_m)
+            # A surface exactly at a clip plane (the floor lies 1.5 m = far below the projector) must not flicker
+            # with float32 rounding, so the clip range is widened by CLIP_TOLERANCE_M.
+            ok = (np.isfinite(z) & (z >= self.config.near_m - self.CLIP_TOLERANCE_M)
+                  & (z <= self.config.far_m + self.CLIP_TOLERANCE_M))
             iu = np.rint(pk.fx * q[:, 0] / z + pk.cx)
             iv = np.rint(pk.fy * q[:, 1] / z + pk.cy)
         ok &= (iu >= 0) & (iu < pk.width) & (iv >= 0) & (iv < pk.height)

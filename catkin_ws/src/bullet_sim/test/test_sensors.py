@@ -80,6 +80,21 @@ def test_top_camera_looks_down_with_image_right_world_minus_x():
     assert 0.95 * k.height / k.fy == pytest.approx(0.975, abs=0.005)
 
 
+@pytest.mark.parametrize("name", ["camera", "kinect", "stereo"])
+def test_projection_matrix_is_pybullets_vfov_frustum_plus_the_pixel_offsets(name):
+    cfg = SensorRigConfig().sensor(name)
+    cam = PinholeCamera.from_config(cfg)
+    k = cam.intrinsics
+    ours = np.array(cam.projection_matrix_gl()).reshape(4, 4).T  # column-major -> row-major
+    theirs = np.array(pybullet.computeProjectionMatrixFOV(math.degrees(k.vfov_rad), k.width / k.height,
+                                                          cfg.near_m, cfg.far_m)).reshape(4, 4).T
+    mask = np.ones((4, 4), bool)
+    mask[0, 2] = mask[1, 2] = False
+    np.testing.assert_allclose(ours[mask], theirs[mask], rtol=1e-6, atol=1e-9)
+    # The only difference: the principal point ((w - 1) / 2, (h - 1) / 2) and TinyRenderer's row offset.
+    assert ours[0, 2] == pytest.approx(1.0 / k.width) and ours[1, 2] == pytest.approx(1.0 / k.height)
+
+
 def test_project_inverts_backprojection():
     cam = PinholeCamera.from_config(KinectConfig())
     rng = np.random.default_rng(3)

@@ -205,18 +205,30 @@ def _experiment_waypoints(ur5, pick_x_base):
     return np.array(out)
 
 
+# The UR5 cannot put its wrist axis (flange minus d6 = 0.0823 m along the approach axis, flange +y) nearer than
+# d4 = 0.10915 m to the base z axis. Pick 0's path from the fork to the pre-pick pose passes 0.088 m from it.
+D4_M, D6_M = 0.10915, 0.0823
+
+
 @pytest.mark.parametrize("pick_x_base", [-0.25, 0.0, 0.25])
 def test_ur5_dynamics_round_trip(pick_x_base):
     ur5 = _ur5_dynamics()
     W = _experiment_waypoints(ur5, pick_x_base)
     for traj in (rp.traj_lin(W, 0.1, 0.1), rp.traj_par(W, 0.1, 0.1, 0.05)):
         result = rp.to_joint_trajectory(traj, 0.01, ur5.HOME_Q)
-        reachable = np.all(np.isfinite(result.q_rad), axis=1)
-        assert reachable.any()
         _, poses = traj.sample(0.01)
+        reachable = np.all(np.isfinite(result.q_rad), axis=1)
         np.testing.assert_allclose(ur5.fwd_kin_batch(result.q_rad[reachable]), poses[reachable], atol=1e-6)
-        assert result.ok, result.message
-        assert result.start_jump_rad < 1e-3
+        assert result.start_jump_rad < 1e-3  # row 0 is FK(HOME_Q)
+        wrist = poses[:, :3, 3] - D6_M * poses[:, :3, 1]
+        inside = np.hypot(wrist[:, 0], wrist[:, 1]) < D4_M - 1e-4
+        outside = np.hypot(wrist[:, 0], wrist[:, 1]) > D4_M + 1e-4
+        assert np.all(~reachable[inside]) and np.all(reachable[outside])
+        if pick_x_base == -0.25:
+            assert result.status == rp.ConversionStatus.UNREACHABLE and inside.sum() > 100
+        else:
+            assert result.ok, result.message
+            assert result.max_qd_ratio < 1.0
 
 
 def test_nearest_rule_on_synthetic_solution_sets():

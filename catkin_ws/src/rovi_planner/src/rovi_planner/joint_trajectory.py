@@ -37,7 +37,7 @@ class JointTrajectoryResult:
     """A joint trajectory sampled on the Cartesian trajectory's grid, with its checks.
 
     Arrays are float64: times_s (M,), q_rad (M, 6) with NaN rows at unreachable samples, qd_rad_s and qdd_rad_s2
-    (M, 6) from finite differences. violation_* describe the first sample (in time) where some joint exceeds its
+    (M, 6) from finite differences; max_abs_qd_rad_s is over the samples where qd is defined. violation_* describe the first sample (in time) where some joint exceeds its
     velocity limit; unreachable_indices lists every sample without an IK solution.
     """
 
@@ -153,7 +153,8 @@ def to_joint_trajectory(traj, dt, q0, ee_T_tcp=None, *, qd_limit_rad_s=None, kin
     else:
         qd = np.zeros_like(q)
         qdd = np.zeros_like(q)
-    max_abs_qd = np.abs(qd).max(axis=0)
+    defined = np.all(np.isfinite(qd), axis=1)  # qd is NaN next to unreachable samples
+    max_abs_qd = np.abs(qd[defined]).max(axis=0) if defined.any() else np.full(NUM_JOINTS, np.nan)
     fields = dict(
         times_s=times, q_rad=q, qd_rad_s=qd, qdd_rad_s2=qdd, qd_limit_rad_s=qd_limit,
         max_abs_qd_rad_s=max_abs_qd, unreachable_indices=unreachable,

@@ -281,10 +281,21 @@ def run(config: PlanningInterpolationConfig, out_dir, seed: int, *, with_plots: 
         "sim_execution": {"status": "not_run", "reason": "executing the joint trajectories in bullet_sim (tracking "
                                                          "error) is not implemented in this experiment yet"},
     }
-    (out / "summary.json").write_text(json.dumps(summary, indent=2))
+    (out / "summary.json").write_text(json.dumps(_finite_or_none(summary), indent=2, allow_nan=False))
     if with_plots:
         write_plots(out, config, waypoints, trajectories, joint_results, timing_rows)
     return summary
+
+
+def _finite_or_none(value):
+    """NaN and infinities become None (JSON null), recursively."""
+    if isinstance(value, float) and not np.isfinite(value):
+        return None
+    if isinstance(value, dict):
+        return {k: _finite_or_none(v) for k, v in value.items()}
+    if isinstance(value, (list, tuple)):
+        return [_finite_or_none(v) for v in value]
+    return value
 
 
 def _convert_to_joints(rp, traj, config, kinematics, kin_error, joint_rows, pick, start, method):
@@ -369,8 +380,13 @@ def write_plots(out: Path, config, waypoints, trajectories, joint_results, timin
                         ax.plot(result.times_s, result.qd_rad_s[:, j], lw=1, label=f"joint {j + 1}")
                     ax.axhline(result.qd_limit_rad_s[0], color="r", ls="--", lw=1, label="limit")
                     ax.axhline(-result.qd_limit_rad_s[0], color="r", ls="--", lw=1)
-                    ax.set_title(f"pick {pick}, {labels[method]}: {result.status.name}, "
-                                 f"max |qd| {np.nanmax(result.max_abs_qd_rad_s):.2f} rad/s")
+                    title = f"pick {pick}, {labels[method]}: {result.status.name}"
+                    if np.any(np.isfinite(result.max_abs_qd_rad_s)):
+                        title += f", max |qd| {np.nanmax(result.max_abs_qd_rad_s):.2f} rad/s"
+                    for i in result.unreachable_indices:
+                        ax.axvspan(result.times_s[i] - 0.5 * config.joint_dt_s, result.times_s[i] + 0.5 * config.joint_dt_s,
+                                   color="r", alpha=0.15, lw=0)
+                    ax.set_title(title, fontsize=9)
                     ax.set_xlabel("t [s]"), ax.set_ylabel("qd [rad/s]"), ax.grid(alpha=0.3)
             axes[0][0].legend(fontsize=7, ncol=4)
             fig.tight_layout()
@@ -396,7 +412,8 @@ def _print_table(summary, stream=sys.stdout):
           f"{'length':>7} {'spec':>6} {'plan ms (median)':>16} {'joints':>21} {'max|qd|':>8}", file=stream)
     for r in summary["results"]:
         joint = r["joint"]
-        qd = f"{max(joint['max_abs_qd_rad_s']):.3f}" if "max_abs_qd_rad_s" in joint else "-"
+        qd_values = [v for v in joint.get("max_abs_qd_rad_s") or [] if v is not None and np.isfinite(v)]
+        qd = f"{max(qd_values):.3f}" if qd_values else "-"
         print(f"{r['pick_index']:>4} {r['pick_x_m']:>5.2f} {r['start']:>8} {r['method']:>4} {r['duration_s']:>9.3f} "
               f"{r['table3_duration_s']:>8.2f} {100 * r['duration_rel_error']:>6.2f}% {r['path_length_kdl_m']:>7.3f} "
               f"{r['spec_path_length_m']:>6.3f} {r['planning_time_ms']['median']:>16.4f} {joint['status']:>21} {qd:>8}",

@@ -7,6 +7,14 @@
   <license>BSD-3-Clause</license>
   <buildtool_depend>catkin</buildtool_depend>
   <exec_depend>rospy</exec_depend>
+  <exec_depend>actionlib</exec_depend>
+  <exec_depend>geometry_msgs</exec_depend>
+  <exec_depend>rosgraph_msgs</exec_depend>
+  <exec_depend>sensor_msgs</exec_depend>
+  <exec_depend>std_msgs</exec_depend>
+  <exec_depend>std_srvs</exec_depend>
+  <exec_depend>trajectory_msgs</exec_depend>
+  <exec_depend>tf2_ros</exec_depend>
   <exec_depend>rovi_msgs</exec_depend>
   <exec_depend>rovi_models</exec_depend>
   <exec_depend>ur5_description</exec_depend>
@@ -14,7 +22,11 @@
   <exec_depend>ur5_controllers</exec_depend>
   <exec_depend>wsg50</exec_depend>
   <exec_depend>ros_utils</exec_depend>
-  <exec_depend>sensor_msgs</exec_depend>
-  <exec_depend>rosgraph_msgs</exec_depend>
   <exec_depend>robot_state_publisher</exec_depend>
+  <exec_depend>python3-numpy</exec_depend>
+  <exec_depend>python3-scipy</exec_depend>
+  <exec_depend>python3-yaml</exec_depend>
+  <exec_depend>python3-rospkg</exec_depend>
+  <test_depend>rostest</test_depend>
+  <test_depend>python3-pytest</test_depend>
 </package>

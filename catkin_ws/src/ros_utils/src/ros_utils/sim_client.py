@@ -1,0 +1,277 @@
+"""Python client of the bullet_sim node: the original's ``gazebo.h``, ``ur5.h`` and ``wsg50.h`` (needs rospy).
+
+    sim = Sim()                        # services under /bullet_sim
+    world_T_milk = sim.get_pose("milk1")
+    sim.set_pose("milk1", world_T_milk @ tf.translation(0.01))
+    img = sim.camera().get_img()       # (480, 640, 3) uint8, freshly rendered
+    cloud = sim.kinect().get_cloud()   # (N, 3) in kinect_optical_frame
+    Ur5().command_setpoint(q, block=True);  Wsg50().grasp(block=True)
+
+Poses are 4x4 ``world_T_model`` numpy arrays. Failures raise :class:`SimClientError` with the node's message.
+"""
+import threading
+import time
+
+import numpy as np
+import rospy
+from sensor_msgs.msg import Image, JointState, PointCloud2
+from std_msgs.msg import Float64
+from std_srvs.srv import Empty
+
+import rovi_msgs.msg as rm
+import rovi_msgs.srv as rs
+
+from . import transforms as tf
+
+ARM_JOINTS = ("joint1", "joint2", "joint3", "joint4", "joint5", "joint6")
+
+
+class SimClientError(RuntimeError):
+    """A simulator service or action failed; the message is the node's status message."""
+
+
+class _Latest:
+    """Keeps the latest message of a topic and lets callers wait for one newer than a stamp."""
+
+    def __init__(self, topic, msg_class):
+        self._cond = threading.Condition()
+        self._msg = None
+        self._sub = rospy.Subscriber(topic, msg_class, self._cb, queue_size=1, buff_size=2 ** 24)
+        self.topic = topic
+
+    def _cb(self, msg):
+        with self._cond:
+            self._msg = msg
+            self._cond.notify_all()
+
+    def wait(self, newer_than=None, timeout_s=10.0):
+        end = time.monotonic() + timeout_s
+        with self._cond:
+            while (self._msg is None or (newer_than is not None and hasattr(self._msg, "header")
+                                         and self._msg.header.stamp < newer_than)):
+                left = end - time.monotonic()
+                if left <= 0 or rospy.is_shutdown():
+                    raise SimClientError(f"no message on {self.topic} within {timeout_s} s")
+                self._cond.wait(min(left, 0.1))
+            return self._msg
+
+    def close(self):
+        self._sub.unregister()
+
+
+def image_to_array(msg):
+    """sensor_msgs/Image (rgb8, bgr8, mono8 or 32FC1) -> numpy (H, W, 3) uint8 RGB, (H, W) uint8 or float32."""
+    if msg.encoding in ("rgb8", "bgr8"):
+        a = np.frombuffer(msg.data, np.uint8).reshape(msg.height, msg.step)[:, :msg.width * 3]
+        a = a.reshape(msg.height, msg.width, 3)
+        return a[..., ::-1].copy() if msg.encoding == "bgr8" else a.copy()
+    if msg.encoding == "mono8":
+        return np.frombuffer(msg.data, np.uint8).reshape(msg.height, msg.step)[:, :msg.width].copy()
+    if msg.encoding == "32FC1":
+        dt = np.dtype("<f4") if not msg.is_bigendian else np.dtype(">f4")
+        return np.frombuffer(msg.data, dt).reshape(msg.height, msg.step // 4)[:, :msg.width].astype(np.float32)
+    raise SimClientError(f"unsupported image encoding '{msg.encoding}'")
+
+
+def cloud_to_array(msg, keep_nan=False):
+    """sensor_msgs/PointCloud2 with float32 x, y, z -> (N, 3) float64 (finite points unless keep_nan)."""
+    offsets = {f.name: f.offset for f in msg.fields}
+    if not {"x", "y", "z"} <= set(offsets):
+        raise SimClientError(f"point cloud has no x, y, z fields ({sorted(offsets)})")
+    dt = np.dtype({"names": ["x", "y", "z"], "formats": ["<f4"] * 3 if not msg.is_bigendian else [">f4"] * 3,
+                   "offsets": [offsets["x"], offsets["y"], offsets["z"]], "itemsize": msg.point_step})
+    rec = np.frombuffer(msg.data, dt, count=msg.width * msg.height)
+    pts = np.stack([rec["x"], rec["y"], rec["z"]], axis=1).astype(np.float64)
+    return pts if keep_nan else pts[np.all(np.isfinite(pts), axis=1)]
+
+
+class Sensor:
+    """One sensor: ``get_img()`` / ``get_depth()`` / ``get_cloud()`` render a fresh frame via the capture service."""
+
+    def __init__(self, sim, name, topics):
+        self._sim, self.name = sim, name
+        self._topics = topics
+        self._subs = {}
+        self.frame_id = ""
+
+    def _fresh(self, key, msg_class, timeout_s):
+        if key not in self._subs:
+            self._subs[key] = _Latest(self._topics[key], msg_class)
+        sub = self._subs[key]
+        end = time.monotonic() + timeout_s
+        while True:
+            # the publisher may not know the new subscriber yet: capture until a frame arrives
+            stamp = self._sim.capture(self.name)
+            try:
+                msg = sub.wait(newer_than=stamp, timeout_s=min(1.0, max(0.05, end - time.monotonic())))
+                self.frame_id = msg.header.frame_id
+                return msg
+            except SimClientError:
+                if time.monotonic() > end:
+                    raise
+
+    def get_img(self, timeout_s=10.0):
+        return image_to_array(self._fresh("image", Image, timeout_s))
+
+    def get_depth(self, timeout_s=10.0):
+        return image_to_array(self._fresh("depth", Image, timeout_s))
+
+    def get_cloud(self, timeout_s=10.0, keep_nan=False):
+        """(N, 3) points [m] in the sensor's optical frame (``self.frame_id``)."""
+        return cloud_to_array(self._fresh("points", PointCloud2, timeout_s), keep_nan)
+
+
+class Sim:
+    """The simulator services under ``ns`` (the bullet_sim node's name)."""
+
+    def __init__(self, ns="/bullet_sim", timeout_s=10.0):
+        self.ns = ns.rstrip("/")
+        self.timeout_s = timeout_s
+        self._proxies = {}
+        self._sensors = {}
+
+    def _call(self, name, srv_class, *args, check=True):
+        full = f"{self.ns}/{name}"
+        if full not in self._proxies:
+            try:
+                rospy.wait_for_service(full, timeout=self.timeout_s)
+            except rospy.ROSException as e:
+                raise SimClientError(f"service {full} not available within {self.timeout_s} s") from e
+            self._proxies[full] = rospy.ServiceProxy(full, srv_class, persistent=False)
+        res = self._proxies[full](*args)
+        if check and hasattr(res, "success") and not res.success:
+            raise SimClientError(f"{full}: {res.status_message}")
+        return res
+
+    def get_pose(self, name, reference_frame=""):
+        """world_T_model of a model, or world_T_link for 'model::link'."""
+        if "::" in name:
+            res = self._call("get_link_state", rs.GetLinkState, name, reference_frame)
+            return tf.from_pose_msg(res.link_state.pose)
+        return tf.from_pose_msg(self._call("get_model_state", rs.GetModelState, name, reference_frame).pose)
+
+    def set_pose(self, name, world_T_model):
+        state = rm.ModelState(model_name=name, pose=tf.to_pose_msg(world_T_model), reference_frame="world")
+        self._call("set_model_state", rs.SetModelState, state)
+
+    def spawn(self, name, model, world_T_model):
+        self._call("spawn_model", rs.SpawnModel, name, model, tf.to_pose_msg(world_T_model), "world")
+
+    def delete(self, name):
+        self._call("delete_model", rs.DeleteModel, name)
+
+    def model_names(self):
+        return list(self._call("get_world_properties", rs.GetWorldProperties).model_names)
+
+    def pause(self):
+        self._call("pause_physics", Empty)
+
+    def unpause(self):
+        self._call("unpause_physics", Empty)
+
+    def step(self, steps=1):
+        """Advance a paused simulation; returns the sim time [s]."""
+        return self._call("step", rs.Step, int(steps)).sim_time
+
+    def reset_world(self):
+        self._call("reset_world", Empty)
+
+    def capture(self, sensor):
+        """Render ``sensor`` now; returns the stamp of the published frame."""
+        return self._call("capture", rs.Capture, sensor).header.stamp
+
+    def _sensor(self, name, topics):
+        if name not in self._sensors:
+            self._sensors[name] = Sensor(self, name, topics)
+        return self._sensors[name]
+
+    def camera(self):
+        return self._sensor("camera", {"image": "/camera/image_raw"})
+
+    def kinect(self):
+        return self._sensor("kinect", {"image": "/kinect/color/image_raw", "depth": "/kinect/depth/image_raw",
+                                       "points": "/kinect/depth/points"})
+
+
+class _JointStates:
+    def __init__(self):
+        self._latest = _Latest("/joint_states", JointState)
+
+    def positions(self, names, timeout_s=5.0):
+        msg = self._latest.wait(timeout_s=timeout_s)
+        try:
+            return np.array([msg.position[msg.name.index(n)] for n in names])
+        except ValueError as e:
+            raise SimClientError(f"/joint_states lacks a joint of {list(names)}") from e
+
+
+class Ur5:
+    """The arm: set-points on /ur5_joint_position_controller/command and trajectories through its action."""
+
+    def __init__(self, controller="/ur5_joint_position_controller"):
+        from trajectory_msgs.msg import JointTrajectoryPoint
+        self._point_cls = JointTrajectoryPoint
+        self._controller = controller
+        self._pub = rospy.Publisher(f"{controller}/command", JointTrajectoryPoint, queue_size=1, latch=True)
+        self._states = _JointStates()
+        self._action = None
+
+    def q(self):
+        """The current arm joint positions [rad] from /joint_states."""
+        return self._states.positions(ARM_JOINTS)
+
+    def command_setpoint(self, q, block=False, tolerance_rad=1e-3, timeout_s=10.0):
+        q = np.asarray(q, dtype=float).reshape(-1)
+        if q.shape != (6,) or not np.all(np.isfinite(q)):
+            raise ValueError(f"command_setpoint: need 6 finite joint positions, got {q.tolist()}")
+        self._pub.publish(self._point_cls(positions=q.tolist()))
+        if block:
+            start = rospy.Time.now()
+            while np.max(np.abs(self.q() - q)) > tolerance_rad:
+                if (rospy.Time.now() - start).to_sec() > timeout_s or rospy.is_shutdown():
+                    raise SimClientError(f"arm did not reach {q.tolist()} within {timeout_s} s (sim time)")
+                rospy.sleep(0.01)
+
+    def command_traj(self, trajectory, wait=True, timeout_s=60.0):
+        """Execute a trajectory_msgs/JointTrajectory through the action; returns the result (error_code 0 = ok)."""
+        import actionlib
+        if self._action is None:
+            self._action = actionlib.SimpleActionClient(f"{self._controller}/follow_joint_trajectory",
+                                                        rm.FollowJointTrajectoryAction)
+            if not self._action.wait_for_server(rospy.Duration(timeout_s)):
+                raise SimClientError(f"{self._controller}/follow_joint_trajectory is not available")
+        self._action.send_goal(rm.FollowJointTrajectoryGoal(trajectory=trajectory))
+        if not wait:
+            return None
+        if not self._action.wait_for_result(rospy.Duration(timeout_s)):
+            self._action.cancel_goal()
+            raise SimClientError(f"trajectory not finished within {timeout_s} s")
+        return self._action.get_result()
+
+
+class Wsg50:
+    """The gripper: effort on /wsg50_joint_effort_controller/command (negative closes)."""
+
+    GRASP_EFFORT_N = -10.0
+    RELEASE_EFFORT_N = 10.0
+    SETTLE_S = 2.0
+
+    def __init__(self, controller="/wsg50_joint_effort_controller"):
+        self._pub = rospy.Publisher(f"{controller}/command", Float64, queue_size=1, latch=True)
+        self._states = _JointStates()
+
+    def command(self, effort_n, block=False):
+        self._pub.publish(Float64(float(effort_n)))
+        if block:
+            rospy.sleep(self.SETTLE_S)       # sim time: the effort ramp (0.4 s) plus the jaws' travel
+
+    def grasp(self, block=False):
+        self.command(self.GRASP_EFFORT_N, block)
+
+    def release(self, block=False):
+        self.command(self.RELEASE_EFFORT_N, block)
+
+    def width(self):
+        """The jaw gap [m] (0.002 + q_r + q_l)."""
+        q_r, q_l = self._states.positions(("joint_r", "joint_l"))
+        return 0.002 + q_r + q_l

@@ -1,0 +1,41 @@
+<?xml version="1.0"?>
+<!-- The ROVI workcell: bullet_sim (physics, controllers, sensors, /clock), the robot description and
+     robot_state_publisher, optionally RViz.
+       roslaunch rovi_system workcell.launch                       (real time, headless)
+       roslaunch rovi_system workcell.launch gui:=true rviz:=true  (pybullet window and RViz)
+       roslaunch rovi_system workcell.launch real_time_factor:=0   (as fast as possible, for experiments)
+     Every node uses sim time from bullet_sim's /clock. -->
+<launch>
+  <arg name="gui" default="false"/>               <!-- pybullet GUI window -->
+  <arg name="rviz" default="false"/>
+  <arg name="real_time_factor" default="1.0"/>    <!-- sim s per wall s; 0 = as fast as possible -->
+  <arg name="world" default=""/>                  <!-- SDF world; empty = models/worlds/workcell.world -->
+  <arg name="objects" default="true"/>            <!-- mug, milk, bottle, coffecan on the pick pad -->
+  <arg name="obstacles" default="true"/>          <!-- coffecan1, mug1, crate1 -->
+  <arg name="seed" default="0"/>
+  <arg name="paused" default="false"/>
+  <arg name="sensors" default="true"/>
+
+  <param name="/use_sim_time" value="true"/>
+  <include file="$(find ur5_description)/launch/description.launch"/>
+  <include file="$(find wsg50)/launch/wsg50.launch"/>
+
+  <node name="bullet_sim" pkg="bullet_sim" type="bullet_sim_node" output="screen" required="true">
+    <rosparam command="load" file="$(find bullet_sim)/config/physics.yaml" ns="physics"/>
+    <rosparam command="load" file="$(find bullet_sim)/config/controllers.yaml" ns="controllers"/>
+    <param name="gui" value="$(arg gui)"/>
+    <param name="real_time_factor" value="$(arg real_time_factor)"/>
+    <param name="world" value="$(arg world)"/>
+    <param name="objects" value="$(arg objects)"/>
+    <param name="obstacles" value="$(arg obstacles)"/>
+    <param name="seed" value="$(arg seed)"/>
+    <param name="paused" value="$(arg paused)"/>
+    <param name="sensors_enabled" value="$(arg sensors)"/>
+  </node>
+
+  <node name="robot_state_publisher" pkg="robot_state_publisher" type="robot_state_publisher">
+    <param name="publish_frequency" value="100.0"/>
+  </node>
+
+  <node if="$(arg rviz)" name="rviz" pkg="rviz" type="rviz" args="-d $(find rovi_system)/config/workcell.rviz"/>
+</launch>

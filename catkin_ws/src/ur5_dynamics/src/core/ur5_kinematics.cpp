@@ -19,8 +19,10 @@ constexpr double kCosAlpha[6] = {0.0, 1.0, 1.0, 0.0, 0.0, 1.0};
 constexpr double kCosSlack = 1e-10;
 // |sin q5| below this is a wrist singularity: q6 is free.
 constexpr double kWristSingular = 1e-12;
-// Double roots closer than this (rad, or the sine of a half-angle) are one solution (singular poses).
-constexpr double kDuplicate = 1e-9;
+// A cosine within this of +-1 is a double root (phi of q1, or q3 = 0 / pi): rounding at a singular pose turns an
+// exact double root into two roots about sqrt(2 * 1e-16) = 1.5e-8 apart. Snapping to the double root costs a pose
+// error of second order in the angle (< 1e-12 m, rad).
+constexpr double kDoubleRoot = 1e-12;
 
 using Matrix4 = Eigen::Matrix4d;
 
@@ -191,10 +193,11 @@ void inv_kin(const Eigen::Isometry3d& base_T_ee, IkSolutions& solutions, double 
   if (!(r > 0.0)) return;
   double c_phi = Dh::d4 / r;
   if (!clamp_cos(c_phi)) return;  // the wrist is inside the d4 cylinder about axis 1: unreachable
-  const double phi = std::acos(c_phi);
+  const bool shoulder_double = 1.0 - c_phi < kDoubleRoot;
+  const double phi = shoulder_double ? 0.0 : std::acos(c_phi);
   const double psi = std::atan2(p05y, p05x);
   // a double root at a singular pose is one solution, not two (likewise for q5 and q3 below)
-  const int n_q1 = phi < kDuplicate ? 1 : 2;
+  const int n_q1 = shoulder_double ? 1 : 2;
   const double q1_roots[2] = {psi + phi + M_PI_2, psi - phi + M_PI_2};
 
   for (int i1 = 0; i1 < n_q1; ++i1) {
@@ -230,12 +233,14 @@ void inv_kin(const Eigen::Isometry3d& base_T_ee, IkSolutions& solutions, double 
       const double x = T14(0, 3), y = T14(1, 3);
       double c3 = (x * x + y * y - Dh::a2 * Dh::a2 - Dh::a3 * Dh::a3) / (2.0 * Dh::a2 * Dh::a3);
       if (!clamp_cos(c3)) continue;  // out of the arm's reach
-      const double s3_abs = std::sqrt((1.0 - c3) * (1.0 + c3));
+      const bool elbow_double = 1.0 - std::abs(c3) < kDoubleRoot;
+      if (elbow_double) c3 = c3 > 0.0 ? 1.0 : -1.0;
+      const double s3_abs = elbow_double ? 0.0 : std::sqrt((1.0 - c3) * (1.0 + c3));
       const double q3_abs = std::atan2(s3_abs, c3);
       const double q234 = std::atan2(T14(1, 0), T14(0, 0));
       const double atan_yx = std::atan2(y, x);
       for (int sign3 : {1, -1}) {
-        if (sign3 < 0 && s3_abs < kDuplicate) break;  // elbow stretched or folded: one solution
+        if (sign3 < 0 && elbow_double) break;  // elbow stretched or folded: one solution
         const double s3 = sign3 * s3_abs;
         const double q3 = sign3 * q3_abs;
         const double q2 = atan_yx - std::atan2(Dh::a3 * s3, Dh::a2 + Dh::a3 * c3);

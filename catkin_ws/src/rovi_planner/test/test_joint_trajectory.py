@@ -133,7 +133,8 @@ def test_joint_velocity_violation_is_reported():
     assert abs(result.qd_rad_s[i, j]) > limit
     assert np.all(np.abs(result.qd_rad_s[:i]) <= limit)  # it is the first one
     assert result.violation_time_s == result.times_s[i]
-    assert f"joint {j + 1} moves at" in result.message and f"sample {i} (t = {result.times_s[i]:.3f} s)" in result.message
+    assert f"joint {j + 1} moves at" in result.message
+    assert f"sample {i} (t = {result.times_s[i]:.3f} s)" in result.message
     np.testing.assert_allclose(result.qd_limit_rad_s, limit)
     with pytest.raises(rp.JointVelocityLimitError, match="over its limit"):
         result.raise_for_status()

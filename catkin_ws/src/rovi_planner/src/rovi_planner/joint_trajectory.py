@@ -37,8 +37,9 @@ class JointTrajectoryResult:
     """A joint trajectory sampled on the Cartesian trajectory's grid, with its checks.
 
     Arrays are float64: times_s (M,), q_rad (M, 6) with NaN rows at unreachable samples, qd_rad_s and qdd_rad_s2
-    (M, 6) from finite differences; max_abs_qd_rad_s is over the samples where qd is defined. violation_* describe the first sample (in time) where some joint exceeds its
-    velocity limit; unreachable_indices lists every sample without an IK solution.
+    (M, 6) from finite differences; max_abs_qd_rad_s is over the samples where qd is defined. violation_* describe
+    the first sample (in time) where some joint exceeds its velocity limit; unreachable_indices lists every sample
+    without an IK solution.
     """
 
     status: ConversionStatus
@@ -102,7 +103,7 @@ def _check_rigid(name, T):
 
 
 def _nearest_solutions(solutions, counts, q0):
-    """Walk the samples, keeping the IK solution nearest to the previous joints (C++). Returns (q (M, 6), unreachable)."""
+    """Keep, sample by sample, the IK solution nearest to the previous joints (in C++). Returns (q, unreachable)."""
     solutions = np.asarray(solutions, dtype=np.float64)
     counts = np.asarray(counts, dtype=np.int64).reshape(-1)
     if solutions.ndim != 3 or solutions.shape[0] != counts.shape[0] or solutions.shape[2] != NUM_JOINTS:

@@ -130,7 +130,8 @@ def waypoints_base_T_ee(config, pick_index: int, start_base_T_ee) -> np.ndarray:
     tcp_T_ee = invert(make_transform(config.ee_T_tcp_xyz_m))
     world_T_obj = make_transform(config.pick_locations_m[pick_index])
     world_T_tcps = [make_transform(p) for p in config.via_points_tcp_m]
-    world_T_tcps += [world_T_obj @ make_transform(config.pre_pick_offset_m), world_T_obj @ make_transform(config.pick_offset_m)]
+    world_T_tcps += [world_T_obj @ make_transform(config.pre_pick_offset_m),
+                     world_T_obj @ make_transform(config.pick_offset_m)]
     rows = [check_rigid(np.asarray(start_base_T_ee, dtype=float), "start_base_T_ee", tol=1e-5)]
     rows += [base_T_world @ world_T_tcp @ tcp_T_ee for world_T_tcp in world_T_tcps]
     return np.array(rows)
@@ -384,8 +385,8 @@ def write_plots(out: Path, config, waypoints, trajectories, joint_results, timin
                     if np.any(np.isfinite(result.max_abs_qd_rad_s)):
                         title += f", max |qd| {np.nanmax(result.max_abs_qd_rad_s):.2f} rad/s"
                     for i in result.unreachable_indices:
-                        ax.axvspan(result.times_s[i] - 0.5 * config.joint_dt_s, result.times_s[i] + 0.5 * config.joint_dt_s,
-                                   color="r", alpha=0.15, lw=0)
+                        half = 0.5 * config.joint_dt_s
+                        ax.axvspan(result.times_s[i] - half, result.times_s[i] + half, color="r", alpha=0.15, lw=0)
                     ax.set_title(title, fontsize=9)
                     ax.set_xlabel("t [s]"), ax.set_ylabel("qd [rad/s]"), ax.grid(alpha=0.3)
             axes[0][0].legend(fontsize=7, ncol=4)

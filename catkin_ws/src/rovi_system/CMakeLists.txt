@@ -4,3 +4,12 @@ project(rovi_system)
 find_package(catkin REQUIRED)
 catkin_python_setup()
 catkin_package()
+
+# Executables: experiments, demos and nodes. Every one answers --help.
+set(ROVI_SYSTEM_SCRIPTS
+  scripts/demo_kinematics
+  scripts/planning_interpolation
+)
+catkin_install_python(PROGRAMS ${ROVI_SYSTEM_SCRIPTS} DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
+
+install(DIRECTORY config launch scenarios DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})

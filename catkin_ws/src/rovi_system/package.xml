@@ -14,4 +14,14 @@
   <exec_depend>rovi_planner</exec_depend>
   <exec_depend>ur5_planner</exec_depend>
   <exec_depend>rovi_vision</exec_depend>
+  <exec_depend>ur5_dynamics</exec_depend>
+  <exec_depend>ur5_description</exec_depend>
+  <exec_depend>python3-matplotlib</exec_depend>
+  <exec_depend>python3-numpy</exec_depend>
+  <exec_depend>python3-rospkg</exec_depend>
+  <exec_depend>python3-yaml</exec_depend>
+  <exec_depend>python3-scipy</exec_depend>
+  <exec_depend>wsg50</exec_depend>
+  <exec_depend>robot_state_publisher</exec_depend>
+  <exec_depend>rviz</exec_depend>
 </package>

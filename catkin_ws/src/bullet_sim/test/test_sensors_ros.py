@@ -185,3 +185,48 @@ def test_rig_capture_and_projector(client):
     off1, on, off2 = (m.data for m in pubs["camera/image_raw"].sent)
     assert off1 != on and off1 == off2
     assert math.isclose(pubs["camera/camera_info"].sent[0].K[0], 467.7427, abs_tol=1e-3)
+
+
+_LIVE_CHECK = r'''
+import json, sys, time
+import numpy as np, pybullet, rospy, tf2_ros
+from sensor_msgs.msg import Image, PointCloud2
+from ros_utils import transforms
+from bullet_sim.sensors import PinholeCamera, SensorRigConfig, scene
+from bullet_sim.sensors.ros_io import SensorRig
+rospy.init_node("sensor_rig_check")
+cid = pybullet.connect(pybullet.DIRECT)
+scene.load_primitive_workcell(cid)
+rig = SensorRig(cid, SensorRigConfig())
+got = {}
+rospy.Subscriber("/kinect/depth/points", PointCloud2, lambda m: got.setdefault("points", m))
+rospy.Subscriber("/camera/image_raw", Image, lambda m: got.setdefault("camera", m))
+tf_buffer = tf2_ros.Buffer()
+tf2_ros.TransformListener(tf_buffer)
+t_s, deadline = 0.0, time.time() + 15.0
+while len(got) < 2 and time.time() < deadline:
+    rig.update(t_s)
+    t_s += 0.01
+    time.sleep(0.01)
+tf = tf_buffer.lookup_transform("world", "kinect_optical_frame", rospy.Time(0), rospy.Duration(5.0))
+expected = PinholeCamera.from_config(SensorRigConfig().kinect).world_T_optical
+err = float(np.abs(transforms.from_transform_msg(tf.transform) - expected).max())
+pts = got["points"]
+print(json.dumps({"topics": sorted(got), "frame": pts.header.frame_id, "size": [pts.height, pts.width],
+                  "camera_encoding": got["camera"].encoding, "tf_error": err}))
+'''
+
+
+def test_rig_publishes_on_a_live_master():
+    """Real rospy publishers and tf2 (in a subprocess, so this test process never calls init_node)."""
+    import json
+    import subprocess
+    import sys
+    testing = pytest.importorskip("ros_utils.testing")
+    with testing.LoopbackRoscore():
+        out = subprocess.run([sys.executable, "-c", _LIVE_CHECK], capture_output=True, text=True, timeout=60)
+    assert out.returncode == 0, out.stderr[-2000:]
+    result = json.loads(out.stdout.strip().splitlines()[-1])
+    assert result["topics"] == ["camera", "points"]
+    assert result["frame"] == "kinect_optical_frame" and result["size"] == [480, 640]
+    assert result["camera_encoding"] == "rgb8" and result["tf_error"] < 1e-6

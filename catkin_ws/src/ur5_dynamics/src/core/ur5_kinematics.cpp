@@ -203,7 +203,8 @@ void inv_kin(const Eigen::Isometry3d& base_T_ee, IkSolutions& solutions, double 
   for (int i1 = 0; i1 < n_q1; ++i1) {
     const double q1 = q1_roots[i1];
     const double s1 = std::sin(q1), c1 = std::cos(q1);
-    const Matrix4 A1_inv_T = dh_link_inv(0, c1, s1) * T;
+    // rows x and y of 1_T_6 (only they enter the planar problem below)
+    const Eigen::Matrix<double, 2, 4> A1_inv_T = dh_link_inv(0, c1, s1).topRows<2>() * T;
     // q5: cos q5 from the approach axis, |sin q5| from the other two axes (better conditioned than acos alone)
     const double c5_raw = s1 * ax - c1 * ay;
     const double h_n = s1 * nx - c1 * ny;  // sin q5 cos q6
@@ -229,8 +230,14 @@ void inv_kin(const Eigen::Isometry3d& base_T_ee, IkSolutions& solutions, double 
         q6 = std::atan2(s6, c6);
       }
       // planar 3R problem for q2, q3, q4 in frame 1 (sin/cos of q5, q6 reused, not recomputed)
-      const Matrix4 T14 = A1_inv_T * dh_link_inv(5, c6, s6) * dh_link_inv(4, c5, s5);
-      const double x = T14(0, 3), y = T14(1, 3);
+      // of 1_T_4 = 1_T_6 * 6_T_5 * 5_T_4 only the x axis and the origin, rows x and y, are needed
+      const Matrix4 A6_inv = dh_link_inv(5, c6, s6);
+      const Matrix4 A5_inv = dh_link_inv(4, c5, s5);
+      Eigen::Matrix<double, 4, 2> W;
+      W.col(0) = A6_inv * A5_inv.col(0);
+      W.col(1) = A6_inv * A5_inv.col(3);
+      const Eigen::Matrix2d T14 = A1_inv_T * W;  // columns: x axis, origin
+      const double x = T14(0, 1), y = T14(1, 1);
       double c3 = (x * x + y * y - Dh::a2 * Dh::a2 - Dh::a3 * Dh::a3) / (2.0 * Dh::a2 * Dh::a3);
       if (!clamp_cos(c3)) continue;  // out of the arm's reach
       const bool elbow_double = 1.0 - std::abs(c3) < kDoubleRoot;

@@ -7,9 +7,8 @@ if(NOT CMAKE_BUILD_TYPE)
   set(CMAKE_BUILD_TYPE Release)
 endif()
 
-find_package(catkin REQUIRED)
-# The analytic IK of ur5_dynamics samples pose goals; without it, only joint goals can be planned.
-find_package(ur5_dynamics QUIET)
+# ur5_dynamics: the analytic IK that samples TCP pose goals (C++ library ur5_dynamics_core).
+find_package(catkin REQUIRED COMPONENTS ur5_dynamics)
 find_package(ompl REQUIRED)
 find_package(Bullet REQUIRED)
 find_package(Eigen3 REQUIRED)
@@ -21,6 +20,7 @@ catkin_python_setup()
 catkin_package(
   INCLUDE_DIRS include
   LIBRARIES ur5_planner_core
+  CATKIN_DEPENDS ur5_dynamics
   DEPENDS OMPL BULLET EIGEN3
 )
 
@@ -41,13 +41,9 @@ set_target_properties(ur5_planner_core PROPERTIES POSITION_INDEPENDENT_CODE ON)
 # Private extension module ur5_planner._core.
 pybind11_add_module(_core src/bindings/ur5_planner_py.cpp)
 target_link_libraries(_core PRIVATE ur5_planner_core)
-if(ur5_dynamics_FOUND)
-  target_include_directories(_core SYSTEM PRIVATE ${ur5_dynamics_INCLUDE_DIRS})
-  target_link_libraries(_core PRIVATE ${ur5_dynamics_LIBRARIES})
-  target_compile_definitions(_core PRIVATE UR5_PLANNER_WITH_UR5_DYNAMICS)
-else()
-  message(WARNING "ur5_planner: ur5_dynamics not found; pose goals (IK) are disabled")
-endif()
+target_include_directories(_core SYSTEM PRIVATE ${catkin_INCLUDE_DIRS})
+target_link_libraries(_core PRIVATE ${catkin_LIBRARIES})
+target_compile_definitions(_core PRIVATE UR5_PLANNER_WITH_UR5_DYNAMICS)
 set_target_properties(_core PROPERTIES LIBRARY_OUTPUT_DIRECTORY
   ${CATKIN_DEVEL_PREFIX}/${CATKIN_PACKAGE_PYTHON_DESTINATION})
 

@@ -8,6 +8,7 @@
   <maintainer email="rovi@example.com">ROVI developers</maintainer>
   <license>BSD-3-Clause</license>
   <buildtool_depend>catkin</buildtool_depend>
+  <depend>ur5_dynamics</depend>
   <depend>ompl</depend>
   <depend>bullet</depend>
   <depend>eigen</depend>

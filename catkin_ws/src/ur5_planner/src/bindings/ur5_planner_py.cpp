@@ -29,10 +29,9 @@ IkFunction defaultIk()
 {
 #ifdef UR5_PLANNER_WITH_UR5_DYNAMICS
   return [](const Eigen::Isometry3d& base_T_ee) {
-    std::vector<Vector6d> out;
-    for (const auto& q : ur5::inv_kin(base_T_ee))
-      out.push_back(q);
-    return out;
+    ur5::IkSolutions solutions;
+    ur5::inv_kin(base_T_ee, solutions);
+    return std::vector<Vector6d>(solutions.q.begin(), solutions.q.begin() + solutions.count);
   };
 #else
   return nullptr;

@@ -101,9 +101,11 @@ using Fk = std::function<Eigen::Isometry3d(const Vector6d&)>;
 class PoseGoalRegion : public ob::GoalSampleableRegion
 {
 public:
+  /// seeds: IK solutions on a yaw grid (valid_seeds: the collision-free ones, sorted nearest the start first).
   PoseGoalRegion(const ob::SpaceInformationPtr& si, const PoseGoalSpec& spec, SolveIk ik, Fk fk,
-                 std::vector<Vector6d> seeds)
-    : ob::GoalSampleableRegion(si), spec_(spec), ik_(std::move(ik)), fk_(std::move(fk)), seeds_(std::move(seeds))
+                 std::vector<Vector6d> seeds, std::vector<Vector6d> valid_seeds)
+    : ob::GoalSampleableRegion(si), spec_(spec), ik_(std::move(ik)), fk_(std::move(fk)), seeds_(std::move(seeds)),
+      valid_seeds_(std::move(valid_seeds))
   {
     setThreshold(1e-12);
   }
@@ -122,6 +124,15 @@ public:
   void sampleGoal(ob::State* state) const override
   {
     std::lock_guard<std::mutex> lock(mutex_);
+    // Half of the samples: a collision-free grid solution, biased towards the start (short paths);
+    // the other half: a fresh random pose in the region (covers the whole region).
+    if (!valid_seeds_.empty() && rng_.uniform01() < 0.5)
+    {
+      const double u = rng_.uniform01();
+      const std::size_t index = std::min(valid_seeds_.size() - 1, static_cast<std::size_t>(u * u * valid_seeds_.size()));
+      fromVector(valid_seeds_[index], state);
+      return;
+    }
     bool have_invalid = false;
     Vector6d invalid;
     for (int attempt = 0; attempt < kAttempts; ++attempt)
@@ -167,6 +178,7 @@ private:
   SolveIk ik_;
   Fk fk_;
   std::vector<Vector6d> seeds_;
+  std::vector<Vector6d> valid_seeds_;
   mutable ompl::RNG rng_;
   mutable std::mutex mutex_;
 };
@@ -471,7 +483,14 @@ PlanResult MotionPlanner::planToPose(const Vector6d& start_rad, const PoseGoalSp
     single.orientation_tolerance_rad.z() = 0.0;
     return goalSolutions(single, 1, nullptr);
   };
-  auto region = std::make_shared<PoseGoalRegion>(impl_->si, goal, ik, fk, std::move(seeds));
+  std::vector<Vector6d> valid_seeds;
+  for (std::size_t i = 0; i < seeds.size(); ++i)
+    if (valid[i])
+      valid_seeds.push_back(seeds[i]);
+  std::stable_sort(valid_seeds.begin(), valid_seeds.end(), [&](const Vector6d& a, const Vector6d& b) {
+    return (a - start_rad).squaredNorm() < (b - start_rad).squaredNorm();
+  });
+  auto region = std::make_shared<PoseGoalRegion>(impl_->si, goal, ik, fk, std::move(seeds), std::move(valid_seeds));
   result = solve(start_rad, region, planner, settings);
   if (result.status == PlanStatus::InvalidGoal || result.status == PlanStatus::Timeout)
   {

@@ -1,0 +1,267 @@
+"""Motion planning on OMPL over a PlanningScene, with time-optimal parameterisation.
+
+    planner = MotionPlanner(scene, PlannerConfig(planner="PRM"))
+    result = planner.plan(HOME_Q_RAD, PoseGoal(base_T_tcp))      # or JointGoal(q_rad)
+    if result.success: result.trajectory.t_s, .q_rad, .qd_rad_s, .qdd_rad_s2
+
+Outcomes are statuses (``PlanStatus``), never exceptions; malformed input raises ``InvalidInputError`` (unknown
+planner: ``UnknownPlannerError`` with the list of valid names).
+"""
+from __future__ import annotations
+
+import enum
+import math
+import time
+from dataclasses import dataclass, field
+from typing import Any, Dict, List, Optional, Sequence, Tuple, Union
+
+import numpy as np
+
+from . import _core
+from .exceptions import InvalidInputError, NoIkError, UnknownPlannerError
+from .scene import PlanningScene, _pose, _q
+from .timing import Trajectory, densify, linear_trajectory, time_parameterize
+
+TCP_LINK = "tcp"
+EE_LINK = "ee"
+
+
+class PlanStatus(enum.IntEnum):
+    """0 success, > 0 degraded, < 0 failure (the KDL convention)."""
+    EXACT = 0
+    APPROXIMATE = 1
+    TIMEOUT = -1
+    INVALID_START = -2
+    INVALID_GOAL = -3
+    UNRECOGNIZED_GOAL = -4
+    CRASH = -5
+    ABORT = -6
+    INVALID_PATH = -7          # the path failed the final collision re-check (never expected)
+    INVALID_TRAJECTORY = -8    # no time parameterisation passed the collision re-check
+
+
+_FROM_CORE = {
+    _core.PlanStatus.Exact: PlanStatus.EXACT, _core.PlanStatus.Approximate: PlanStatus.APPROXIMATE,
+    _core.PlanStatus.Timeout: PlanStatus.TIMEOUT, _core.PlanStatus.InvalidStart: PlanStatus.INVALID_START,
+    _core.PlanStatus.InvalidGoal: PlanStatus.INVALID_GOAL,
+    _core.PlanStatus.UnrecognizedGoal: PlanStatus.UNRECOGNIZED_GOAL, _core.PlanStatus.Crash: PlanStatus.CRASH,
+    _core.PlanStatus.Abort: PlanStatus.ABORT, _core.PlanStatus.InvalidPath: PlanStatus.INVALID_PATH,
+}
+
+
+@dataclass
+class JointGoal:
+    q_rad: Sequence[float]
+
+
+@dataclass
+class PoseGoal:
+    """A TCP pose in the base frame (link0) with a position box (full side lengths [m], goal frame) and
+    absolute tolerances [rad] on the XYZ Euler angles of goal_R^T * tcp_R; the default leaves yaw (TCP z) free."""
+    base_T_tcp: np.ndarray
+    position_tolerance_m: Sequence[float] = (0.001, 0.001, 0.001)
+    orientation_tolerance_rad: Sequence[float] = (0.001, 0.001, 3.14)
+
+    def to_core(self) -> "_core.PoseGoalSpec":
+        spec = _core.PoseGoalSpec()
+        spec.base_T_tcp = _pose(self.base_T_tcp, "PoseGoal.base_T_tcp")
+        for name in ("position_tolerance_m", "orientation_tolerance_rad"):
+            value = np.asarray(getattr(self, name), dtype=float)
+            if value.shape != (3,) or not np.all(np.isfinite(value)) or np.any(value < 0):
+                raise InvalidInputError(f"PoseGoal.{name}: expected 3 finite values >= 0, got {value.tolist()}")
+            setattr(spec, name, value)
+        return spec
+
+
+@dataclass
+class PlannerConfig:
+    """Planner parameters (YAML keys of config/planner.yaml, section ``planner``)."""
+    planner: str = "PRM"
+    max_planning_time_s: float = 1.0
+    planning_attempts: int = 1
+    motion_resolution_rad: float = 0.005      # longest joint-space step (L2) between checked states
+    reuse_roadmap: bool = True
+    simplify: bool = True
+    simplify_time_s: float = 0.1
+    stop_at_first_solution: bool = True
+    planner_params: Dict[str, Dict[str, Any]] = field(default_factory=dict)   # {planner: {OMPL param: value}}
+    time_parameterize: bool = True
+    max_velocity_rad_s: float = math.pi
+    max_acceleration_rad_s2: float = 4.0     # our UR5 limit (doc/README: tracked without effort saturation)
+    dt_s: float = 0.001
+    spline_spacing_rad: float = 0.25
+    seed: Optional[int] = None                # OMPL's global seed (effective before the first planner exists)
+    log_level: str = "warn"
+
+    def validate(self):
+        if self.planner not in _core.MotionPlanner.planner_names():
+            raise ValueError(f"unknown planner {self.planner!r}; valid planners: "
+                             f"{list(_core.MotionPlanner.planner_names())}")
+        positive = ("max_planning_time_s", "motion_resolution_rad", "max_velocity_rad_s",
+                    "max_acceleration_rad_s2", "dt_s", "spline_spacing_rad")
+        for name in positive:
+            value = getattr(self, name)
+            if not (math.isfinite(value) and value > 0):
+                raise ValueError(f"{name} must be finite and > 0, got {value!r}")
+        if self.planning_attempts < 1:
+            raise ValueError(f"planning_attempts must be >= 1, got {self.planning_attempts}")
+        if self.simplify_time_s < 0:
+            raise ValueError("simplify_time_s must be >= 0")
+
+
+@dataclass
+class PlanResult:
+    status: PlanStatus
+    message: str
+    planner: str
+    path_q_rad: np.ndarray                       # (N, 6) waypoints of the simplified path
+    trajectory: Optional[Trajectory] = None
+    planning_time_s: float = 0.0                 # OMPL solve (all attempts)
+    simplify_time_s: float = 0.0
+    parameterization_time_s: float = 0.0         # time parameterisation and its collision re-check
+    path_length_rad: float = 0.0
+    attempts: int = 0
+    roadmap_reused: bool = False
+    roadmap_vertices: int = 0
+    start_contacts: List[Tuple[str, str, float]] = field(default_factory=list)
+
+    @property
+    def success(self) -> bool:
+        return self.status == PlanStatus.EXACT
+
+    @property
+    def duration_s(self) -> float:
+        return self.trajectory.duration_s if self.trajectory is not None else float("nan")
+
+
+def planner_names() -> List[str]:
+    """The planner names that ``MotionPlanner.plan`` accepts."""
+    return list(_core.MotionPlanner.planner_names())
+
+
+def planner_params(planner: str) -> Dict[str, str]:
+    """OMPL parameters of a planner: name -> 'default (range ...)'."""
+    _check_planner(planner)
+    return dict(_core.MotionPlanner.planner_params(planner))
+
+
+def _check_planner(name: str) -> None:
+    if name not in planner_names():
+        raise UnknownPlannerError(f"unknown planner {name!r}; valid planners: {planner_names()}")
+
+
+class MotionPlanner:
+    """OMPL planning for the UR5 arm in a PlanningScene (which it keeps alive)."""
+
+    def __init__(self, scene: PlanningScene, config: Optional[PlannerConfig] = None):
+        self.scene = scene
+        self.config = config or PlannerConfig()
+        self.config.validate()
+        _core.set_log_level(self.config.log_level)
+        if self.config.seed is not None:
+            _core.set_random_seed(int(self.config.seed))
+        robot = scene.robot
+        self.q_min_rad, self.q_max_rad = robot.q_min_rad.copy(), robot.q_max_rad.copy()
+        self.core = _core.MotionPlanner(scene.core, self.q_min_rad, self.q_max_rad, EE_LINK, TCP_LINK,
+                                        self.config.motion_resolution_rad)
+
+    # ---- kinematics ----
+    def base_T_tcp(self, q_rad) -> np.ndarray:
+        return np.asarray(self.core.base_T_tcp(_q(q_rad)))
+
+    def ik(self, base_T_tcp) -> np.ndarray:
+        """All IK solutions (k, 6) of a TCP pose within the joint limits, FK-verified, collisions not checked."""
+        spec = PoseGoal(base_T_tcp, (0.0, 0.0, 0.0), (0.0, 0.0, 0.0)).to_core()
+        solutions, _ = self._call(self.core.goal_solutions, spec, 1)
+        return np.asarray(solutions).reshape(-1, 6)
+
+    # ---- planning ----
+    def plan(self, start_q_rad, goal: Union[JointGoal, PoseGoal], planner: Optional[str] = None,
+             max_planning_time_s: Optional[float] = None, planning_attempts: Optional[int] = None,
+             reuse_roadmap: Optional[bool] = None) -> PlanResult:
+        """Plan from start_q_rad to a joint or TCP-pose goal; see PlanResult for the outcome."""
+        name = planner or self.config.planner
+        _check_planner(name)
+        start = _q(start_q_rad, "start_q_rad")
+        settings = self._settings(name, max_planning_time_s, planning_attempts, reuse_roadmap)
+        if isinstance(goal, JointGoal):
+            core_result = self._call(self.core.plan_to_joints, start, _q(goal.q_rad, "JointGoal.q_rad"), name,
+                                     settings)
+        elif isinstance(goal, PoseGoal):
+            if not self.core.has_ik():
+                raise NoIkError("pose goals need ur5_dynamics' IK; this build has none")
+            core_result = self._call(self.core.plan_to_pose, start, goal.to_core(), name, settings)
+        else:
+            raise InvalidInputError(f"goal must be a JointGoal or a PoseGoal, got {type(goal).__name__}")
+        result = PlanResult(
+            status=_FROM_CORE[core_result.status], message=core_result.message, planner=name,
+            path_q_rad=np.asarray(core_result.path).reshape(-1, 6), planning_time_s=core_result.planning_time_s,
+            simplify_time_s=core_result.simplify_time_s, path_length_rad=core_result.path_length_rad,
+            attempts=core_result.attempts, roadmap_reused=core_result.roadmap_reused,
+            roadmap_vertices=core_result.roadmap_vertices,
+            start_contacts=[(c.first, c.second, c.distance_m) for c in core_result.start_contacts])
+        if result.status == PlanStatus.EXACT and self.config.time_parameterize:
+            self._parameterize(result)
+        return result
+
+    def _parameterize(self, result: PlanResult) -> None:
+        """Time-parameterise, then re-check every sample; on a collision hug the path tighter, then fall back
+        to the exact straight-segment trajectory."""
+        t0 = time.perf_counter()
+        c = self.config
+        attempts = [("toppra", c.spline_spacing_rad / 2 ** k) for k in range(3)] + [("linear", 0.0)]
+        for method, spacing in attempts:
+            if method == "toppra":
+                trajectory = time_parameterize(result.path_q_rad, c.max_velocity_rad_s, c.max_acceleration_rad_s2,
+                                               c.dt_s, spacing)
+            else:
+                trajectory = linear_trajectory(result.path_q_rad, c.max_velocity_rad_s, c.max_acceleration_rad_s2,
+                                               c.dt_s)
+            if self.trajectory_is_valid(trajectory):
+                result.trajectory = trajectory
+                break
+        else:
+            result.status = PlanStatus.INVALID_TRAJECTORY
+            result.message += "; no time parameterisation passed the collision re-check"
+        result.parameterization_time_s = time.perf_counter() - t0
+
+    def trajectory_is_valid(self, trajectory: Trajectory) -> bool:
+        """Every sample, densified to the motion resolution, is collision-free."""
+        states = densify(trajectory.q_rad, self.config.motion_resolution_rad)
+        return bool(np.all(self.scene.check_batch(states)))
+
+    def check_motion(self, a_rad, b_rad) -> bool:
+        """The straight joint-space motion a -> b is collision-free at the motion resolution."""
+        return bool(self.core.check_motion(_q(a_rad, "a_rad"), _q(b_rad, "b_rad")))
+
+    def goal_solutions(self, goal: PoseGoal, yaw_samples: int = 73) -> Tuple[np.ndarray, np.ndarray]:
+        """IK solutions of a pose goal on a yaw grid over its z tolerance, and which are collision-free."""
+        solutions, valid = self._call(self.core.goal_solutions, goal.to_core(), int(yaw_samples))
+        return np.asarray(solutions).reshape(-1, 6), np.asarray(valid, dtype=bool)
+
+    def clear_roadmaps(self) -> None:
+        self.core.clear_roadmaps()
+
+    def _settings(self, name, max_planning_time_s, planning_attempts, reuse_roadmap) -> "_core.PlannerSettings":
+        c = self.config
+        s = _core.PlannerSettings()
+        s.max_planning_time_s = float(c.max_planning_time_s if max_planning_time_s is None else max_planning_time_s)
+        s.planning_attempts = int(c.planning_attempts if planning_attempts is None else planning_attempts)
+        s.reuse_roadmap = bool(c.reuse_roadmap if reuse_roadmap is None else reuse_roadmap)
+        s.simplify = c.simplify
+        s.simplify_time_s = c.simplify_time_s
+        s.stop_at_first_solution = c.stop_at_first_solution
+        s.params = {str(k): str(v).lower() if isinstance(v, bool) else str(v)
+                    for k, v in c.planner_params.get(name, {}).items()}
+        if not (math.isfinite(s.max_planning_time_s) and s.max_planning_time_s > 0):
+            raise InvalidInputError(f"max_planning_time_s must be finite and > 0, got {s.max_planning_time_s}")
+        if s.planning_attempts < 1:
+            raise InvalidInputError(f"planning_attempts must be >= 1, got {s.planning_attempts}")
+        return s
+
+    @staticmethod
+    def _call(function, *args):
+        try:
+            return function(*args)
+        except ValueError as error:
+            raise InvalidInputError(str(error)) from error

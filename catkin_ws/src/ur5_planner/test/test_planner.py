@@ -1,0 +1,125 @@
+"""Planning on a small scene, bad inputs and their statuses, roadmap reuse and invalidation."""
+import numpy as np
+import pytest
+from ros_utils.transforms import invert, make_transform
+
+import ur5_planner as up
+
+HOME = up.HOME_Q_RAD
+GOAL_Q = np.array([2.4, -1.2, 1.2, 1.57, 1.57, 0.3])
+
+
+@pytest.fixture(scope="module")
+def scene():
+    s = up.PlanningScene.from_world()
+    # a wall between home and the goal (joint 1 sweeps through it)
+    s.add_box("wall", make_transform((0.15, 0.75, 1.05)), (0.04, 0.25, 0.25))
+    return s
+
+
+@pytest.fixture(scope="module")
+def planner(scene):
+    return up.MotionPlanner(scene, up.PlannerConfig(seed=7, max_planning_time_s=2.0, log_level="error"))
+
+
+def _valid_path(planner, path):
+    return all(planner.check_motion(a, b) for a, b in zip(path[:-1], path[1:]))
+
+
+@pytest.mark.parametrize("name", ["RRTConnect", "PRM", "SBL"])
+def test_joint_goal_plans_are_collision_free_and_within_limits(planner, scene, name):
+    assert scene.is_valid(GOAL_Q)
+    result = planner.plan(HOME, up.JointGoal(GOAL_Q), planner=name)
+    assert result.status == up.PlanStatus.EXACT, result.message
+    np.testing.assert_allclose(result.path_q_rad[0], HOME)
+    np.testing.assert_allclose(result.path_q_rad[-1], GOAL_Q, atol=1e-9)
+    assert _valid_path(planner, result.path_q_rad)
+    traj = result.trajectory
+    assert traj.within_limits(np.pi, planner.config.max_acceleration_rad_s2)
+    assert np.all(np.diff(traj.t_s) > 0) and traj.t_s[0] == 0.0
+    np.testing.assert_allclose(traj.q_rad[[0, -1]], [HOME, GOAL_Q], atol=1e-6)
+    assert np.abs(traj.qd_rad_s[[0, -1]]).max() < 1e-6
+    assert planner.trajectory_is_valid(traj)
+
+
+def test_pose_goal_reaches_the_pose_within_tolerance(planner, scene):
+    world_T_tcp = make_transform((0.40, 1.05, 0.85))     # pick location 1 + side-grasp offset
+    goal = up.PoseGoal(invert(scene.world_T_base) @ world_T_tcp)
+    result = planner.plan(HOME, goal, planner="RRTConnect")
+    assert result.status == up.PlanStatus.EXACT, result.message
+    reached = planner.base_T_tcp(result.path_q_rad[-1])
+    error = invert(goal.base_T_tcp) @ reached
+    assert np.all(np.abs(error[:3, 3]) <= 0.0005 + 1e-9)
+    # roll and pitch within 0.001 rad: the TCP z axis stays vertical
+    assert np.degrees(np.arccos(np.clip(error[2, 2], -1, 1))) < np.degrees(0.0015)
+
+
+def test_unknown_planner_lists_the_valid_names(planner):
+    with pytest.raises(up.UnknownPlannerError, match="RRTConnect"):
+        planner.plan(HOME, up.JointGoal(GOAL_Q), planner="RRTFast")
+    with pytest.raises(ValueError):
+        up.PlannerConfig(planner="nope").validate()
+
+
+def test_unknown_planner_parameter_is_an_error(scene):
+    config = up.PlannerConfig(planner_params={"PRM": {"no_such_param": 3}}, log_level="error")
+    with pytest.raises(up.InvalidInputError, match="max_nearest_neighbors"):
+        up.MotionPlanner(scene, config).plan(HOME, up.JointGoal(GOAL_Q), planner="PRM")
+
+
+def test_start_in_collision_names_the_pair(planner):
+    start = HOME.copy()
+    start[1] = 0.3          # forearm in the table
+    result = planner.plan(start, up.JointGoal(GOAL_Q))
+    assert result.status == up.PlanStatus.INVALID_START
+    assert "table" in result.message and result.start_contacts
+
+
+def test_nan_and_bad_shapes_raise(planner):
+    with pytest.raises(up.InvalidInputError):
+        planner.plan(np.full(6, np.nan), up.JointGoal(GOAL_Q))
+    with pytest.raises(up.InvalidInputError):
+        planner.plan(HOME, up.JointGoal([0.0] * 5))
+    with pytest.raises(up.InvalidInputError):
+        planner.plan(HOME, up.JointGoal(GOAL_Q), max_planning_time_s=-1.0)
+
+
+def test_goal_in_collision_or_out_of_limits_is_invalid_goal(planner):
+    q = HOME.copy()
+    q[1] = 0.3
+    assert planner.plan(HOME, up.JointGoal(q)).status == up.PlanStatus.INVALID_GOAL
+    q = HOME.copy()
+    q[2] = 3.5
+    assert planner.plan(HOME, up.JointGoal(q)).status == up.PlanStatus.INVALID_GOAL
+
+
+def test_unreachable_pose_fails_cleanly(planner, scene):
+    far = up.PoseGoal(invert(scene.world_T_base) @ make_transform((2.5, 0.5, 1.0)))
+    result = planner.plan(HOME, far, max_planning_time_s=0.2)
+    assert result.status == up.PlanStatus.INVALID_GOAL and "unreachable" in result.message
+    assert result.planning_time_s <= 0.2 + 0.05
+
+
+def test_roadmap_is_reused_and_invalidated_on_scene_change():
+    scene = up.PlanningScene.from_world()
+    planner = up.MotionPlanner(scene, up.PlannerConfig(max_planning_time_s=2.0, log_level="error"))
+    first = planner.plan(HOME, up.JointGoal(GOAL_Q), planner="PRM")
+    second = planner.plan(HOME, up.JointGoal(GOAL_Q), planner="PRM")
+    assert first.success and second.success
+    assert not first.roadmap_reused and second.roadmap_reused
+    assert second.roadmap_vertices >= first.roadmap_vertices
+    assert _valid_path(planner, second.path_q_rad)
+    # any scene change drops the roadmap; the new plan avoids the new obstacle
+    scene.add_box("wall", make_transform((0.15, 0.75, 1.05)), (0.04, 0.25, 0.25))
+    third = planner.plan(HOME, up.JointGoal(GOAL_Q), planner="PRM")
+    assert third.success and not third.roadmap_reused
+    assert _valid_path(planner, third.path_q_rad)
+    off = planner.plan(HOME, up.JointGoal(GOAL_Q), planner="PRM", reuse_roadmap=False)
+    assert off.success and not off.roadmap_reused
+
+
+def test_every_planner_name_constructs(scene):
+    assert {"PRM", "LazyPRM", "PRMstar", "SBL", "RRT", "RRTConnect", "RRTstar", "EST", "KPIECE1",
+            "BITstar"} <= set(up.planner_names())
+    for name in up.planner_names():
+        assert isinstance(up.planner_params(name), dict)

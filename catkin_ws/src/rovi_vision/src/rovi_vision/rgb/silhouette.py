@@ -1,0 +1,156 @@
+"""Silhouette checks for LineMod hypotheses: a background-difference mask of the scene and the exact silhouette
+of the object (the convex hull of its projected hull vertices) at a hypothesised pose."""
+from __future__ import annotations
+
+import dataclasses
+import math
+
+import cv2
+import numpy as np
+
+from ros_utils import transforms as tf
+
+from .camera import PinholeCamera
+from .exceptions import LinemodParamError
+from .objects import ObjectModel
+
+_SUBPIXEL_BITS = 4
+
+
+@dataclasses.dataclass
+class ForegroundParams:
+    """Background subtraction that survives strong image noise: blur both images, then threshold the difference."""
+
+    blur_sigma_px: float = 2.5
+    diff_threshold: float = 28.0      # max over channels of |blur(image) - blur(background)| [intensity]
+    open_px: int = 1
+    min_area_px: int = 400            # smaller foreground blobs are no object
+
+    def validate(self):
+        if not (self.blur_sigma_px >= 0 and self.diff_threshold > 0 and self.open_px >= 0 and self.min_area_px >= 1):
+            raise LinemodParamError(f"ForegroundParams: need blur_sigma_px >= 0, diff_threshold > 0, open_px >= 0, "
+                                    f"min_area_px >= 1; got {self}")
+
+
+def _blur(image, sigma):
+    return image if sigma <= 0 else cv2.GaussianBlur(image, (0, 0), sigma)
+
+
+class ForegroundExtractor:
+    """Mask (uint8, 255 = foreground) of what differs from the empty scene, largest blob only."""
+
+    def __init__(self, background_bgr: np.ndarray, params: ForegroundParams | None = None):
+        self.params = params or ForegroundParams()
+        self.params.validate()
+        if background_bgr is None or background_bgr.ndim != 3 or background_bgr.shape[2] != 3:
+            raise LinemodParamError("ForegroundExtractor: background_bgr must be an (H, W, 3) image")
+        self._background = _blur(background_bgr.astype(np.float32), self.params.blur_sigma_px)
+
+    def mask(self, image_bgr: np.ndarray, roi=None) -> tuple[np.ndarray, int]:
+        """(mask of the largest changed blob, its area in px); ``roi`` (u0, v0, u1, v1) limits the search."""
+        if image_bgr.shape != self._background.shape:
+            raise LinemodParamError(f"ForegroundExtractor: image {image_bgr.shape} != background "
+                                    f"{self._background.shape}")
+        p = self.params
+        u0, v0, u1, v1 = roi if roi is not None else (0, 0, image_bgr.shape[1], image_bgr.shape[0])
+        img = _blur(image_bgr[v0:v1, u0:u1].astype(np.float32), p.blur_sigma_px)
+        diff = np.abs(img - self._background[v0:v1, u0:u1]).max(axis=2)
+        m = np.where(diff > p.diff_threshold, 255, 0).astype(np.uint8)
+        if p.open_px:
+            k = np.ones((3, 3), np.uint8)
+            m = cv2.dilate(cv2.erode(m, k, iterations=p.open_px), k, iterations=p.open_px)
+        full = np.zeros(image_bgr.shape[:2], np.uint8)
+        n, labels, stats, _ = cv2.connectedComponentsWithStats(m, connectivity=8)
+        if n <= 1:
+            return full, 0
+        best = 1 + int(np.argmax(stats[1:, cv2.CC_STAT_AREA]))
+        area = int(stats[best, cv2.CC_STAT_AREA])
+        full[v0:v1, u0:u1] = np.where(labels == best, 255, 0).astype(np.uint8)
+        return full, area
+
+
+def pose_from_xy_yaw(x_m: float, y_m: float, yaw_rad: float, z_m: float) -> np.ndarray:
+    return tf.make_transform((x_m, y_m, z_m), rpy=(0.0, 0.0, yaw_rad))
+
+
+class SilhouetteScorer:
+    """Soft IoU between the object's projected silhouette at a pose and a fixed foreground mask (one window)."""
+
+    def __init__(self, camera: PinholeCamera, obj: ObjectModel, foreground: np.ndarray, window):
+        self.camera, self.obj = camera, obj
+        u0, v0, u1, v1 = window
+        # camera.project gives continuous coordinates with pixel edges at integers (OpenGL, the renderers);
+        # OpenCV rasterises with pixel centres at integers
+        self.origin = np.array([u0, v0], float) + 0.5
+        self.fg = (foreground[v0:v1, u0:u1] > 0).astype(np.float32)
+        self.fg_area = float(np.count_nonzero(foreground))
+        self._canvas = np.zeros(self.fg.shape, np.uint8)
+
+    def silhouette(self, world_T_obj) -> tuple[np.ndarray, float]:
+        """(anti-aliased silhouette in the window, values 0..1; its full polygon area in px)."""
+        uv, z = self.camera.project(self.obj.hull_world(world_T_obj))
+        self._canvas[:] = 0
+        if np.any(z <= 0):
+            return self._canvas.astype(np.float32), 0.0
+        hull = cv2.convexHull(uv.astype(np.float32))
+        area = float(cv2.contourArea(hull))
+        pts = np.round((hull.reshape(-1, 2) - self.origin) * (1 << _SUBPIXEL_BITS)).astype(np.int32)
+        cv2.fillConvexPoly(self._canvas, pts, 255, lineType=cv2.LINE_AA, shift=_SUBPIXEL_BITS)
+        return self._canvas.astype(np.float32) / 255.0, area
+
+    def iou(self, world_T_obj) -> float:
+        """Soft intersection over union; silhouette parts outside the window count as misses."""
+        s, area = self.silhouette(world_T_obj)
+        inter = float(np.minimum(s, self.fg).sum())
+        union = self.fg_area + area - inter
+        return inter / union if union > 0 else 0.0
+
+
+@dataclasses.dataclass
+class RefineParams:
+    """Pattern search on (x, y, yaw) that maximises the silhouette IoU around a LineMod hypothesis."""
+
+    enabled: bool = True
+    step_xy_m: float = 0.004
+    step_yaw_rad: float = math.radians(3.0)
+    min_step_xy_m: float = 0.0003
+    min_step_yaw_rad: float = math.radians(0.25)
+    max_shift_m: float = 0.03             # from the hypothesis
+    max_yaw_change_rad: float = math.radians(12.0)
+    max_evaluations: int = 300
+
+    def validate(self):
+        if not (0 < self.min_step_xy_m <= self.step_xy_m and 0 < self.min_step_yaw_rad <= self.step_yaw_rad):
+            raise LinemodParamError(f"RefineParams: need 0 < min_step <= step for xy and yaw; got {self}")
+        if not (self.max_shift_m >= 0 and self.max_yaw_change_rad >= 0 and self.max_evaluations >= 1):
+            raise LinemodParamError(f"RefineParams: max_shift_m, max_yaw_change_rad >= 0 and max_evaluations >= 1 "
+                                    f"required; got {self}")
+
+
+def refine_pose(scorer: SilhouetteScorer, x_m, y_m, yaw_rad, z_m, params: RefineParams):
+    """(x, y, yaw, iou, evaluations) after a compass search from the hypothesis, within the allowed box."""
+    start = np.array([x_m, y_m, yaw_rad], float)
+    best = start.copy()
+    best_iou = scorer.iou(pose_from_xy_yaw(*best, z_m))
+    steps = np.array([params.step_xy_m, params.step_xy_m, params.step_yaw_rad])
+    min_steps = np.array([params.min_step_xy_m, params.min_step_xy_m, params.min_step_yaw_rad])
+    limits = np.array([params.max_shift_m, params.max_shift_m, params.max_yaw_change_rad])
+    evals = 1
+    while np.any(steps >= min_steps) and evals < params.max_evaluations:
+        improved = False
+        for axis in range(3):
+            if steps[axis] < min_steps[axis]:
+                continue
+            for sign in (1.0, -1.0):
+                cand = best.copy()
+                cand[axis] += sign * steps[axis]
+                if abs(cand[axis] - start[axis]) > limits[axis] + 1e-12:
+                    continue
+                iou = scorer.iou(pose_from_xy_yaw(*cand, z_m))
+                evals += 1
+                if iou > best_iou + 1e-6:
+                    best, best_iou, improved = cand, iou, True
+                    break
+        if not improved:
+            steps = steps / 2.0
+    return best[0], best[1], best[2], best_iou, evals

@@ -53,10 +53,10 @@ def run_rostest(test_file: Path, results: Path, timeout_s: float) -> dict:
     print(f"\n=== rostest {test_file.relative_to(ROOT)}", flush=True)
     env = dict(os.environ, ROS_HOME=str(results / "ros_home"))
     try:
-        completed = subprocess.run(["rostest", "--text", str(test_file)], cwd=ROOT, env=env,
+        completed = subprocess.run(["rostest", str(test_file)], cwd=ROOT, env=env,
                                    stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True,
                                    timeout=timeout_s)
-        output = completed.stdout
+        output = re.sub(r"\x1b\[[0-9;]*m", "", completed.stdout)  # drop colour codes
     except subprocess.TimeoutExpired as error:
         output = (error.stdout or b"").decode() if isinstance(error.stdout, bytes) else (error.stdout or "")
         print(output[-4000:])
@@ -79,6 +79,7 @@ def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--results", default=str(ROOT / "results" / "tests"), help="folder for junit XML and logs")
     parser.add_argument("--no-rostest", action="store_true", help="skip the rostest files")
+    parser.add_argument("--no-pytest", action="store_true", help="skip the pytest folders")
     parser.add_argument("--rostest-timeout", type=float, default=300.0, help="seconds per rostest file")
     parser.add_argument("-k", default=None, help="pytest -k expression (rostests are skipped when given)")
     args = parser.parse_args()
@@ -89,7 +90,7 @@ def main() -> int:
     start = time.monotonic()
     total = {"passed": 0, "failed": 0, "skipped": 0}
     failed_parts = []
-    for folder in pytest_folders():
+    for folder in [] if args.no_pytest else pytest_folders():
         counts = run_pytest(folder, results, extra)
         if counts["failed"]:
             failed_parts.append(str(folder.relative_to(ROOT)))

@@ -55,10 +55,10 @@ class CheckWorkcell(unittest.TestCase):
 
     def test_services_round_trip_and_fail_cleanly(self):
         T = tf.make_transform((0.3, 1.0, 0.76), rpy=(0.0, 0.0, 0.3))
+        self.sim.pause()                                     # so nothing falls between the calls
         self.sim.spawn("milk1", "milk", T)
-        np.testing.assert_allclose(self.sim.get_pose("milk1"), T, atol=1e-4)   # a few ms of falling at most
+        np.testing.assert_allclose(self.sim.get_pose("milk1"), T, atol=1e-9)
         T2 = tf.make_transform((0.5, 1.0, 0.8))
-        self.sim.pause()
         self.sim.set_pose("milk1", T2)
         np.testing.assert_allclose(self.sim.get_pose("milk1"), T2, atol=1e-9)
         t0 = self.sim.step(0)

@@ -139,9 +139,8 @@ class RobotHardware:
 
     def read(self):
         states = pybullet.getJointStates(self._body, self.joint_indices, physicsClientId=self._client)
-        for i, s in enumerate(states):
-            self.position[i] = s[0]
-            self.velocity[i] = s[1]
+        self.position[:] = [s[0] for s in states]
+        self.velocity[:] = [s[1] for s in states]
 
     def write(self):
         pybullet.setJointMotorControlArray(self._body, self.joint_indices, pybullet.TORQUE_CONTROL,

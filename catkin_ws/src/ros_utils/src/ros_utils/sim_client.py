@@ -23,6 +23,7 @@ import rovi_msgs.srv as rs
 
 from . import transforms as tf
 
+MIN_GAP_M = 0.002        # WSG50 jaw gap at q_r = q_l = 0 (CONTRACTS.md: gap = 0.002 + q_r + q_l)
 ARM_JOINTS = ("joint1", "joint2", "joint3", "joint4", "joint5", "joint6")
 
 
@@ -274,4 +275,4 @@ class Wsg50:
     def width(self):
         """The jaw gap [m] (0.002 + q_r + q_l)."""
         q_r, q_l = self._states.positions(("joint_r", "joint_l"))
-        return 0.002 + q_r + q_l
+        return MIN_GAP_M + q_r + q_l

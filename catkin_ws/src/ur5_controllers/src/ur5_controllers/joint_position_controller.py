@@ -107,6 +107,8 @@ class JointPositionController(Controller):
         self._qdd_d = np.zeros(n)
         self._tau = np.zeros(n)
         self._a = np.zeros(n)
+        self._tmp = np.zeros(n)
+        self._min_effort_limit = float(self._effort_limit.min())
         self.saturated = np.zeros(n, dtype=bool)
         self.saturation_count = np.zeros(n, dtype=np.int64)   # cycles with the effort clamped, per joint
         self._cmd = CommandBuffer()
@@ -233,22 +235,26 @@ class JointPositionController(Controller):
                               f"{goal.goal_velocity_tolerance[j]:.4g} after goal_time")
 
     def _update(self, t_s, dt_s):
-        self._take_command(t_s)
+        if self._cmd._has_pending:
+            self._take_command(t_s)
         g = self._g
         q, qd = g.position, g.velocity
         if self._goal is not None:
             self._track_goal(t_s, q, qd)
-        a = self._a
-        np.subtract(self._q_d, q, out=a)
+        a, tmp = self._a, self._tmp
+        np.subtract(self._q_d, q, out=a)            # a = q̈d + Kd (q̇d − q̇) + Kp (qd − q), in place
         a *= self.kp
-        a += self.kd * (self._qd_d - qd)
+        np.subtract(self._qd_d, qd, out=tmp)
+        tmp *= self.kd
+        a += tmp
         a += self._qdd_d
         tau = self._inverse_dynamics(q, qd, a)
         if self._damping is not None:
-            tau += self._damping * qd
+            np.multiply(self._damping, qd, out=tmp)
+            tau += tmp
         lim = self._effort_limit
-        np.greater(np.abs(tau), lim, out=self.saturated)
-        if self.saturated.any():
+        if np.abs(tau, out=tmp).max() > self._min_effort_limit or self.saturated.any():
+            np.greater(tmp, lim, out=self.saturated)
             self.saturation_count += self.saturated
             np.clip(tau, -lim, lim, out=tau)
         g.set_command(tau)

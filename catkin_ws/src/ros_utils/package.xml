@@ -13,4 +13,8 @@
   <exec_depend>rovi_msgs</exec_depend>
   <exec_depend>actionlib</exec_depend>
   <exec_depend>tf2_ros</exec_depend>
+  <exec_depend>trajectory_msgs</exec_depend>
+  <exec_depend>std_msgs</exec_depend>
+  <exec_depend>python3-numpy</exec_depend>
+  <exec_depend>python3-yaml</exec_depend>
 </package>

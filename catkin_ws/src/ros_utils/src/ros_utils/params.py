@@ -141,7 +141,8 @@ def from_ros_params(config_type, namespace: str = "~"):
     """
     import rospy  # nodes only
 
-    prefix = namespace if namespace.endswith("/") else namespace + "/"
+    # rospy resolves "~key" (private) but not "~/key".
+    prefix = namespace if namespace.endswith(("/", "~")) else namespace + "/"
     mapping = {}
     for field in dataclasses.fields(config_type):
         if rospy.has_param(prefix + field.name):

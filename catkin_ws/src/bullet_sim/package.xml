@@ -29,4 +29,5 @@
   <exec_depend>python3-rospkg</exec_depend>
   <test_depend>rostest</test_depend>
   <test_depend>python3-pytest</test_depend>
+  <exec_depend>python3-opencv</exec_depend>
 </package>

@@ -132,6 +132,9 @@ class DetectorParams:
     foreground: ForegroundParams = dataclasses.field(default_factory=ForegroundParams)
     foreground_margin_px: int = 12
     min_iou: float = 0.6                      # a best hypothesis below this silhouette IoU is no detection
+    appearance_check: bool = True             # re-rank by colour NCC of each template against the image
+    appearance_blur_sigma_px: float = 1.5     # both blurred first (noise)
+    appearance_search_px: int = 2             # NCC maximised over shifts of +-this many px
     refine: RefineParams = dataclasses.field(default_factory=RefineParams)
     reference_height_m: float | None = None   # height on the object that maps pixel offsets to metres (None: top)
     num_threads: int | None = None            # cv2.setNumThreads (process-wide) when set
@@ -150,6 +153,8 @@ class DetectorParams:
             raise LinemodParamError("DetectorParams: roi_margin_px and foreground_margin_px must be >= 0")
         if not 0.0 <= self.min_iou <= 1.0:
             raise LinemodParamError(f"DetectorParams.min_iou must be in [0, 1], got {self.min_iou}")
+        if self.appearance_blur_sigma_px < 0 or self.appearance_search_px < 0:
+            raise LinemodParamError("DetectorParams: appearance_blur_sigma_px and appearance_search_px must be >= 0")
         if self.num_threads is not None and self.num_threads < 0:
             raise LinemodParamError(f"DetectorParams.num_threads must be >= 0 or None, got {self.num_threads}")
         self.foreground.validate()
@@ -166,7 +171,8 @@ class Detection:
     v_px: int
     world_T_obj: np.ndarray    # the template's pose shifted by the pixel offset (world frame)
     iou: float = float("nan")  # silhouette IoU against the foreground (NaN: not checked)
-    score: float = 0.0         # ranking score: similarity/100 (x IoU when checked)
+    ncc: float = float("nan")  # colour NCC of the template against the image (NaN: not checked)
+    score: float = 0.0         # ranking score: similarity/100, times IoU and max(NCC, 0) where checked
 
 
 @dataclasses.dataclass
@@ -313,7 +319,7 @@ class LinemodDetector:
             diag["reason"] = (f"no LineMod match above similarity {self.params.match_threshold} % "
                               f"in the window {window}")
             return [], diag
-        detections, seen = [], set()
+        detections, tids, seen = [], [], set()
         for tid, sim, u, v in raw:
             if tid in seen:
                 continue
@@ -322,16 +328,55 @@ class LinemodDetector:
             du, dv = u - self.model.top_left_px[tid, 0], v - self.model.top_left_px[tid, 1]
             detections.append(Detection(index, sim, int(u), int(v), self.hypothesis_pose(index, du, dv),
                                         score=sim / 100.0))
+            tids.append((tid, u, v))
             if len(detections) >= self.params.top_k:
                 break
-        if fg_mask is not None:
-            scorer = SilhouetteScorer(self.model.camera, self.obj, fg_mask, window)
-            for d in detections:
+        scorer = SilhouetteScorer(self.model.camera, self.obj, fg_mask, window) if fg_mask is not None else None
+        blurred = None
+        if self.params.appearance_check:
+            sigma = self.params.appearance_blur_sigma_px
+            blurred = image_bgr.astype(np.float32)
+            blurred = cv2.GaussianBlur(blurred, (0, 0), sigma) if sigma > 0 else blurred
+        for d, (tid, u, v) in zip(detections, tids):
+            if scorer is not None:
                 d.iou = scorer.iou(d.world_T_obj)
-                d.score = d.similarity / 100.0 * d.iou
-            detections.sort(key=lambda d: -d.score)
-            diag["scorer"] = scorer
+                d.score *= d.iou
+            if blurred is not None:
+                d.ncc = self._appearance(blurred, d.template_index, u - self.model.top_left_px[tid, 0],
+                                         v - self.model.top_left_px[tid, 1])
+                d.score *= max(d.ncc, 0.0)
+        detections.sort(key=lambda d: -d.score)
+        diag["scorer"] = scorer
         return detections, diag
+
+    def _appearance(self, blurred_image, index, du, dv) -> float:
+        """Best zero-mean NCC of the template's masked colours with the image, over small shifts."""
+        templates = self.model.templates
+        crop, mask = templates.crops_bgr[index], templates.masks[index] > 0
+        sigma = self.params.appearance_blur_sigma_px
+        crop = crop.astype(np.float32)
+        crop = cv2.GaussianBlur(crop, (0, 0), sigma) if sigma > 0 else crop
+        t = crop[mask]
+        t = t - t.mean(axis=0)
+        tn = float(np.sqrt((t * t).sum()))
+        if tn == 0:
+            return 0.0
+        h, w = mask.shape
+        u0, v0 = int(templates.origins_px[index, 0] + du), int(templates.origins_px[index, 1] + dv)
+        r = self.params.appearance_search_px
+        best = -1.0
+        H, W = blurred_image.shape[:2]
+        for sv in range(-r, r + 1):
+            for su in range(-r, r + 1):
+                a, b = v0 + sv, u0 + su
+                if a < 0 or b < 0 or a + h > H or b + w > W:
+                    continue
+                x = blurred_image[a:a + h, b:b + w][mask]
+                x = x - x.mean(axis=0)
+                xn = float(np.sqrt((x * x).sum()))
+                if xn > 0:
+                    best = max(best, float((x * t).sum()) / (xn * tn))
+        return best
 
     def estimate_pose(self, image_bgr: np.ndarray) -> PoseEstimate:
         t0 = time.perf_counter()
@@ -351,7 +396,7 @@ class LinemodDetector:
                                    t0, diag["match_time_s"], detections)
         yaw = float(self.obj.reduce_yaw(tf.yaw_of(T)))
         world_T_obj = tf.make_transform(T[:3, 3], rpy=(0.0, 0.0, yaw))
-        score = best.similarity / 100.0 * (iou if scorer is not None else 1.0)
+        score = best.score if scorer is None else best.score / best.iou * iou if best.iou > 0 else 0.0
         return PoseEstimate(True, "", world_T_obj, float(world_T_obj[0, 3]), float(world_T_obj[1, 3]), yaw, score,
                             best.similarity, float(iou), best.template_index, time.perf_counter() - t0,
                             diag["match_time_s"], detections)

@@ -51,6 +51,12 @@ class GridParams:
     margin_px: int = 4               # crop margin around the mask
     min_mask_px: int = 50            # a smaller mask (object out of view) is skipped
 
+    @classmethod
+    def full_circle(cls, **overrides) -> "GridParams":
+        """The original's x, y grid with yaw 0:pi/8:15pi/8 (also 2240 poses). Needed when the print is not
+        180 deg symmetric (the generated milk print is not): the original's [0, pi) grid then misses half the views."""
+        return cls(**{"yaw_rad": (0.0, 15.0 * math.pi / 8.0, math.pi / 8.0), **overrides})
+
     def validate(self):
         xs, ys, yaws = self.poses_xy_yaw()
         if self.diff_threshold < 0 or self.open_px < 0 or self.margin_px < 1 or self.min_mask_px < 1:

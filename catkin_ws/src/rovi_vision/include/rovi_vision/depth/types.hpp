@@ -1,0 +1,170 @@
+// Types shared by the depth-based pose estimation core: clouds, stage parameters, results.
+// Eigen only (no PCL, ROS or Python), SI units, frames in the names.
+#pragma once
+
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+
+#include <cstdint>
+#include <string>
+#include <utility>
+#include <vector>
+
+namespace rovi_vision {
+namespace depth {
+
+/// An (N,3) point cloud, row major, so that it maps onto a C-contiguous float32 numpy array.
+using Cloud = Eigen::Matrix<float, Eigen::Dynamic, 3, Eigen::RowMajor>;
+
+/// An (N,D) descriptor matrix, one row per point.
+using Descriptors = Eigen::Matrix<float, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
+
+// ----------------------------------------------------------------------------------------------
+// Preprocessing stages (all lengths in m; every stage can be switched off).
+
+/// Keep the points inside an axis-aligned box of the cloud's frame (the world frame in the pipeline).
+struct CropBoxParams {
+  bool enabled = true;
+  Eigen::Vector3f min_m{0.0f, 0.90f, 0.745f};
+  Eigen::Vector3f max_m{0.80f, 1.40f, 1.50f};
+};
+
+/// Replace the points in each cubic voxel by their centroid.
+struct VoxelGridParams {
+  bool enabled = true;
+  float leaf_m = 0.01f;
+};
+
+/// Statistical outlier removal: drop a point whose mean distance to its mean_k neighbours exceeds
+/// the cloud's mean of that distance by more than stddev_mul standard deviations.
+struct OutlierParams {
+  bool enabled = true;
+  int mean_k = 20;
+  double stddev_mul = 2.0;
+};
+
+/// RANSAC fit of the support plane (normal within eps_angle_rad of axis) and removal of its inliers
+/// and, if remove_below, of every point below the plane plus distance_m.
+struct PlaneParams {
+  bool enabled = true;
+  double distance_m = 0.01;
+  int max_iterations = 200;
+  Eigen::Vector3f axis{0.0f, 0.0f, 1.0f};
+  double eps_angle_rad = 0.1745;  // 10 deg
+  bool remove_below = true;
+  int min_inliers = 50;           // fewer inliers: no plane is removed (PCL's RANSAC uses a fixed seed)
+};
+
+enum class StageKind { crop_box = 0, voxel_grid = 1, outlier_removal = 2, plane_removal = 3 };
+
+struct PreprocessParams {
+  std::vector<StageKind> order{StageKind::crop_box, StageKind::voxel_grid, StageKind::outlier_removal,
+                               StageKind::plane_removal};
+  CropBoxParams crop_box;
+  VoxelGridParams voxel_grid;
+  OutlierParams outlier_removal;
+  PlaneParams plane_removal;
+};
+
+// ----------------------------------------------------------------------------------------------
+// Features.
+
+enum class DescriptorKind { fpfh = 0, spin_image = 1 };
+
+struct FeatureParams {
+  float normal_radius_m = 0.025f;
+  float feature_radius_m = 0.05f;
+  DescriptorKind descriptor = DescriptorKind::fpfh;
+  int spin_image_width = 8;  // 8 gives PCL's 153-bin spin image
+  /// Scene normals are flipped toward this point (the sensor origin, in the scene's frame).
+  Eigen::Vector3f viewpoint_m{0.4f, 1.96f, 1.28f};
+};
+
+// ----------------------------------------------------------------------------------------------
+// Registration.
+
+struct RansacParams {
+  int max_iterations = 100000;     // cap over all threads
+  double confidence = 0.999;       // early stop once this probability of an all-inlier sample is reached
+  float inlier_distance_m = 0.01f;
+  float edge_ratio_min = 0.7f;     // triangle similarity: scene/model edge-length ratios
+  float edge_ratio_max = 1.3f;
+  float min_edge_m = 0.02f;        // reject near-degenerate samples
+  /// Scene prior (report §4: the object stands upright): reject hypotheses whose object z axis is
+  /// tilted from up_axis by more than max_tilt_rad (>= pi disables the check).
+  float max_tilt_rad = 0.35f;
+  Eigen::Vector3f up_axis{0.0f, 0.0f, 1.0f};
+  int batch_iterations = 4096;     // iterations per chunk (own seeded generator); 8 chunks per round
+  std::uint64_t seed = 0;
+};
+
+enum class IcpMethod { point_to_point = 0, point_to_plane = 1 };
+
+struct IcpParams {
+  bool enabled = true;
+  IcpMethod method = IcpMethod::point_to_plane;
+  float max_correspondence_distance_m = 0.03f;
+  int max_iterations = 10;
+  double transformation_epsilon = 1e-9;
+  /// Leaf of the finer scene and model clouds used for refinement (<= 0: use the registration clouds).
+  float leaf_m = 0.003f;
+  /// Normal radius on the finer model cloud (point-to-plane).
+  float normal_radius_m = 0.0075f;
+};
+
+struct AcceptanceParams {
+  int min_scene_points = 30;       // after preprocessing
+  double min_fitness = 0.85;       // share of the sensor-facing model points explained by the scene
+  int min_inliers = 30;
+  double max_inlier_rmse_m = 0.0055;  // RMS distance of the explained scene points to the model
+  /// A model point counts as sensor-facing when cos(normal, direction to the viewpoint) exceeds this.
+  double min_view_cos = 0.15;
+};
+
+struct EstimatorParams {
+  int num_threads = 2;             // normals, descriptors and RANSAC; results depend on seed and this
+  PreprocessParams preprocess;
+  float model_leaf_m = 0.01f;      // model voxel leaf (the same voxel as the scene)
+  FeatureParams features;
+  RansacParams ransac;
+  IcpParams icp;
+  AcceptanceParams acceptance;
+};
+
+// ----------------------------------------------------------------------------------------------
+// Results.
+
+/// KDL-style codes: 0 success, negative failure.
+enum class Status {
+  found = 0,
+  empty_input = -1,
+  no_finite_points = -2,
+  empty_crop = -3,
+  too_few_points = -4,
+  no_hypothesis = -5,
+  low_score = -6,
+};
+
+const char* status_name(Status status);
+
+struct PoseResult {
+  Status status = Status::no_hypothesis;
+  std::string reason;
+  Eigen::Matrix4d world_T_obj = Eigen::Matrix4d::Identity();  // proper rigid transform (det R = +1)
+  double fitness = 0.0;            // share of sensor-facing model points with a scene point within one voxel
+  double scene_inlier_ratio = 0.0; // share of preprocessed scene points within one voxel of the model
+  double inlier_rmse_m = 0.0;
+  int inliers = 0;
+  int scene_points = 0;            // after preprocessing
+  int correspondences = 0;
+  int ransac_iterations = 0;
+  int ransac_scored = 0;           // hypotheses that passed every check and were scored by kd-tree
+  double ransac_correspondence_inlier_ratio = 0.0;
+  bool icp_converged = false;
+  std::vector<std::pair<std::string, double>> timings_s;  // stage name, wall time
+
+  bool found() const { return status == Status::found; }
+};
+
+}  // namespace depth
+}  // namespace rovi_vision

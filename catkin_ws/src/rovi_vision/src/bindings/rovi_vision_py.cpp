@@ -1,0 +1,187 @@
+// pybind11 bindings of the depth pose-estimation core: rovi_vision._core.
+// Conversions, argument names and docstrings only; no algorithm here. No PCL headers.
+#include <pybind11/eigen.h>
+#include <pybind11/pybind11.h>
+#include <pybind11/stl.h>
+
+#include "rovi_vision/depth/kabsch.hpp"
+#include "rovi_vision/depth/pose_estimation.hpp"
+
+namespace py = pybind11;
+using namespace rovi_vision::depth;
+
+namespace {
+
+void bind_params(py::module_& m) {
+  py::enum_<StageKind>(m, "StageKind")
+      .value("crop_box", StageKind::crop_box)
+      .value("voxel_grid", StageKind::voxel_grid)
+      .value("outlier_removal", StageKind::outlier_removal)
+      .value("plane_removal", StageKind::plane_removal);
+  py::enum_<DescriptorKind>(m, "DescriptorKind")
+      .value("fpfh", DescriptorKind::fpfh)
+      .value("spin_image", DescriptorKind::spin_image);
+  py::enum_<IcpMethod>(m, "IcpMethod")
+      .value("point_to_point", IcpMethod::point_to_point)
+      .value("point_to_plane", IcpMethod::point_to_plane);
+  py::enum_<Status>(m, "Status")
+      .value("found", Status::found)
+      .value("empty_input", Status::empty_input)
+      .value("no_finite_points", Status::no_finite_points)
+      .value("empty_crop", Status::empty_crop)
+      .value("too_few_points", Status::too_few_points)
+      .value("no_hypothesis", Status::no_hypothesis)
+      .value("low_score", Status::low_score);
+
+  py::class_<CropBoxParams>(m, "CropBoxParams", "Axis-aligned crop box in the cloud's frame [m].")
+      .def(py::init<>())
+      .def_readwrite("enabled", &CropBoxParams::enabled)
+      .def_readwrite("min_m", &CropBoxParams::min_m)
+      .def_readwrite("max_m", &CropBoxParams::max_m);
+  py::class_<VoxelGridParams>(m, "VoxelGridParams", "Voxel-grid downsampling (centroid per voxel).")
+      .def(py::init<>())
+      .def_readwrite("enabled", &VoxelGridParams::enabled)
+      .def_readwrite("leaf_m", &VoxelGridParams::leaf_m);
+  py::class_<OutlierParams>(m, "OutlierParams", "Statistical outlier removal.")
+      .def(py::init<>())
+      .def_readwrite("enabled", &OutlierParams::enabled)
+      .def_readwrite("mean_k", &OutlierParams::mean_k)
+      .def_readwrite("stddev_mul", &OutlierParams::stddev_mul);
+  py::class_<PlaneParams>(m, "PlaneParams", "RANSAC support-plane removal.")
+      .def(py::init<>())
+      .def_readwrite("enabled", &PlaneParams::enabled)
+      .def_readwrite("distance_m", &PlaneParams::distance_m)
+      .def_readwrite("max_iterations", &PlaneParams::max_iterations)
+      .def_readwrite("axis", &PlaneParams::axis)
+      .def_readwrite("eps_angle_rad", &PlaneParams::eps_angle_rad)
+      .def_readwrite("remove_below", &PlaneParams::remove_below)
+      .def_readwrite("min_inliers", &PlaneParams::min_inliers);
+  py::class_<PreprocessParams>(m, "PreprocessParams", "The preprocessing chain: stage order and stage parameters.")
+      .def(py::init<>())
+      .def_readwrite("order", &PreprocessParams::order)
+      .def_readwrite("crop_box", &PreprocessParams::crop_box)
+      .def_readwrite("voxel_grid", &PreprocessParams::voxel_grid)
+      .def_readwrite("outlier_removal", &PreprocessParams::outlier_removal)
+      .def_readwrite("plane_removal", &PreprocessParams::plane_removal);
+  py::class_<FeatureParams>(m, "FeatureParams", "Normals and descriptors.")
+      .def(py::init<>())
+      .def_readwrite("normal_radius_m", &FeatureParams::normal_radius_m)
+      .def_readwrite("feature_radius_m", &FeatureParams::feature_radius_m)
+      .def_readwrite("descriptor", &FeatureParams::descriptor)
+      .def_readwrite("spin_image_width", &FeatureParams::spin_image_width)
+      .def_readwrite("viewpoint_m", &FeatureParams::viewpoint_m);
+  py::class_<RansacParams>(m, "RansacParams", "Seeded multi-threaded RANSAC on 3 correspondences.")
+      .def(py::init<>())
+      .def_readwrite("max_iterations", &RansacParams::max_iterations)
+      .def_readwrite("confidence", &RansacParams::confidence)
+      .def_readwrite("inlier_distance_m", &RansacParams::inlier_distance_m)
+      .def_readwrite("edge_ratio_min", &RansacParams::edge_ratio_min)
+      .def_readwrite("edge_ratio_max", &RansacParams::edge_ratio_max)
+      .def_readwrite("min_edge_m", &RansacParams::min_edge_m)
+      .def_readwrite("max_tilt_rad", &RansacParams::max_tilt_rad)
+      .def_readwrite("up_axis", &RansacParams::up_axis)
+      .def_readwrite("batch_iterations", &RansacParams::batch_iterations)
+      .def_readwrite("seed", &RansacParams::seed);
+  py::class_<IcpParams>(m, "IcpParams", "ICP refinement.")
+      .def(py::init<>())
+      .def_readwrite("enabled", &IcpParams::enabled)
+      .def_readwrite("method", &IcpParams::method)
+      .def_readwrite("max_correspondence_distance_m", &IcpParams::max_correspondence_distance_m)
+      .def_readwrite("max_iterations", &IcpParams::max_iterations)
+      .def_readwrite("transformation_epsilon", &IcpParams::transformation_epsilon)
+      .def_readwrite("leaf_m", &IcpParams::leaf_m)
+      .def_readwrite("normal_radius_m", &IcpParams::normal_radius_m);
+  py::class_<AcceptanceParams>(m, "AcceptanceParams", "When an estimate counts as found.")
+      .def(py::init<>())
+      .def_readwrite("min_scene_points", &AcceptanceParams::min_scene_points)
+      .def_readwrite("min_fitness", &AcceptanceParams::min_fitness)
+      .def_readwrite("min_inliers", &AcceptanceParams::min_inliers)
+      .def_readwrite("max_inlier_rmse_m", &AcceptanceParams::max_inlier_rmse_m)
+      .def_readwrite("min_view_cos", &AcceptanceParams::min_view_cos);
+  py::class_<EstimatorParams>(m, "EstimatorParams", "All parameters of DepthPoseEstimator (SI units).")
+      .def(py::init<>())
+      .def_readwrite("num_threads", &EstimatorParams::num_threads)
+      .def_readwrite("preprocess", &EstimatorParams::preprocess)
+      .def_readwrite("model_leaf_m", &EstimatorParams::model_leaf_m)
+      .def_readwrite("features", &EstimatorParams::features)
+      .def_readwrite("ransac", &EstimatorParams::ransac)
+      .def_readwrite("icp", &EstimatorParams::icp)
+      .def_readwrite("acceptance", &EstimatorParams::acceptance);
+  m.def("validate", &validate, py::arg("params"), "Raise ValueError naming the first invalid field.");
+}
+
+void bind_result(py::module_& m) {
+  py::class_<PoseResult>(m, "PoseResult", "Outcome of DepthPoseEstimator.estimate.")
+      .def_readonly("status", &PoseResult::status)
+      .def_readonly("reason", &PoseResult::reason)
+      .def_readonly("world_T_obj", &PoseResult::world_T_obj)
+      .def_readonly("fitness", &PoseResult::fitness)
+      .def_readonly("scene_inlier_ratio", &PoseResult::scene_inlier_ratio)
+      .def_readonly("inlier_rmse_m", &PoseResult::inlier_rmse_m)
+      .def_readonly("inliers", &PoseResult::inliers)
+      .def_readonly("scene_points", &PoseResult::scene_points)
+      .def_readonly("correspondences", &PoseResult::correspondences)
+      .def_readonly("ransac_iterations", &PoseResult::ransac_iterations)
+      .def_readonly("ransac_scored", &PoseResult::ransac_scored)
+      .def_readonly("ransac_correspondence_inlier_ratio", &PoseResult::ransac_correspondence_inlier_ratio)
+      .def_readonly("icp_converged", &PoseResult::icp_converged)
+      .def_readonly("timings_s", &PoseResult::timings_s)
+      .def_property_readonly("found", &PoseResult::found);
+  m.def("status_name", &status_name, py::arg("status"));
+}
+
+void bind_functions(py::module_& m) {
+  m.def("kabsch", &kabsch, py::arg("src"), py::arg("dst"),
+        "dst_T_src (4,4): the proper rigid transform (det R = +1) minimising sum |R src_i + t - dst_i|^2.");
+  m.def("remove_non_finite", &remove_non_finite, py::arg("cloud"), "Drop NaN/inf points.");
+  m.def("crop_box", &crop_box, py::arg("cloud"), py::arg("params"), "Points inside the box.");
+  m.def("voxel_grid", &voxel_grid, py::arg("cloud"), py::arg("params"), "Voxel centroids.");
+  m.def("remove_statistical_outliers", &remove_statistical_outliers, py::arg("cloud"), py::arg("params"),
+        "Statistical outlier removal.");
+  m.def(
+      "remove_plane",
+      [](const Cloud& cloud, const PlaneParams& params) {
+        Eigen::Vector4f plane;
+        Cloud out = remove_plane(cloud, params, &plane);
+        return py::make_tuple(out, plane);
+      },
+      py::arg("cloud"), py::arg("params"),
+      "(kept points, plane coefficients (a, b, c, d), NaN if no plane was found).");
+  m.def(
+      "preprocess",
+      [](const Cloud& cloud, const PreprocessParams& params) {
+        std::vector<std::pair<std::string, double>> timings;
+        Cloud out;
+        {
+          py::gil_scoped_release release;
+          out = preprocess(cloud, params, &timings);
+        }
+        return py::make_tuple(out, timings);
+      },
+      py::arg("cloud"), py::arg("params"), "(preprocessed cloud, [(stage, seconds)]).");
+  m.def("estimate_normals", &estimate_normals, py::arg("cloud"), py::arg("radius_m"), py::arg("viewpoint_m"),
+        py::arg("orient_outward"), py::arg("num_threads") = 1, py::call_guard<py::gil_scoped_release>(),
+        "Unit normals toward viewpoint_m (or away from the centroid).");
+  m.def("compute_descriptors", &compute_descriptors, py::arg("cloud"), py::arg("normals"), py::arg("params"),
+        py::arg("num_threads") = 1, py::call_guard<py::gil_scoped_release>(), "FPFH (N,33) or spin images (N,153).");
+}
+
+void bind_estimator(py::module_& m) {
+  py::class_<DepthPoseEstimator>(m, "DepthPoseEstimator",
+                                 "Model prepared once; estimate() runs the whole pipeline on a world-frame scene.")
+      .def(py::init<const Cloud&, const EstimatorParams&>(), py::arg("model_xyz_obj"), py::arg("params"))
+      .def("estimate", &DepthPoseEstimator::estimate, py::arg("scene_xyz_world"),
+           py::call_guard<py::gil_scoped_release>(), "PoseResult for an (N,3) world-frame cloud (NaN allowed).")
+      .def_property_readonly("params", &DepthPoseEstimator::params)
+      .def("model_cloud", &DepthPoseEstimator::model_cloud, "The voxelised model (object frame).");
+}
+
+}  // namespace
+
+PYBIND11_MODULE(_core, m) {
+  m.doc() = "rovi_vision C++ core: depth-based pose estimation on PCL (private; use the rovi_vision package).";
+  bind_params(m);
+  bind_result(m);
+  bind_functions(m);
+  bind_estimator(m);
+}

@@ -1,0 +1,20 @@
+"""ROVI object pose estimation.
+
+Depth-based (``rovi_vision.depth``, re-exported here): ``estimate_pose(cloud_xyz_world, model_name,
+params=None) -> PoseEstimate``, ``PoseEstimator`` for repeated estimates, ``kabsch(src, dst)`` and
+``yaw_error(estimate, truth, symmetry_order)``. Importable without ROS.
+"""
+from rovi_vision.depth import (SYMMETRY_ORDER, AcceptanceParams, CropBoxParams, DepthPoseParams, FeatureParams,
+                               IcpParams, OutlierParams, PlaneParams, PoseEstimate, PoseEstimator, PreprocessParams,
+                               RansacParams, RoviModelsSource, SyntheticModelSource, VoxelGridParams, as_cloud,
+                               canonical_pose, canonical_yaw, estimate_pose, kabsch, preprocess, tilt_of, yaw_error,
+                               yaw_of)
+from rovi_vision.exceptions import ModelSourceError, RoviVisionError, UnknownModelError
+
+__all__ = [
+    "AcceptanceParams", "CropBoxParams", "DepthPoseParams", "FeatureParams", "IcpParams", "ModelSourceError",
+    "OutlierParams", "PlaneParams", "PoseEstimate", "PoseEstimator", "PreprocessParams", "RansacParams",
+    "RoviModelsSource", "RoviVisionError", "SYMMETRY_ORDER", "SyntheticModelSource", "UnknownModelError",
+    "VoxelGridParams", "as_cloud", "canonical_pose", "canonical_yaw", "estimate_pose", "kabsch", "preprocess",
+    "tilt_of", "yaw_error", "yaw_of",
+]

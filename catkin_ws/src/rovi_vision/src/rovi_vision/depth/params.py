@@ -1,0 +1,296 @@
+"""Parameter dataclasses of the depth pose-estimation pipeline, one per stage.
+
+Every length is derived from one voxel size, ``DepthPoseParams.voxel_m``: stage fields ending in
+``_voxels`` are multiples of it (as in Open3D's global-registration pipeline). Absolute quantities
+(the crop box, the sensor viewpoint) are in metres in the world frame. Each dataclass has
+``validate()`` (raises ValueError naming the field), so ``ros_utils.params.load_config`` can fill
+and check them from YAML or ROS parameters.
+"""
+from __future__ import annotations
+
+import dataclasses
+import math
+from typing import Optional, Tuple
+
+from rovi_vision import _core
+
+STAGE_NAMES = ("crop_box", "voxel_grid", "outlier_removal", "plane_removal")
+DESCRIPTORS = ("fpfh", "spin_image")
+ICP_METHODS = ("point_to_point", "point_to_plane")
+
+
+def _require(condition: bool, message: str) -> None:
+    if not condition:
+        raise ValueError(message)
+
+
+def _finite(*values) -> bool:
+    return all(isinstance(v, (int, float)) and math.isfinite(v) for v in values)
+
+
+@dataclasses.dataclass
+class CropBoxParams:
+    """Keep the world-frame points inside [min_xyz_m, max_xyz_m]. The default is the pick area
+    (spec §1.2) from 5 mm below the pad top (z 0.750 m) up to 1.5 m."""
+
+    enabled: bool = True
+    min_xyz_m: Tuple[float, float, float] = (0.0, 0.90, 0.745)
+    max_xyz_m: Tuple[float, float, float] = (0.80, 1.40, 1.50)
+
+    def validate(self) -> None:
+        _require(len(self.min_xyz_m) == 3 and len(self.max_xyz_m) == 3, "crop_box: min/max_xyz_m need 3 values")
+        _require(_finite(*self.min_xyz_m, *self.max_xyz_m), "crop_box: min/max_xyz_m must be finite")
+        _require(all(a < b for a, b in zip(self.min_xyz_m, self.max_xyz_m)),
+                 f"crop_box: min_xyz_m {self.min_xyz_m} must be below max_xyz_m {self.max_xyz_m}")
+
+
+@dataclasses.dataclass
+class VoxelGridParams:
+    """Voxel-grid downsampling of the scene at one voxel (the model always uses one voxel)."""
+
+    enabled: bool = True
+
+    def validate(self) -> None:
+        pass
+
+
+@dataclasses.dataclass
+class OutlierParams:
+    """Statistical outlier removal (report §4.1: mean_k 20, stddev multiplier 2.0)."""
+
+    enabled: bool = True
+    mean_k: int = 20
+    stddev_mul: float = 2.0
+
+    def validate(self) -> None:
+        _require(self.mean_k >= 1, f"outlier_removal: mean_k must be >= 1, got {self.mean_k}")
+        _require(_finite(self.stddev_mul) and self.stddev_mul > 0,
+                 f"outlier_removal: stddev_mul must be > 0, got {self.stddev_mul}")
+
+
+@dataclasses.dataclass
+class PlaneParams:
+    """RANSAC fit of the table plane (normal within eps_angle_rad of axis) and removal of the points
+    within distance_voxels of it and, if remove_below, of everything under it."""
+
+    enabled: bool = True
+    distance_voxels: float = 1.0
+    max_iterations: int = 200
+    axis: Tuple[float, float, float] = (0.0, 0.0, 1.0)
+    eps_angle_rad: float = math.radians(10.0)
+    remove_below: bool = True
+    min_inliers: int = 50
+
+    def validate(self) -> None:
+        _require(_finite(self.distance_voxels) and self.distance_voxels > 0,
+                 f"plane_removal: distance_voxels must be > 0, got {self.distance_voxels}")
+        _require(self.max_iterations >= 1, "plane_removal: max_iterations must be >= 1")
+        _require(len(self.axis) == 3 and _finite(*self.axis) and any(a != 0 for a in self.axis),
+                 f"plane_removal: axis must be a finite non-zero 3-vector, got {self.axis}")
+        _require(_finite(self.eps_angle_rad) and 0 <= self.eps_angle_rad < math.pi / 2,
+                 f"plane_removal: eps_angle_rad must be in [0, pi/2), got {self.eps_angle_rad}")
+        _require(self.min_inliers >= 3, "plane_removal: min_inliers must be >= 3")
+
+
+@dataclasses.dataclass
+class PreprocessParams:
+    """The preprocessing chain. The default order voxelises right after the crop, so that outlier
+    removal and the plane fit run on a few thousand points instead of tens of thousands."""
+
+    order: Tuple[str, ...] = ("crop_box", "voxel_grid", "outlier_removal", "plane_removal")
+    crop_box: CropBoxParams = dataclasses.field(default_factory=CropBoxParams)
+    voxel_grid: VoxelGridParams = dataclasses.field(default_factory=VoxelGridParams)
+    outlier_removal: OutlierParams = dataclasses.field(default_factory=OutlierParams)
+    plane_removal: PlaneParams = dataclasses.field(default_factory=PlaneParams)
+
+    def validate(self) -> None:
+        unknown = [s for s in self.order if s not in STAGE_NAMES]
+        _require(not unknown, f"preprocess: unknown stage(s) {unknown}; stages are {list(STAGE_NAMES)}")
+        _require(len(set(self.order)) == len(self.order), f"preprocess: a stage appears twice in {self.order}")
+        for stage in (self.crop_box, self.voxel_grid, self.outlier_removal, self.plane_removal):
+            stage.validate()
+
+
+@dataclasses.dataclass
+class FeatureParams:
+    """Normals (scene: toward viewpoint_xyz_m, the sensor origin in the world; model: outward) and
+    descriptors: FPFH (33 bins) or spin images (153 bins, image width 8, as in the report)."""
+
+    descriptor: str = "fpfh"
+    normal_radius_voxels: float = 2.5
+    feature_radius_voxels: float = 5.0
+    viewpoint_xyz_m: Tuple[float, float, float] = (0.4, 1.96, 1.28)
+
+    def validate(self) -> None:
+        _require(self.descriptor in DESCRIPTORS,
+                 f"features: descriptor must be one of {list(DESCRIPTORS)}, got {self.descriptor!r}")
+        _require(_finite(self.normal_radius_voxels) and self.normal_radius_voxels > 0,
+                 "features: normal_radius_voxels must be > 0")
+        _require(_finite(self.feature_radius_voxels) and self.feature_radius_voxels > 0,
+                 "features: feature_radius_voxels must be > 0")
+        _require(len(self.viewpoint_xyz_m) == 3 and _finite(*self.viewpoint_xyz_m),
+                 f"features: viewpoint_xyz_m must be 3 finite values, got {self.viewpoint_xyz_m}")
+
+
+@dataclasses.dataclass
+class RansacParams:
+    """RANSAC on 3 descriptor correspondences per iteration: every edge-length ratio of the scene and
+    model triangles within edge_ratio_range, Kabsch, the sample consistent with its own transform,
+    the object's z axis within max_tilt_rad of up_axis (the report's upright-object assumption;
+    >= pi disables it), inliers by kd-tree within inlier_voxels; stops at the confidence or after
+    max_iterations. Seeded: the same seed and num_threads give the same result."""
+
+    max_iterations: int = 100_000
+    confidence: float = 0.999
+    inlier_voxels: float = 1.0
+    edge_ratio_range: Tuple[float, float] = (0.7, 1.3)
+    min_edge_voxels: float = 2.0
+    max_tilt_rad: float = math.radians(20.0)
+    up_axis: Tuple[float, float, float] = (0.0, 0.0, 1.0)
+    batch_iterations: int = 4096
+    seed: int = 0
+
+    def validate(self) -> None:
+        _require(self.max_iterations >= 1, "ransac: max_iterations must be >= 1")
+        _require(_finite(self.confidence) and 0 < self.confidence < 1, "ransac: confidence must be in (0, 1)")
+        _require(_finite(self.inlier_voxels) and self.inlier_voxels > 0, "ransac: inlier_voxels must be > 0")
+        lo, hi = self.edge_ratio_range
+        _require(_finite(lo, hi) and 0 < lo <= 1 <= hi,
+                 f"ransac: edge_ratio_range must satisfy 0 < lo <= 1 <= hi, got {self.edge_ratio_range}")
+        _require(_finite(self.min_edge_voxels) and self.min_edge_voxels >= 0, "ransac: min_edge_voxels must be >= 0")
+        _require(_finite(self.max_tilt_rad) and self.max_tilt_rad >= 0,
+                 f"ransac: max_tilt_rad must be >= 0 (>= pi disables the upright prior), got {self.max_tilt_rad}")
+        _require(len(self.up_axis) == 3 and _finite(*self.up_axis) and any(a != 0 for a in self.up_axis),
+                 f"ransac: up_axis must be a finite non-zero 3-vector, got {self.up_axis}")
+        _require(self.batch_iterations >= 1, "ransac: batch_iterations must be >= 1")
+        _require(0 <= self.seed < 2**64, f"ransac: seed must be in [0, 2^64), got {self.seed}")
+
+
+@dataclasses.dataclass
+class IcpParams:
+    """ICP refinement on finer clouds (leaf_voxels; 0 uses the registration clouds), correspondences
+    within max_correspondence_voxels, at most max_iterations."""
+
+    enabled: bool = True
+    method: str = "point_to_plane"
+    max_correspondence_voxels: float = 3.0
+    max_iterations: int = 10
+    transformation_epsilon: float = 1e-9
+    leaf_voxels: float = 0.3
+    normal_radius_voxels: float = 0.75
+
+    def validate(self) -> None:
+        _require(self.method in ICP_METHODS, f"icp: method must be one of {list(ICP_METHODS)}, got {self.method!r}")
+        _require(_finite(self.max_correspondence_voxels) and self.max_correspondence_voxels > 0,
+                 "icp: max_correspondence_voxels must be > 0")
+        _require(self.max_iterations >= 1, "icp: max_iterations must be >= 1")
+        _require(_finite(self.transformation_epsilon) and self.transformation_epsilon >= 0,
+                 "icp: transformation_epsilon must be >= 0")
+        _require(_finite(self.leaf_voxels) and self.leaf_voxels >= 0, "icp: leaf_voxels must be >= 0")
+        _require(_finite(self.normal_radius_voxels) and self.normal_radius_voxels > 0,
+                 "icp: normal_radius_voxels must be > 0")
+
+
+@dataclasses.dataclass
+class AcceptanceParams:
+    """An estimate is 'found' when at least min_fitness of the model points that face the sensor
+    (cos > min_view_cos) have a scene point within one inlier distance, at least min_inliers do, and
+    the explained scene points lie within max_rmse_voxels (RMS) of the model. The defaults reject a
+    bottle-sized cylinder (fitness 0.80, RMSE 6.1 mm) and accept the noise-free milk (0.98, 3 mm;
+    5 mm after point-to-point ICP);
+    noisy clouds may need them relaxed."""
+
+    min_scene_points: int = 30
+    min_fitness: float = 0.85
+    min_inliers: int = 30
+    max_rmse_voxels: float = 0.55
+    min_view_cos: float = 0.15
+
+    def validate(self) -> None:
+        _require(self.min_scene_points >= 3, "acceptance: min_scene_points must be >= 3")
+        _require(_finite(self.min_fitness) and 0 <= self.min_fitness <= 1, "acceptance: min_fitness must be in [0, 1]")
+        _require(self.min_inliers >= 0, "acceptance: min_inliers must be >= 0")
+        _require(_finite(self.max_rmse_voxels) and self.max_rmse_voxels > 0, "acceptance: max_rmse_voxels must be > 0")
+        _require(_finite(self.min_view_cos) and -1 <= self.min_view_cos < 1,
+                 "acceptance: min_view_cos must be in [-1, 1)")
+
+
+@dataclasses.dataclass
+class DepthPoseParams:
+    """All parameters of the depth pipeline. symmetry_order overrides the model's rotational
+    symmetry about z (None: the model's own, e.g. 2 for the milk)."""
+
+    voxel_m: float = 0.01
+    num_threads: int = 2
+    preprocess: PreprocessParams = dataclasses.field(default_factory=PreprocessParams)
+    features: FeatureParams = dataclasses.field(default_factory=FeatureParams)
+    ransac: RansacParams = dataclasses.field(default_factory=RansacParams)
+    icp: IcpParams = dataclasses.field(default_factory=IcpParams)
+    acceptance: AcceptanceParams = dataclasses.field(default_factory=AcceptanceParams)
+    symmetry_order: Optional[int] = None
+
+    def validate(self) -> None:
+        _require(_finite(self.voxel_m) and self.voxel_m > 0, f"voxel_m must be > 0, got {self.voxel_m}")
+        _require(1 <= self.num_threads <= 256, f"num_threads must be in [1, 256], got {self.num_threads}")
+        _require(self.symmetry_order is None or self.symmetry_order >= 0,
+                 f"symmetry_order must be None or >= 0 (0: continuous), got {self.symmetry_order}")
+        for part in (self.preprocess, self.features, self.ransac, self.icp, self.acceptance):
+            part.validate()
+
+    def to_core(self) -> "_core.EstimatorParams":
+        """The C++ parameters, with every radius resolved from voxel_m."""
+        self.validate()
+        v = self.voxel_m
+        core = _core.EstimatorParams()
+        core.num_threads = self.num_threads
+        pre = core.preprocess
+        pre.order = [getattr(_core.StageKind, name) for name in self.preprocess.order]
+        p = self.preprocess
+        pre.crop_box.enabled = p.crop_box.enabled
+        pre.crop_box.min_m = list(p.crop_box.min_xyz_m)
+        pre.crop_box.max_m = list(p.crop_box.max_xyz_m)
+        pre.voxel_grid.enabled = p.voxel_grid.enabled
+        pre.voxel_grid.leaf_m = v
+        pre.outlier_removal.enabled = p.outlier_removal.enabled
+        pre.outlier_removal.mean_k = p.outlier_removal.mean_k
+        pre.outlier_removal.stddev_mul = p.outlier_removal.stddev_mul
+        pl = p.plane_removal
+        pre.plane_removal.enabled = pl.enabled
+        pre.plane_removal.distance_m = pl.distance_voxels * v
+        pre.plane_removal.max_iterations = pl.max_iterations
+        pre.plane_removal.axis = list(pl.axis)
+        pre.plane_removal.eps_angle_rad = pl.eps_angle_rad
+        pre.plane_removal.remove_below = pl.remove_below
+        pre.plane_removal.min_inliers = pl.min_inliers
+        core.model_leaf_m = v
+        f = self.features
+        core.features.descriptor = getattr(_core.DescriptorKind, f.descriptor)
+        core.features.normal_radius_m = f.normal_radius_voxels * v
+        core.features.feature_radius_m = f.feature_radius_voxels * v
+        core.features.viewpoint_m = list(f.viewpoint_xyz_m)
+        r = self.ransac
+        core.ransac.max_iterations = r.max_iterations
+        core.ransac.confidence = r.confidence
+        core.ransac.inlier_distance_m = r.inlier_voxels * v
+        core.ransac.edge_ratio_min, core.ransac.edge_ratio_max = r.edge_ratio_range
+        core.ransac.min_edge_m = r.min_edge_voxels * v
+        core.ransac.max_tilt_rad = r.max_tilt_rad
+        core.ransac.up_axis = list(r.up_axis)
+        core.ransac.batch_iterations = r.batch_iterations
+        core.ransac.seed = r.seed
+        i = self.icp
+        core.icp.enabled = i.enabled
+        core.icp.method = getattr(_core.IcpMethod, i.method)
+        core.icp.max_correspondence_distance_m = i.max_correspondence_voxels * v
+        core.icp.max_iterations = i.max_iterations
+        core.icp.transformation_epsilon = i.transformation_epsilon
+        core.icp.leaf_m = i.leaf_voxels * v
+        core.icp.normal_radius_m = i.normal_radius_voxels * v
+        a = self.acceptance
+        core.acceptance.min_scene_points = a.min_scene_points
+        core.acceptance.min_fitness = a.min_fitness
+        core.acceptance.min_inliers = a.min_inliers
+        core.acceptance.min_view_cos = a.min_view_cos
+        core.acceptance.max_inlier_rmse_m = a.max_rmse_voxels * v
+        _core.validate(core)
+        return core

@@ -1,0 +1,18 @@
+"""Exceptions of rovi_vision. Expected outcomes (object not found) are result fields, not exceptions."""
+
+
+class RoviVisionError(Exception):
+    """Base class of rovi_vision's exceptions."""
+
+
+class UnknownModelError(RoviVisionError, ValueError):
+    """A model name that the model source does not know; the message lists the known models."""
+
+    def __init__(self, name, known):
+        self.name = name
+        self.known = sorted(known)
+        super().__init__(f"unknown model {name!r}; known models: {', '.join(self.known) or '(none)'}")
+
+
+class ModelSourceError(RoviVisionError, RuntimeError):
+    """The model source cannot provide clouds (e.g. rovi_models is not installed)."""

@@ -1,4 +1,4 @@
 from setuptools import setup
 from catkin_pkg.python_setup import generate_distutils_setup
 
-setup(**generate_distutils_setup(packages=["rovi_system", "rovi_system.experiments"], package_dir={"": "src"}))
+setup(**generate_distutils_setup(packages=["rovi_system", "rovi_system.experiments", "rovi_system.pipeline"], package_dir={"": "src"}))

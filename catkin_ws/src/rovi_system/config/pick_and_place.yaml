@@ -1,0 +1,56 @@
+# The pick-and-place pipeline (rovi_system.pipeline.PipelineConfig). SI units; poses in the world frame.
+# Sources: workcell-spec §3.4 (gripper efforts), §4.1 (T_grasp: TCP 0.10 m above the object base, side grasp),
+# §4.2 (planner), report §5 (the suggested improvements: a per-object grasp table, a pre-pick pose and a slide-in).
+estimator: ransac            # ransac | linemod | ground_truth (diagnosis only; results are labelled as such)
+planner:                     # ur5_planner.PlannerConfig
+  planner: PRM
+  max_planning_time_s: 1.0
+  planning_attempts: 1
+  reuse_roadmap: true
+  seed: 1
+  log_level: error
+vision: {}                   # rovi_vision.DepthPoseParams overrides (defaults: voxel 0.01 m, FPFH, RANSAC + ICP)
+grasps:                      # the lookup table: one side grasp per graspable object
+  milk:                      # 71 x 71 mm carton body up to z 0.1895 m: any of its four faces
+    tcp_offset_m: [0.0, 0.0, 0.10]
+    symmetry_order: 4
+    width_m: 0.071
+    width_tolerance_m: 0.010
+    position_tolerance_m: [0.001, 0.001, 0.001]
+    orientation_tolerance_rad: [0.005, 0.005, 0.005]
+    pre_pick_distance_m: 0.12
+  bottle:                    # 80 mm cylinder: any approach yaw
+    tcp_offset_m: [0.0, 0.0, 0.09]
+    symmetry_order: 0
+    width_m: 0.080
+    width_tolerance_m: 0.010
+    position_tolerance_m: [0.001, 0.001, 0.001]
+    orientation_tolerance_rad: [0.005, 0.005, 0.005]
+    pre_pick_distance_m: 0.12
+budget:
+  estimate_attempts: 2
+  plan_attempts: 3
+  execute_attempts: 2
+  grasp_attempts: 2
+motion:
+  cartesian_speed_m_s: 0.15
+  cartesian_acceleration_m_s2: 0.6
+  cartesian_dt_s: 0.01
+  trajectory_dt_s: 0.01
+  lift_m: 0.10
+  place_height_m: 0.008
+  pre_place_height_m: 0.10
+  retreat_distance_m: 0.10
+  grasp_effort_n: -10.0
+  release_effort_n: 10.0
+  grasp_settle_s: 0.8
+  release_settle_s: 0.6
+  home_q_rad: [1.57, -1.57, 1.57, 1.57, 1.57, 0.0]
+  place_surface_z_m: 0.75
+  contact_check_period_s: 0.01
+  holding_goal_tolerance_rad: 0.04   # the controller does not model the 1 kg payload
+success:
+  xy_tolerance_m: 0.05
+  max_tilt_rad: 0.175
+  settle_s: 1.0
+place_yaw_tolerance_rad: 3.14

@@ -1,0 +1,152 @@
+"""Configuration of the pick-and-place pipeline (config/pick_and_place.yaml), one dataclass per concern.
+
+Every length is in metres, every angle in radians, every duration in seconds (sim time unless the name says wall).
+Loaded with ``ros_utils.params.load_config``: unknown keys and wrong types raise ConfigError naming the key.
+"""
+from __future__ import annotations
+
+import dataclasses
+from pathlib import Path
+from typing import Dict, Optional, Tuple
+
+from ros_utils.params import load_yaml_config
+
+ESTIMATORS = ("ransac", "linemod", "ground_truth")
+
+
+@dataclasses.dataclass
+class GraspSpec:
+    """A side grasp of one object type (the report's suggested lookup table).
+
+    The TCP goes to ``tcp_offset_m`` in the object frame (z up from the bottom centre), its approach axis (TCP +y)
+    horizontal and its jaws closing across the object. ``symmetry_order`` says which approach yaws are equivalent
+    (4: the four faces of a square box; 0: any yaw, a cylinder); of those, the one nearest the direction from the
+    robot base to the object is used. ``width_m`` is the jaw gap expected on the object, verified after the grasp
+    within ``width_tolerance_m``. The tolerances are those of the pre-pick pose goal (position box side lengths
+    and XYZ Euler angles of goal_R^T tcp_R).
+    """
+    tcp_offset_m: Tuple[float, float, float] = (0.0, 0.0, 0.10)
+    symmetry_order: int = 4
+    width_m: float = 0.071
+    width_tolerance_m: float = 0.010
+    position_tolerance_m: Tuple[float, float, float] = (0.001, 0.001, 0.001)
+    orientation_tolerance_rad: Tuple[float, float, float] = (0.005, 0.005, 0.005)
+    pre_pick_distance_m: float = 0.12
+
+    def validate(self):
+        if self.symmetry_order < 0:
+            raise ValueError(f"symmetry_order must be >= 0 (0: any yaw), got {self.symmetry_order}")
+        if not 0.0 < self.width_m < 0.102:
+            raise ValueError(f"width_m must be within the WSG50's 0..0.102 m stroke, got {self.width_m}")
+        if self.width_tolerance_m <= 0 or self.pre_pick_distance_m <= 0:
+            raise ValueError("width_tolerance_m and pre_pick_distance_m must be > 0")
+        for name in ("position_tolerance_m", "orientation_tolerance_rad"):
+            if any(v < 0 for v in getattr(self, name)):
+                raise ValueError(f"{name} must be >= 0")
+
+
+@dataclasses.dataclass
+class BudgetConfig:
+    """Bounded retries: how often a phase may be tried before the trial fails in that phase."""
+    estimate_attempts: int = 2      # each with a fresh cloud and another RANSAC seed
+    plan_attempts: int = 3          # per planning phase (pick, place, home)
+    execute_attempts: int = 2       # a failed execution re-plans from where the arm stopped
+    grasp_attempts: int = 2         # re-open, re-approach is not tried: re-close in place
+
+    def validate(self):
+        for f in dataclasses.fields(self):
+            if getattr(self, f.name) < 1:
+                raise ValueError(f"budget/{f.name} must be >= 1, got {getattr(self, f.name)}")
+
+
+@dataclasses.dataclass
+class MotionConfig:
+    """Straight-line (Cartesian) moves, executed trajectories and the gripper."""
+    cartesian_speed_m_s: float = 0.15
+    cartesian_acceleration_m_s2: float = 0.6
+    cartesian_dt_s: float = 0.01
+    trajectory_dt_s: float = 0.01        # resampling of the planner's 1 kHz trajectories before execution
+    lift_m: float = 0.10
+    place_height_m: float = 0.008        # object bottom above the place pad when it is released
+    pre_place_height_m: float = 0.10     # above the place pose, where the placing plan ends
+    retreat_distance_m: float = 0.10     # back along the approach axis after the release
+    grasp_effort_n: float = -10.0
+    release_effort_n: float = 10.0
+    grasp_settle_s: float = 0.8          # 0.4 s effort ramp plus settling
+    release_settle_s: float = 0.6
+    home_q_rad: Tuple[float, float, float, float, float, float] = (1.57, -1.57, 1.57, 1.57, 1.57, 0.0)
+    place_surface_z_m: float = 0.75      # the place pad's top (spec §1.2)
+    contact_check_period_s: float = 0.01
+    holding_goal_tolerance_rad: float = 0.04   # goal tolerance while holding the object (an unmodelled payload)
+
+    def validate(self):
+        for name in ("cartesian_speed_m_s", "cartesian_acceleration_m_s2", "cartesian_dt_s", "trajectory_dt_s",
+                     "lift_m", "pre_place_height_m", "retreat_distance_m", "contact_check_period_s"):
+            if not getattr(self, name) > 0:
+                raise ValueError(f"motion/{name} must be > 0, got {getattr(self, name)}")
+        if self.grasp_effort_n >= 0 or self.release_effort_n <= 0:
+            raise ValueError("motion: grasp_effort_n must be < 0 (closing) and release_effort_n > 0 (opening)")
+
+
+@dataclasses.dataclass
+class SuccessConfig:
+    """The experiment's success criterion (issue: upright, xy error <= 0.05 m)."""
+    xy_tolerance_m: float = 0.05
+    max_tilt_rad: float = 0.175          # 10 deg from vertical counts as upright
+    settle_s: float = 1.0                # wait after the release before measuring (as the original)
+
+
+@dataclasses.dataclass
+class PipelineConfig:
+    estimator: str = "ransac"
+    planner: Dict[str, object] = dataclasses.field(default_factory=dict)   # ur5_planner.PlannerConfig keys
+    vision: Dict[str, object] = dataclasses.field(default_factory=dict)    # rovi_vision.DepthPoseParams overrides
+    grasps: Dict[str, GraspSpec] = dataclasses.field(default_factory=lambda: {"milk": GraspSpec()})
+    budget: BudgetConfig = dataclasses.field(default_factory=BudgetConfig)
+    motion: MotionConfig = dataclasses.field(default_factory=MotionConfig)
+    success: SuccessConfig = dataclasses.field(default_factory=SuccessConfig)
+    place_yaw_tolerance_rad: float = 3.14   # the object's yaw at the place is free (the original's tolerance)
+
+    def validate(self):
+        if self.estimator not in ESTIMATORS:
+            raise ValueError(f"estimator must be one of {list(ESTIMATORS)}, got {self.estimator!r}")
+        from ros_utils.params import load_config
+        self.grasps = {name: spec if isinstance(spec, GraspSpec) else load_config(GraspSpec, spec, f"grasps/{name}")
+                       for name, spec in self.grasps.items()}
+        if not self.grasps:
+            raise ValueError("grasps: need at least one object")
+
+    def grasp(self, model: str) -> GraspSpec:
+        try:
+            return self.grasps[model]
+        except KeyError:
+            raise ValueError(f"no grasp for object {model!r} in the grasp table; known: {sorted(self.grasps)}") \
+                from None
+
+
+def package_dir() -> Path:
+    """The rovi_system package folder (source tree or ROS package path)."""
+    here = Path(__file__).resolve().parents[3]
+    if (here / "package.xml").is_file():
+        return here
+    import rospkg
+    return Path(rospkg.RosPack().get_path("rovi_system"))
+
+
+def default_config_path() -> Path:
+    return package_dir() / "config" / "pick_and_place.yaml"
+
+
+def load_pipeline_config(path=None, overrides: Optional[dict] = None) -> PipelineConfig:
+    """config/pick_and_place.yaml (or ``path``), then the keys of ``overrides`` replaced at the top level."""
+    config = load_yaml_config(PipelineConfig, path or default_config_path())
+    if overrides:
+        from ros_utils.params import load_config, to_dict
+        merged = to_dict(config)
+        merged.update(overrides)
+        config = load_config(PipelineConfig, merged, str(path or default_config_path()))
+    return config
+
+
+__all__ = ["ESTIMATORS", "GraspSpec", "BudgetConfig", "MotionConfig", "SuccessConfig", "PipelineConfig",
+           "default_config_path", "load_pipeline_config", "package_dir"]

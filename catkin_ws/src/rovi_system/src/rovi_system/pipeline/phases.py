@@ -1,0 +1,100 @@
+"""Phase bookkeeping: every phase is timed (wall and sim time), logged as start/success/failure events, and a
+failing trial names its phase."""
+from __future__ import annotations
+
+import dataclasses
+import time
+from typing import Callable, List, Optional
+
+#: The phases of one trial, in order.
+PHASES = ("reset", "estimate_pose", "compute_grasp", "plan_pick", "execute_pick", "approach", "grasp",
+          "verify_grasp", "lift", "compute_place", "plan_place", "execute_place", "place", "release", "retreat", "home")
+
+
+@dataclasses.dataclass
+class PhaseEvent:
+    """One event of a phase: ``event`` is start, retry, success or failure."""
+    trial: int
+    phase: str
+    event: str
+    wall_s: float                 # wall time since the phase started (0 at start)
+    sim_s: float                  # sim time since the phase started
+    attempt: int
+    message: str = ""
+
+
+@dataclasses.dataclass
+class PhaseRecord:
+    phase: str
+    success: bool
+    wall_s: float
+    sim_s: float
+    attempts: int
+    message: str = ""
+
+
+class PhaseFailure(Exception):
+    """Ends a trial: the phase ran out of its attempts."""
+
+    def __init__(self, phase: str, message: str):
+        super().__init__(f"{phase}: {message}")
+        self.phase = phase
+        self.message = message
+
+
+class PhaseClock:
+    """Context manager factory: ``with clock.phase("plan_pick") as p: ... p.retry(msg) ... p.fail(msg)``."""
+
+    def __init__(self, trial: int, sim_time: Callable[[], float], sink: Optional[Callable[[PhaseEvent], None]] = None):
+        self.trial = trial
+        self._sim_time = sim_time
+        self._sink = sink
+        self.records: List[PhaseRecord] = []
+
+    def emit(self, event: PhaseEvent) -> None:
+        if self._sink is not None:
+            self._sink(event)
+
+    def phase(self, name: str) -> "_Phase":
+        if name not in PHASES:
+            raise ValueError(f"unknown phase {name!r}; phases: {PHASES}")
+        return _Phase(self, name)
+
+
+class _Phase:
+    def __init__(self, clock: PhaseClock, name: str):
+        self.clock = clock
+        self.name = name
+        self.attempt = 1
+        self.message = ""
+
+    def _elapsed(self):
+        return time.perf_counter() - self._t0, self.clock._sim_time() - self._s0
+
+    def __enter__(self) -> "_Phase":
+        self._t0 = time.perf_counter()
+        self._s0 = self.clock._sim_time()
+        self.clock.emit(PhaseEvent(self.clock.trial, self.name, "start", 0.0, 0.0, 1))
+        return self
+
+    def retry(self, message: str) -> None:
+        """Log a failed attempt and count the next one."""
+        wall, sim = self._elapsed()
+        self.clock.emit(PhaseEvent(self.clock.trial, self.name, "retry", wall, sim, self.attempt, message))
+        self.attempt += 1
+
+    def fail(self, message: str) -> None:
+        raise PhaseFailure(self.name, message)
+
+    def __exit__(self, exc_type, exc, tb):
+        wall, sim = self._elapsed()
+        if exc_type is None:
+            self.clock.records.append(PhaseRecord(self.name, True, wall, sim, self.attempt, self.message))
+            self.clock.emit(PhaseEvent(self.clock.trial, self.name, "success", wall, sim, self.attempt, self.message))
+            return False
+        message = exc.message if isinstance(exc, PhaseFailure) else f"{exc_type.__name__}: {exc}"
+        self.clock.records.append(PhaseRecord(self.name, False, wall, sim, self.attempt, message))
+        self.clock.emit(PhaseEvent(self.clock.trial, self.name, "failure", wall, sim, self.attempt, message))
+        if not isinstance(exc, PhaseFailure):
+            raise PhaseFailure(self.name, message) from exc
+        return False

@@ -1,0 +1,247 @@
+"""The vision-based pick and place of one trial, phase by phase, on any ``Workcell``.
+
+reset -> estimate_pose -> compute_grasp (first
+reachable grasp of the table's kind) -> plan_pick (OMPL to the pre-pick, object in the scene) -> execute_pick ->
+approach (straight slide-in) -> grasp (by effort) -> verify_grasp (jaw gap) -> lift (object attached) -> compute_place
+-> plan_place -> execute_place -> place (straight descent) -> release -> retreat (straight back) -> home.
+
+The object is never moved by the pipeline: only the gripper touches it. The trial's outcome (``TrialResult``) is
+measured from the ground truth after the release, for evaluation only.
+"""
+from __future__ import annotations
+
+import dataclasses
+import math
+import time
+from typing import Callable, Dict, List, Optional
+
+import numpy as np
+
+from ros_utils import transforms as tf
+
+from .config import PipelineConfig
+from .grasp import GraspPlan, PlacePlan, grasp_candidates, place_candidates
+from .motion import MotionGenerator, MotionResult
+from .perception import Estimate, Estimator, make_estimator
+from .phases import PhaseClock, PhaseEvent, PhaseFailure, PhaseRecord
+from .scene import SceneSetup
+from .workcell import Contact, Workcell
+
+
+@dataclasses.dataclass
+class TrialResult:
+    """What one trial did and how it ended."""
+    trial: int
+    success: bool
+    failed_phase: str                  # "" on success
+    message: str
+    estimator: str                     # ransac, linemod or ground_truth (diagnosis)
+    estimate: Optional[Estimate]
+    true_world_T_obj_pick: Optional[np.ndarray]
+    final_world_T_obj: Optional[np.ndarray]
+    xy_error_m: float                  # final object xy to the place target (NaN if not measured)
+    tilt_rad: float
+    estimate_xy_error_m: float         # estimate vs ground truth at the pick
+    estimate_yaw_error_rad: float
+    grasp_width_m: float
+    max_tracking_error_rad: float
+    contacts: List[Contact]
+    phases: List[PhaseRecord]
+    wall_s: float
+    sim_s: float
+
+    @property
+    def contact_count(self) -> int:
+        return len(self.contacts)
+
+
+def _yaw_error(a: float, b: float, symmetry_order: int) -> float:
+    period = 2.0 * math.pi / symmetry_order if symmetry_order > 0 else 2.0 * math.pi
+    d = (a - b) % period
+    return float(min(d, period - d)) if symmetry_order > 0 else 0.0
+
+
+class PickAndPlace:
+    """The pipeline: one object per trial, from the Kinect cloud to the place target and back home."""
+
+    def __init__(self, workcell: Workcell, config: PipelineConfig, estimator: Optional[Estimator] = None,
+                 event_sink: Optional[Callable[[PhaseEvent], None]] = None, vision_seed: int = 0):
+        self.workcell = workcell
+        self.config = config
+        self.estimator = estimator or make_estimator(config.estimator, config.vision)
+        self.event_sink = event_sink
+        self.vision_seed = vision_seed
+        self.motion = MotionGenerator(config.planner, config.motion, workcell.world_T_base())
+        self.estimate_sink: Optional[Callable[[int, Estimate], None]] = None
+
+    # --- helpers -------------------------------------------------------------------------------------------------
+    def _plan_and_execute(self, clock: PhaseClock, plan_phase: str, execute_phase: str,
+                          make_plan: Callable[[np.ndarray], MotionResult], watch, stats,
+                          goal_tolerance_rad: Optional[float] = None) -> None:
+        """Plan (bounded re-plans), execute; a failed execution re-plans from where the arm stopped."""
+        b = self.config.budget
+        for execution in range(b.execute_attempts):
+            with clock.phase(plan_phase) as p:
+                while True:
+                    result = make_plan(self.workcell.joint_positions())
+                    stats["planning_wall_s"] += result.planning_time_s
+                    if result.success:
+                        p.message = f"{result.method}, {result.trajectory.duration_s:.2f} s"
+                        break
+                    if p.attempt >= b.plan_attempts:
+                        p.fail(result.message)
+                    p.retry(result.message)
+            with clock.phase(execute_phase) as p:
+                outcome = self.workcell.execute(result.trajectory, watch, goal_tolerance_rad)
+                self._account(outcome, stats)
+                if outcome.success:
+                    return
+                if execution + 1 >= b.execute_attempts:
+                    p.fail(f"code {outcome.error_code}: {outcome.message}")
+                p.message = f"failed, re-planning: {outcome.message}"
+
+    def _line(self, clock: PhaseClock, phase: str, goal_world_T_tcp, watch, stats, check=True,
+              goal_tolerance_rad: Optional[float] = None) -> None:
+        with clock.phase(phase) as p:
+            result = self.motion.line(self.workcell.joint_positions(), goal_world_T_tcp, check_collisions=check)
+            stats["planning_wall_s"] += result.planning_time_s
+            if not result.success:
+                p.fail(result.message)
+            outcome = self.workcell.execute(result.trajectory, watch, goal_tolerance_rad)
+            self._account(outcome, stats)
+            if not outcome.success:
+                p.fail(f"code {outcome.error_code}: {outcome.message}")
+
+    @staticmethod
+    def _account(outcome, stats) -> None:
+        stats["max_tracking_error_rad"] = max(stats["max_tracking_error_rad"], outcome.max_tracking_error_rad)
+        stats["contacts"].extend(outcome.contacts)
+
+    # --- the trial -----------------------------------------------------------------------------------------------
+    def run_trial(self, trial: int, scene: SceneSetup) -> TrialResult:
+        """Run one trial in ``scene``; never raises for an expected failure (it is in the result)."""
+        cfg, wc = self.config, self.workcell
+        spec = cfg.grasp(scene.object_model)
+        clock = PhaseClock(trial, wc.sim_time_s, self.event_sink)
+        t0, s0 = time.perf_counter(), None
+        stats: Dict[str, object] = {"planning_wall_s": 0.0, "max_tracking_error_rad": 0.0, "contacts": []}
+        watch = tuple(o.name for o in scene.obstacles)
+        estimate: Optional[Estimate] = None
+        true_pick = None
+        grasp_width = math.nan
+        failed, message = "", ""
+        home = np.asarray(cfg.motion.home_q_rad, dtype=float)
+        try:
+            with clock.phase("reset"):
+                wc.reset(scene)
+                s0 = wc.sim_time_s()
+                self.motion.set_layout(scene)
+                true_pick = wc.ground_truth(scene.object_name)     # evaluation only
+            with clock.phase("estimate_pose") as p:
+                while True:
+                    estimate = self.estimator.estimate(wc, scene.object_model, self.vision_seed + p.attempt - 1)
+                    if self.estimate_sink is not None:
+                        self.estimate_sink(trial, estimate)
+                    if estimate.found:
+                        p.message = (f"{estimate.method}: ({estimate.x_m:.4f}, {estimate.y_m:.4f}) m, "
+                                     f"yaw {math.degrees(estimate.yaw_rad):.1f} deg, fitness {estimate.fitness:.2f}")
+                        break
+                    if p.attempt >= cfg.budget.estimate_attempts:
+                        p.fail(f"not found ({estimate.reason})")
+                    p.retry(f"not found ({estimate.reason})")
+            with clock.phase("compute_grasp") as p:
+                upright = tf.make_transform(estimate.world_T_obj[:3, 3]) @ tf.rot_z(tf.yaw_of(estimate.world_T_obj))
+                self.motion.add_object(scene.object_name, scene.object_model, upright)
+                grasps = grasp_candidates(estimate.world_T_obj, spec, cfg.motion, wc.world_T_base())
+                index, q_pre_pick, tried = self.motion.select_start(
+                    [(g.pre_pick, [g.grasp]) for g in grasps], wc.joint_positions())
+                if index is None:
+                    p.fail(f"no reachable collision-free grasp of {len(grasps)}: {'; '.join(tried)}")
+                grasp: GraspPlan = grasps[index]
+                p.message = f"grasp {index + 1} of {len(grasps)}, approach yaw {math.degrees(grasp.approach_yaw_rad):.1f} deg"
+            self._plan_and_execute(clock, "plan_pick", "execute_pick",
+                                   lambda q: self.motion.plan_to_joints(q, q_pre_pick), watch, stats)
+            self._line(clock, "approach", grasp.grasp, watch, stats)
+            with clock.phase("grasp") as p:
+                for attempt in range(cfg.budget.grasp_attempts):
+                    wc.set_gripper_effort(cfg.motion.grasp_effort_n, cfg.motion.grasp_settle_s)
+                    grasp_width = wc.finger_width_m()
+                    if abs(grasp_width - spec.width_m) <= spec.width_tolerance_m:
+                        break
+                    if attempt + 1 < cfg.budget.grasp_attempts:
+                        p.retry(f"jaw gap {1e3 * grasp_width:.1f} mm; re-opening and closing again")
+                        wc.set_gripper_effort(cfg.motion.release_effort_n, cfg.motion.release_settle_s)
+                p.message = f"jaw gap {1e3 * grasp_width:.1f} mm"
+            with clock.phase("verify_grasp") as p:
+                if abs(grasp_width - spec.width_m) > spec.width_tolerance_m:
+                    p.fail(f"jaw gap {1e3 * grasp_width:.1f} mm, expected {1e3 * spec.width_m:.1f} ± "
+                           f"{1e3 * spec.width_tolerance_m:.1f} mm")
+                self.motion.attach(scene.object_name, wc.joint_positions())
+            holding = cfg.motion.holding_goal_tolerance_rad
+            self._line(clock, "lift", grasp.lift, watch, stats, goal_tolerance_rad=holding)
+            with clock.phase("compute_place") as p:
+                places = place_candidates(scene.place_xy, tf.invert(grasp.obj_T_tcp), cfg.motion, wc.world_T_base())
+                index, q_pre_place, tried = self.motion.select_start(
+                    [(pl.pre_place, [pl.place]) for pl in places], wc.joint_positions())
+                if index is None:
+                    p.fail(f"no reachable collision-free place of {len(places)}: {'; '.join(tried)}")
+                place: PlacePlan = places[index]
+                p.message = f"place {index + 1} of {len(places)}, approach yaw {math.degrees(place.approach_yaw_rad):.1f} deg"
+            self._plan_and_execute(clock, "plan_place", "execute_place",
+                                   lambda q: self.motion.plan_to_joints(q, q_pre_place), watch, stats, holding)
+            self._line(clock, "place", place.place, watch, stats, goal_tolerance_rad=holding)
+            with clock.phase("release"):
+                wc.set_gripper_effort(cfg.motion.release_effort_n, cfg.motion.release_settle_s)
+                self.motion.detach(scene.object_name, wc.joint_positions())
+            self._line(clock, "retreat", place.retreat, watch, stats)
+            self._go_home(clock, home, watch, stats)
+        except PhaseFailure as failure:
+            failed, message = failure.phase, failure.message
+        return self._result(trial, scene, clock, stats, estimate, true_pick, grasp_width, failed, message,
+                            t0, s0 if s0 is not None else wc.sim_time_s())
+
+    def _go_home(self, clock, home, watch, stats) -> None:
+        b = self.config.budget
+        with clock.phase("home") as p:
+            for _ in range(b.execute_attempts):
+                while True:
+                    result = self.motion.plan_to_joints(self.workcell.joint_positions(), home)
+                    stats["planning_wall_s"] += result.planning_time_s
+                    if result.success:
+                        break
+                    if p.attempt >= b.plan_attempts:
+                        p.fail(result.message)
+                    p.retry(result.message)
+                outcome = self.workcell.execute(result.trajectory, watch)
+                self._account(outcome, stats)
+                if outcome.success:
+                    return
+                p.retry(f"execution failed: {outcome.message}")
+            p.fail("could not reach home")
+
+    def _tcp(self, q_rad) -> np.ndarray:
+        return self.motion.planner.base_T_tcp(q_rad)
+
+    def _result(self, trial, scene, clock, stats, estimate, true_pick, grasp_width, failed, message, t0, s0):
+        cfg, wc = self.config, self.workcell
+        spec = cfg.grasps.get(scene.object_model)
+        final = wc.ground_truth(scene.object_name)
+        xy_error = tilt = math.nan
+        if final is not None and failed not in ("reset", "estimate_pose"):
+            wc.wait(cfg.success.settle_s)
+            final = wc.ground_truth(scene.object_name)
+            xy_error = float(np.hypot(final[0, 3] - scene.place_xy[0], final[1, 3] - scene.place_xy[1]))
+            tilt = float(math.acos(max(-1.0, min(1.0, final[2, 2]))))
+        est_xy = est_yaw = math.nan
+        if estimate is not None and estimate.found and true_pick is not None:
+            est_xy = float(np.hypot(*(estimate.world_T_obj[:2, 3] - true_pick[:2, 3])))
+            est_yaw = _yaw_error(estimate.yaw_rad, tf.yaw_of(true_pick), spec.symmetry_order if spec else 1)
+        success = (not failed and math.isfinite(xy_error) and xy_error <= cfg.success.xy_tolerance_m
+                   and tilt <= cfg.success.max_tilt_rad)
+        if not failed and not success:
+            failed = "outcome"
+            message = (f"object ended {1e3 * xy_error:.1f} mm from the target, tilted "
+                       f"{math.degrees(tilt):.1f} deg")
+        return TrialResult(trial, success, failed, message, self.estimator.method, estimate, true_pick, final,
+                           xy_error, tilt, est_xy, est_yaw, grasp_width, float(stats["max_tracking_error_rad"]),
+                           list(stats["contacts"]), clock.records, time.perf_counter() - t0, wc.sim_time_s() - s0)

@@ -1,0 +1,208 @@
+"""The in-process workcell backend: bullet_sim's Simulator and its sensor renderers, stepped as fast as it goes
+(real_time_factor 0). Deterministic for a given scene and noise seed."""
+from __future__ import annotations
+
+import dataclasses
+import time
+from typing import Callable, Dict, List, Optional, Tuple
+
+import numpy as np
+import pybullet
+
+from bullet_sim.sensors import SensorRigConfig, SensorSuite, transform_points
+
+from .scene import SceneSetup
+from .workcell import Contact, ExecutionResult, JointTrajectorySamples, Workcell
+
+ARM_CONTROLLER = "ur5_joint_position_controller"
+GRIPPER_CONTROLLER = "wsg50_joint_effort_controller"
+FINGER_JOINTS = ("joint_r", "joint_l")
+JAW_GAP_AT_ZERO_M = 0.002
+
+
+@dataclasses.dataclass
+class SimWorkcellConfig:
+    step_chunk: int = 10                  # physics steps between checks of the trajectory goal and the contacts
+    reset_settle_s: float = 0.3           # after placing the object, before the first cloud
+    execute_timeout_margin_s: float = 5.0
+
+
+class SimWorkcell(Workcell):
+    """bullet_sim.Simulator + SensorSuite behind the Workcell interface.
+
+    ``frame_sink(sim_time_s)``, if set, is called every ``frame_period_s`` of sim time while time passes (the demo
+    renders its video frames from it).
+    """
+
+    def __init__(self, physics: Optional[dict] = None, sensors: Optional[dict] = None,
+                 config: Optional[SimWorkcellConfig] = None):
+        from bullet_sim import load_workcell
+        import rovi_models
+
+        self.config = config or SimWorkcellConfig()
+        # The obstacles come from each trial's scene, not from the world file.
+        self.sim = load_workcell(physics=dict({"obstacles": False}, **(physics or {})))
+        self._world = rovi_models.load_world()
+        self._rig_config = SensorRigConfig.from_world(self._world, overrides=sensors)
+        self.sensors = SensorSuite(self.sim.client_id, self._rig_config)
+        self._arm = self.sim.controller(ARM_CONTROLLER)
+        self._gripper = self.sim.controller(GRIPPER_CONTROLLER)
+        self._joint_index = {n: i for i, n in enumerate(self.sim.hardware.joint_names)}
+        self._arm_index = [self._joint_index[n] for n in self._arm.joint_names]
+        self._finger_index = [self._joint_index[n] for n in FINGER_JOINTS]
+        self._robot_body = self.sim.body_id(self.sim.config.robot_name)
+        self._link_names = {index: name for name, index in self.sim.robot.links.items()}
+        self._scene_models: Dict[str, str] = {}     # name -> model type of what this backend spawned
+        self._scene: Optional[SceneSetup] = None
+        self.frame_sink: Optional[Callable[[float], None]] = None
+        self.frame_period_s = 0.1
+        self._next_frame_s = 0.0
+        self._counters = {"physics_steps": 0, "render_wall_s": 0.0, "physics_wall_s": 0.0}
+
+    # --- scene ---------------------------------------------------------------------------------------------------
+    def reset(self, scene: SceneSetup) -> None:
+        wanted = {o.name: o for o in scene.obstacles}
+        if scene.world_T_obj is not None:
+            wanted[scene.object_name] = None
+        for name in list(self._scene_models):
+            model = self._scene_models[name]
+            keep = name in wanted and (name == scene.object_name and model == scene.object_model
+                                       or wanted[name] is not None and wanted[name].model == model)
+            if not keep:
+                self.sim.delete_model(name)
+                del self._scene_models[name]
+        for obstacle in scene.obstacles:
+            if obstacle.name not in self._scene_models:
+                self.sim.spawn_model(obstacle.name, obstacle.model, obstacle.world_T_model, static=True)
+                self._scene_models[obstacle.name] = obstacle.model
+            else:
+                self.sim.set_model_state(obstacle.name, obstacle.world_T_model)
+        self.sim.reset_world()                      # robot home, controllers restarted, models at their spawn poses
+        if scene.world_T_obj is not None:
+            if scene.object_name not in self._scene_models:
+                self.sim.spawn_model(scene.object_name, scene.object_model, scene.world_T_obj)
+                self._scene_models[scene.object_name] = scene.object_model
+            self.sim.set_model_state(scene.object_name, scene.world_T_obj)
+        self._gripper.command(abs(self._gripper.config.release_effort_n))
+        noise = self.sensors.kinect_noise
+        noise.config = dataclasses.replace(noise.config, enabled=scene.kinect_depth_sigma_m > 0,
+                                           depth_sigma_m=scene.kinect_depth_sigma_m)
+        noise.reset(scene.noise_seed)
+        self._image_sigma = scene.camera_intensity_sigma
+        self._image_rng = np.random.default_rng(scene.noise_seed + 1)
+        self._scene = scene
+        self._next_frame_s = self.sim.time_s
+        self._step_for(self.config.reset_settle_s)
+
+    # --- sensors -------------------------------------------------------------------------------------------------
+    def kinect_cloud_world(self) -> np.ndarray:
+        t0 = time.perf_counter()
+        frame = self.sensors.render_kinect(with_cloud=True, stamp_s=self.sim.time_s)
+        points = np.asarray(frame.points_optical, dtype=np.float32).reshape(-1, 3)
+        points = points[np.isfinite(points).all(axis=1)]
+        cloud = transform_points(self.sensors.kinect.world_T_optical, points).astype(np.float32)
+        self._counters["render_wall_s"] += time.perf_counter() - t0
+        return cloud
+
+    def camera_image(self) -> np.ndarray:
+        t0 = time.perf_counter()
+        rgb = self.sensors.render_camera(stamp_s=self.sim.time_s).rgb
+        if self._scene is not None and self._image_sigma > 0:
+            from bullet_sim.sensors import add_image_noise
+            rgb = add_image_noise(rgb, 0.0, self._image_sigma / 255.0, self._image_rng)
+        self._counters["render_wall_s"] += time.perf_counter() - t0
+        return rgb
+
+    @property
+    def kinect_world_T_optical(self) -> np.ndarray:
+        return self.sensors.kinect.world_T_optical
+
+    # --- robot ---------------------------------------------------------------------------------------------------
+    def joint_positions(self) -> np.ndarray:
+        return np.asarray(self.sim.hardware.position, dtype=float)[self._arm_index].copy()
+
+    def finger_positions(self) -> np.ndarray:
+        return np.asarray(self.sim.hardware.position, dtype=float)[self._finger_index].copy()
+
+    def world_T_base(self) -> np.ndarray:
+        return self.sim.get_model_state(self.sim.config.robot_name)[0]
+
+    def execute(self, trajectory: JointTrajectorySamples, watch_models: Tuple[str, ...] = (),
+                goal_tolerance_rad: Optional[float] = None) -> ExecutionResult:
+        trajectory.validate()
+        arm = self._arm
+        V = trajectory.qd_rad_s
+        A = trajectory.qdd_rad_s2 if trajectory.qdd_rad_s2 is not None else ()
+        tolerance = None if goal_tolerance_rad is None else np.full(len(arm.joint_names), float(goal_tolerance_rad))
+        goal = arm.make_goal(arm.validate_trajectory(arm.joint_names, trajectory.t_s, trajectory.q_rad, V, A),
+                             goal_tolerance=tolerance)
+        t_start = self.sim.time_s
+        deadline = t_start + trajectory.duration_s + arm.config.goal_time + self.config.execute_timeout_margin_s
+        bodies = {self.sim.body_id(m): m for m in watch_models if m in self._scene_models}
+        contacts: List[Contact] = []
+        arm.command_trajectory(goal)
+        while not goal.done.is_set():
+            if self.sim.time_s > deadline:
+                goal.cancel()                       # the controller finishes it as PREEMPTED on its next cycle
+                self._step(1)
+                break
+            self._step(self.config.step_chunk)
+            if bodies:
+                contacts.extend(self._contacts(bodies))
+        ok = goal.error_code == 0
+        message = goal.error_string or ("" if ok else f"trajectory not finished within {deadline - t_start:.2f} s")
+        return ExecutionResult(ok, int(goal.error_code if goal.error_code is not None else -100), message,
+                               self.sim.time_s - t_start, float(goal.max_error), contacts)
+
+    def _contacts(self, bodies: Dict[int, str]) -> List[Contact]:
+        out = []
+        c = self.sim.client_id
+        for body, model in bodies.items():
+            for point in pybullet.getContactPoints(bodyA=self._robot_body, bodyB=body, physicsClientId=c):
+                if point[8] <= 0.0:                 # contactDistance: touching or penetrating
+                    out.append(Contact(self._link_names.get(point[3], str(point[3])), model, self.sim.time_s,
+                                       float(-point[8])))
+        return out
+
+    def set_gripper_effort(self, effort_n: float, settle_s: float) -> None:
+        self._gripper.command(effort_n)
+        self._step_for(settle_s)
+
+    def finger_width_m(self) -> float:
+        return JAW_GAP_AT_ZERO_M + float(np.sum(self.finger_positions()))
+
+    def wait(self, duration_s: float) -> None:
+        self._step_for(duration_s)
+
+    def sim_time_s(self) -> float:
+        return self.sim.time_s
+
+    def ground_truth(self, model_name: str) -> Optional[np.ndarray]:
+        if model_name not in self._scene_models:
+            return None
+        return self.sim.get_model_state(model_name)[0]
+
+    # --- time ----------------------------------------------------------------------------------------------------
+    def _step_for(self, duration_s: float) -> None:
+        n = int(round(duration_s / self.sim.dt_s))
+        while n > 0:
+            k = min(n, self.config.step_chunk)
+            self._step(k)
+            n -= k
+
+    def _step(self, n: int) -> None:
+        t0 = time.perf_counter()
+        self.sim.step(n)
+        self._counters["physics_steps"] += n
+        self._counters["physics_wall_s"] += time.perf_counter() - t0
+        if self.frame_sink is not None and self.sim.time_s + 1e-9 >= self._next_frame_s:
+            self._next_frame_s += self.frame_period_s
+            if self._next_frame_s <= self.sim.time_s:
+                self._next_frame_s = self.sim.time_s + self.frame_period_s
+            self.frame_sink(self.sim.time_s)
+
+    def stats(self) -> Dict[str, float]:
+        return dict(self._counters)
+
+    def close(self) -> None:
+        self.sim.close()

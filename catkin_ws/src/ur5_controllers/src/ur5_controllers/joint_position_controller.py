@@ -100,12 +100,17 @@ class JointPositionController(Controller):
         except ImportError as e:
             return False, f"cannot import dynamics module '{cfg.dynamics}': {e}"
         self._inverse_dynamics = dyn.inverse_dynamics
+        # One C++ call for the whole law when the dynamics module offers it (ur5_dynamics does).
+        self._computed_torque = getattr(dyn, "computed_torque", None)
         self._effort_limit = self._g.effort_limit.copy()
         self._damping = self._g.damping.copy() if cfg.damping_compensation else None
+        self._damping_or_zero = self._damping if self._damping is not None else np.zeros(n)
         self._q_d = np.zeros(n)
         self._qd_d = np.zeros(n)
         self._qdd_d = np.zeros(n)
         self._tau = np.zeros(n)
+        self._tau_out = np.zeros(n)
+        self._any_saturated = False
         self._a = np.zeros(n)
         self._tmp = np.zeros(n)
         self._min_effort_limit = float(self._effort_limit.min())
@@ -241,6 +246,20 @@ class JointPositionController(Controller):
         q, qd = g.position, g.velocity
         if self._goal is not None:
             self._track_goal(t_s, q, qd)
+        if self._computed_torque is not None:
+            tau = self._tau_out
+            if self._computed_torque(q, qd, self._q_d, self._qd_d, self._qdd_d, self.kp, self.kd,
+                                     self._damping_or_zero, self._effort_limit, tau):
+                np.greater_equal(np.abs(tau), self._effort_limit, out=self.saturated)
+                self.saturation_count += self.saturated
+                self._any_saturated = True
+            elif self._any_saturated:
+                self.saturated[:] = False
+                self._any_saturated = False
+            g.set_command(tau)
+            self._tau = tau
+            self._maybe_publish_state(t_s, dt_s, q, qd)
+            return
         a, tmp = self._a, self._tmp
         np.subtract(self._q_d, q, out=a)            # a = q̈d + Kd (q̇d − q̇) + Kp (qd − q), in place
         a *= self.kp
@@ -259,6 +278,9 @@ class JointPositionController(Controller):
             np.clip(tau, -lim, lim, out=tau)
         g.set_command(tau)
         self._tau = tau
+        self._maybe_publish_state(t_s, dt_s, q, qd)
+
+    def _maybe_publish_state(self, t_s, dt_s, q, qd):
         if t_s + 0.5 * dt_s >= self._next_state_t:
             self._next_state_t += self._period
             if self._next_state_t <= t_s:

@@ -52,6 +52,12 @@ class Dynamics {
   Vector6d gravity(const Vector6d& q);                        ///< g(q), KDL ChainDynParam
   /// tau = M qdd + C qd + g, KDL recursive Newton-Euler
   Vector6d inverse_dynamics(const Vector6d& q, const Vector6d& qd, const Vector6d& qdd);
+  /// The computed-torque control law in one RNE call (the controller's hot path, 1 kHz):
+  ///   tau = M(q) (qdd_d + kd (qd_d - qd) + kp (q_d - q)) + C(q, qd) qd + g(q) + damping qd,
+  /// clamped element-wise to [-tau_max, tau_max]. Returns the number of clamped joints.
+  int computed_torque(const Vector6d& q, const Vector6d& qd, const Vector6d& q_d, const Vector6d& qd_d,
+                      const Vector6d& qdd_d, const Vector6d& kp, const Vector6d& kd, const Vector6d& damping,
+                      const Vector6d& tau_max, Vector6d& tau);
   /// M, C and g in one spatial-algebra pass (the same numbers as mass/coriolis/gravity, faster together)
   void mass_coriolis_gravity(const Vector6d& q, const Vector6d& qd, Matrix6d& M, Matrix6d& C, Vector6d& g);
   Matrix6d jacobian(const Vector6d& q);             ///< of the flange origin, base coordinates, rows (v, w)

@@ -188,6 +188,23 @@ PYBIND11_MODULE(_core, m) {
       .def("inverse_dynamics", [](ur5::Dynamics& d, const RefVec& q, const RefVec& qd, const RefVec& qdd) {
              return d.inverse_dynamics(ur5::to_q(q, "q"), ur5::to_q(qd, "qd"), ur5::to_q(qdd, "qdd"));
            }, py::arg("q"), py::arg("qd"), py::arg("qdd"), "tau = M qdd + C qd + g (6,), recursive Newton-Euler.")
+      .def("computed_torque", [](ur5::Dynamics& d, const RefVec& q, const RefVec& qd, const RefVec& q_d,
+                                 const RefVec& qd_d, const RefVec& qdd_d, const RefVec& kp, const RefVec& kd,
+                                 const RefVec& damping, const RefVec& tau_max, Eigen::Ref<Eigen::VectorXd> tau_out) {
+             if (tau_out.size() != ur5::kDof)
+               throw std::invalid_argument("tau_out: expected 6 values, got " + std::to_string(tau_out.size()));
+             ur5::Vector6d tau;
+             const int clamped = d.computed_torque(
+                 ur5::to_q(q, "q"), ur5::to_q(qd, "qd"), ur5::to_q(q_d, "q_d"), ur5::to_q(qd_d, "qd_d"),
+                 ur5::to_q(qdd_d, "qdd_d"), ur5::to_q(kp, "kp"), ur5::to_q(kd, "kd"),
+                 ur5::to_q(damping, "damping"), ur5::to_q(tau_max, "tau_max"), tau);
+             tau_out = tau;
+             return clamped;
+           }, py::arg("q"), py::arg("qd"), py::arg("q_d"), py::arg("qd_d"), py::arg("qdd_d"), py::arg("kp"),
+           py::arg("kd"), py::arg("damping"), py::arg("tau_max"), py::arg("tau_out"),
+           "Computed-torque law tau = M (qdd_d + kd (qd_d - qd) + kp (q_d - q)) + C qd + g + damping qd, clamped to\n"
+           "+-tau_max, written into the float64 array tau_out (6,) without allocating; returns the number of\n"
+           "clamped joints. One RNE call: the simulator's 1 kHz controller hot path.")
       .def("mass_coriolis_gravity", [](ur5::Dynamics& d, const RefVec& q, const RefVec& qd) {
              ur5::Matrix6d M, C;
              ur5::Vector6d g;

@@ -248,6 +248,19 @@ Vector6d Dynamics::inverse_dynamics(const Vector6d& q, const Vector6d& qd, const
   return impl_->tau_.data;
 }
 
+int Dynamics::computed_torque(const Vector6d& q, const Vector6d& qd, const Vector6d& q_d, const Vector6d& qd_d,
+                              const Vector6d& qdd_d, const Vector6d& kp, const Vector6d& kd,
+                              const Vector6d& damping, const Vector6d& tau_max, Vector6d& tau) {
+  const Vector6d a = qdd_d + kd.cwiseProduct(qd_d - qd) + kp.cwiseProduct(q_d - q);
+  tau = inverse_dynamics(q, qd, a) + damping.cwiseProduct(qd);
+  int clamped = 0;
+  for (int i = 0; i < 6; ++i) {
+    if (tau[i] > tau_max[i]) { tau[i] = tau_max[i]; ++clamped; }
+    else if (tau[i] < -tau_max[i]) { tau[i] = -tau_max[i]; ++clamped; }
+  }
+  return clamped;
+}
+
 Matrix6d Dynamics::jacobian(const Vector6d& q) {
   impl_->q_.data = q;
   impl_->jac_solver_->JntToJac(impl_->q_, impl_->J_);

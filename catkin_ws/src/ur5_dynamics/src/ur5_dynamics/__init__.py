@@ -12,6 +12,8 @@ Dynamics (KDL, the WSG50 gripper with its fingers at NOMINAL_FINGER_Q_M lumped i
 GRAVITY in the base frame):
   mass(q) -> M (6, 6); coriolis(q, qd) -> C (6, 6) with C @ qd the Coriolis/centrifugal torque and Mdot - 2C
   skew-symmetric; gravity(q) -> g (6,); inverse_dynamics(q, qd, qdd) -> M qdd + C qd + g (6,), by RNE;
+  computed_torque(q, qd, q_d, qd_d, qdd_d, kp, kd, damping, tau_max, tau_out) -> clamped joint count, the
+  computed-torque law written into tau_out (the simulator controller's hot path);
   mass_coriolis_gravity(q, qd) -> (M, C, g) in one pass; batch forms mass_batch, gravity_batch, jacobian_batch.
 Bad input (wrong length, NaN, a non-rigid transform) raises ValueError saying what is wrong.
 For another URDF, payload or gravity build your own ``Dynamics(urdf_xml, payload_joint_positions, gravity)``.
@@ -31,7 +33,7 @@ from ur5_dynamics import _core
 __all__ = ["JOINT_NAMES", "HOME_Q", "Q_MIN", "Q_MAX", "QD_MAX", "TAU_MAX", "EE_T_TCP", "GRAVITY", "DH",
            "NOMINAL_FINGER_Q_M", "Dynamics", "Payload", "default_dynamics", "fwd_kin", "fwd_kin_tcp",
            "fwd_kin_batch", "inv_kin", "inv_kin_tcp", "inv_kin_batch", "jacobian", "mass", "coriolis", "gravity",
-           "inverse_dynamics", "mass_coriolis_gravity", "mass_batch", "gravity_batch", "jacobian_batch"]
+           "inverse_dynamics", "computed_torque", "mass_coriolis_gravity", "mass_batch", "gravity_batch", "jacobian_batch"]
 
 
 def _constant(values) -> np.ndarray:
@@ -75,6 +77,7 @@ mass = _DYNAMICS.mass
 coriolis = _DYNAMICS.coriolis
 gravity = _DYNAMICS.gravity
 inverse_dynamics = _DYNAMICS.inverse_dynamics
+computed_torque = _DYNAMICS.computed_torque
 mass_coriolis_gravity = _DYNAMICS.mass_coriolis_gravity
 jacobian = _DYNAMICS.jacobian
 mass_batch = _DYNAMICS.mass_batch

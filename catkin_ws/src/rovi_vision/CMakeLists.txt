@@ -18,34 +18,43 @@ catkin_python_setup()
 
 catkin_package(
   INCLUDE_DIRS include
-  LIBRARIES rovi_vision_core
+  LIBRARIES ${PROJECT_NAME}_core
   DEPENDS EIGEN3 PCL
 )
 
 # The depth core. PCL headers are slow to compile: only the three files under src/core/depth that
 # need PCL include it (through pcl_internal.hpp); the public headers and the bindings do not.
-add_library(rovi_vision_core
+add_library(${PROJECT_NAME}_core
+  src/core/depth/features.cpp
   src/core/depth/kabsch.cpp
   src/core/depth/params.cpp
   src/core/depth/preprocess.cpp
-  src/core/depth/features.cpp
   src/core/depth/registration.cpp
 )
-target_include_directories(rovi_vision_core PUBLIC include ${EIGEN3_INCLUDE_DIRS})
-target_include_directories(rovi_vision_core SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
-target_compile_definitions(rovi_vision_core PRIVATE ${PCL_DEFINITIONS})
-target_compile_options(rovi_vision_core PRIVATE -Wall -Wextra -Wno-unused-parameter)
-target_link_libraries(rovi_vision_core PRIVATE ${PCL_LIBRARIES} PUBLIC OpenMP::OpenMP_CXX)
+target_include_directories(${PROJECT_NAME}_core PUBLIC include)
+target_include_directories(${PROJECT_NAME}_core SYSTEM PRIVATE ${EIGEN3_INCLUDE_DIRS} ${PCL_INCLUDE_DIRS})
+target_compile_definitions(${PROJECT_NAME}_core PRIVATE ${PCL_DEFINITIONS})
+target_compile_options(${PROJECT_NAME}_core PRIVATE -Wall -Wextra -Wno-unused-parameter)
+target_link_libraries(${PROJECT_NAME}_core PRIVATE ${PCL_LIBRARIES} PUBLIC OpenMP::OpenMP_CXX)
 
-pybind11_add_module(_core src/bindings/rovi_vision_py.cpp)
-target_link_libraries(_core PRIVATE rovi_vision_core)
+pybind11_add_module(_core src/bindings/${PROJECT_NAME}_py.cpp)
+target_include_directories(_core SYSTEM PRIVATE ${EIGEN3_INCLUDE_DIRS})
+#catkin_lint: ignore_once undefined_target
+target_link_libraries(_core PRIVATE ${PROJECT_NAME}_core)
+#catkin_lint: ignore_once undefined_target
 set_target_properties(_core PROPERTIES LIBRARY_OUTPUT_DIRECTORY
   ${CATKIN_DEVEL_PREFIX}/${CATKIN_PACKAGE_PYTHON_DESTINATION})
 
-install(TARGETS rovi_vision_core
+install(TARGETS ${PROJECT_NAME}_core
   ARCHIVE DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
   LIBRARY DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
   RUNTIME DESTINATION ${CATKIN_GLOBAL_BIN_DESTINATION})
+#catkin_lint: ignore_once undefined_target
 install(TARGETS _core LIBRARY DESTINATION ${CATKIN_PACKAGE_PYTHON_DESTINATION})
 install(DIRECTORY include/${PROJECT_NAME}/ DESTINATION ${CATKIN_PACKAGE_INCLUDE_DESTINATION})
-install(DIRECTORY config launch DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
+catkin_install_python(PROGRAMS scripts/benchmark_depth_pose scripts/generate_templates
+  DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
+
+if(CATKIN_ENABLE_TESTING)
+  # Unit tests are pytest files in test/ (run by the workspace's scripts/test).
+endif()

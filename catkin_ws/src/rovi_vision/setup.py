@@ -1,4 +1,4 @@
 from setuptools import setup
 from catkin_pkg.python_setup import generate_distutils_setup
 
-setup(**generate_distutils_setup(packages=["rovi_vision", "rovi_vision.depth"], package_dir={"": "src"}))
+setup(**generate_distutils_setup(packages=["rovi_vision", "rovi_vision.depth", "rovi_vision.rgb"], package_dir={"": "src"}))

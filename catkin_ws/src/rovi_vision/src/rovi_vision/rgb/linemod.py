@@ -254,6 +254,7 @@ class LinemodDetector:
                                     f"the {cam.width_px}x{cam.height_px} image; use a smaller t_pyramid")
         self.roi_px = roi
         h_ref = self.params.reference_height_m
+        self._colour_cache = {}
         self._ref_obj = np.array([0.0, 0.0, self.obj.hull_obj[:, 2].max() if h_ref is None else h_ref])
 
     # -- steps ---------------------------------------------------------------------------------------------------
@@ -335,8 +336,9 @@ class LinemodDetector:
         blurred = None
         if self.params.appearance_check:
             sigma = self.params.appearance_blur_sigma_px
-            blurred = image_bgr.astype(np.float32)
-            blurred = cv2.GaussianBlur(blurred, (0, 0), sigma) if sigma > 0 else blurred
+            u0, v0, u1, v1 = window  # blur only the search window
+            patch = image_bgr[v0:v1, u0:u1].astype(np.float32)
+            blurred = (cv2.GaussianBlur(patch, (0, 0), sigma) if sigma > 0 else patch, (u0, v0))
         for d, (tid, u, v) in zip(detections, tids):
             if scorer is not None:
                 d.iou = scorer.iou(d.world_T_obj)
@@ -349,34 +351,30 @@ class LinemodDetector:
         diag["scorer"] = scorer
         return detections, diag
 
-    def _appearance(self, blurred_image, index, du, dv) -> float:
-        """Best zero-mean NCC of the template's masked colours with the image, over small shifts."""
-        templates = self.model.templates
-        crop, mask = templates.crops_bgr[index], templates.masks[index] > 0
-        sigma = self.params.appearance_blur_sigma_px
-        crop = crop.astype(np.float32)
-        crop = cv2.GaussianBlur(crop, (0, 0), sigma) if sigma > 0 else crop
-        t = crop[mask]
-        t = t - t.mean(axis=0)
-        tn = float(np.sqrt((t * t).sum()))
-        if tn == 0:
-            return 0.0
-        h, w = mask.shape
-        u0, v0 = int(templates.origins_px[index, 0] + du), int(templates.origins_px[index, 1] + dv)
+    def _blurred_template(self, index):
+        """The template crop (object and its background), blurred like the image, computed once."""
+        cached = self._colour_cache.get(index)
+        if cached is None:
+            crop = self.model.templates.crops_bgr[index].astype(np.float32)
+            sigma = self.params.appearance_blur_sigma_px
+            cached = cv2.GaussianBlur(crop, (0, 0), sigma) if sigma > 0 else crop
+            self._colour_cache[index] = cached
+        return cached
+
+    def _appearance(self, blurred_window, index, du, dv) -> float:
+        """Best colour NCC (TM_CCOEFF_NORMED) of the template crop with the blurred image window, over shifts of
+        +-appearance_search_px; 0 where the crop leaves the window."""
+        blurred_image, (wu, wv) = blurred_window
+        templ = self._blurred_template(index)
+        h, w = templ.shape[:2]
         r = self.params.appearance_search_px
-        best = -1.0
+        origin = self.model.templates.origins_px[index]
+        u0, v0 = int(origin[0] + du) - wu - r, int(origin[1] + dv) - wv - r
         H, W = blurred_image.shape[:2]
-        for sv in range(-r, r + 1):
-            for su in range(-r, r + 1):
-                a, b = v0 + sv, u0 + su
-                if a < 0 or b < 0 or a + h > H or b + w > W:
-                    continue
-                x = blurred_image[a:a + h, b:b + w][mask]
-                x = x - x.mean(axis=0)
-                xn = float(np.sqrt((x * x).sum()))
-                if xn > 0:
-                    best = max(best, float((x * t).sum()) / (xn * tn))
-        return best
+        if u0 < 0 or v0 < 0 or u0 + w + 2 * r > W or v0 + h + 2 * r > H:
+            return 0.0
+        result = cv2.matchTemplate(blurred_image[v0:v0 + h + 2 * r, u0:u0 + w + 2 * r], templ, cv2.TM_CCOEFF_NORMED)
+        return float(result.max())
 
     def estimate_pose(self, image_bgr: np.ndarray) -> PoseEstimate:
         t0 = time.perf_counter()

@@ -82,28 +82,48 @@ class SilhouetteScorer:
         # camera.project gives continuous coordinates with pixel edges at integers (OpenGL, the renderers);
         # OpenCV rasterises with pixel centres at integers
         self.origin = np.array([u0, v0], float) + 0.5
-        self.fg = (foreground[v0:v1, u0:u1] > 0).astype(np.float32)
+        self.fg = np.where(foreground[v0:v1, u0:u1] > 0, 255, 0).astype(np.uint8)
         self.fg_area = float(np.count_nonzero(foreground))
         self._canvas = np.zeros(self.fg.shape, np.uint8)
+        self._P = camera.K @ camera.optical_T_world[:3, :]   # world -> homogeneous pixels
+        self._hull = obj.hull_obj
 
-    def silhouette(self, world_T_obj) -> tuple[np.ndarray, float]:
-        """(anti-aliased silhouette in the window, values 0..1; its full polygon area in px)."""
-        uv, z = self.camera.project(self.obj.hull_world(world_T_obj))
+    def _project_xy_yaw(self, x_m, y_m, yaw_rad, z_m):
+        c, s = math.cos(yaw_rad), math.sin(yaw_rad)
+        h = self._hull
+        pw = np.empty((len(h), 4))
+        pw[:, 0] = c * h[:, 0] - s * h[:, 1] + x_m
+        pw[:, 1] = s * h[:, 0] + c * h[:, 1] + y_m
+        pw[:, 2] = h[:, 2] + z_m
+        pw[:, 3] = 1.0
+        q = pw @ self._P.T
+        if np.any(q[:, 2] <= 0):
+            return None
+        return q[:, :2] / q[:, 2:3]
+
+    def silhouette_xy_yaw(self, x_m, y_m, yaw_rad, z_m) -> tuple[np.ndarray, float]:
+        """(anti-aliased uint8 silhouette in the window, its full polygon area in px) of an upright pose."""
         self._canvas[:] = 0
-        if np.any(z <= 0):
-            return self._canvas.astype(np.float32), 0.0
+        uv = self._project_xy_yaw(x_m, y_m, yaw_rad, z_m)
+        if uv is None:
+            return self._canvas, 0.0
         hull = cv2.convexHull(uv.astype(np.float32))
         area = float(cv2.contourArea(hull))
         pts = np.round((hull.reshape(-1, 2) - self.origin) * (1 << _SUBPIXEL_BITS)).astype(np.int32)
         cv2.fillConvexPoly(self._canvas, pts, 255, lineType=cv2.LINE_AA, shift=_SUBPIXEL_BITS)
-        return self._canvas.astype(np.float32) / 255.0, area
+        return self._canvas, area
 
-    def iou(self, world_T_obj) -> float:
+    def iou_xy_yaw(self, x_m, y_m, yaw_rad, z_m) -> float:
         """Soft intersection over union; silhouette parts outside the window count as misses."""
-        s, area = self.silhouette(world_T_obj)
-        inter = float(np.minimum(s, self.fg).sum())
+        s, area = self.silhouette_xy_yaw(x_m, y_m, yaw_rad, z_m)
+        inter = float(cv2.sumElems(cv2.min(s, self.fg))[0]) / 255.0
         union = self.fg_area + area - inter
         return inter / union if union > 0 else 0.0
+
+    def iou(self, world_T_obj) -> float:
+        """IoU at an upright pose given as a 4x4 transform (its yaw and translation are used)."""
+        T = np.asarray(world_T_obj, float)
+        return self.iou_xy_yaw(T[0, 3], T[1, 3], math.atan2(T[1, 0], T[0, 0]), T[2, 3])
 
 
 @dataclasses.dataclass
@@ -113,8 +133,8 @@ class RefineParams:
     enabled: bool = True
     step_xy_m: float = 0.004
     step_yaw_rad: float = math.radians(3.0)
-    min_step_xy_m: float = 0.0003
-    min_step_yaw_rad: float = math.radians(0.25)
+    min_step_xy_m: float = 0.0005
+    min_step_yaw_rad: float = math.radians(0.5)
     max_shift_m: float = 0.03             # from the hypothesis
     max_yaw_change_rad: float = math.radians(12.0)
     max_evaluations: int = 300
@@ -131,7 +151,7 @@ def refine_pose(scorer: SilhouetteScorer, x_m, y_m, yaw_rad, z_m, params: Refine
     """(x, y, yaw, iou, evaluations) after a compass search from the hypothesis, within the allowed box."""
     start = np.array([x_m, y_m, yaw_rad], float)
     best = start.copy()
-    best_iou = scorer.iou(pose_from_xy_yaw(*best, z_m))
+    best_iou = scorer.iou_xy_yaw(*best, z_m)
     steps = np.array([params.step_xy_m, params.step_xy_m, params.step_yaw_rad])
     min_steps = np.array([params.min_step_xy_m, params.min_step_xy_m, params.min_step_yaw_rad])
     limits = np.array([params.max_shift_m, params.max_shift_m, params.max_yaw_change_rad])
@@ -146,7 +166,7 @@ def refine_pose(scorer: SilhouetteScorer, x_m, y_m, yaw_rad, z_m, params: Refine
                 cand[axis] += sign * steps[axis]
                 if abs(cand[axis] - start[axis]) > limits[axis] + 1e-12:
                     continue
-                iou = scorer.iou(pose_from_xy_yaw(*cand, z_m))
+                iou = scorer.iou_xy_yaw(*cand, z_m)
                 evals += 1
                 if iou > best_iou + 1e-6:
                     best, best_iou, improved = cand, iou, True

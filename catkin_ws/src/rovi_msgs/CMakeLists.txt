@@ -17,6 +17,7 @@ add_service_files(DIRECTORY srv FILES
   Capture.srv
   DeleteModel.srv
   EstimatePose.srv
+  PlanTrajectory.srv
   GetLinkState.srv
   GetModelState.srv
   GetWorldProperties.srv

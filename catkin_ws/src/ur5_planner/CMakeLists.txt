@@ -19,37 +19,36 @@ catkin_python_setup()
 
 catkin_package(
   INCLUDE_DIRS include
-  LIBRARIES ur5_planner_core
+  LIBRARIES ${PROJECT_NAME}_core
   CATKIN_DEPENDS ur5_dynamics
-  DEPENDS OMPL BULLET EIGEN3
+  DEPENDS EIGEN3
 )
 
-# C++ core: collision scene and OMPL planning, no ROS and no Python.
-add_library(ur5_planner_core
-  src/core/kinematic_model.cpp
+# C++ core: collision scene and OMPL planning, no ROS and no Python. The public headers need only Eigen.
+add_library(${PROJECT_NAME}_core
   src/core/collision_scene.cpp
+  src/core/kinematic_model.cpp
   src/core/motion_planner.cpp
 )
-target_include_directories(ur5_planner_core PUBLIC include)
-target_include_directories(ur5_planner_core SYSTEM PUBLIC ${EIGEN3_INCLUDE_DIR} ${OMPL_INCLUDE_DIRS}
-  ${BULLET_INCLUDE_DIRS})
-target_link_libraries(ur5_planner_core PUBLIC ${OMPL_LIBRARIES} ${BULLET_COLLISION_LIBRARY} ${BULLET_MATH_LIBRARY}
-  Threads::Threads)
-target_compile_options(ur5_planner_core PRIVATE -Wall -Wextra)
-set_target_properties(ur5_planner_core PROPERTIES POSITION_INDEPENDENT_CODE ON)
+target_include_directories(${PROJECT_NAME}_core PUBLIC include)
+target_include_directories(${PROJECT_NAME}_core SYSTEM PRIVATE ${OMPL_INCLUDE_DIRS} ${BULLET_INCLUDE_DIRS})
+target_link_libraries(${PROJECT_NAME}_core PUBLIC Eigen3::Eigen
+  PRIVATE ${OMPL_LIBRARIES} ${BULLET_COLLISION_LIBRARY} ${BULLET_MATH_LIBRARY} Threads::Threads)
+target_compile_options(${PROJECT_NAME}_core PRIVATE -Wall -Wextra)
+set_target_properties(${PROJECT_NAME}_core PROPERTIES POSITION_INDEPENDENT_CODE ON)
 
-# Private extension module ur5_planner._core.
-pybind11_add_module(_core src/bindings/ur5_planner_py.cpp)
-target_link_libraries(_core PRIVATE ur5_planner_core)
-target_include_directories(_core SYSTEM PRIVATE ${catkin_INCLUDE_DIRS})
-target_link_libraries(_core PRIVATE ${catkin_LIBRARIES})
+# Private extension module ur5_planner._core (pybind11::module + pybind11_extension = pybind11_add_module).
+add_library(_core MODULE src/bindings/ur5_planner_py.cpp)
+target_include_directories(_core SYSTEM PRIVATE ${catkin_INCLUDE_DIRS} ${OMPL_INCLUDE_DIRS})
+target_link_libraries(_core PRIVATE ${PROJECT_NAME}_core ${catkin_LIBRARIES} ${OMPL_LIBRARIES} pybind11::module)
 target_compile_definitions(_core PRIVATE UR5_PLANNER_WITH_UR5_DYNAMICS)
-set_target_properties(_core PROPERTIES LIBRARY_OUTPUT_DIRECTORY
+pybind11_extension(_core)
+set_target_properties(_core PROPERTIES CXX_VISIBILITY_PRESET hidden LIBRARY_OUTPUT_DIRECTORY
   ${CATKIN_DEVEL_PREFIX}/${CATKIN_PACKAGE_PYTHON_DESTINATION})
 
-catkin_install_python(PROGRAMS scripts/planner_node scripts/benchmark_collision
+catkin_install_python(PROGRAMS scripts/benchmark_collision scripts/planner_node
   DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
-install(TARGETS ur5_planner_core
+install(TARGETS ${PROJECT_NAME}_core
   ARCHIVE DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
   LIBRARY DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
 )

@@ -89,7 +89,7 @@ class PlannerConfig:
     max_velocity_rad_s: float = math.pi
     max_acceleration_rad_s2: float = 4.0     # our UR5 limit (doc/README: tracked without effort saturation)
     dt_s: float = 0.001
-    spline_spacing_rad: float = 0.25
+    spline_spacing_rad: float = 1.0
     seed: Optional[int] = None                # OMPL's global seed (effective before the first planner exists)
     log_level: str = "warn"
 
@@ -205,21 +205,22 @@ class MotionPlanner:
         return result
 
     def _parameterize(self, result: PlanResult) -> None:
-        """Time-parameterise, then re-check every sample; on a collision hug the path tighter, then fall back
-        to the exact straight-segment trajectory."""
+        """Time-parameterise and re-check every sample. TOPP-RA on a spline that hugs the path tighter after each
+        collision; the exact straight-segment trajectory is always a candidate too; the shortest valid one wins."""
         t0 = time.perf_counter()
         c = self.config
-        attempts = [("toppra", c.spline_spacing_rad / 2 ** k) for k in range(3)] + [("linear", 0.0)]
-        for method, spacing in attempts:
-            if method == "toppra":
-                trajectory = time_parameterize(result.path_q_rad, c.max_velocity_rad_s, c.max_acceleration_rad_s2,
-                                               c.dt_s, spacing)
-            else:
-                trajectory = linear_trajectory(result.path_q_rad, c.max_velocity_rad_s, c.max_acceleration_rad_s2,
-                                               c.dt_s)
+        candidates = []
+        for k in range(3):
+            trajectory = time_parameterize(result.path_q_rad, c.max_velocity_rad_s, c.max_acceleration_rad_s2,
+                                           c.dt_s, c.spline_spacing_rad / 2 ** k)
             if self.trajectory_is_valid(trajectory):
-                result.trajectory = trajectory
+                candidates.append(trajectory)
                 break
+        linear = linear_trajectory(result.path_q_rad, c.max_velocity_rad_s, c.max_acceleration_rad_s2, c.dt_s)
+        if self.trajectory_is_valid(linear):
+            candidates.append(linear)
+        if candidates:
+            result.trajectory = min(candidates, key=lambda traj: traj.duration_s)
         else:
             result.status = PlanStatus.INVALID_TRAJECTORY
             result.message += "; no time parameterisation passed the collision re-check"

@@ -150,7 +150,7 @@ def _resample(path: np.ndarray, spacing_rad: float) -> np.ndarray:
 
 
 def time_parameterize(path_q_rad, v_max_rad_s, a_max_rad_s2, dt_s: float = 0.001,
-                      spline_spacing_rad: float = 0.25) -> Trajectory:
+                      spline_spacing_rad: float = 1.0) -> Trajectory:
     """Time-optimal trajectory (TOPP-RA) along a C2 spline through the resampled path, at rest at both ends."""
     import toppra  # pylint: disable=import-outside-toplevel  (slow import, only needed here)
     import toppra.algorithm  # pylint: disable=import-outside-toplevel
@@ -207,13 +207,15 @@ def _duration_of(evaluate) -> float:
 
 def densify(q_rad: np.ndarray, max_step_rad: float) -> np.ndarray:
     """Insert linear interpolants so consecutive rows are at most max_step_rad apart (L2)."""
-    out = [q_rad[0]]
-    for a, b in zip(q_rad[:-1], q_rad[1:]):
-        n = int(np.ceil(np.linalg.norm(b - a) / max_step_rad))
-        for k in range(1, max(n, 1)):
-            out.append(a + (b - a) * k / n)
-        out.append(b)
-    return np.asarray(out)
+    q_rad = np.asarray(q_rad, dtype=float)
+    counts = np.maximum(1, np.ceil(np.linalg.norm(np.diff(q_rad, axis=0), axis=1) / max_step_rad).astype(int))
+    if len(q_rad) < 2 or counts.max() == 1:
+        return q_rad
+    out = [q_rad[:1]]
+    for i, n in enumerate(counts):
+        fractions = np.arange(1, n + 1)[:, None] / n
+        out.append(q_rad[i] + (q_rad[i + 1] - q_rad[i]) * fractions)
+    return np.concatenate(out)
 
 
 def path_length_rad(path_q_rad: Sequence) -> float:

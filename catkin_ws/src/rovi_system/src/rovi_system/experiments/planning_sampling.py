@@ -1,0 +1,316 @@
+"""planning_sampling: the original's planning_moveit test (workcell-spec §6.1, report §3.3.2) on ur5_planner.
+
+The bottle stands at each of the three pick locations among the three obstacles; from the home joints the planner
+plans to the side grasp (TCP 0.1 above the object base, position box 1 mm, orientation (0.001, 0.001, 3.14) rad,
+yaw free) with a 1 s limit. Every (planner, roadmap mode, location) runs ``iterations`` queries. For each query the
+run records the status, the planning time, the joint and TCP path lengths and the duration of the time-optimal
+trajectory at each acceleration limit, checks the limits on the sampled output, re-checks it for collisions and
+computes the joint torques by inverse dynamics (ur5_dynamics). Writes trials.csv, summary.json and plots.
+
+Executing the trajectories in the simulator (contact check) is not done here yet: summary.json says so under
+"sim_execution".
+"""
+from __future__ import annotations
+
+import argparse
+import dataclasses
+import json
+import sys
+import time
+from pathlib import Path
+from typing import Dict, List
+
+import numpy as np
+
+from ros_utils.params import ConfigError, load_yaml_config, to_dict
+from ros_utils.transforms import make_transform
+from rovi_system.experiments.planning_interpolation import _finite_or_none, _software_version
+from rovi_system.stats import describe, wilson_interval
+from rovi_system.trial_log import TrialLog
+
+FIELDS = ["trial", "location", "planner", "reuse", "iteration", "status", "success", "planning_time_s",
+          "simplify_time_s", "attempts", "roadmap_reused", "roadmap_vertices", "path_length_rad", "tcp_path_length_m",
+          "goal_position_error_m"] + [f"{k}_a{i}" for i in range(2) for k in
+                                      ("duration_s", "within_limits", "collision_free", "max_torque_ratio")]
+
+
+@dataclasses.dataclass
+class PlanningSamplingConfig:
+    iterations: int
+    planners: List[str]
+    roadmap_reuse: List[bool]
+    max_planning_time_s: float
+    planning_attempts: int
+    motion_resolution_rad: float
+    padding_m: float
+    simplify_time_s: float
+    robot_base_xyz_m: List[float]
+    home_q_rad: List[float]
+    object_model: str
+    pick_locations_m: List[List[float]]
+    grasp_offset_m: List[float]
+    position_tolerance_m: List[float]
+    orientation_tolerance_rad: List[float]
+    obstacles: List[str]
+    max_velocity_rad_s: float
+    acceleration_limits_rad_s2: List[float]
+    dt_s: float
+    reference: Dict[str, Dict[str, float]] = dataclasses.field(default_factory=dict)
+    targets: Dict[str, float] = dataclasses.field(default_factory=dict)
+
+    def validate(self):
+        if self.iterations < 1:
+            raise ValueError(f"iterations must be >= 1, got {self.iterations}")
+        if len(self.acceleration_limits_rad_s2) != 2:
+            raise ValueError("acceleration_limits_rad_s2 must hold two values (the original's and ours)")
+        import ur5_planner
+        unknown = [p for p in self.planners if p not in ur5_planner.planner_names()]
+        if unknown:
+            raise ValueError(f"unknown planners {unknown}; valid: {ur5_planner.planner_names()}")
+
+
+def default_config_path() -> Path:
+    return Path(__file__).resolve().parents[3] / "config" / "experiments" / "planning_sampling.yaml"
+
+
+def load_config(path=None) -> PlanningSamplingConfig:
+    return load_yaml_config(PlanningSamplingConfig, path or default_config_path())
+
+
+def build(config: PlanningSamplingConfig, seed: int):
+    """Scene (table, obstacles, the object) and planner."""
+    import rovi_models
+    import ur5_planner as up
+
+    world = rovi_models.load_world()
+    scene = up.PlanningScene(config=up.SceneConfig(padding_m=config.padding_m),
+                             world_T_base=make_transform(config.robot_base_xyz_m))
+    keep = {"table", *config.obstacles}
+    scene.add_models((m.name, m.type, m.world_T_model) for m in world.models if m.name in keep)
+    scene.add_model("object", config.object_model, make_transform(config.pick_locations_m[0]))
+    planner = up.MotionPlanner(scene, up.PlannerConfig(
+        max_planning_time_s=config.max_planning_time_s, planning_attempts=config.planning_attempts,
+        motion_resolution_rad=config.motion_resolution_rad, simplify_time_s=config.simplify_time_s,
+        time_parameterize=False, seed=seed, log_level="error"))
+    return scene, planner
+
+
+def _torque_ratio(trajectory, dynamics, every: int = 10) -> float:
+    if dynamics is None:
+        return float("nan")
+    tau_max = np.asarray(dynamics.TAU_MAX)
+    worst = 0.0
+    for i in range(0, len(trajectory.t_s), every):
+        tau = dynamics.inverse_dynamics(trajectory.q_rad[i], trajectory.qd_rad_s[i], trajectory.qdd_rad_s2[i])
+        worst = max(worst, float(np.max(np.abs(tau) / tau_max)))
+    return worst
+
+
+def run(config: PlanningSamplingConfig, out_dir, seed: int, *, with_plots: bool = True) -> dict:
+    import ur5_planner as up
+    from ur5_planner.grasp import get_tcp_given_pose
+
+    try:
+        import ur5_dynamics as dynamics
+    except Exception:  # pylint: disable=broad-except  (a stale build must not stop the planning study)
+        dynamics = None
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    scene, planner = build(config, seed)
+    log = TrialLog(out / "trials.csv", FIELDS)
+    home = np.asarray(config.home_q_rad)
+    rows, examples = [], {}
+    trial = 0
+    t_start = time.time()
+    for location, pick in enumerate(config.pick_locations_m):
+        world_T_obj = make_transform(pick)
+        scene.move_object("object", world_T_obj)          # a scene change: roadmaps are dropped
+        base_T_tcp = get_tcp_given_pose(world_T_obj, make_transform(config.grasp_offset_m), scene.world_T_base)
+        goal = up.PoseGoal(base_T_tcp, config.position_tolerance_m, config.orientation_tolerance_rad)
+        for name in config.planners:
+            modes = config.roadmap_reuse if name in ("PRM", "LazyPRM", "PRMstar", "LazyPRMstar") else [False]
+            for reuse in modes:
+                planner.clear_roadmaps()
+                for iteration in range(config.iterations):
+                    result = planner.plan(home, goal, planner=name, reuse_roadmap=reuse)
+                    row = {"trial": trial, "location": location, "planner": name, "reuse": reuse,
+                           "iteration": iteration, "status": result.status.name, "success": result.success,
+                           "planning_time_s": result.planning_time_s, "simplify_time_s": result.simplify_time_s,
+                           "attempts": result.attempts, "roadmap_reused": result.roadmap_reused,
+                           "roadmap_vertices": result.roadmap_vertices, "path_length_rad": result.path_length_rad}
+                    if result.success:
+                        path = result.path_q_rad
+                        dense = np.concatenate([np.linspace(a, b, 20, endpoint=False) for a, b in
+                                                zip(path[:-1], path[1:])] + [path[-1:]])
+                        tcp = np.array([planner.base_T_tcp(q)[:3, 3] for q in dense])
+                        row["tcp_path_length_m"] = float(np.sum(np.linalg.norm(np.diff(tcp, axis=0), axis=1)))
+                        row["goal_position_error_m"] = float(np.linalg.norm(tcp[-1] - base_T_tcp[:3, 3]))
+                        for i, a_max in enumerate(config.acceleration_limits_rad_s2):
+                            planner.config.max_acceleration_rad_s2 = a_max
+                            planner._parameterize(result)        # pylint: disable=protected-access
+                            traj = result.trajectory
+                            ok = traj is not None
+                            row[f"duration_s_a{i}"] = traj.duration_s if ok else float("nan")
+                            row[f"within_limits_a{i}"] = ok and traj.within_limits(config.max_velocity_rad_s, a_max)
+                            row[f"collision_free_a{i}"] = ok and planner.trajectory_is_valid(traj)
+                            row[f"max_torque_ratio_a{i}"] = _torque_ratio(traj, dynamics) if ok else float("nan")
+                            if ok and iteration == 0 and not reuse:
+                                examples[(name, location, i)] = (traj, tcp + scene.world_T_base[:3, 3])
+                            result.trajectory = None
+                            result.status = up.PlanStatus.EXACT
+                    log.append(row)
+                    rows.append(row)
+                    trial += 1
+    summary = summarize(config, rows, seed, time.time() - t_start, dynamics is not None)
+    (out / "summary.json").write_text(json.dumps(_finite_or_none(summary), indent=2, allow_nan=False))
+    if with_plots:
+        write_plots(out, config, rows, examples)
+    return summary
+
+
+def _group(rows, **match):
+    return [r for r in rows if all(r[k] == v for k, v in match.items())]
+
+
+def _stats(rows, prefix=""):
+    ok = [r for r in rows if r["success"]]
+    lo, hi = wilson_interval(len(ok), len(rows)) if rows else (None, None)
+    out = {"queries": len(rows), "successes": len(ok), "success_rate": len(ok) / len(rows) if rows else None,
+           "success_rate_95ci": [lo, hi], "planning_time_s": describe(r["planning_time_s"] for r in rows),
+           "path_length_rad": describe(r["path_length_rad"] for r in ok),
+           "tcp_path_length_m": describe(r.get("tcp_path_length_m") for r in ok)}
+    for i in range(2):
+        out[f"duration_s_a{i}"] = describe(r.get(f"duration_s_a{i}") for r in ok)
+        out[f"all_within_limits_a{i}"] = all(r.get(f"within_limits_a{i}") for r in ok)
+        out[f"all_collision_free_a{i}"] = all(r.get(f"collision_free_a{i}") for r in ok)
+        out[f"max_torque_ratio_a{i}"] = describe(r.get(f"max_torque_ratio_a{i}") for r in ok)["max"]
+    return out
+
+
+def summarize(config, rows, seed, wall_s, have_dynamics) -> dict:
+    groups = {}
+    for name in config.planners:
+        for reuse in sorted({r["reuse"] for r in _group(rows, planner=name)}):
+            key = f"{name}{'_reuse' if reuse else ''}"
+            subset = _group(rows, planner=name, reuse=reuse)
+            groups[key] = {"all": _stats(subset),
+                           "per_location": [_stats(_group(subset, location=k))
+                                            for k in range(len(config.pick_locations_m))]}
+    without_reuse = [r for r in rows if not r["reuse"]]
+    a0, a1 = config.acceleration_limits_rad_s2
+    t = config.targets
+    checks = {}
+    for key, g in groups.items():
+        s = g["all"]
+        checks[key] = {
+            "success_100_percent": s["success_rate"] == t.get("success_rate", 1.0),
+            "median_planning_time_s": s["planning_time_s"]["median"],
+            "median_planning_time_within_target": (s["planning_time_s"]["median"] or 1e9)
+            <= t.get("median_planning_time_s", 0.02),
+            f"median_duration_s_at_{a0}": s["duration_s_a0"]["median"],
+            "median_duration_original_limits_within_target": (s["duration_s_a0"]["median"] or 1e9)
+            <= t.get("median_duration_original_limits_s", 4.0),
+            f"median_duration_s_at_{a1}": s["duration_s_a1"]["median"],
+            "median_duration_our_limits_within_target": (s["duration_s_a1"]["median"] or 1e9)
+            <= t.get("median_duration_our_limits_s", 2.5),
+            "limits_respected": s["all_within_limits_a0"] and s["all_within_limits_a1"],
+            "trajectories_collision_free": s["all_collision_free_a0"] and s["all_collision_free_a1"]}
+    return {
+        "experiment": "planning_sampling",
+        "seed": seed,
+        "software_version": _software_version(),
+        "config": to_dict(config),
+        "wall_time_s": wall_s,
+        "queries": len(rows),
+        "queries_without_reuse": len(without_reuse),
+        "success_without_reuse": sum(r["success"] for r in without_reuse),
+        "groups": groups,
+        "targets": checks,
+        "reference_original": config.reference,
+        "acceleration_limits_rad_s2": {"original": a0, "ours": a1},
+        "torque_check": ("max |tau| / tau_max over every 10th sample, ur5_dynamics.inverse_dynamics (with the "
+                         "gripper payload)") if have_dynamics else "not done: ur5_dynamics not importable",
+        "sim_execution": "not done: executing the trajectories in bullet_sim (contact check) is a later step",
+        "notes": "planning_time_s is the OMPL solve time (all attempts); the time parameterisation and its "
+                 "collision re-check are not included. SBL is not a roadmap planner, so it runs without reuse.",
+    }
+
+
+def write_plots(out: Path, config, rows, examples) -> None:
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    labels = [f"x = {p[0]:.2f}" for p in config.pick_locations_m]
+    keys = sorted({(r["planner"], r["reuse"]) for r in rows})
+    for name, reuse in keys:      # Figs. 14 / 15: per planner, per location
+        subset = _group(rows, planner=name, reuse=reuse)
+        fig, axes = plt.subplots(1, 3, figsize=(15, 4.2))
+        ax3 = fig.add_subplot(1, 3, 1, projection="3d")
+        axes[0].remove()
+        for k in range(len(labels)):
+            example = examples.get((name, k, 0))
+            if example is not None:
+                xyz = example[1]
+                ax3.plot(xyz[:, 0], xyz[:, 1], xyz[:, 2], label=labels[k])
+        ax3.set_xlabel("x [m]"), ax3.set_ylabel("y [m]"), ax3.set_zlabel("z [m]")
+        ax3.set_title("TCP paths (first query)")
+        ax3.legend(fontsize=7)
+        axes[1].boxplot([[1000 * r["planning_time_s"] for r in _group(subset, location=k)] for k in range(3)],
+                        tick_labels=labels)
+        axes[1].set_ylabel("planning time [ms]")
+        axes[1].set_title(f"{name}{' (roadmap reuse)' if reuse else ''}: planning time")
+        for i, a in enumerate(config.acceleration_limits_rad_s2):
+            axes[2].boxplot([[r[f"duration_s_a{i}"] for r in _group(subset, location=k) if r["success"]]
+                             for k in range(3)], positions=np.arange(3) * 3 + i + 1, widths=0.8,
+                            tick_labels=[f"{lab}\na={a:g}" for lab in labels])
+        axes[2].set_ylabel("trajectory duration [s]")
+        axes[2].set_title("duration (a in rad/s², v = π rad/s)")
+        axes[2].tick_params(axis="x", labelsize=7)
+        fig.tight_layout()
+        fig.savefig(out / f"fig_{name}{'_reuse' if reuse else ''}.png", dpi=120)
+        plt.close(fig)
+    # Fig. 16: accumulated over the locations
+    fig, axes = plt.subplots(1, 3, figsize=(15, 4.2))
+    names = [f"{n}{' reuse' if r else ''}" for n, r in keys]
+    axes[0].boxplot([[1000 * x["planning_time_s"] for x in _group(rows, planner=n, reuse=r)] for n, r in keys],
+                    tick_labels=names)
+    axes[0].set_yscale("log")
+    axes[0].set_ylabel("planning time [ms]")
+    for i, a in enumerate(config.acceleration_limits_rad_s2):
+        axes[1 + i].boxplot([[x[f"duration_s_a{i}"] for x in _group(rows, planner=n, reuse=r) if x["success"]]
+                             for n, r in keys], tick_labels=names)
+        axes[1 + i].set_ylabel(f"duration [s] at a = {a:g} rad/s²")
+    for ax in axes:
+        ax.tick_params(axis="x", labelsize=8)
+    fig.tight_layout()
+    fig.savefig(out / "fig_comparison.png", dpi=120)
+    plt.close(fig)
+
+
+def main(argv=None) -> int:
+    parser = argparse.ArgumentParser(prog="planning_sampling", description=__doc__,
+                                     formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("--out", required=True, type=Path, help="output folder (created if missing)")
+    parser.add_argument("--seed", type=int, default=0, help="OMPL seed (default 0)")
+    parser.add_argument("--config", type=Path, default=None, help=f"experiment YAML (default {default_config_path()})")
+    parser.add_argument("--iterations", type=int, default=None, help="queries per case (default: config, 50)")
+    parser.add_argument("--planners", nargs="+", default=None, help="planner names (default: config, PRM SBL)")
+    parser.add_argument("--no-plots", action="store_true", help="skip the PNG plots")
+    args = parser.parse_args(argv)
+    try:
+        config = load_config(args.config)
+        if args.iterations is not None:
+            config = dataclasses.replace(config, iterations=args.iterations)
+        if args.planners is not None:
+            config = dataclasses.replace(config, planners=list(args.planners))
+        config.validate()
+    except (ConfigError, ValueError) as error:
+        print(f"planning_sampling: {error}", file=sys.stderr)
+        return 2
+    summary = run(config, args.out, args.seed, with_plots=not args.no_plots)
+    for key, check in summary["targets"].items():
+        print(f"{key:16s} " + ", ".join(f"{k}={v:.4g}" if isinstance(v, float) else f"{k}={v}"
+                                        for k, v in check.items()))
+    print(f"results in {args.out}")
+    return 0 if all(c["success_100_percent"] and c["limits_respected"] for c in summary["targets"].values()) else 1

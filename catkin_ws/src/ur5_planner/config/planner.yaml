@@ -1,0 +1,17 @@
+# planner_node parameters (private namespace): ur5_planner.PlannerConfig under planner/, SceneConfig under scene/.
+scene_source: world          # world: models/worlds/workcell.world; sim: bullet_sim's model states
+planner:
+  planner: PRM
+  max_planning_time_s: 1.0
+  planning_attempts: 10
+  motion_resolution_rad: 0.005
+  reuse_roadmap: true
+  simplify_time_s: 0.1
+  max_velocity_rad_s: 3.141592653589793
+  max_acceleration_rad_s2: 4.0   # our UR5 limit: planning_sampling's torque check stays within the efforts
+  dt_s: 0.001
+  planner_params:
+    PRM: {max_nearest_neighbors: 10}   # as the original (spec §4.2)
+scene:
+  padding_m: 0.005
+  finger_opening_m: 0.05

@@ -7,7 +7,7 @@ from __future__ import annotations
 
 import dataclasses
 from pathlib import Path
-from typing import Dict, Optional, Tuple
+from typing import Dict, List, Optional, Tuple
 
 from ros_utils.params import load_yaml_config
 
@@ -48,7 +48,7 @@ class GraspSpec:
 @dataclasses.dataclass
 class BudgetConfig:
     """Bounded retries: how often a phase may be tried before the trial fails in that phase."""
-    estimate_attempts: int = 2      # each with a fresh cloud and another RANSAC seed
+    estimate_attempts: int = 3      # each with a fresh cloud and the next vision_retry parameters
     plan_attempts: int = 3          # per planning phase (pick, place, home)
     execute_attempts: int = 2       # a failed execution re-plans from where the arm stopped
     grasp_attempts: int = 2         # re-open, re-approach is not tried: re-close in place
@@ -62,22 +62,24 @@ class BudgetConfig:
 @dataclasses.dataclass
 class MotionConfig:
     """Straight-line (Cartesian) moves, executed trajectories and the gripper."""
-    cartesian_speed_m_s: float = 0.15
-    cartesian_acceleration_m_s2: float = 0.6
+    cartesian_speed_m_s: float = 0.25
+    cartesian_acceleration_m_s2: float = 1.0
     cartesian_dt_s: float = 0.01
     trajectory_dt_s: float = 0.01        # resampling of the planner's 1 kHz trajectories before execution
     lift_m: float = 0.10
-    place_height_m: float = 0.008        # object bottom above the place pad when it is released
+    place_height_m: float = 0.003        # object bottom above the place pad when it is released
     pre_place_height_m: float = 0.10     # above the place pose, where the placing plan ends
     retreat_distance_m: float = 0.10     # back along the approach axis after the release
-    grasp_effort_n: float = -10.0
+    grasp_effort_n: float = -20.0
     release_effort_n: float = 10.0
-    grasp_settle_s: float = 0.8          # 0.4 s effort ramp plus settling
-    release_settle_s: float = 0.6
+    grasp_settle_s: float = 0.6          # 0.4 s effort ramp plus settling
+    release_settle_s: float = 0.5
     home_q_rad: Tuple[float, float, float, float, float, float] = (1.57, -1.57, 1.57, 1.57, 1.57, 0.0)
     place_surface_z_m: float = 0.75      # the place pad's top (spec §1.2)
     contact_check_period_s: float = 0.01
     holding_goal_tolerance_rad: float = 0.04   # goal tolerance while holding the object (an unmodelled payload)
+    holding_max_velocity_rad_s: float = 1.2    # joint limits of the carry, so the held object does not slip
+    holding_max_acceleration_rad_s2: float = 1.5
 
     def validate(self):
         for name in ("cartesian_speed_m_s", "cartesian_acceleration_m_s2", "cartesian_dt_s", "trajectory_dt_s",
@@ -93,7 +95,7 @@ class SuccessConfig:
     """The experiment's success criterion (issue: upright, xy error <= 0.05 m)."""
     xy_tolerance_m: float = 0.05
     max_tilt_rad: float = 0.175          # 10 deg from vertical counts as upright
-    settle_s: float = 1.0                # wait after the release before measuring (as the original)
+    settle_s: float = 0.5                # wait after the release before measuring (as the original)
 
 
 @dataclasses.dataclass
@@ -101,6 +103,7 @@ class PipelineConfig:
     estimator: str = "ransac"
     planner: Dict[str, object] = dataclasses.field(default_factory=dict)   # ur5_planner.PlannerConfig keys
     vision: Dict[str, object] = dataclasses.field(default_factory=dict)    # rovi_vision.DepthPoseParams overrides
+    vision_retry: List[Dict[str, object]] = dataclasses.field(default_factory=list)   # overrides of retry k
     grasps: Dict[str, GraspSpec] = dataclasses.field(default_factory=lambda: {"milk": GraspSpec()})
     budget: BudgetConfig = dataclasses.field(default_factory=BudgetConfig)
     motion: MotionConfig = dataclasses.field(default_factory=MotionConfig)

@@ -83,17 +83,27 @@ class MotionGenerator:
                                  tuple(orientation_tolerance_rad))
         return self._plan(q_start, goal)
 
-    def plan_to_joints(self, q_start, q_goal) -> MotionResult:
-        return self._plan(q_start, self._up.JointGoal(np.asarray(q_goal, dtype=float)))
+    def plan_to_joints(self, q_start, q_goal, holding: bool = False) -> MotionResult:
+        """An OMPL plan to joint goal ``q_goal``; ``holding`` re-times it within the holding limits (so a held
+        object does not slip) and re-checks it."""
+        return self._plan(q_start, self._up.JointGoal(np.asarray(q_goal, dtype=float)), holding)
 
-    def _plan(self, q_start, goal) -> MotionResult:
+    def _plan(self, q_start, goal, holding: bool = False) -> MotionResult:
         import time
         t0 = time.perf_counter()
         result = self.planner.plan(np.asarray(q_start, dtype=float), goal)
+        trajectory = result.trajectory
+        if result.success and trajectory is not None and holding:
+            m = self.motion
+            trajectory = self._up.time_parameterize(result.path_q_rad, m.holding_max_velocity_rad_s,
+                                                    m.holding_max_acceleration_rad_s2, self.planner.config.dt_s)
+            if not self.planner.trajectory_is_valid(trajectory):
+                trajectory = self._up.linear_trajectory(result.path_q_rad, m.holding_max_velocity_rad_s,
+                                                        m.holding_max_acceleration_rad_s2, self.planner.config.dt_s)
         elapsed = time.perf_counter() - t0
-        if not result.success or result.trajectory is None:
+        if not result.success or trajectory is None:
             return MotionResult(False, f"{result.status.name}: {result.message}", None, elapsed, result.planner)
-        return MotionResult(True, result.message, self._resample(result.trajectory), elapsed, result.planner)
+        return MotionResult(True, result.message, self._resample(trajectory), elapsed, result.planner)
 
     def _resample(self, trajectory) -> JointTrajectorySamples:
         """Every k-th sample of the planner's 1 kHz trajectory (the controller interpolates quintically), the

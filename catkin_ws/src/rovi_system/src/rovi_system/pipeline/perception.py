@@ -44,37 +44,45 @@ class Estimator(abc.ABC):
     method = ""
 
     @abc.abstractmethod
-    def estimate(self, workcell: Workcell, model_name: str, seed: int) -> Estimate:
-        """Capture what the method needs from the workcell and estimate the pose of ``model_name``."""
+    def estimate(self, workcell: Workcell, model_name: str, seed: int, attempt: int = 0) -> Estimate:
+        """Capture what the method needs from the workcell and estimate the pose of ``model_name``
+        (``attempt``: the retry index, a method may vary its parameters with it)."""
 
 
 class RansacEstimator(Estimator):
-    """rovi_vision's depth pipeline (RANSAC on descriptors, then ICP) on a fresh world-frame Kinect cloud."""
+    """rovi_vision's depth pipeline (RANSAC on descriptors, then ICP) on a fresh world-frame Kinect cloud.
+
+    Attempt k (0-based, the pipeline's retry index) uses parameter set ``min(k, n - 1)`` of
+    ``[vision_overrides, *retry_overrides]`` and RANSAC seed ``seed``.
+    """
     method = "ransac"
 
-    def __init__(self, vision_overrides: Optional[dict] = None):
+    def __init__(self, vision_overrides: Optional[dict] = None, retry_overrides=()):
         import rovi_vision
         from ros_utils.params import load_config
 
-        self._params = load_config(rovi_vision.DepthPoseParams, dict(vision_overrides or {}), "vision")
+        self._params = [load_config(rovi_vision.DepthPoseParams, dict(o or {}), f"vision[{i}]")
+                        for i, o in enumerate([vision_overrides, *retry_overrides])]
         self._estimators = {}
         self._rovi_vision = rovi_vision
         self.last_cloud = None
 
-    def _estimator(self, seed: int):
-        if seed not in self._estimators:       # one prepared estimator per seed (a retry uses the next seed)
-            params = dataclasses.replace(self._params, ransac=dataclasses.replace(self._params.ransac, seed=seed))
-            self._estimators[seed] = self._rovi_vision.PoseEstimator(params)
-        return self._estimators[seed]
+    def _estimator(self, attempt: int, seed: int):
+        key = (min(attempt, len(self._params) - 1), seed)
+        if key not in self._estimators:       # prepared once per parameter set and seed
+            params = self._params[key[0]]
+            params = dataclasses.replace(params, ransac=dataclasses.replace(params.ransac, seed=seed))
+            self._estimators[key] = self._rovi_vision.PoseEstimator(params)
+        return self._estimators[key]
 
-    def estimate(self, workcell: Workcell, model_name: str, seed: int) -> Estimate:
+    def estimate(self, workcell: Workcell, model_name: str, seed: int, attempt: int = 0) -> Estimate:
         cloud = workcell.kinect_cloud_world()
         self.last_cloud = cloud
-        return self.estimate_cloud(cloud, model_name, seed)
+        return self.estimate_cloud(cloud, model_name, seed, attempt)
 
-    def estimate_cloud(self, cloud_world: np.ndarray, model_name: str, seed: int) -> Estimate:
+    def estimate_cloud(self, cloud_world: np.ndarray, model_name: str, seed: int, attempt: int = 0) -> Estimate:
         t0 = time.perf_counter()
-        result = self._estimator(seed).estimate(cloud_world, model_name)
+        result = self._estimator(attempt, seed).estimate(cloud_world, model_name)
         return Estimate(self.method, model_name, bool(result.found), np.asarray(result.world_T_obj, dtype=float),
                         float(result.fitness), result.reason or result.status, time.perf_counter() - t0,
                         int(len(cloud_world)))
@@ -84,7 +92,7 @@ class GroundTruthEstimator(Estimator):
     """DIAGNOSIS ONLY: reads the simulator's true pose. Results made with it are labelled ``ground_truth``."""
     method = "ground_truth"
 
-    def estimate(self, workcell: Workcell, model_name: str, seed: int) -> Estimate:
+    def estimate(self, workcell: Workcell, model_name: str, seed: int, attempt: int = 0) -> Estimate:
         t0 = time.perf_counter()
         T = workcell.ground_truth(f"{model_name}1")
         if T is None:
@@ -115,7 +123,7 @@ class LinemodEstimator(Estimator):
             self._detectors[model_name] = rgb.LinemodDetector(model, rgb.DetectorParams(), obj=obj)
         return self._detectors[model_name]
 
-    def estimate(self, workcell: Workcell, model_name: str, seed: int) -> Estimate:
+    def estimate(self, workcell: Workcell, model_name: str, seed: int, attempt: int = 0) -> Estimate:
         import cv2
         detector = self._detector(model_name)
         image_bgr = cv2.cvtColor(workcell.camera_image(), cv2.COLOR_RGB2BGR)
@@ -126,9 +134,9 @@ class LinemodEstimator(Estimator):
                         time.perf_counter() - t0)
 
 
-def make_estimator(method: str, vision_overrides: Optional[dict] = None) -> Estimator:
+def make_estimator(method: str, vision_overrides: Optional[dict] = None, retry_overrides=()) -> Estimator:
     if method == "ransac":
-        return RansacEstimator(vision_overrides)
+        return RansacEstimator(vision_overrides, retry_overrides)
     if method == "linemod":
         return LinemodEstimator()
     if method == "ground_truth":

@@ -68,7 +68,7 @@ class PickAndPlace:
                  event_sink: Optional[Callable[[PhaseEvent], None]] = None, vision_seed: int = 0):
         self.workcell = workcell
         self.config = config
-        self.estimator = estimator or make_estimator(config.estimator, config.vision)
+        self.estimator = estimator or make_estimator(config.estimator, config.vision, config.vision_retry)
         self.event_sink = event_sink
         self.vision_seed = vision_seed
         self.motion = MotionGenerator(config.planner, config.motion, workcell.world_T_base())
@@ -139,7 +139,7 @@ class PickAndPlace:
                 true_pick = wc.ground_truth(scene.object_name)     # evaluation only
             with clock.phase("estimate_pose") as p:
                 while True:
-                    estimate = self.estimator.estimate(wc, scene.object_model, self.vision_seed + p.attempt - 1)
+                    estimate = self.estimator.estimate(wc, scene.object_model, self.vision_seed, p.attempt - 1)
                     if self.estimate_sink is not None:
                         self.estimate_sink(trial, estimate)
                     if estimate.found:
@@ -182,13 +182,14 @@ class PickAndPlace:
             with clock.phase("compute_place") as p:
                 places = place_candidates(scene.place_xy, tf.invert(grasp.obj_T_tcp), cfg.motion, wc.world_T_base())
                 index, q_pre_place, tried = self.motion.select_start(
-                    [(pl.pre_place, [pl.place]) for pl in places], wc.joint_positions())
+                    [(pl.pre_place, [pl.place, pl.retreat]) for pl in places], wc.joint_positions())
                 if index is None:
                     p.fail(f"no reachable collision-free place of {len(places)}: {'; '.join(tried)}")
                 place: PlacePlan = places[index]
                 p.message = f"place {index + 1} of {len(places)}, approach yaw {math.degrees(place.approach_yaw_rad):.1f} deg"
             self._plan_and_execute(clock, "plan_place", "execute_place",
-                                   lambda q: self.motion.plan_to_joints(q, q_pre_place), watch, stats, holding)
+                                   lambda q: self.motion.plan_to_joints(q, q_pre_place, holding=True), watch, stats,
+                                   holding)
             self._line(clock, "place", place.place, watch, stats, goal_tolerance_rad=holding)
             with clock.phase("release"):
                 wc.set_gripper_effort(cfg.motion.release_effort_n, cfg.motion.release_settle_s)

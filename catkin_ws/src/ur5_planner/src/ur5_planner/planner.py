@@ -184,6 +184,18 @@ class MotionPlanner:
         _check_planner(name)
         start = _q(start_q_rad, "start_q_rad")
         settings = self._settings(name, max_planning_time_s, planning_attempts, reuse_roadmap)
+        result = self._plan_once(start, goal, name, settings)
+        if result.status == PlanStatus.INVALID_TRAJECTORY and result.planning_time_s < settings.max_planning_time_s:
+            # The path passed OMPL's discrete checks but its trajectory touched an obstacle between them: plan again
+            # in the time left.
+            settings.max_planning_time_s -= result.planning_time_s
+            retry = self._plan_once(start, goal, name, settings)
+            retry.planning_time_s += result.planning_time_s
+            retry.message += " (second plan: the first path failed the trajectory re-check)"
+            result = retry
+        return result
+
+    def _plan_once(self, start, goal, name, settings) -> PlanResult:
         if isinstance(goal, JointGoal):
             core_result = self._call(self.core.plan_to_joints, start, _q(goal.q_rad, "JointGoal.q_rad"), name,
                                      settings)

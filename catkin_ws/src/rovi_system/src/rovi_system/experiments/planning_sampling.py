@@ -168,12 +168,37 @@ def run(config: PlanningSamplingConfig, out_dir, seed: int, *, with_plots: bool 
     return summary
 
 
+def read_trials(path) -> list:
+    """Typed rows of a trials.csv (e.g. of a run that was stopped early)."""
+    import csv
+    typed = []
+    with Path(path).open(newline="") as handle:
+        for row in csv.DictReader(handle):
+            out = {}
+            for key, value in row.items():
+                if value in ("True", "False"):
+                    out[key] = value == "True"
+                elif key in ("trial", "location", "iteration", "attempts", "roadmap_vertices"):
+                    out[key] = int(value)
+                elif key in ("planner", "status"):
+                    out[key] = value
+                else:
+                    out[key] = float(value) if value not in ("", None) else None
+            typed.append(out)
+    return typed
+
+
 def _group(rows, **match):
     return [r for r in rows if all(r[k] == v for k, v in match.items())]
 
 
+def _succeeded(row) -> bool:
+    """An exact plan whose trajectories (both acceleration limits) passed the collision re-check."""
+    return bool(row["success"] and row.get("collision_free_a0") and row.get("collision_free_a1"))
+
+
 def _stats(rows, prefix=""):
-    ok = [r for r in rows if r["success"]]
+    ok = [r for r in rows if _succeeded(r)]
     lo, hi = wilson_interval(len(ok), len(rows)) if rows else (None, None)
     out = {"queries": len(rows), "successes": len(ok), "success_rate": len(ok) / len(rows) if rows else None,
            "success_rate_95ci": [lo, hi], "planning_time_s": describe(r["planning_time_s"] for r in rows),
@@ -297,6 +322,8 @@ def main(argv=None) -> int:
     parser.add_argument("--iterations", type=int, default=None, help="queries per case (default: config, 50)")
     parser.add_argument("--planners", nargs="+", default=None, help="planner names (default: config, PRM SBL)")
     parser.add_argument("--no-plots", action="store_true", help="skip the PNG plots")
+    parser.add_argument("--summarize-only", action="store_true",
+                        help="recompute summary.json and plots from an existing OUT/trials.csv (e.g. a stopped run)")
     args = parser.parse_args(argv)
     try:
         config = load_config(args.config)
@@ -308,7 +335,15 @@ def main(argv=None) -> int:
     except (ConfigError, ValueError) as error:
         print(f"planning_sampling: {error}", file=sys.stderr)
         return 2
-    summary = run(config, args.out, args.seed, with_plots=not args.no_plots)
+    if args.summarize_only:
+        rows = read_trials(args.out / "trials.csv")
+        summary = summarize(config, rows, args.seed, float("nan"), True)
+        summary["note_partial"] = f"recomputed from {len(rows)} logged trials (--summarize-only)"
+        (args.out / "summary.json").write_text(json.dumps(_finite_or_none(summary), indent=2, allow_nan=False))
+        if not args.no_plots:
+            write_plots(args.out, config, rows, {})
+    else:
+        summary = run(config, args.out, args.seed, with_plots=not args.no_plots)
     for key, check in summary["targets"].items():
         print(f"{key:16s} " + ", ".join(f"{k}={v:.4g}" if isinstance(v, float) else f"{k}={v}"
                                         for k, v in check.items()))

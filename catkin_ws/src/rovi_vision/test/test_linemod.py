@@ -52,8 +52,12 @@ def test_linemod_finds_the_right_template(setup, index):
     detections, diag = setup["detector"].detect(image)
     assert detections, diag["reason"]
     best = detections[0]
-    assert best.template_index == index
+    # the exact template scores (near) 100 %; a neighbour of the same yaw 6-10 cm away sees the same view and
+    # may tie with it, so the best must show the same yaw and imply the same pose (checked below)
+    assert index in [d.template_index for d in detections[:3]]
     assert best.similarity > 90.0
+    best_T = setup["templates"].world_T_obj[best.template_index]
+    assert abs(float(setup["obj"].reduce_yaw(tf.yaw_of(best_T) - tf.yaw_of(T)))) < 1e-6
     # the pose the match implies is the template's (the image shows exactly that view)
     assert np.linalg.norm(best.world_T_obj[:2, 3] - T[:2, 3]) < 0.004
     # raw LineMod (no post-processing) may prefer a neighbouring template of the same yaw (the view barely
@@ -196,3 +200,13 @@ def test_bad_image_raises_value_error(setup):
         setup["detector"].estimate_pose(np.zeros((240, 320, 3), np.uint8))
     with pytest.raises(ValueError):
         setup["detector"].estimate_pose(np.zeros((480, 640, 3), np.float32))
+
+
+def test_report_pyramid_also_trains_and_matches(setup):
+    model = rgb.LinemodTrainer(rgb.TrainerParams(t_pyramid=(8, 4, 2, 1), num_features=32)).train(setup["templates"])
+    assert len(model) > 0.5 * len(setup["templates"])  # some views have too few features at 1/8 scale
+    detector = rgb.LinemodDetector(model)
+    T = setup["templates"].world_T_obj[12]
+    estimate = detector.estimate_pose(render(setup, T[0, 3] + 0.004, T[1, 3] - 0.003, tf.yaw_of(T)))
+    assert estimate.found, estimate.reason
+    assert math.hypot(estimate.x_m - T[0, 3] - 0.004, estimate.y_m - T[1, 3] + 0.003) < 0.01

@@ -33,10 +33,14 @@ WORLD_FRAME = "world"
 
 @dataclasses.dataclass
 class TrainerParams:
-    """LineMod detector settings. ``t_pyramid`` lists T per pyramid level, finest level first (OpenCV order);
-    the report's {8, 4, 2, 1} is the default; the original code used (4, 2)."""
+    """LineMod detector settings. ``t_pyramid`` lists T per pyramid level, finest level first (OpenCV order).
 
-    t_pyramid: tuple[int, ...] = (8, 4, 2, 1)
+    Default (4, 2), as the original code. The report's {8, 4, 2, 1} works too but measured worse on the full
+    2240-template milk set: 10 % of the templates (about 50 x 55 px) have too few features on the 1/8 level,
+    92 % of yaws within 10 deg instead of 100 %, and matching takes about 3x longer.
+    """
+
+    t_pyramid: tuple[int, ...] = (4, 2)
     num_features: int = 63            # at the finest level; OpenCV halves it on every coarser level
     weak_threshold: float = 10.0      # gradient magnitude for quantisation
     strong_threshold: float = 55.0    # gradient magnitude for template features

@@ -20,7 +20,7 @@ import numpy as np
 
 from ros_utils import transforms as tf
 
-from .camera import PinholeCamera, look_at
+from .camera import PinholeCamera
 from .exceptions import LinemodParamError, TemplateCacheError
 from .objects import ObjectModel
 from .render import PICK_PAD_RGB, ObjectRenderer, SceneCamera

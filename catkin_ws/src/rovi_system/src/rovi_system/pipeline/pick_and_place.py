@@ -92,6 +92,7 @@ class PickAndPlace:
                         p.fail(result.message)
                     p.retry(result.message)
             with clock.phase(execute_phase) as p:
+                stats["last_command_q"] = result.trajectory.q_rad[-1]
                 outcome = self.workcell.execute(result.trajectory, watch, goal_tolerance_rad)
                 self._account(outcome, stats)
                 if outcome.success:
@@ -107,6 +108,7 @@ class PickAndPlace:
             stats["planning_wall_s"] += result.planning_time_s
             if not result.success:
                 p.fail(result.message)
+            stats["last_command_q"] = result.trajectory.q_rad[-1]
             outcome = self.workcell.execute(result.trajectory, watch, goal_tolerance_rad)
             self._account(outcome, stats)
             if not outcome.success:
@@ -190,7 +192,12 @@ class PickAndPlace:
             self._plan_and_execute(clock, "plan_place", "execute_place",
                                    lambda q: self.motion.plan_to_joints(q, q_pre_place, holding=True), watch, stats,
                                    holding)
-            self._line(clock, "place", place.place, watch, stats, goal_tolerance_rad=holding)
+            # The arm sags under the unmodelled payload: aim the descent as far off as the TCP now is from where it
+            # was commanded, so the carton arrives at the release height instead of being pushed into the pad.
+            sag_m = self._tcp(stats["last_command_q"])[:3, 3] - self._tcp(wc.joint_positions())[:3, 3]
+            place_target = place.place.copy()
+            place_target[:3, 3] += sag_m
+            self._line(clock, "place", place_target, watch, stats, goal_tolerance_rad=holding)
             with clock.phase("release"):
                 wc.set_gripper_effort(cfg.motion.release_effort_n, cfg.motion.release_settle_s)
                 self.motion.detach(scene.object_name, wc.joint_positions())

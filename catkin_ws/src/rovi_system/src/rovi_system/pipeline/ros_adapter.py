@@ -36,7 +36,7 @@ def estimate_msg(estimate, t_s: float) -> PoseEstimateMsg:
 class PipelinePublisher:
     """Publishes the workcell state from the physics loop (``on_step``) and the pipeline's events."""
 
-    def __init__(self, workcell, publish_rate_hz: float = 100.0):
+    def __init__(self, workcell, publish_rate_hz: float = 100.0, recorder=None, recorder_period_s: float = 0.2):
         from bullet_sim.sensors import ros_io
         from bullet_sim.sensors.ros_io import SensorRig, pointcloud2_msg
 
@@ -50,6 +50,7 @@ class PipelinePublisher:
         self.cloud = rospy.Publisher("~estimation_cloud", ros_io.PointCloud2, queue_size=2, latch=True)
         self.rig = SensorRig(workcell.sim.client_id, workcell._rig_config)
         self.names = list(workcell.sim.hardware.joint_names)
+        self.recorder, self.recorder_period_s, self._next_frame_s = recorder, recorder_period_s, 0.0
         workcell.frame_period_s = 1.0 / publish_rate_hz
         workcell.frame_sink = self.on_step
 
@@ -60,6 +61,9 @@ class PipelinePublisher:
                                              position=list(hw.position), velocity=list(hw.velocity),
                                              effort=list(hw.effort)))
         self.rig.update(t_s)
+        if self.recorder is not None and t_s >= self._next_frame_s:
+            self._next_frame_s = t_s + self.recorder_period_s
+            self.recorder(t_s)
 
     def on_event(self, event) -> None:
         msg = PhaseEventMsg(header=Header(stamp=stamp(self.workcell.sim_time_s())), trial=int(event.trial),

@@ -17,10 +17,10 @@ add_service_files(DIRECTORY srv FILES
   Capture.srv
   DeleteModel.srv
   EstimatePose.srv
-  PlanTrajectory.srv
   GetLinkState.srv
   GetModelState.srv
   GetWorldProperties.srv
+  PlanTrajectory.srv
   SetModelState.srv
   SpawnModel.srv
   Step.srv

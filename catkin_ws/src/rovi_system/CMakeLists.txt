@@ -8,7 +8,14 @@ catkin_package()
 # Executables: experiments, demos and nodes. Every one answers --help.
 set(ROVI_SYSTEM_SCRIPTS
   scripts/demo_kinematics
+  scripts/demo_pick_and_place
+  scripts/pick_and_place
+  scripts/pick_and_place_node
   scripts/planning_interpolation
+  scripts/planning_sampling
+  scripts/reachability
+  scripts/replay
+  scripts/report
 )
 catkin_install_python(PROGRAMS ${ROVI_SYSTEM_SCRIPTS} DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 

@@ -56,7 +56,8 @@ motion:
   contact_check_period_s: 0.01
   holding_goal_tolerance_rad: 0.04   # the controller does not model the 1 kg payload
   holding_max_velocity_rad_s: 1.2    # the carry: slow enough that the held carton does not slip
-  holding_max_acceleration_rad_s2: 1.0
+  holding_max_acceleration_rad_s2: 1.5
+  place_sag_compensation: false     # measured: 17 of 62 cartons toppled with it, 3 of 39 without
 success:
   xy_tolerance_m: 0.05
   max_tilt_rad: 0.175

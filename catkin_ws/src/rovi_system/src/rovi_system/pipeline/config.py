@@ -79,7 +79,8 @@ class MotionConfig:
     contact_check_period_s: float = 0.01
     holding_goal_tolerance_rad: float = 0.04   # goal tolerance while holding the object (an unmodelled payload)
     holding_max_velocity_rad_s: float = 1.2    # joint limits of the carry, so the held object does not slip
-    holding_max_acceleration_rad_s2: float = 1.0
+    holding_max_acceleration_rad_s2: float = 1.5
+    place_sag_compensation: bool = False       # aim the descent off by the measured payload sag
 
     def validate(self):
         for name in ("cartesian_speed_m_s", "cartesian_acceleration_m_s2", "cartesian_dt_s", "trajectory_dt_s",

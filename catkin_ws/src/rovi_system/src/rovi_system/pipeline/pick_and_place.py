@@ -192,11 +192,13 @@ class PickAndPlace:
             self._plan_and_execute(clock, "plan_place", "execute_place",
                                    lambda q: self.motion.plan_to_joints(q, q_pre_place, holding=True), watch, stats,
                                    holding)
-            # The arm sags under the unmodelled payload: aim the descent as far off as the TCP now is from where it
-            # was commanded, so the carton arrives at the release height instead of being pushed into the pad.
-            sag_m = self._tcp(stats["last_command_q"])[:3, 3] - self._tcp(wc.joint_positions())[:3, 3]
+            # The arm sags under the unmodelled payload (~3 mm here). With place_sag_compensation the descent is aimed
+            # as far off as the TCP now is from where it was commanded; measured worse (the carton then drops and
+            # topples more often), so the default lets the sag set the carton down on the pad.
             place_target = place.place.copy()
-            place_target[:3, 3] += sag_m
+            if cfg.motion.place_sag_compensation:
+                place_target[:3, 3] += (self._tcp(stats["last_command_q"])[:3, 3]
+                                        - self._tcp(wc.joint_positions())[:3, 3])
             self._line(clock, "place", place_target, watch, stats, goal_tolerance_rad=holding)
             with clock.phase("release"):
                 wc.set_gripper_effort(cfg.motion.release_effort_n, cfg.motion.release_settle_s)

@@ -28,7 +28,7 @@ class VideoRecorder:
     """Collects RGB frames of one pybullet client; use as a ``SimWorkcell.frame_sink``."""
 
     def __init__(self, client_id: int, width: int = 320, height: int = 240, hfov_rad: float = 1.0,
-                 eye_m=(1.55, 0.05, 1.55), target_m=(0.40, 0.65, 0.85), max_frames: int = 600):
+                 eye_m=(1.75, -0.05, 1.75), target_m=(0.40, 0.62, 0.95), max_frames: int = 600):
         self.client_id = int(client_id)
         self.camera = PinholeCamera(Intrinsics.from_hfov(width, height, hfov_rad), look_at(eye_m, target_m), 0.05,
                                     10.0)

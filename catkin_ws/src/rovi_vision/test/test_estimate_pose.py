@@ -126,7 +126,7 @@ def test_preprocessing_stages_switch_and_reorder(scene):
     cloud = scene("milk")
     params = rv.DepthPoseParams()
     out_all, timings = rv.preprocess(cloud, params)
-    assert list(timings) == ["crop_box", "voxel_grid", "outlier_removal", "plane_removal"]
+    assert list(timings) == ["crop_box", "voxel_grid", "plane_removal", "outlier_removal"]
     assert out_all[:, 2].min() > synthetic.PAD_TOP_Z_M + 0.5 * params.voxel_m  # the table is gone
     params.preprocess.plane_removal.enabled = False
     out_no_plane, timings = rv.preprocess(cloud, params)

@@ -55,7 +55,9 @@ void bind_params(py::module_& m) {
       .def_readwrite("axis", &PlaneParams::axis)
       .def_readwrite("eps_angle_rad", &PlaneParams::eps_angle_rad)
       .def_readwrite("remove_below", &PlaneParams::remove_below)
-      .def_readwrite("min_inliers", &PlaneParams::min_inliers);
+      .def_readwrite("min_inliers", &PlaneParams::min_inliers)
+      .def_readwrite("noise_band_m", &PlaneParams::noise_band_m)
+      .def_readwrite("noise_distance_k", &PlaneParams::noise_distance_k);
   py::class_<PreprocessParams>(m, "PreprocessParams", "The preprocessing chain: stage order and stage parameters.")
       .def(py::init<>())
       .def_readwrite("order", &PreprocessParams::order)
@@ -91,10 +93,23 @@ void bind_params(py::module_& m) {
       .def_readwrite("transformation_epsilon", &IcpParams::transformation_epsilon)
       .def_readwrite("leaf_m", &IcpParams::leaf_m)
       .def_readwrite("normal_radius_m", &IcpParams::normal_radius_m);
+  py::class_<UprightParams>(m, "UprightParams", "Upright-on-the-support-plane prior (RANSAC and ICP).")
+      .def(py::init<>())
+      .def_readwrite("enabled", &UprightParams::enabled)
+      .def_readwrite("on_support_plane", &UprightParams::on_support_plane)
+      .def_readwrite("yaw_starts", &UprightParams::yaw_starts)
+      .def_readwrite("yaw_start_step_rad", &UprightParams::yaw_start_step_rad);
+  py::class_<NoiseAdaptationParams>(m, "NoiseAdaptationParams", "Thresholds scaled by the plane's noise estimate.")
+      .def(py::init<>())
+      .def_readwrite("enabled", &NoiseAdaptationParams::enabled)
+      .def_readwrite("inlier_k", &NoiseAdaptationParams::inlier_k)
+      .def_readwrite("rmse_k", &NoiseAdaptationParams::rmse_k)
+      .def_readwrite("icp_k", &NoiseAdaptationParams::icp_k);
   py::class_<AcceptanceParams>(m, "AcceptanceParams", "When an estimate counts as found.")
       .def(py::init<>())
       .def_readwrite("min_scene_points", &AcceptanceParams::min_scene_points)
       .def_readwrite("min_fitness", &AcceptanceParams::min_fitness)
+      .def_readwrite("fitness_distance_m", &AcceptanceParams::fitness_distance_m)
       .def_readwrite("min_inliers", &AcceptanceParams::min_inliers)
       .def_readwrite("max_inlier_rmse_m", &AcceptanceParams::max_inlier_rmse_m)
       .def_readwrite("min_view_cos", &AcceptanceParams::min_view_cos);
@@ -106,6 +121,8 @@ void bind_params(py::module_& m) {
       .def_readwrite("features", &EstimatorParams::features)
       .def_readwrite("ransac", &EstimatorParams::ransac)
       .def_readwrite("icp", &EstimatorParams::icp)
+      .def_readwrite("upright", &EstimatorParams::upright)
+      .def_readwrite("noise", &EstimatorParams::noise)
       .def_readwrite("acceptance", &EstimatorParams::acceptance);
   m.def("validate", &validate, py::arg("params"), "Raise ValueError naming the first invalid field.");
 }
@@ -125,6 +142,9 @@ void bind_result(py::module_& m) {
       .def_readonly("ransac_scored", &PoseResult::ransac_scored)
       .def_readonly("ransac_correspondence_inlier_ratio", &PoseResult::ransac_correspondence_inlier_ratio)
       .def_readonly("icp_converged", &PoseResult::icp_converged)
+      .def_readonly("support_plane", &PoseResult::support_plane)
+      .def_readonly("noise_sigma_m", &PoseResult::noise_sigma_m)
+      .def_readonly("inlier_distance_m", &PoseResult::inlier_distance_m)
       .def_readonly("timings_s", &PoseResult::timings_s)
       .def_property_readonly("found", &PoseResult::found);
   m.def("status_name", &status_name, py::arg("status"));

@@ -5,16 +5,17 @@ params=None) -> PoseEstimate``, ``PoseEstimator`` for repeated estimates, ``kabs
 ``yaw_error(estimate, truth, symmetry_order)``. Importable without ROS.
 """
 from rovi_vision.depth import (SYMMETRY_ORDER, AcceptanceParams, CropBoxParams, DepthPoseParams, FeatureParams,
-                               IcpParams, OutlierParams, PlaneParams, PoseEstimate, PoseEstimator, PreprocessParams,
-                               RansacParams, RoviModelsSource, SyntheticModelSource, VoxelGridParams, as_cloud,
+                               IcpParams, NoiseAdaptationParams, OutlierParams, PlaneParams, PoseEstimate,
+                               PoseEstimator, PreprocessParams, RansacParams, RoviModelsSource, SyntheticModelSource,
+                               UprightParams, VoxelGridParams, as_cloud,
                                canonical_pose, canonical_yaw, estimate_pose, kabsch, preprocess, tilt_of, yaw_error,
                                yaw_of)
 from rovi_vision.exceptions import ModelSourceError, RoviVisionError, UnknownModelError
 
 __all__ = [
-    "AcceptanceParams", "CropBoxParams", "DepthPoseParams", "FeatureParams", "IcpParams", "ModelSourceError",
+    "AcceptanceParams", "CropBoxParams", "DepthPoseParams", "FeatureParams", "IcpParams", "NoiseAdaptationParams", "ModelSourceError",
     "OutlierParams", "PlaneParams", "PoseEstimate", "PoseEstimator", "PreprocessParams", "RansacParams",
-    "RoviModelsSource", "RoviVisionError", "SYMMETRY_ORDER", "SyntheticModelSource", "UnknownModelError",
+    "RoviModelsSource", "RoviVisionError", "SYMMETRY_ORDER", "SyntheticModelSource", "UprightParams", "UnknownModelError",
     "VoxelGridParams", "as_cloud", "canonical_pose", "canonical_yaw", "estimate_pose", "kabsch", "preprocess",
     "tilt_of", "yaw_error", "yaw_of",
 ]

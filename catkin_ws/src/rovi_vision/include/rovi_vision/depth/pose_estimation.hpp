@@ -15,8 +15,10 @@ Cloud remove_non_finite(const Cloud& cloud);
 Cloud crop_box(const Cloud& cloud, const CropBoxParams& params);
 Cloud voxel_grid(const Cloud& cloud, const VoxelGridParams& params);
 Cloud remove_statistical_outliers(const Cloud& cloud, const OutlierParams& params);
-/// plane_coefficients (a, b, c, d with n = (a, b, c) unit, n.axis > 0) is set to NaN if no plane was found.
-Cloud remove_plane(const Cloud& cloud, const PlaneParams& params, Eigen::Vector4f* plane_coefficients = nullptr);
+/// plane_coefficients (a, b, c, d with n = (a, b, c) unit, n.axis > 0) is set to NaN if no plane was found;
+/// noise_sigma_m to the plane's noise estimate (NaN without a plane or with noise_band_m = 0).
+Cloud remove_plane(const Cloud& cloud, const PlaneParams& params, Eigen::Vector4f* plane_coefficients = nullptr,
+                   double* noise_sigma_m = nullptr);
 
 /// Runs the enabled stages in params.order after removing non-finite points. timings_s (optional)
 /// receives one entry per stage run.

@@ -5,7 +5,9 @@
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 
+#include <cmath>
 #include <cstdint>
+#include <limits>
 #include <string>
 #include <utility>
 #include <vector>
@@ -53,13 +55,19 @@ struct PlaneParams {
   double eps_angle_rad = 0.1745;  // 10 deg
   bool remove_below = true;
   int min_inliers = 50;           // fewer inliers: no plane is removed (PCL's RANSAC uses a fixed seed)
+  /// Noise estimate: sigma = 1.4826 MAD of the signed distances of the points within noise_band_m of
+  /// the fitted plane (0 disables it). The removal band is then max(distance_m, noise_distance_k sigma).
+  double noise_band_m = 0.05;
+  double noise_distance_k = 3.0;
 };
 
 enum class StageKind { crop_box = 0, voxel_grid = 1, outlier_removal = 2, plane_removal = 3 };
 
 struct PreprocessParams {
-  std::vector<StageKind> order{StageKind::crop_box, StageKind::voxel_grid, StageKind::outlier_removal,
-                               StageKind::plane_removal};
+  // Outlier removal after the plane: on 1 cm voxels of the whole scene it strips the edges of thin
+  // structures such as a carton's face seen face-on; on the isolated objects it only removes strays.
+  std::vector<StageKind> order{StageKind::crop_box, StageKind::voxel_grid, StageKind::plane_removal,
+                               StageKind::outlier_removal};
   CropBoxParams crop_box;
   VoxelGridParams voxel_grid;
   OutlierParams outlier_removal;
@@ -100,6 +108,28 @@ struct RansacParams {
 
 enum class IcpMethod { point_to_point = 0, point_to_plane = 1 };
 
+/// Scene prior (report §4): the object stands upright on the support plane. Each RANSAC hypothesis and
+/// the ICP result are snapped to it (object z axis along the up axis, the origin on the plane if one
+/// was found), and ICP then solves only x, y and the yaw.
+/// ICP starts from the RANSAC pose and from its turns about the object's z axis by k yaw_start_step_rad,
+/// k < yaw_starts; the refined candidate with the largest two-way overlap wins.
+struct UprightParams {
+  bool enabled = true;
+  bool on_support_plane = true;
+  int yaw_starts = 2;
+  double yaw_start_step_rad = M_PI / 2;
+};
+
+/// Noise-aware thresholds from the support-plane noise estimate sigma (PlaneParams): the inlier distance
+/// (RANSAC and scoring) becomes max(inlier_distance_m, inlier_k sigma), the acceptance RMSE limit
+/// max(max_inlier_rmse_m, rmse_k sigma) and the ICP correspondence distance max(.., icp_k sigma).
+struct NoiseAdaptationParams {
+  bool enabled = true;
+  double inlier_k = 2.0;
+  double rmse_k = 1.5;
+  double icp_k = 3.0;
+};
+
 struct IcpParams {
   bool enabled = true;
   IcpMethod method = IcpMethod::point_to_plane;
@@ -114,7 +144,10 @@ struct IcpParams {
 
 struct AcceptanceParams {
   int min_scene_points = 30;       // after preprocessing
-  double min_fitness = 0.85;       // share of the sensor-facing model points explained by the scene
+  double min_fitness = 0.75;       // share of the sensor-facing model points explained by the scene
+  /// A model point is explained by a point of the finer (ICP leaf) scene within this distance,
+  /// scaled like the inlier distance under noise.
+  double fitness_distance_m = 0.005;
   int min_inliers = 30;
   double max_inlier_rmse_m = 0.0055;  // RMS distance of the explained scene points to the model
   /// A model point counts as sensor-facing when cos(normal, direction to the viewpoint) exceeds this.
@@ -128,6 +161,8 @@ struct EstimatorParams {
   FeatureParams features;
   RansacParams ransac;
   IcpParams icp;
+  UprightParams upright;
+  NoiseAdaptationParams noise;
   AcceptanceParams acceptance;
 };
 
@@ -151,7 +186,9 @@ struct PoseResult {
   Status status = Status::no_hypothesis;
   std::string reason;
   Eigen::Matrix4d world_T_obj = Eigen::Matrix4d::Identity();  // proper rigid transform (det R = +1)
-  double fitness = 0.0;            // share of sensor-facing model points with a scene point within one voxel
+  /// Share of the sensor-facing model points above the removed plane band with a scene point within
+  /// the (noise-adapted) inlier distance.
+  double fitness = 0.0;
   double scene_inlier_ratio = 0.0; // share of preprocessed scene points within one voxel of the model
   double inlier_rmse_m = 0.0;
   int inliers = 0;
@@ -161,6 +198,10 @@ struct PoseResult {
   int ransac_scored = 0;           // hypotheses that passed every check and were scored by kd-tree
   double ransac_correspondence_inlier_ratio = 0.0;
   bool icp_converged = false;
+  /// Support plane (a, b, c, d), n = (a, b, c) unit along the plane axis; NaN if none was found.
+  Eigen::Vector4d support_plane = Eigen::Vector4d::Constant(std::numeric_limits<double>::quiet_NaN());
+  double noise_sigma_m = std::numeric_limits<double>::quiet_NaN();  // from the plane fit; NaN if none
+  double inlier_distance_m = 0.0;  // the effective (noise-adapted) inlier distance
   std::vector<std::pair<std::string, double>> timings_s;  // stage name, wall time
 
   bool found() const { return status == Status::found; }

@@ -47,6 +47,15 @@ void validate(const EstimatorParams& p) {
               pre.plane_removal.eps_angle_rad < M_PI / 2,
           "plane_removal.eps_angle_rad must be in [0, pi/2)");
   require(pre.plane_removal.min_inliers >= 3, "plane_removal.min_inliers must be >= 3");
+  require(std::isfinite(pre.plane_removal.noise_band_m) && pre.plane_removal.noise_band_m >= 0.0,
+          "plane_removal.noise_band_m must be >= 0 (0 disables the noise estimate)");
+  require(std::isfinite(pre.plane_removal.noise_distance_k) && pre.plane_removal.noise_distance_k >= 0.0,
+          "plane_removal.noise_distance_k must be >= 0");
+  require(p.upright.yaw_starts >= 1, "upright.yaw_starts must be >= 1");
+  require(std::isfinite(p.upright.yaw_start_step_rad), "upright.yaw_start_step_rad must be finite");
+  for (const double k : {p.noise.inlier_k, p.noise.rmse_k, p.noise.icp_k}) {
+    require(std::isfinite(k) && k >= 0.0, "noise.inlier_k, noise.rmse_k and noise.icp_k must be >= 0");
+  }
   require(positive(p.model_leaf_m), "model_leaf_m must be > 0");
   require(positive(p.features.normal_radius_m), "features.normal_radius_m must be > 0");
   require(positive(p.features.feature_radius_m), "features.feature_radius_m must be > 0");
@@ -79,6 +88,7 @@ void validate(const EstimatorParams& p) {
   require(std::isfinite(p.acceptance.min_view_cos) && p.acceptance.min_view_cos >= -1.0 &&
               p.acceptance.min_view_cos < 1.0,
           "acceptance.min_view_cos must be in [-1, 1)");
+  require(positive(p.acceptance.fitness_distance_m), "acceptance.fitness_distance_m must be > 0");
   require(positive(p.acceptance.max_inlier_rmse_m), "acceptance.max_inlier_rmse_m must be > 0");
   require(p.acceptance.min_inliers >= 0, "acceptance.min_inliers must be >= 0");
 }

@@ -29,13 +29,17 @@ PointCloud::Ptr remove_non_finite(const PointCloud& cloud);
 PointCloud::Ptr crop_box(const PointCloud::ConstPtr& cloud, const CropBoxParams& params);
 PointCloud::Ptr voxel_grid(const PointCloud::ConstPtr& cloud, float leaf_m);
 PointCloud::Ptr remove_statistical_outliers(const PointCloud::ConstPtr& cloud, const OutlierParams& params);
-/// plane is NaN when no plane with enough inliers was found (then the cloud is returned unchanged).
-PointCloud::Ptr remove_plane(const PointCloud::ConstPtr& cloud, const PlaneParams& params, Eigen::Vector4f& plane);
+/// plane is NaN when no plane with enough inliers was found (then the cloud is returned unchanged);
+/// noise_sigma_m is the plane's noise estimate (NaN if none) and band_m the removal band used.
+PointCloud::Ptr remove_plane(const PointCloud::ConstPtr& cloud, const PlaneParams& params, Eigen::Vector4f& plane,
+                             double& noise_sigma_m, double& band_m);
 
 /// What the preprocessing chain produced besides its output.
 struct PreprocessTrace {
   PointCloud::Ptr before_voxel_grid;      // the last full-resolution cloud (for refinement)
   Eigen::Vector4f plane = Eigen::Vector4f::Constant(std::numeric_limits<float>::quiet_NaN());
+  double noise_sigma_m = std::numeric_limits<double>::quiet_NaN();
+  double plane_band_m = 0.0;  // points within this distance of the plane (and below it) were removed
   bool crop_empty = false;
 };
 

@@ -8,6 +8,7 @@
 #include <pcl/sample_consensus/model_types.h>
 #include <pcl/segmentation/sac_segmentation.h>
 
+#include <algorithm>
 #include <cmath>
 #include <stdexcept>
 
@@ -93,8 +94,34 @@ PointCloud::Ptr remove_statistical_outliers(const PointCloud::ConstPtr& cloud, c
   return out;
 }
 
-PointCloud::Ptr remove_plane(const PointCloud::ConstPtr& cloud, const PlaneParams& params, Eigen::Vector4f& plane) {
+namespace {
+
+// 1.4826 * median absolute deviation of the signed distances within band_m of the plane: a robust
+// estimate of the noise normal to the surface (the table dominates the band; objects on it do not).
+double plane_noise_sigma(const PointCloud& cloud, const Eigen::Vector4f& c, double band_m) {
+  std::vector<float> d;
+  d.reserve(cloud.size());
+  for (const auto& p : cloud) {
+    const float di = c.head<3>().dot(p.getVector3fMap()) + c(3);
+    if (std::abs(di) <= band_m) d.push_back(di);
+  }
+  if (d.size() < 3) return std::numeric_limits<double>::quiet_NaN();
+  auto median = [](std::vector<float>& v) {
+    std::nth_element(v.begin(), v.begin() + static_cast<long>(v.size() / 2), v.end());
+    return v[v.size() / 2];
+  };
+  const float m = median(d);
+  for (float& di : d) di = std::abs(di - m);
+  return 1.4826 * static_cast<double>(median(d));
+}
+
+}  // namespace
+
+PointCloud::Ptr remove_plane(const PointCloud::ConstPtr& cloud, const PlaneParams& params, Eigen::Vector4f& plane,
+                             double& noise_sigma_m, double& band_m) {
   plane.setConstant(std::numeric_limits<float>::quiet_NaN());
+  noise_sigma_m = std::numeric_limits<double>::quiet_NaN();
+  band_m = 0.0;
   if (cloud->size() < static_cast<std::size_t>(params.min_inliers)) return PointCloud::Ptr(new PointCloud(*cloud));
   pcl::SACSegmentation<pcl::PointXYZ> seg;  // deterministic: PCL seeds its sampler with a constant
   seg.setOptimizeCoefficients(true);
@@ -115,7 +142,12 @@ PointCloud::Ptr remove_plane(const PointCloud::ConstPtr& cloud, const PlaneParam
   c /= c.head<3>().norm();
   if (c.head<3>().dot(params.axis) < 0.0f) c = -c;  // normal along the axis: "above" is positive
   plane = c;
-  const float d_max = static_cast<float>(params.distance_m);
+  double d_max = params.distance_m;
+  if (params.noise_band_m > 0.0) {
+    noise_sigma_m = plane_noise_sigma(*cloud, c, params.noise_band_m);
+    if (std::isfinite(noise_sigma_m)) d_max = std::max(d_max, params.noise_distance_k * noise_sigma_m);
+  }
+  band_m = d_max;
   PointCloud::Ptr out(new PointCloud);
   out->reserve(cloud->size());
   for (const auto& p : *cloud) {
@@ -155,7 +187,7 @@ PointCloud::Ptr preprocess(const PointCloud::Ptr& input, const PreprocessParams&
         break;
       case StageKind::plane_removal:
         if (!params.plane_removal.enabled) continue;
-        cloud = remove_plane(cloud, params.plane_removal, trace.plane);
+        cloud = remove_plane(cloud, params.plane_removal, trace.plane, trace.noise_sigma_m, trace.plane_band_m);
         timings_s.emplace_back("plane_removal", watch.lap_s());
         break;
     }
@@ -188,14 +220,17 @@ Cloud remove_statistical_outliers(const Cloud& cloud, const OutlierParams& param
       *internal::remove_statistical_outliers(internal::remove_non_finite(*internal::to_pcl(cloud)), params));
 }
 
-Cloud remove_plane(const Cloud& cloud, const PlaneParams& params, Eigen::Vector4f* plane_coefficients) {
+Cloud remove_plane(const Cloud& cloud, const PlaneParams& params, Eigen::Vector4f* plane_coefficients,
+                   double* noise_sigma_m) {
   if (!(params.distance_m > 0.0) || params.axis.norm() <= 0.0f) {
     throw std::invalid_argument("remove_plane: distance_m must be > 0 and axis non-zero");
   }
   Eigen::Vector4f plane;
+  double sigma = 0.0, band = 0.0;
   Cloud out = internal::from_pcl(
-      *internal::remove_plane(internal::remove_non_finite(*internal::to_pcl(cloud)), params, plane));
+      *internal::remove_plane(internal::remove_non_finite(*internal::to_pcl(cloud)), params, plane, sigma, band));
   if (plane_coefficients) *plane_coefficients = plane;
+  if (noise_sigma_m) *noise_sigma_m = sigma;
   return out;
 }
 

@@ -57,6 +57,28 @@ std::vector<int> match_descriptors(const Descriptors& scene, const Descriptors& 
   return match;
 }
 
+// ---- The upright prior ----
+// The nearest upright pose to (R, t): R turned by the smallest rotation that takes its z axis onto
+// up, and, with a support plane, the origin moved along the plane normal onto the plane.
+struct UprightPrior {
+  bool enabled = false;
+  bool has_plane = false;
+  Eigen::Vector3f up = Eigen::Vector3f::UnitZ();
+  Eigen::Vector4f plane = Eigen::Vector4f::Zero();
+
+  void snap(Eigen::Matrix3f& R, Eigen::Vector3f& t) const {
+    R = Eigen::Quaternionf::FromTwoVectors(R.col(2), up).toRotationMatrix() * R;
+    if (has_plane) t -= (plane.head<3>().dot(t) + plane(3)) * plane.head<3>();
+  }
+  void snap(Eigen::Matrix4d& T) const {
+    Eigen::Matrix3f R = T.topLeftCorner<3, 3>().cast<float>();
+    Eigen::Vector3f t = T.topRightCorner<3, 1>().cast<float>();
+    snap(R, t);
+    T.topLeftCorner<3, 3>() = R.cast<double>();
+    T.topRightCorner<3, 1>() = t.cast<double>();
+  }
+};
+
 // ---- RANSAC ----
 struct Hypothesis {
   int inliers = -1;
@@ -79,8 +101,9 @@ class Ransac {
   static constexpr int kPretestPoints = 32;
 
   Ransac(const PointCloud& scene_world, const std::vector<std::pair<int, int>>& correspondences,
-         const PointCloud& model_obj, const pcl::KdTreeFLANN<pcl::PointXYZ>& model_tree, const RansacParams& params)
-      : scene_(scene_world), corr_(correspondences), model_(model_obj), tree_(model_tree), p_(params) {
+         const PointCloud& model_obj, const pcl::KdTreeFLANN<pcl::PointXYZ>& model_tree, const RansacParams& params,
+         const UprightPrior& prior)
+      : scene_(scene_world), corr_(correspondences), model_(model_obj), tree_(model_tree), p_(params), prior_(prior) {
     ratio_min_sq_ = p_.edge_ratio_min * p_.edge_ratio_min;
     ratio_max_sq_ = p_.edge_ratio_max * p_.edge_ratio_max;
     min_edge_sq_ = p_.min_edge_m * p_.min_edge_m;
@@ -294,6 +317,7 @@ class Ransac {
         consistent = (h.R * src.col(k) + h.t - dst.col(k)).squaredNorm() < inlier_sq_;
       }
       if (!consistent) continue;
+      if (prior_.enabled) prior_.snap(h.R, h.t);
       ++scored;
       h.inliers = count_inliers(h, std::max(best.inliers, global_bound), index, sq_dist);
       if (h.inliers > best.inliers && h.inliers > global_bound) best = h;
@@ -311,6 +335,7 @@ class Ransac {
   const PointCloud& model_;
   const pcl::KdTreeFLANN<pcl::PointXYZ>& tree_;
   const RansacParams& p_;
+  const UprightPrior& prior_;
   float ratio_min_sq_, ratio_max_sq_, min_edge_sq_, inlier_sq_, min_up_cos_, min_pre_up_cos_;
   Eigen::Vector3f up_;
 };
@@ -352,6 +377,87 @@ pcl::PointCloud<pcl::PointNormal>::Ptr with_normals(const PointCloud& cloud, con
   return out;
 }
 
+
+// ICP over x, y and the yaw about the object's z axis (the upright prior), plus z when z_free, in the
+// object frame: the scene points (object frame) are matched to the fine model, and each iteration
+// solves for the correction D = [Rz(yaw), (x, y, z)] that moves them onto it: exactly by 2-D
+// Procrustes (point-to-point) or linearised (point-to-plane). Returns false with fewer than three
+// matches; delta receives obj'_T_obj (as PCL's final transformation).
+bool upright_icp(const PointCloud& source_obj, const pcl::PointCloud<pcl::PointNormal>& model,
+                 const pcl::search::KdTree<pcl::PointNormal>& tree, const IcpParams& ip, float max_distance_m,
+                 bool z_free, Eigen::Matrix4d& delta) {
+  delta.setIdentity();
+  const float max_sq = max_distance_m * max_distance_m;
+  pcl::Indices index(1);
+  std::vector<float> sq_dist(1);
+  std::vector<Eigen::Vector3d> q, m, n;
+  bool any = false;
+  for (int it = 0; it < ip.max_iterations; ++it) {
+    q.clear();
+    m.clear();
+    n.clear();
+    const Eigen::Matrix3d R = delta.topLeftCorner<3, 3>();
+    const Eigen::Vector3d t = delta.topRightCorner<3, 1>();
+    pcl::PointNormal query;
+    for (const auto& p : source_obj) {
+      const Eigen::Vector3d qi = R * p.getVector3fMap().cast<double>() + t;
+      query.getVector3fMap() = qi.cast<float>();
+      if (tree.nearestKSearch(query, 1, index, sq_dist) < 1 || sq_dist[0] > max_sq) continue;
+      const auto& mi = model[static_cast<std::size_t>(index[0])];
+      q.push_back(qi);
+      m.push_back(mi.getVector3fMap().cast<double>());
+      n.push_back(mi.getNormalVector3fMap().cast<double>());
+    }
+    if (q.size() < 3) return any;
+    double yaw = 0.0;
+    Eigen::Vector3d dt = Eigen::Vector3d::Zero();
+    const double count = static_cast<double>(q.size());
+    if (ip.method == IcpMethod::point_to_point) {
+      Eigen::Vector3d cq = Eigen::Vector3d::Zero(), cm = Eigen::Vector3d::Zero();
+      for (std::size_t i = 0; i < q.size(); ++i) {
+        cq += q[i];
+        cm += m[i];
+      }
+      cq /= count;
+      cm /= count;
+      double sxx = 0.0, sxy = 0.0;  // sum of dot and cross products of the centred xy coordinates
+      for (std::size_t i = 0; i < q.size(); ++i) {
+        const Eigen::Vector2d a = (q[i] - cq).head<2>(), b = (m[i] - cm).head<2>();
+        sxx += a.dot(b);
+        sxy += a.x() * b.y() - a.y() * b.x();
+      }
+      yaw = std::atan2(sxy, sxx);
+      const Eigen::Matrix2d R2 = Eigen::Rotation2Dd(yaw).toRotationMatrix();
+      dt.head<2>() = cm.head<2>() - R2 * cq.head<2>();
+      if (z_free) dt.z() = cm.z() - cq.z();
+    } else {
+      const int k = z_free ? 4 : 3;  // unknowns x, y, yaw (, z)
+      Eigen::Matrix4d A = Eigen::Matrix4d::Zero();
+      Eigen::Vector4d b = Eigen::Vector4d::Zero();
+      for (std::size_t i = 0; i < q.size(); ++i) {
+        if (!n[i].allFinite()) continue;
+        const Eigen::Vector4d J(n[i].x(), n[i].y(), n[i].y() * q[i].x() - n[i].x() * q[i].y(), n[i].z());
+        const double r = n[i].dot(q[i] - m[i]);
+        A += J * J.transpose();
+        b += J * r;
+      }
+      const Eigen::MatrixXd Ak = A.topLeftCorner(k, k) + 1e-9 * Eigen::MatrixXd::Identity(k, k);
+      const Eigen::VectorXd x = -Ak.ldlt().solve(b.head(k));
+      if (!x.allFinite()) return any;
+      dt.x() = x(0);
+      dt.y() = x(1);
+      yaw = x(2);
+      if (z_free) dt.z() = x(3);
+    }
+    Eigen::Matrix4d step = Eigen::Matrix4d::Identity();
+    step.topLeftCorner<3, 3>() = Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+    step.topRightCorner<3, 1>() = dt;
+    delta = step * delta;
+    any = true;
+    if (dt.squaredNorm() + yaw * yaw < ip.transformation_epsilon) break;
+  }
+  return any;
+}
 }  // namespace
 
 // ---- DepthPoseEstimator ----
@@ -366,8 +472,19 @@ struct DepthPoseEstimator::Impl {
   pcl::search::KdTree<pcl::PointNormal>::Ptr model_fine_tree;
 
   PoseResult estimate(const Cloud& scene) const;
-  void refine(const internal::PreprocessTrace& trace, Eigen::Matrix4d& world_T_obj, PoseResult& result) const;
-  void score(const PointCloud::ConstPtr& scene, const Eigen::Matrix4d& world_T_obj, PoseResult& result) const;
+  void refine(const internal::PreprocessTrace& trace, const UprightPrior& prior, float max_distance_m,
+              Eigen::Matrix4d& world_T_obj, PoseResult& result) const;
+  // The leaf of the finer scene: icp.leaf_m, grown to the noise sigma (finer cells would only keep noise).
+  float fine_leaf_m(const internal::PreprocessTrace& trace) const {
+    if (!(params.icp.leaf_m > 0.0f) || !params.noise.enabled || !std::isfinite(trace.noise_sigma_m)) {
+      return params.icp.leaf_m;
+    }
+    return std::max(params.icp.leaf_m, static_cast<float>(trace.noise_sigma_m));
+  }
+  PointCloud::Ptr fine_scene_near(const internal::PreprocessTrace& trace, const Eigen::Matrix4d& world_T_obj,
+                                  float margin_m) const;
+  void score(const PointCloud::ConstPtr& scene, const Eigen::Matrix4d& world_T_obj, float inlier_m,
+             const internal::PreprocessTrace& trace, PoseResult& result) const;
 };
 
 DepthPoseEstimator::DepthPoseEstimator(const Cloud& model_xyz_obj, const EstimatorParams& params)
@@ -466,7 +583,25 @@ PoseResult DepthPoseEstimator::Impl::estimate(const Cloud& scene_xyz_world) cons
   result.correspondences = static_cast<int>(correspondences.size());
   result.timings_s.emplace_back("matching", watch.lap_s());
 
-  const Ransac ransac(*scene, correspondences, *model, model_tree, params.ransac);
+  // The upright prior and the noise-adapted thresholds (from the support plane, when one was found).
+  const bool have_plane = trace.plane.allFinite();
+  if (have_plane) result.support_plane = trace.plane.cast<double>();
+  result.noise_sigma_m = trace.noise_sigma_m;
+  const double sigma = params.noise.enabled && std::isfinite(trace.noise_sigma_m) ? trace.noise_sigma_m : 0.0;
+  RansacParams ransac_params = params.ransac;
+  ransac_params.inlier_distance_m =
+      static_cast<float>(std::max<double>(params.ransac.inlier_distance_m, params.noise.inlier_k * sigma));
+  result.inlier_distance_m = ransac_params.inlier_distance_m;
+  const float icp_distance_m = static_cast<float>(
+      std::max<double>(params.icp.max_correspondence_distance_m, params.noise.icp_k * sigma));
+  const double max_rmse_m = std::max(params.acceptance.max_inlier_rmse_m, params.noise.rmse_k * sigma);
+  UprightPrior prior;
+  prior.enabled = params.upright.enabled;
+  prior.has_plane = params.upright.on_support_plane && have_plane;
+  prior.up = prior.has_plane ? Eigen::Vector3f(trace.plane.head<3>()) : params.ransac.up_axis.normalized();
+  prior.plane = trace.plane;
+
+  const Ransac ransac(*scene, correspondences, *model, model_tree, ransac_params, prior);
   const RansacOutcome outcome = ransac.run(params.num_threads);
   result.ransac_iterations = outcome.iterations;
   result.ransac_scored = static_cast<int>(std::min<long long>(outcome.scored, std::numeric_limits<int>::max()));
@@ -482,22 +617,52 @@ PoseResult DepthPoseEstimator::Impl::estimate(const Cloud& scene_xyz_world) cons
   world_T_obj.topRightCorner<3, 1>() = outcome.best.t.cast<double>();
   world_T_obj = orthonormalised(world_T_obj);
 
-  if (params.icp.enabled) {
-    refine(trace, world_T_obj, result);
-    result.timings_s.emplace_back("icp", watch.lap_s());
+  // Refine and score the RANSAC pose and, under the upright prior, its turns about the object's z
+  // axis by multiples of yaw_start_step_rad (for a box with a near-square footprint the 90-degree turn
+  // fits almost as well as the truth). Keep the candidate with the largest two-way overlap: the
+  // explained sensor-facing model points plus the explained scene points, over both counts.
+  const int starts = prior.enabled ? params.upright.yaw_starts : 1;
+  double best_overlap = -1.0;
+  PoseResult best = result;
+  double icp_s = 0.0, score_s = 0.0;
+  for (int k = 0; k < starts; ++k) {
+    PoseResult candidate = result;
+    Eigen::Matrix4d T = world_T_obj;
+    if (k > 0) {
+      Eigen::Matrix4d turn = Eigen::Matrix4d::Identity();
+      turn.topLeftCorner<3, 3>() =
+          Eigen::AngleAxisd(k * params.upright.yaw_start_step_rad, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+      T = T * turn;
+    }
+    if (params.icp.enabled) refine(trace, prior, icp_distance_m, T, candidate);
+    if (prior.enabled) {
+      prior.snap(T);
+      T = orthonormalised(T);
+    }
+    icp_s += watch.lap_s();
+    candidate.world_T_obj = T;
+    score(scene, T, ransac_params.inlier_distance_m, trace, candidate);
+    score_s += watch.lap_s();
+    const double visible = candidate.fitness > 0.0 ? candidate.inliers / candidate.fitness : 0.0;
+    const double denominator = visible + static_cast<double>(scene->size());
+    const double overlap =
+        denominator > 0.0 ? (candidate.inliers + candidate.scene_inlier_ratio * scene->size()) / denominator : 0.0;
+    if (overlap > best_overlap) {
+      best_overlap = overlap;
+      best = candidate;
+    }
   }
-  result.world_T_obj = world_T_obj;
-  score(scene, world_T_obj, result);
-  result.timings_s.emplace_back("scoring", watch.lap_s());
+  result = best;
+  if (params.icp.enabled) result.timings_s.emplace_back("icp", icp_s);
+  result.timings_s.emplace_back("scoring", score_s);
 
   const AcceptanceParams& acc = params.acceptance;
-  if (result.fitness < acc.min_fitness || result.inliers < acc.min_inliers ||
-      result.inlier_rmse_m > acc.max_inlier_rmse_m) {
+  if (result.fitness < acc.min_fitness || result.inliers < acc.min_inliers || result.inlier_rmse_m > max_rmse_m) {
     std::ostringstream s;
     s.precision(3);
     s << "score too low: fitness " << result.fitness << " (need >= " << acc.min_fitness << "), " << result.inliers
       << " inliers (need >= " << acc.min_inliers << "), inlier RMSE " << result.inlier_rmse_m * 1000.0
-      << " mm (need <= " << acc.max_inlier_rmse_m * 1000.0 << "); the object is absent, occluded or another object";
+      << " mm (need <= " << max_rmse_m * 1000.0 << "); the object is absent, occluded or another object";
     return fail(Status::low_score, s.str());
   }
   result.status = Status::found;
@@ -505,18 +670,18 @@ PoseResult DepthPoseEstimator::Impl::estimate(const Cloud& scene_xyz_world) cons
   return result;
 }
 
-void DepthPoseEstimator::Impl::refine(const internal::PreprocessTrace& trace, Eigen::Matrix4d& world_T_obj,
-                                      PoseResult& result) const {
-  const IcpParams& ip = params.icp;
+PointCloud::Ptr DepthPoseEstimator::Impl::fine_scene_near(const internal::PreprocessTrace& trace,
+                                                          const Eigen::Matrix4d& world_T_obj, float margin_m) const {
+  // The last full-resolution cloud within margin_m of the model's box at world_T_obj, minus the
+  // support-plane band, in the object frame.
   const Eigen::Matrix4f obj_T_world = world_T_obj.inverse().cast<float>();
-  // The finer scene: the last full-resolution cloud near the RANSAC pose, minus the support plane.
   Eigen::Vector4f lo, hi;
   pcl::getMinMax3D(*model, lo, hi);
-  const Eigen::Vector3f margin = Eigen::Vector3f::Constant(ip.max_correspondence_distance_m);
+  const Eigen::Vector3f margin = Eigen::Vector3f::Constant(margin_m);
   const Eigen::Vector3f box_lo = lo.head<3>() - margin;
   const Eigen::Vector3f box_hi = hi.head<3>() + margin;
   const bool have_plane = trace.plane.allFinite();
-  const float plane_d = static_cast<float>(params.preprocess.plane_removal.distance_m);
+  const float plane_d = static_cast<float>(trace.plane_band_m);
   PointCloud::Ptr near(new PointCloud);
   for (const auto& p : *trace.before_voxel_grid) {
     if (have_plane) {
@@ -529,37 +694,62 @@ void DepthPoseEstimator::Impl::refine(const internal::PreprocessTrace& trace, Ei
       near->push_back(q);
     }
   }
-  PointCloud::Ptr source = ip.leaf_m > 0.0f ? internal::voxel_grid(near, ip.leaf_m) : near;
+  return near;
+}
+
+void DepthPoseEstimator::Impl::refine(const internal::PreprocessTrace& trace, const UprightPrior& prior,
+                                      float max_distance_m, Eigen::Matrix4d& world_T_obj, PoseResult& result) const {
+  const IcpParams& ip = params.icp;
+  const PointCloud::Ptr near = fine_scene_near(trace, world_T_obj, max_distance_m);
+  const float leaf_m = fine_leaf_m(trace);
+  PointCloud::Ptr source = leaf_m > 0.0f ? internal::voxel_grid(near, leaf_m) : near;
   if (source->size() < 3) return;
-  pcl::IterativeClosestPoint<pcl::PointNormal, pcl::PointNormal> icp;
-  if (ip.method == IcpMethod::point_to_plane) {
-    icp.setTransformationEstimation(
-        pcl::make_shared<pcl::registration::TransformationEstimationPointToPlaneLLS<pcl::PointNormal, pcl::PointNormal>>());
+  Eigen::Matrix4d correction;  // obj'_T_obj
+  if (prior.enabled) {
+    result.icp_converged = upright_icp(*source, *model_fine, *model_fine_tree, ip, max_distance_m, !prior.has_plane,
+                                       correction);
+  } else {
+    pcl::IterativeClosestPoint<pcl::PointNormal, pcl::PointNormal> icp;
+    if (ip.method == IcpMethod::point_to_plane) {
+      icp.setTransformationEstimation(
+          pcl::make_shared<pcl::registration::TransformationEstimationPointToPlaneLLS<pcl::PointNormal,
+                                                                                     pcl::PointNormal>>());
+    }
+    icp.setSearchMethodTarget(model_fine_tree, true);
+    icp.setInputTarget(model_fine);
+    icp.setInputSource(with_normals(*source, nullptr));
+    icp.setMaxCorrespondenceDistance(max_distance_m);
+    icp.setMaximumIterations(ip.max_iterations);
+    icp.setTransformationEpsilon(ip.transformation_epsilon);
+    icp.setEuclideanFitnessEpsilon(0.0);
+    pcl::PointCloud<pcl::PointNormal> aligned;
+    icp.align(aligned);
+    result.icp_converged = icp.hasConverged();
+    correction = icp.getFinalTransformation().cast<double>();
   }
-  icp.setSearchMethodTarget(model_fine_tree, true);
-  icp.setInputTarget(model_fine);
-  icp.setInputSource(with_normals(*source, nullptr));
-  icp.setMaxCorrespondenceDistance(ip.max_correspondence_distance_m);
-  icp.setMaximumIterations(ip.max_iterations);
-  icp.setTransformationEpsilon(ip.transformation_epsilon);
-  icp.setEuclideanFitnessEpsilon(0.0);
-  pcl::PointCloud<pcl::PointNormal> aligned;
-  icp.align(aligned);
-  result.icp_converged = icp.hasConverged();
-  if (!icp.hasConverged()) return;
-  const Eigen::Matrix4d correction = icp.getFinalTransformation().cast<double>();  // obj'_T_obj
+  if (!result.icp_converged) return;
   world_T_obj = orthonormalised(world_T_obj * orthonormalised(correction).inverse());
 }
 
 void DepthPoseEstimator::Impl::score(const PointCloud::ConstPtr& scene, const Eigen::Matrix4d& world_T_obj,
+                                     float inlier, const internal::PreprocessTrace& trace,
                                      PoseResult& result) const {
-  const float inlier = params.ransac.inlier_distance_m;
   const float inlier_sq = inlier * inlier;
   const Eigen::Matrix3f R = world_T_obj.topLeftCorner<3, 3>().cast<float>();
   const Eigen::Vector3f t = world_T_obj.topRightCorner<3, 1>().cast<float>();
   const Eigen::Vector3f& viewpoint = params.features.viewpoint_m;
+  const bool have_plane = trace.plane.allFinite();
+  const float band = static_cast<float>(trace.plane_band_m);
+  // Fitness on the finer scene (the voxel centroids of the registration cloud lie up to ~0.7 voxel
+  // apart, which would hide shape differences such as a cylinder's against a box's).
+  const double fitness_m = std::max(params.acceptance.fitness_distance_m, static_cast<double>(inlier) *
+                                        params.acceptance.fitness_distance_m / params.ransac.inlier_distance_m);
+  const float fitness_sq = static_cast<float>(fitness_m * fitness_m);
+  PointCloud::Ptr fine = fine_scene_near(trace, world_T_obj, static_cast<float>(fitness_m));
+  const float leaf_m = fine_leaf_m(trace);
+  if (leaf_m > 0.0f) fine = internal::voxel_grid(fine, leaf_m);
   pcl::KdTreeFLANN<pcl::PointXYZ> scene_tree;
-  scene_tree.setInputCloud(scene);
+  if (!fine->empty()) scene_tree.setInputCloud(fine);
   pcl::Indices index(1);
   std::vector<float> sq_dist(1);
   int visible = 0;
@@ -569,10 +759,13 @@ void DepthPoseEstimator::Impl::score(const PointCloud::ConstPtr& scene, const Ei
     const Eigen::Vector3f n = R * (*model_normals)[i].getNormalVector3fMap();
     const Eigen::Vector3f to_view = viewpoint - p;
     if (n.dot(to_view) <= static_cast<float>(params.acceptance.min_view_cos) * to_view.norm()) continue;
+    // Model points inside the removed support-plane band cannot be explained by the scene.
+    if (have_plane && trace.plane.head<3>().dot(p) + trace.plane(3) <= band) continue;
     ++visible;
+    if (fine->empty()) continue;
     pcl::PointXYZ q;
-    q.getVector3fMap() = p;
-    if (scene_tree.nearestKSearch(q, 1, index, sq_dist) > 0 && sq_dist[0] < inlier_sq) ++explained;
+    q.getVector3fMap() = (*model)[i].getVector3fMap();  // the fine scene is in the object frame
+    if (scene_tree.nearestKSearch(q, 1, index, sq_dist) > 0 && sq_dist[0] < fitness_sq) ++explained;
   }
   result.inliers = explained;
   result.fitness = visible > 0 ? static_cast<double>(explained) / visible : 0.0;

@@ -21,7 +21,9 @@ _NAN_POSE = np.full((4, 4), np.nan)
 class PoseEstimate:
     """An object pose in the world frame. world_T_obj, x_m, y_m and yaw_rad are NaN unless found;
     candidate_world_T_obj holds the rejected best guess of a low-score result (else NaN).
-    yaw_rad is canonical for the model's symmetry (the milk: [-pi/2, pi/2))."""
+    yaw_rad is canonical for the model's symmetry (the milk: [-pi/2, pi/2)). noise_sigma_m is the
+    noise estimated on the support plane (NaN without one) and inlier_distance_m the noise-adapted
+    inlier distance used for RANSAC and the score."""
 
     model_name: str
     found: bool
@@ -44,6 +46,8 @@ class PoseEstimate:
     runtime_s: float
     timings_s: Dict[str, float]
     symmetry_order: int
+    noise_sigma_m: float = math.nan
+    inlier_distance_m: float = math.nan
     candidate_world_T_obj: np.ndarray = dataclasses.field(default_factory=lambda: _NAN_POSE.copy())
     frame_id: str = "world"
 
@@ -129,6 +133,8 @@ class PoseEstimator:
             runtime_s=runtime_s,
             timings_s=dict(result.timings_s),
             symmetry_order=order,
+            noise_sigma_m=float(result.noise_sigma_m),
+            inlier_distance_m=float(result.inlier_distance_m),
             candidate_world_T_obj=pose if (has_pose and not found) else _NAN_POSE.copy(),
         )
 

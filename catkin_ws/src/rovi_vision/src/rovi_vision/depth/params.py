@@ -71,7 +71,9 @@ class OutlierParams:
 @dataclasses.dataclass
 class PlaneParams:
     """RANSAC fit of the table plane (normal within eps_angle_rad of axis) and removal of the points
-    within distance_voxels of it and, if remove_below, of everything under it."""
+    within distance_voxels of it and, if remove_below, of everything under it. The plane also gives
+    the scene's noise: sigma = 1.4826 MAD of the distances of the points within noise_band_m of it
+    (0 disables the estimate); the removal band widens to noise_distance_k * sigma when larger."""
 
     enabled: bool = True
     distance_voxels: float = 1.0
@@ -80,6 +82,8 @@ class PlaneParams:
     eps_angle_rad: float = math.radians(10.0)
     remove_below: bool = True
     min_inliers: int = 50
+    noise_band_m: float = 0.05
+    noise_distance_k: float = 3.0
 
     def validate(self) -> None:
         _require(_finite(self.distance_voxels) and self.distance_voxels > 0,
@@ -90,14 +94,21 @@ class PlaneParams:
         _require(_finite(self.eps_angle_rad) and 0 <= self.eps_angle_rad < math.pi / 2,
                  f"plane_removal: eps_angle_rad must be in [0, pi/2), got {self.eps_angle_rad}")
         _require(self.min_inliers >= 3, "plane_removal: min_inliers must be >= 3")
+        _require(_finite(self.noise_band_m) and self.noise_band_m >= 0,
+                 f"plane_removal: noise_band_m must be >= 0 (0 disables the noise estimate), got {self.noise_band_m}")
+        _require(_finite(self.noise_distance_k) and self.noise_distance_k >= 0,
+                 f"plane_removal: noise_distance_k must be >= 0, got {self.noise_distance_k}")
 
 
 @dataclasses.dataclass
 class PreprocessParams:
-    """The preprocessing chain. The default order voxelises right after the crop, so that outlier
-    removal and the plane fit run on a few thousand points instead of tens of thousands."""
+    """The preprocessing chain. The default order voxelises right after the crop, so that the plane
+    fit and outlier removal run on a few thousand points instead of tens of thousands, and removes
+    outliers after the plane: on the whole voxelised scene the statistic strips the edges of thin
+    structures (a carton face seen face-on lost half its voxels); on the objects alone it only
+    removes strays."""
 
-    order: Tuple[str, ...] = ("crop_box", "voxel_grid", "outlier_removal", "plane_removal")
+    order: Tuple[str, ...] = ("crop_box", "voxel_grid", "plane_removal", "outlier_removal")
     crop_box: CropBoxParams = dataclasses.field(default_factory=CropBoxParams)
     voxel_grid: VoxelGridParams = dataclasses.field(default_factory=VoxelGridParams)
     outlier_removal: OutlierParams = dataclasses.field(default_factory=OutlierParams)
@@ -140,7 +151,7 @@ class RansacParams:
     >= pi disables it), inliers by kd-tree within inlier_voxels; stops at the confidence or after
     max_iterations. Seeded: the same seed and num_threads give the same result."""
 
-    max_iterations: int = 100_000
+    max_iterations: int = 30_000
     confidence: float = 0.999
     inlier_voxels: float = 1.0
     edge_ratio_range: Tuple[float, float] = (0.7, 1.3)
@@ -192,16 +203,57 @@ class IcpParams:
 
 
 @dataclasses.dataclass
+class UprightParams:
+    """The scene prior of the report (§4): the object stands upright on the support plane. Every
+    RANSAC hypothesis and the final pose are snapped to it (the object's z axis along the plane
+    normal, or up_axis without a plane; with on_support_plane, its origin on the plane), and ICP
+    then solves only x, y and the yaw (plus z without a plane). ICP starts from the RANSAC pose and
+    from its turns about the object's z axis by k * yaw_start_step_rad (k < yaw_starts): for the
+    milk's near-square footprint the 90-degree turn fits almost as well as the truth, so the refined
+    candidate with the largest two-way overlap (explained model and scene points) is kept."""
+
+    enabled: bool = True
+    on_support_plane: bool = True
+    yaw_starts: int = 2
+    yaw_start_step_rad: float = math.pi / 2
+
+    def validate(self) -> None:
+        _require(isinstance(self.yaw_starts, int) and self.yaw_starts >= 1,
+                 f"upright: yaw_starts must be an integer >= 1, got {self.yaw_starts!r}")
+        _require(_finite(self.yaw_start_step_rad), "upright: yaw_start_step_rad must be finite")
+
+
+@dataclasses.dataclass
+class NoiseAdaptationParams:
+    """Thresholds scaled by the noise sigma estimated on the support plane (PlaneParams): the inlier
+    distance of RANSAC and scoring becomes max(inlier_voxels * voxel, inlier_k * sigma), the
+    acceptance RMSE limit max(max_rmse_voxels * voxel, rmse_k * sigma) and the ICP correspondence
+    distance max(max_correspondence_voxels * voxel, icp_k * sigma). A clean cloud (sigma ~ 0) keeps
+    the voxel-based values."""
+
+    enabled: bool = True
+    inlier_k: float = 2.0
+    rmse_k: float = 1.5
+    icp_k: float = 3.0
+
+    def validate(self) -> None:
+        for name in ("inlier_k", "rmse_k", "icp_k"):
+            value = getattr(self, name)
+            _require(_finite(value) and value >= 0, f"noise: {name} must be >= 0, got {value}")
+
+
+@dataclasses.dataclass
 class AcceptanceParams:
     """An estimate is 'found' when at least min_fitness of the model points that face the sensor
-    (cos > min_view_cos) have a scene point within one inlier distance, at least min_inliers do, and
-    the explained scene points lie within max_rmse_voxels (RMS) of the model. The defaults reject a
-    bottle-sized cylinder (fitness 0.80, RMSE 6.1 mm) and accept the noise-free milk (0.98, 3 mm;
-    5 mm after point-to-point ICP);
-    noisy clouds may need them relaxed."""
+    (cos > min_view_cos) and lie above the removed plane band have a point of the finer (ICP leaf)
+    scene within fitness_voxels, at least min_inliers do, and the explained registration-scene points
+    lie within max_rmse_voxels (RMS) of the model. Under noise both distances grow with the plane's
+    noise estimate (NoiseAdaptationParams). Measured on sim-rendered Kinect clouds of the real milk
+    model: the milk scores 0.80 (face-on view) to 0.97; a bottle-sized cylinder is rejected."""
 
     min_scene_points: int = 30
-    min_fitness: float = 0.85
+    min_fitness: float = 0.75
+    fitness_voxels: float = 0.5
     min_inliers: int = 30
     max_rmse_voxels: float = 0.55
     min_view_cos: float = 0.15
@@ -210,6 +262,7 @@ class AcceptanceParams:
         _require(self.min_scene_points >= 3, "acceptance: min_scene_points must be >= 3")
         _require(_finite(self.min_fitness) and 0 <= self.min_fitness <= 1, "acceptance: min_fitness must be in [0, 1]")
         _require(self.min_inliers >= 0, "acceptance: min_inliers must be >= 0")
+        _require(_finite(self.fitness_voxels) and self.fitness_voxels > 0, "acceptance: fitness_voxels must be > 0")
         _require(_finite(self.max_rmse_voxels) and self.max_rmse_voxels > 0, "acceptance: max_rmse_voxels must be > 0")
         _require(_finite(self.min_view_cos) and -1 <= self.min_view_cos < 1,
                  "acceptance: min_view_cos must be in [-1, 1)")
@@ -226,6 +279,8 @@ class DepthPoseParams:
     features: FeatureParams = dataclasses.field(default_factory=FeatureParams)
     ransac: RansacParams = dataclasses.field(default_factory=RansacParams)
     icp: IcpParams = dataclasses.field(default_factory=IcpParams)
+    upright: UprightParams = dataclasses.field(default_factory=UprightParams)
+    noise: NoiseAdaptationParams = dataclasses.field(default_factory=NoiseAdaptationParams)
     acceptance: AcceptanceParams = dataclasses.field(default_factory=AcceptanceParams)
     symmetry_order: Optional[int] = None
 
@@ -234,7 +289,7 @@ class DepthPoseParams:
         _require(1 <= self.num_threads <= 256, f"num_threads must be in [1, 256], got {self.num_threads}")
         _require(self.symmetry_order is None or self.symmetry_order >= 0,
                  f"symmetry_order must be None or >= 0 (0: continuous), got {self.symmetry_order}")
-        for part in (self.preprocess, self.features, self.ransac, self.icp, self.acceptance):
+        for part in (self.preprocess, self.features, self.ransac, self.icp, self.upright, self.noise, self.acceptance):
             part.validate()
 
     def to_core(self) -> "_core.EstimatorParams":
@@ -262,6 +317,8 @@ class DepthPoseParams:
         pre.plane_removal.eps_angle_rad = pl.eps_angle_rad
         pre.plane_removal.remove_below = pl.remove_below
         pre.plane_removal.min_inliers = pl.min_inliers
+        pre.plane_removal.noise_band_m = pl.noise_band_m
+        pre.plane_removal.noise_distance_k = pl.noise_distance_k
         core.model_leaf_m = v
         f = self.features
         core.features.descriptor = getattr(_core.DescriptorKind, f.descriptor)
@@ -286,9 +343,18 @@ class DepthPoseParams:
         core.icp.transformation_epsilon = i.transformation_epsilon
         core.icp.leaf_m = i.leaf_voxels * v
         core.icp.normal_radius_m = i.normal_radius_voxels * v
+        core.upright.enabled = self.upright.enabled
+        core.upright.on_support_plane = self.upright.on_support_plane
+        core.upright.yaw_starts = self.upright.yaw_starts
+        core.upright.yaw_start_step_rad = self.upright.yaw_start_step_rad
+        core.noise.enabled = self.noise.enabled
+        core.noise.inlier_k = self.noise.inlier_k
+        core.noise.rmse_k = self.noise.rmse_k
+        core.noise.icp_k = self.noise.icp_k
         a = self.acceptance
         core.acceptance.min_scene_points = a.min_scene_points
         core.acceptance.min_fitness = a.min_fitness
+        core.acceptance.fitness_distance_m = a.fitness_voxels * v
         core.acceptance.min_inliers = a.min_inliers
         core.acceptance.min_view_cos = a.min_view_cos
         core.acceptance.max_inlier_rmse_m = a.max_rmse_voxels * v

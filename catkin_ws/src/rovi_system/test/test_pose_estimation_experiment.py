@@ -1,0 +1,95 @@
+"""The pose-estimation Monte Carlo: metrics, seeding, the rows/summary/plots it writes (a tiny in-process run)."""
+import csv
+import dataclasses
+import json
+import math
+
+import numpy as np
+import pytest
+
+from ros_utils import transforms as tf
+from ros_utils.params import ConfigError
+from rovi_system.experiments import pose_estimation as pe
+
+TIMING = {"wall_s", "cpu_s"}
+
+
+def test_yaw_error_is_modulo_the_symmetry():
+    assert pe.yaw_error_rad(math.pi + 0.1, 0.0, 2) == pytest.approx(0.1)
+    assert pe.yaw_error_rad(-0.1, math.pi - 0.05, 2) == pytest.approx(-0.05)
+    assert pe.yaw_error_rad(math.pi + 0.1, 0.0, 1) == pytest.approx(-math.pi + 0.1)
+
+
+def test_add_s_and_diameter():
+    cube = np.array([[x, y, z] for x in (0, 1) for y in (0, 1) for z in (0, 1)], float)
+    assert pe.model_diameter_m(cube) == pytest.approx(math.sqrt(3))
+    T = tf.make_transform((0.3, 0.2, 0.1), rpy=(0, 0, 0.4))
+    assert pe.add_s_m(cube, T, T) == 0.0
+    assert pe.add_s_m(cube, T @ tf.translation(0.0, 0.0, 0.01), T) == pytest.approx(0.01)
+    box = cube - 0.5  # a 180-degree turn about z maps the centred cube onto itself: ADD-S 0
+    assert pe.add_s_m(box, T @ tf.rot_z(math.pi), T) == pytest.approx(0.0, abs=1e-12)
+
+
+def test_poses_are_in_the_pick_area_and_seeded():
+    config = pe.load_experiment_config()
+    a, b = pe.random_poses(config, 50, 7), pe.random_poses(config, 50, 7)
+    np.testing.assert_array_equal(a, b)
+    assert not np.array_equal(a, pe.random_poses(config, 50, 8))
+    assert np.all((a[:, 0] >= 0.2) & (a[:, 0] <= 0.6) & (a[:, 1] >= 1.0) & (a[:, 1] <= 1.1))
+    assert np.all(np.abs(a[:, 2]) <= math.pi)
+
+
+def test_config_rejects_unknown_keys_and_methods(tmp_path):
+    bad = tmp_path / "bad.yaml"
+    bad.write_text(pe.default_config_path().read_text() + "\nbogus: 1\n")
+    with pytest.raises(ConfigError, match="bogus"):
+        pe.load_experiment_config(bad)
+    with pytest.raises(ConfigError, match="methods are"):
+        pe.load_experiment_config().method("sift")
+
+
+@pytest.fixture(scope="module")
+def tiny_runs(tmp_path_factory):
+    config = dataclasses.replace(pe.load_experiment_config(), with_robot=False)
+    out = []
+    for name in ("a", "b"):
+        folder = tmp_path_factory.mktemp(name)
+        summary = pe.run(config, "ransac", folder, seed=5, poses=2, iterations=1, sigmas=[0.0, 8.0], empty_scenes=1,
+                         with_plots=(name == "a"))
+        with (folder / "rows.csv").open() as handle:
+            out.append((folder, summary, list(csv.DictReader(handle))))
+    return out
+
+
+def test_rows_summary_and_plots(tiny_runs):
+    folder, summary, rows = tiny_runs[0]
+    assert len(rows) == 2 * 2 * 1 + 2 * 1  # poses x sigmas x iterations + empty x sigmas
+    assert {r["empty"] for r in rows} == {"0", "1"}
+    trials = [r for r in rows if r["empty"] == "0"]
+    assert all(r["found"] == "1" and float(r["e_xy_mm"]) < 30.0 for r in trials), trials
+    assert all(r["found"] == "0" and r["reason"] for r in rows if r["empty"] == "1")
+    saved = json.loads((folder / "summary.json").read_text())
+    assert saved["method"] == "ransac" and saved["seed"] == 5 and saved["software_version"]
+    assert [e["sigma"] for e in saved["table"]] == [0.0, 8.0]
+    assert saved["table"][0]["binary_pct"] == 100.0 and saved["empty_scenes"]["false_poses"] == 0
+    assert saved["reference_original"][0]["binary_pct"] == 100.0
+    assert any("sigma_theta" in c["target"] for c in saved["targets"])
+    assert (folder / "scatter_xy.png").stat().st_size > 0 and (folder / "yaw_binary_time.png").exists()
+
+
+def test_the_same_seed_gives_the_same_rows(tiny_runs):
+    (_, _, a), (_, _, b) = tiny_runs
+    strip = [{k: v for k, v in r.items() if k not in TIMING} for r in a]
+    assert strip == [{k: v for k, v in r.items() if k not in TIMING} for r in b]
+
+
+def test_an_existing_rows_file_is_not_overwritten(tiny_runs):
+    folder = tiny_runs[0][0]
+    with pytest.raises(FileExistsError):
+        pe.run(pe.load_experiment_config(), "ransac", folder, seed=5, poses=1, iterations=1, sigmas=[0.0])
+
+
+def test_help_exits_cleanly(capsys):
+    with pytest.raises(SystemExit) as exit_info:
+        pe.main(["--help"])
+    assert exit_info.value.code == 0 and "--method" in capsys.readouterr().out

@@ -52,9 +52,12 @@ install(TARGETS ${PROJECT_NAME}_core
 #catkin_lint: ignore_once undefined_target
 install(TARGETS _core LIBRARY DESTINATION ${CATKIN_PACKAGE_PYTHON_DESTINATION})
 install(DIRECTORY include/${PROJECT_NAME}/ DESTINATION ${CATKIN_PACKAGE_INCLUDE_DESTINATION})
-catkin_install_python(PROGRAMS scripts/benchmark_depth_pose scripts/generate_templates
+catkin_install_python(PROGRAMS scripts/benchmark_depth_pose scripts/generate_templates scripts/pose_estimation_node
   DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
+install(DIRECTORY config launch DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
 
 if(CATKIN_ENABLE_TESTING)
-  # Unit tests are pytest files in test/ (run by the workspace's scripts/test).
+  # Unit tests are pytest files in test/ (run by the workspace's scripts/test); the node's rostest:
+  find_package(rostest REQUIRED)
+  add_rostest(test/pose_estimation.test)
 endif()

@@ -21,5 +21,7 @@
   <exec_depend>rospy</exec_depend>
   <exec_depend>sensor_msgs</exec_depend>
   <exec_depend>tf2_ros</exec_depend>
+  <exec_depend>geometry_msgs</exec_depend>
   <test_depend>python3-pytest</test_depend>
+  <test_depend>rostest</test_depend>
 </package>

@@ -1,0 +1,11 @@
+# pose_estimation_node parameters (private namespace). Lengths in m, world frame.
+cloud_topic: /kinect/depth/points   # sensor_msgs/PointCloud2, any frame with a tf path to world_frame
+image_topic: /camera/image_raw      # for method "linemod"
+world_frame: world
+tf_timeout_s: 1.0
+depth:                              # rovi_vision.DepthPoseParams overrides (defaults: see depth/params.py)
+  voxel_m: 0.01
+  num_threads: 2
+linemod:
+  template_folder: ~/.cache/rovi_vision/templates/milk_online
+  t_pyramid: [8, 4, 2, 1]

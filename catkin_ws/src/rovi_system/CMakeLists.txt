@@ -13,6 +13,7 @@ set(ROVI_SYSTEM_SCRIPTS
   scripts/pick_and_place_node
   scripts/planning_interpolation
   scripts/planning_sampling
+  scripts/pose_estimation
   scripts/reachability
   scripts/replay
   scripts/report

@@ -59,14 +59,29 @@ class LoopbackRoscore:
         self.__exit__(None, None, None)
         raise RuntimeError(f"roscore on port {self.port} did not answer within {self.timeout_s} s")
 
+    def _wait_until_port_closed(self, timeout_s: float = 5.0):
+        deadline = time.monotonic() + timeout_s
+        while time.monotonic() < deadline:
+            with socket.socket(socket.AF_INET, socket.SOCK_STREAM) as sock:
+                if sock.connect_ex(("127.0.0.1", self.port)) != 0:
+                    return
+            time.sleep(0.05)
+
     def __exit__(self, *exc):
         if self._process is not None and self._process.poll() is None:
             os.killpg(self._process.pid, signal.SIGINT)  # roslaunch shuts down cleanly on SIGINT
             try:
                 self._process.wait(timeout=10)
             except subprocess.TimeoutExpired:
+                pass
+        if self._process is not None:
+            # roscore's children (rosmaster, rosout) can outlive it for a moment: end the whole group.
+            try:
                 os.killpg(self._process.pid, signal.SIGKILL)
-                self._process.wait()
+            except ProcessLookupError:
+                pass
+            self._process.wait()
+            self._wait_until_port_closed()
         self._process = None
         for key, value in self._saved_env.items():
             if value is None:

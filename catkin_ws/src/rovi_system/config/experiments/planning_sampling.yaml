@@ -1,13 +1,19 @@
 # planning_sampling: the original's planning_moveit test (workcell-spec §6.1, report §3.3.2, Figs. 14-16) on
 # ur5_planner (OMPL + Bullet collision + TOPP-RA). World frame, SI units.
 iterations: 50                       # queries per (planner, roadmap mode, pick location)
-planners: [PRM, SBL]                 # any of ur5_planner.planner_names(), e.g. add RRTConnect, LazyPRM
+planners: [PRM, SBL, RRTConnect, LazyPRM]   # any of ur5_planner.planner_names()
 roadmap_reuse: [false, true]         # reuse modes for roadmap planners (PRM family); others run without
 max_planning_time_s: 1.0             # as the original's allowed_planning_time
 planning_attempts: 10                # sequential attempts within the time limit (the original's 10)
 motion_resolution_rad: 0.005         # longest checked joint-space step
 padding_m: 0.005                     # robot vs world padding
 simplify_time_s: 0.2
+motion_check: clearance              # certified motion checks (exact); "discrete" = OMPL's, every resolution
+# Plan to approach states 0.1 m back along the TCP approach axis from collision-free goal states (each joined to its
+# goal state by a certified straight motion, appended to the path): the planners then work outside the narrow slot
+# around the bottle (the fingers clear it by ~6 mm beyond the padding).
+goal_approach_m: 0.10
+goal_approach_states: 8
 
 robot_base_xyz_m: [0.40, 0.55, 0.74]
 home_q_rad: [1.57, -1.57, 1.57, 1.57, 1.57, 0.0]

@@ -47,6 +47,13 @@ struct Contact
 };
 
 /// Why a pair of robot links is not checked.
+/// Work counters of one clearance-certified motion or path check.
+struct MotionCheckStats
+{
+  std::size_t states = 0;            ///< configurations placed and checked for validity
+  std::size_t distance_queries = 0;  ///< GJK distance queries (pairs whose bounding-box gap was not enough)
+};
+
 struct AllowedPair
 {
   std::string first;
@@ -114,13 +121,34 @@ public:
   /// Number of body pairs checked per state (after the allowed-collision rules and attach).
   std::size_t numCheckedPairs() const;
 
+  /// Smallest clearance [m] over the checked pairs at q_rad, beyond the padding for world pairs (distance - padding):
+  /// > 0 iff isValid(q_rad) (up to the GJK resolution of 1e-4 m). Computes every pair's distance (slow: tests, tools).
+  double clearance(const Vector6d& q_rad) const;
+
+  /// True only when every configuration on the piecewise-linear joint path through `waypoints_rad` (consecutive
+  /// waypoints joined by straight joint-space segments, not only sampled states) is valid. Certified per pair with
+  /// the clearance at certified states and a per-joint bound on how far any point of a body can move relative to
+  /// the other body per radian (precomputed from the kinematic tree): a stretch is free when the two end clearances
+  /// sum to more than that bound. Otherwise it is bisected; a stretch still uncertified at min_step_rad (L2) counts
+  /// as in collision, so a colliding path is never accepted. `last_valid_fraction` (optional): for a rejected path,
+  /// the arc-length fraction (waypoint-index based: segment i covers [i, i+1] / (n-1)) up to which it is certified.
+  bool pathIsFree(const std::vector<Vector6d>& waypoints_rad, double min_step_rad, MotionCheckStats* stats = nullptr,
+                  double* last_valid_fraction = nullptr) const;
+
+  /// Bound coefficients of the motion certificate, one row per body (its owner name in `owners`): no point of the
+  /// body moves farther than sum_j row[j] * |dq_j| on a joint-space path with joint increments dq.
+  std::vector<Vector6d> bodyMotionBounds(std::vector<std::string>* owners) const;
+
 private:
   struct Body;
+  struct Placement;
+  struct Eval;
   struct Pair
   {
     int a;
     int b;
     bool padded;
+    Vector6d motion_bound = Vector6d::Zero();  ///< relative displacement bound per |dq_j| [m/rad]
   };
   enum class OwnerKind
   {
@@ -128,8 +156,18 @@ private:
     Object
   };
 
-  void rebuildPairs();  // caller holds the unique lock
+  void rebuildPairs();        // caller holds the unique lock
+  void rebuildMotionBounds();  // caller holds the unique lock (after any change of bodies or passive joints)
   std::vector<Contact> check(const Vector6d& q_rad, bool first_only) const;  // caller holds the shared lock
+  // ---- helpers of the queries (caller holds the shared lock) ----
+  void place(const Vector6d& q_rad, Placement* out) const;
+  std::vector<Contact> checkPlaced(const Placement& placed, bool first_only) const;
+  double pairDistance(const Placement& placed, const Pair& pair) const;  // GJK, -0.0 when overlapping
+  void axisRadii(Eval* e) const;  // per body, distance of its bounding sphere from each upstream axis at e
+  bool certifyStretch(Eval& a, Eval& b, const Vector6d& travel_rad, std::vector<int>* open, double length_rad,
+                      double min_step_rad, MotionCheckStats* stats) const;
+  bool certifySegment(Eval& a, Eval& b, std::vector<int> open, double min_step_rad, MotionCheckStats* stats,
+                      double* last_valid_t) const;
   static std::pair<std::string, std::string> key(const std::string& a, const std::string& b);
   void throwIfUnknownOwner(const std::string& name, const char* what) const;
   std::shared_ptr<btConvexShape> makeShape(const ShapeSpec& spec) const;
@@ -143,6 +181,9 @@ private:
   std::map<std::string, int> attached_link_;              // attached object -> link index
   std::map<std::pair<std::string, std::string>, std::string> allowed_;
   std::vector<Pair> pairs_;
+  std::vector<Vector6d> body_motion_bound_;  // per body: max distance of its points from each upstream arm axis
+  std::vector<unsigned> body_upstream_;      // per body: bit j set when arm joint j moves it
+  int arm_joint_link_[6] = {-1, -1, -1, -1, -1, -1};  // child link of each arm joint (its frame origin on the axis)
   std::uint64_t version_ = 1;
   mutable std::shared_mutex mutex_;
 };

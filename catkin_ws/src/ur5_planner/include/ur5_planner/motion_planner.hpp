@@ -18,6 +18,7 @@ namespace ompl
 namespace base
 {
 class Goal;
+class GoalSampleableRegion;
 }
 }  // namespace ompl
 
@@ -48,6 +49,13 @@ struct PoseGoalSpec
   Eigen::Vector3d orientation_tolerance_rad = Eigen::Vector3d(0.001, 0.001, 3.14);
 };
 
+/// How motions (straight joint-space segments) are checked.
+enum class MotionCheck
+{
+  Clearance,  ///< certified with distance bounds (CollisionScene::pathIsFree): exact, never misses a collision
+  Discrete    ///< OMPL's DiscreteMotionValidator: states every motion_resolution_rad (may miss thin contacts)
+};
+
 struct PlannerSettings
 {
   double max_planning_time_s = 1.0;
@@ -57,6 +65,15 @@ struct PlannerSettings
   double simplify_time_s = 0.1;
   bool stop_at_first_solution = true;   ///< optimising planners stop at their first solution
   std::map<std::string, std::string> params;  ///< OMPL ParamSet values by name (e.g. max_nearest_neighbors)
+  /// Pose goals: joint speed limits weighting the goal preference (joint states nearest the start in time,
+  /// max_j |q_j - start_j| / speed_j, are offered to the planner first).
+  Vector6d goal_joint_speed_rad_s = Vector6d::Constant(3.141592653589793);
+  int goal_yaw_samples = 73;             ///< pose goals: yaw grid over the z tolerance for the goal seeds
+  /// Pose goals: > 0 plans to approach states this far back along the TCP approach axis (-y) from collision-free
+  /// goal states (each joined to its goal state by a certified straight motion), then appends that motion: the
+  /// planner works in the open, outside the narrow region around a grasped object. 0: plan into the region.
+  double goal_approach_m = 0.0;
+  int goal_approach_states = 8;          ///< approach states prepared (best goals first)
 };
 
 struct PlanResult
@@ -65,6 +82,7 @@ struct PlanResult
   std::string message;
   std::vector<Vector6d> path;           ///< waypoints in rad, start first; straight joint-space segments
   double planning_time_s = 0.0;         ///< OMPL solve, all attempts
+  double goal_time_s = 0.0;             ///< pose goals: IK seeds, their validity and the approach states
   double simplify_time_s = 0.0;
   double path_length_rad = 0.0;         ///< sum of L2 joint-space segment lengths
   int attempts = 0;
@@ -99,8 +117,23 @@ public:
   /// the z tolerance (the other tolerances at 0); `valid` marks the collision-free ones.
   std::vector<Vector6d> goalSolutions(const PoseGoalSpec& goal, int yaw_samples, std::vector<bool>* valid) const;
   bool hasIk() const { return static_cast<bool>(ik_); }
-  /// Every state from a to b at the motion resolution is valid (both ends included).
+  /// The straight motion a -> b is valid, by the current motion check (default: certified, exact).
   bool checkMotion(const Vector6d& a_rad, const Vector6d& b_rad) const;
+  /// Every state from a to b at the motion resolution is valid (both ends included): OMPL's discrete check.
+  bool checkMotionDiscrete(const Vector6d& a_rad, const Vector6d& b_rad) const;
+  /// The whole piecewise-linear path is valid, certified (CollisionScene::pathIsFree at the exact floor).
+  bool checkPath(const std::vector<Vector6d>& waypoints_rad, MotionCheckStats* stats = nullptr) const;
+  void setMotionCheck(MotionCheck check);  ///< drops the cached planners
+  MotionCheck motionCheck() const;
+  /// Bisection floor of the certified checks: motion_resolution_rad / 64.
+  double certifyFloor() const { return motion_resolution_rad_ / 64.0; }
+  /// Collision-free goal states of a pose goal, sorted by max_j |q_j - start_j| / speed_j (then L2): the seeds
+  /// the goal region offers first. yaw_samples on the z tolerance, all IK branches of each.
+  std::vector<Vector6d> goalStates(const PoseGoalSpec& goal, const Vector6d& start_rad, const Vector6d& speed_rad_s,
+                                   int yaw_samples) const;
+  /// `count` states drawn from the goal region exactly as a planner draws them (seeded).
+  std::vector<Vector6d> sampleGoalStates(const PoseGoalSpec& goal, const Vector6d& start_rad,
+                                         const PlannerSettings& settings, int count, unsigned seed) const;
   /// base_T_tcp and base_T_ee by forward kinematics.
   Eigen::Isometry3d baseTTcp(const Vector6d& q_rad) const;
   Eigen::Isometry3d eeTTcp() const { return ee_T_tcp_; }
@@ -109,8 +142,15 @@ public:
   double motionResolution() const { return motion_resolution_rad_; }
 
 private:
+  /// goal: what the planner solves for; tail (optional): the state appended after the solution's last state (joined
+  /// by a certified motion); simplify_goal (optional): the goal the path simplifier may move the end to.
   PlanResult solve(const Vector6d& start_rad, const std::shared_ptr<ompl::base::Goal>& goal, const std::string& name,
-                   const PlannerSettings& settings);
+                   const PlannerSettings& settings, const std::function<Vector6d(const Vector6d&)>& tail = nullptr,
+                   const std::shared_ptr<ompl::base::Goal>& simplify_goal = nullptr);
+  /// nullptr when no IK solution exists on the yaw grid.
+  std::shared_ptr<ompl::base::GoalSampleableRegion> makeGoalRegion(const PoseGoalSpec& goal, const Vector6d& start_rad,
+                                                                   const PlannerSettings& settings, unsigned seed,
+                                                                   std::vector<Vector6d>* valid_seeds_out = nullptr) const;
 
   struct Impl;
   std::unique_ptr<Impl> impl_;
@@ -118,6 +158,7 @@ private:
   IkFunction ik_;
   Eigen::Isometry3d ee_T_tcp_;
   double motion_resolution_rad_;
+  std::uint64_t goal_count_ = 0;  ///< pose goals planned so far (varies the goal sampler's seed)
 };
 
 }  // namespace ur5_planner

@@ -39,6 +39,22 @@ IkFunction defaultIk()
 }
 
 using RowMatrixX6 = Eigen::Matrix<double, Eigen::Dynamic, 6, Eigen::RowMajor>;
+
+std::vector<Vector6d> rows(const RowMatrixX6& m)
+{
+  std::vector<Vector6d> out(m.rows());
+  for (Eigen::Index i = 0; i < m.rows(); ++i)
+    out[i] = m.row(i).transpose();
+  return out;
+}
+
+RowMatrixX6 toRows(const std::vector<Vector6d>& q)
+{
+  RowMatrixX6 out(q.size(), 6);
+  for (std::size_t i = 0; i < q.size(); ++i)
+    out.row(i) = q[i].transpose();
+  return out;
+}
 }  // namespace
 
 PYBIND11_MODULE(_core, m)
@@ -186,7 +202,44 @@ PYBIND11_MODULE(_core, m)
              return out;
            },
            py::arg("q_rad"))
-      .def("num_checked_pairs", &CollisionScene::numCheckedPairs);
+      .def("num_checked_pairs", &CollisionScene::numCheckedPairs)
+      .def("clearance", &CollisionScene::clearance, py::arg("q_rad"),
+           "Smallest pair distance beyond the padding [m] at q_rad (> 0 iff valid).")
+      .def(
+          "path_is_free",
+          [](const CollisionScene& s, const RowMatrixX6& waypoints, double min_step_rad) {
+            const std::vector<Vector6d> w = rows(waypoints);
+            MotionCheckStats stats;
+            double fraction = 0.0;
+            bool ok;
+            {
+              py::gil_scoped_release release;
+              ok = s.pathIsFree(w, min_step_rad, &stats, &fraction);
+            }
+            return py::make_tuple(ok, ok ? 1.0 : fraction, stats);
+          },
+          py::arg("waypoints_rad"), py::arg("min_step_rad"),
+          "Certified check of the piecewise-linear joint path: (free, certified_fraction, MotionCheckStats).")
+      .def(
+          "body_motion_bounds",
+          [](const CollisionScene& s) {
+            std::vector<std::string> owners;
+            const std::vector<Vector6d> bounds = s.bodyMotionBounds(&owners);
+            RowMatrixX6 out(bounds.size(), 6);
+            for (std::size_t i = 0; i < bounds.size(); ++i)
+              out.row(i) = bounds[i].transpose();
+            return py::make_tuple(owners, out);
+          },
+          "(owner per body, (N, 6) bounds [m/rad]): no body point moves more than row . |dq| on a joint path.");
+
+  py::class_<MotionCheckStats>(m, "MotionCheckStats")
+      .def(py::init<>())
+      .def_readonly("states", &MotionCheckStats::states)
+      .def_readonly("distance_queries", &MotionCheckStats::distance_queries);
+
+  py::enum_<MotionCheck>(m, "MotionCheck")
+      .value("Clearance", MotionCheck::Clearance)
+      .value("Discrete", MotionCheck::Discrete);
 
   py::enum_<PlanStatus>(m, "PlanStatus")
       .value("Exact", PlanStatus::Exact)
@@ -215,7 +268,11 @@ PYBIND11_MODULE(_core, m)
       .def_readwrite("simplify", &PlannerSettings::simplify)
       .def_readwrite("simplify_time_s", &PlannerSettings::simplify_time_s)
       .def_readwrite("stop_at_first_solution", &PlannerSettings::stop_at_first_solution)
-      .def_readwrite("params", &PlannerSettings::params);
+      .def_readwrite("params", &PlannerSettings::params)
+      .def_readwrite("goal_joint_speed_rad_s", &PlannerSettings::goal_joint_speed_rad_s)
+      .def_readwrite("goal_yaw_samples", &PlannerSettings::goal_yaw_samples)
+      .def_readwrite("goal_approach_m", &PlannerSettings::goal_approach_m)
+      .def_readwrite("goal_approach_states", &PlannerSettings::goal_approach_states);
 
   py::class_<PlanResult>(m, "PlanResult")
       .def_readonly("status", &PlanResult::status)
@@ -228,6 +285,7 @@ PYBIND11_MODULE(_core, m)
                                return out;
                              })
       .def_readonly("planning_time_s", &PlanResult::planning_time_s)
+      .def_readonly("goal_time_s", &PlanResult::goal_time_s)
       .def_readonly("simplify_time_s", &PlanResult::simplify_time_s)
       .def_readonly("path_length_rad", &PlanResult::path_length_rad)
       .def_readonly("attempts", &PlanResult::attempts)
@@ -253,14 +311,38 @@ PYBIND11_MODULE(_core, m)
           [](const MotionPlanner& p, const PoseGoalSpec& goal, int yaw_samples) {
             std::vector<bool> valid;
             const std::vector<Vector6d> q = p.goalSolutions(goal, yaw_samples, &valid);
-            RowMatrixX6 out(q.size(), 6);
-            for (std::size_t i = 0; i < q.size(); ++i)
-              out.row(i) = q[i].transpose();
-            return py::make_tuple(out, valid);
+            return py::make_tuple(toRows(q), valid);
           },
           py::arg("goal"), py::arg("yaw_samples"))
       .def("has_ik", &MotionPlanner::hasIk)
       .def("check_motion", &MotionPlanner::checkMotion, py::arg("a_rad"), py::arg("b_rad"))
+      .def("check_motion_discrete", &MotionPlanner::checkMotionDiscrete, py::arg("a_rad"), py::arg("b_rad"))
+      .def(
+          "check_path",
+          [](const MotionPlanner& p, const RowMatrixX6& waypoints) {
+            const std::vector<Vector6d> w = rows(waypoints);
+            MotionCheckStats stats;
+            bool ok;
+            {
+              py::gil_scoped_release release;
+              ok = p.checkPath(w, &stats);
+            }
+            return py::make_tuple(ok, stats);
+          },
+          py::arg("waypoints_rad"), "Certified check of a piecewise-linear joint path: (free, MotionCheckStats).")
+      .def("set_motion_check", &MotionPlanner::setMotionCheck, py::arg("check"))
+      .def("motion_check", &MotionPlanner::motionCheck)
+      .def("certify_floor", &MotionPlanner::certifyFloor)
+      .def(
+          "goal_states",
+          [](const MotionPlanner& p, const PoseGoalSpec& goal, const Vector6d& start, const Vector6d& speed,
+             int yaw_samples) { return toRows(p.goalStates(goal, start, speed, yaw_samples)); },
+          py::arg("goal"), py::arg("start_rad"), py::arg("speed_rad_s"), py::arg("yaw_samples"))
+      .def(
+          "sample_goal_states",
+          [](const MotionPlanner& p, const PoseGoalSpec& goal, const Vector6d& start, const PlannerSettings& settings,
+             int count, unsigned seed) { return toRows(p.sampleGoalStates(goal, start, settings, count, seed)); },
+          py::arg("goal"), py::arg("start_rad"), py::arg("settings"), py::arg("count"), py::arg("seed"))
       .def("base_T_tcp", [](const MotionPlanner& p, const Vector6d& q) { return Eigen::Matrix4d(p.baseTTcp(q).matrix()); },
            py::arg("q_rad"))
       .def("ee_T_tcp", [](const MotionPlanner& p) { return Eigen::Matrix4d(p.eeTTcp().matrix()); })

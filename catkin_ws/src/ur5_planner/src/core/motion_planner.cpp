@@ -1,9 +1,12 @@
 #include "ur5_planner/motion_planner.hpp"
 
+#include <ompl/base/DiscreteMotionValidator.h>
+#include <ompl/base/MotionValidator.h>
 #include <ompl/base/ProblemDefinition.h>
 #include <ompl/base/SpaceInformation.h>
 #include <ompl/base/goals/GoalSampleableRegion.h>
 #include <ompl/base/goals/GoalState.h>
+#include <ompl/base/goals/GoalStates.h>
 #include <ompl/base/objectives/PathLengthOptimizationObjective.h>
 #include <ompl/base/spaces/RealVectorStateProjections.h>
 #include <ompl/base/spaces/RealVectorStateSpace.h>
@@ -94,6 +97,49 @@ private:
   std::shared_ptr<const CollisionScene> scene_;
 };
 
+/// Straight motions certified by CollisionScene::pathIsFree: a certified motion is collision-free everywhere on it.
+class ClearanceMotionValidator : public ob::MotionValidator
+{
+public:
+  ClearanceMotionValidator(const ob::SpaceInformationPtr& si, std::shared_ptr<const CollisionScene> scene,
+                           double floor_rad)
+    : ob::MotionValidator(si), scene_(std::move(scene)), floor_rad_(floor_rad)
+  {
+  }
+
+  bool checkMotion(const ob::State* s1, const ob::State* s2) const override
+  {
+    const bool ok = scene_->pathIsFree({toVector(s1), toVector(s2)}, floor_rad_);
+    ok ? ++valid_ : ++invalid_;
+    return ok;
+  }
+
+  bool checkMotion(const ob::State* s1, const ob::State* s2, std::pair<ob::State*, double>& last_valid) const override
+  {
+    double fraction = 0.0;
+    const bool ok = scene_->pathIsFree({toVector(s1), toVector(s2)}, floor_rad_, nullptr, &fraction);
+    if (!ok)
+    {
+      if (last_valid.first != nullptr)
+        si_->getStateSpace()->interpolate(s1, s2, fraction, last_valid.first);
+      last_valid.second = fraction;
+    }
+    ok ? ++valid_ : ++invalid_;
+    return ok;
+  }
+
+private:
+  std::shared_ptr<const CollisionScene> scene_;
+  double floor_rad_;
+};
+
+/// Time-like distance used to rank goal states: max_j |dq_j| / speed_j, ties broken by L2.
+double goalRank(const Vector6d& q, const Vector6d& start, const Vector6d& speed)
+{
+  const Vector6d d = q - start;
+  return d.cwiseAbs().cwiseQuotient(speed).maxCoeff() + 1e-3 * d.norm();
+}
+
 using SolveIk = std::function<std::vector<Vector6d>(const Eigen::Isometry3d& base_T_tcp)>;
 using Fk = std::function<Eigen::Isometry3d(const Vector6d&)>;
 
@@ -101,11 +147,12 @@ using Fk = std::function<Eigen::Isometry3d(const Vector6d&)>;
 class PoseGoalRegion : public ob::GoalSampleableRegion
 {
 public:
-  /// seeds: IK solutions on a yaw grid (valid_seeds: the collision-free ones, sorted nearest the start first).
+  /// seeds: IK solutions on a yaw grid; valid_seeds: the collision-free ones, best first (goalRank).
   PoseGoalRegion(const ob::SpaceInformationPtr& si, const PoseGoalSpec& spec, SolveIk ik, Fk fk,
-                 std::vector<Vector6d> seeds, std::vector<Vector6d> valid_seeds)
+                 std::vector<Vector6d> seeds, std::vector<Vector6d> valid_seeds, const Vector6d& start,
+                 const Vector6d& speed, std::uint_fast32_t seed)
     : ob::GoalSampleableRegion(si), spec_(spec), ik_(std::move(ik)), fk_(std::move(fk)), seeds_(std::move(seeds)),
-      valid_seeds_(std::move(valid_seeds))
+      valid_seeds_(std::move(valid_seeds)), start_(start), speed_(speed), rng_(seed)
   {
     setThreshold(1e-12);
   }
@@ -124,8 +171,14 @@ public:
   void sampleGoal(ob::State* state) const override
   {
     std::lock_guard<std::mutex> lock(mutex_);
-    // Half of the samples: a collision-free grid solution, biased towards the start (short paths);
-    // the other half: a fresh random pose in the region (covers the whole region).
+    // First the best collision-free grid seeds in order (the goals quickest to reach); then half of the samples
+    // are grid seeds biased towards the best, half fresh random poses of the region (position box, roll, pitch
+    // and yaw uniform in their tolerances) with every IK branch tried.
+    if (ordered_ < std::min<std::size_t>(kOrderedFirst, valid_seeds_.size()))
+    {
+      fromVector(valid_seeds_[ordered_++], state);
+      return;
+    }
     if (!valid_seeds_.empty() && rng_.uniform01() < 0.5)
     {
       const double u = rng_.uniform01();
@@ -137,15 +190,28 @@ public:
     Vector6d invalid;
     for (int attempt = 0; attempt < kAttempts; ++attempt)
     {
-      const std::vector<Vector6d> solutions = ik_(randomPose());
-      if (solutions.empty())
+      std::vector<Vector6d> valid;
+      for (const Vector6d& q : ik_(randomPose()))
+      {
+        fromVector(q, state);
+        if (si_->isValid(state))
+          valid.push_back(q);
+        else
+        {
+          have_invalid = true;
+          invalid = q;
+        }
+      }
+      if (valid.empty())
         continue;
-      const Vector6d& q = solutions[rng_.uniformInt(0, static_cast<int>(solutions.size()) - 1)];
-      fromVector(q, state);
-      if (si_->isValid(state))
-        return;
-      have_invalid = true;
-      invalid = q;
+      // The branch quickest to reach half of the time, a random one otherwise (keeps the region covered).
+      std::size_t pick = static_cast<std::size_t>(rng_.uniformInt(0, static_cast<int>(valid.size()) - 1));
+      if (rng_.uniform01() < 0.5)
+        for (std::size_t i = 0; i < valid.size(); ++i)
+          if (goalRank(valid[i], start_, speed_) < goalRank(valid[pick], start_, speed_))
+            pick = i;
+      fromVector(valid[pick], state);
+      return;
     }
     fromVector(have_invalid ? invalid : seeds_[rng_.uniformInt(0, static_cast<int>(seeds_.size()) - 1)], state);
   }
@@ -157,6 +223,7 @@ public:
 
 private:
   static constexpr int kAttempts = 16;
+  static constexpr std::size_t kOrderedFirst = 8;
 
   Eigen::Isometry3d randomPose() const
   {
@@ -179,9 +246,100 @@ private:
   Fk fk_;
   std::vector<Vector6d> seeds_;
   std::vector<Vector6d> valid_seeds_;
+  Vector6d start_;
+  Vector6d speed_;
+  mutable std::size_t ordered_ = 0;
   mutable ompl::RNG rng_;
   mutable std::mutex mutex_;
 };
+
+/// Approach states of ranked goal states, prepared lazily as the planner asks for goal samples: each is the TCP pose
+/// of a goal state moved back along the approach axis, solved with the IK branch nearest that goal state, and kept
+/// when it is valid and joined to its goal state by a certified straight motion (its "tail").
+class ApproachGoal : public ob::GoalStates
+{
+public:
+  /// make(g, &r): the approach state r of goal state g, false when g has none.
+  ApproachGoal(const ob::SpaceInformationPtr& si, std::vector<Vector6d> goals,
+               std::function<bool(const Vector6d&, Vector6d*)> make, std::size_t max_states)
+    : ob::GoalStates(si), goals_(std::move(goals)), make_(std::move(make)), max_states_(max_states)
+  {
+    setThreshold(1e-9);
+  }
+
+  void sampleGoal(ob::State* state) const override
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    if (more())
+    {
+      const std::size_t before = tails_.size();
+      // const_cast: GoalStates keeps its states in non-mutable members; adding one is this goal's lazy setup.
+      auto* self = const_cast<ApproachGoal*>(this);
+      while (next_ < goals_.size() && tails_.size() == before)
+      {
+        Vector6d r;
+        const Vector6d& g = goals_[next_++];
+        if (!make_(g, &r))
+          continue;
+        ob::ScopedState<> s(si_);
+        fromVector(r, s.get());
+        self->addState(s);
+        self->tails_.push_back(g);
+        fromVector(r, state);
+        return;
+      }
+    }
+    if (tails_.empty())
+    {
+      // None at all: an out-of-bounds state, which the planner discards.
+      fromVector(Vector6d::Constant(std::numeric_limits<double>::quiet_NaN()), state);
+      return;
+    }
+    ob::GoalStates::sampleGoal(state);
+  }
+
+  unsigned int maxSampleCount() const override
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    return static_cast<unsigned int>(tails_.size() + (more() ? 1 : 0));
+  }
+
+  double distanceGoal(const ob::State* st) const override
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    return ob::GoalStates::distanceGoal(st);
+  }
+
+  /// The goal state whose approach state is nearest q (the end of a solution path).
+  Vector6d tailFor(const Vector6d& q) const
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    std::size_t best = 0;
+    for (std::size_t i = 1; i < tails_.size(); ++i)
+      if ((toVector(getState(i)) - q).squaredNorm() < (toVector(getState(best)) - q).squaredNorm())
+        best = i;
+    return tails_.at(best);
+  }
+
+  std::size_t found() const
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    return tails_.size();
+  }
+
+private:
+  bool more() const { return next_ < goals_.size() && tails_.size() < max_states_; }
+
+  std::vector<Vector6d> goals_;
+  std::function<bool(const Vector6d&, Vector6d*)> make_;
+  std::size_t max_states_;
+  mutable std::size_t next_ = 0;
+  std::vector<Vector6d> tails_;
+  mutable std::mutex mutex_;
+};
+
+/// Collision-free goal seeds kept per pose goal (the best ranked ones).
+constexpr std::size_t kValidSeeds = 24;
 
 const std::vector<std::string> kPlannerNames = {"PRM",     "LazyPRM", "PRMstar", "LazyPRMstar", "SBL",
                                                 "RRT",     "RRTConnect", "RRTstar", "BiTRRT", "EST",
@@ -235,8 +393,9 @@ ob::SpaceInformationPtr makeSpace(const Vector6d& q_min, const Vector6d& q_max,
   space->registerDefaultProjection(std::make_shared<ob::RealVectorOrthogonalProjectionEvaluator>(
       space.get(), std::vector<unsigned int>{0, 1}));
   auto si = std::make_shared<ob::SpaceInformation>(space);
-  si->setStateValidityChecker(std::make_shared<SceneValidityChecker>(si, std::move(scene)));
+  si->setStateValidityChecker(std::make_shared<SceneValidityChecker>(si, scene));
   si->setStateValidityCheckingResolution(resolution_rad / space->getMaximumExtent());
+  si->setMotionValidator(std::make_shared<ClearanceMotionValidator>(si, std::move(scene), resolution_rad / 64.0));
   si->setup();
   return si;
 }
@@ -268,6 +427,14 @@ void checkSettings(const PlannerSettings& s)
     throw std::invalid_argument("planning_attempts must be >= 1, got " + std::to_string(s.planning_attempts));
   if (!std::isfinite(s.simplify_time_s) || s.simplify_time_s < 0.0)
     throw std::invalid_argument("simplify_time_s must be finite and >= 0");
+  if (!s.goal_joint_speed_rad_s.allFinite() || s.goal_joint_speed_rad_s.minCoeff() <= 0.0)
+    throw std::invalid_argument("goal_joint_speed_rad_s must be finite and > 0");
+  if (!std::isfinite(s.goal_approach_m) || s.goal_approach_m < 0.0)
+    throw std::invalid_argument("goal_approach_m must be finite and >= 0");
+  if (s.goal_approach_states < 1)
+    throw std::invalid_argument("goal_approach_states must be >= 1");
+  if (s.goal_yaw_samples < 1)
+    throw std::invalid_argument("goal_yaw_samples must be >= 1, got " + std::to_string(s.goal_yaw_samples));
 }
 
 std::string describeContacts(const std::vector<Contact>& contacts)
@@ -294,6 +461,9 @@ struct MotionPlanner::Impl
   int tcp_link = -1;
   std::map<std::string, Cached> cache;
   std::mutex plan_mutex;
+  MotionCheck motion_check = MotionCheck::Clearance;
+  ob::MotionValidatorPtr clearance_validator;
+  ob::MotionValidatorPtr discrete_validator;
 };
 
 MotionPlanner::MotionPlanner(std::shared_ptr<const CollisionScene> scene, const Vector6d& q_min_rad,
@@ -318,6 +488,81 @@ MotionPlanner::MotionPlanner(std::shared_ptr<const CollisionScene> scene, const 
   scene_->model().forward(Vector6d::Zero(), std::vector<double>(links.size(), 0.0), links.data());
   ee_T_tcp_ = links[impl_->ee_link].inverse() * links[impl_->tcp_link];
   impl_->si = makeSpace(q_min_rad, q_max_rad, scene_, motion_resolution_rad);
+  impl_->clearance_validator = impl_->si->getMotionValidator();
+  impl_->discrete_validator = std::make_shared<ob::DiscreteMotionValidator>(impl_->si);
+}
+
+void MotionPlanner::setMotionCheck(MotionCheck check)
+{
+  std::lock_guard<std::mutex> lock(impl_->plan_mutex);
+  if (check == impl_->motion_check)
+    return;
+  impl_->motion_check = check;
+  impl_->si->setMotionValidator(check == MotionCheck::Clearance ? impl_->clearance_validator
+                                                                : impl_->discrete_validator);
+  impl_->si->setup();
+  impl_->cache.clear();
+}
+
+MotionCheck MotionPlanner::motionCheck() const
+{
+  return impl_->motion_check;
+}
+
+bool MotionPlanner::checkMotionDiscrete(const Vector6d& a_rad, const Vector6d& b_rad) const
+{
+  if (!a_rad.allFinite() || !b_rad.allFinite())
+    throw std::invalid_argument("checkMotionDiscrete: joint vector contains NaN or inf");
+  const ob::SpaceInformationPtr& si = impl_->si;
+  ob::ScopedState<> a(si), b(si);
+  fromVector(a_rad, a.get());
+  fromVector(b_rad, b.get());
+  return si->satisfiesBounds(a.get()) && si->satisfiesBounds(b.get()) && si->isValid(a.get()) &&
+         impl_->discrete_validator->checkMotion(a.get(), b.get());
+}
+
+bool MotionPlanner::checkPath(const std::vector<Vector6d>& waypoints_rad, MotionCheckStats* stats) const
+{
+  return scene_->pathIsFree(waypoints_rad, certifyFloor(), stats);
+}
+
+std::vector<Vector6d> MotionPlanner::goalStates(const PoseGoalSpec& goal, const Vector6d& start_rad,
+                                                const Vector6d& speed_rad_s, int yaw_samples) const
+{
+  if (!start_rad.allFinite())
+    throw std::invalid_argument("goalStates: start joint vector contains NaN or inf");
+  if (!speed_rad_s.allFinite() || speed_rad_s.minCoeff() <= 0.0)
+    throw std::invalid_argument("goalStates: joint speeds must be finite and > 0");
+  std::vector<bool> valid;
+  const std::vector<Vector6d> all = goalSolutions(goal, yaw_samples, &valid);
+  std::vector<Vector6d> out;
+  for (std::size_t i = 0; i < all.size(); ++i)
+    if (valid[i])
+      out.push_back(all[i]);
+  std::stable_sort(out.begin(), out.end(), [&](const Vector6d& a, const Vector6d& b) {
+    return goalRank(a, start_rad, speed_rad_s) < goalRank(b, start_rad, speed_rad_s);
+  });
+  return out;
+}
+
+std::vector<Vector6d> MotionPlanner::sampleGoalStates(const PoseGoalSpec& goal, const Vector6d& start_rad,
+                                                      const PlannerSettings& settings, int count,
+                                                      unsigned seed) const
+{
+  if (count < 0)
+    throw std::invalid_argument("sampleGoalStates: count must be >= 0");
+  checkSettings(settings);
+  auto region = makeGoalRegion(goal, start_rad, settings, seed);
+  std::vector<Vector6d> out;
+  if (!region)
+    return out;
+  ob::ScopedState<> state(impl_->si);
+  for (int i = 0; i < count; ++i)
+  {
+    region->sampleGoal(state.get());
+    out.push_back(toVector(state.get()));
+  }
+  return out;
 }
 
 MotionPlanner::~MotionPlanner() = default;
@@ -456,26 +701,17 @@ PlanResult MotionPlanner::planToJoints(const Vector6d& start_rad, const Vector6d
   return solve(start_rad, goal, planner, settings);
 }
 
-PlanResult MotionPlanner::planToPose(const Vector6d& start_rad, const PoseGoalSpec& goal,
-                                     const std::string& planner, const PlannerSettings& settings)
+std::shared_ptr<ob::GoalSampleableRegion> MotionPlanner::makeGoalRegion(const PoseGoalSpec& goal,
+                                                                      const Vector6d& start_rad,
+                                                                      const PlannerSettings& settings, unsigned seed,
+                                                                      std::vector<Vector6d>* valid_seeds_out) const
 {
-  if (!start_rad.allFinite())
-    throw std::invalid_argument("planToPose: start joint vector contains NaN or inf");
-  checkSettings(settings);
-  createPlanner(planner, impl_->si);
   const Eigen::Matrix3d R = goal.base_T_tcp.linear();
   if (!(R.transpose() * R).isApprox(Eigen::Matrix3d::Identity(), 1e-6) || R.determinant() < 0.0)
-    throw std::invalid_argument("planToPose: goal rotation is not orthonormal");
-  std::vector<bool> valid;
-  std::vector<Vector6d> seeds = goalSolutions(goal, 73, &valid);
-  PlanResult result;
+    throw std::invalid_argument("pose goal: rotation is not orthonormal");
+  std::vector<Vector6d> seeds = goalSolutions(goal, settings.goal_yaw_samples, nullptr);
   if (seeds.empty())
-  {
-    result.status = PlanStatus::InvalidGoal;
-    result.message = "goal pose unreachable: no IK solution within the joint limits for any of 73 yaw samples "
-                     "in the tolerance";
-    return result;
-  }
+    return nullptr;
   const auto fk = [this](const Vector6d& q) { return baseTTcp(q); };
   const auto ik = [this, goal](const Eigen::Isometry3d& base_T_tcp) {
     PoseGoalSpec single = goal;
@@ -483,26 +719,101 @@ PlanResult MotionPlanner::planToPose(const Vector6d& start_rad, const PoseGoalSp
     single.orientation_tolerance_rad.z() = 0.0;
     return goalSolutions(single, 1, nullptr);
   };
-  std::vector<Vector6d> valid_seeds;
+  // Rank all seeds, then check validity in rank order until kValidSeeds are found (the rest stay unchecked: the
+  // region's random samples cover them).
+  const Vector6d& speed = settings.goal_joint_speed_rad_s;
+  std::vector<std::pair<double, std::size_t>> order(seeds.size());
   for (std::size_t i = 0; i < seeds.size(); ++i)
-    if (valid[i])
-      valid_seeds.push_back(seeds[i]);
-  std::stable_sort(valid_seeds.begin(), valid_seeds.end(), [&](const Vector6d& a, const Vector6d& b) {
-    return (a - start_rad).squaredNorm() < (b - start_rad).squaredNorm();
-  });
-  auto region = std::make_shared<PoseGoalRegion>(impl_->si, goal, ik, fk, std::move(seeds), std::move(valid_seeds));
-  result = solve(start_rad, region, planner, settings);
+    order[i] = {goalRank(seeds[i], start_rad, speed), i};
+  std::stable_sort(order.begin(), order.end());
+  std::vector<Vector6d> valid_seeds;
+  for (const auto& item : order)
+  {
+    if (valid_seeds.size() >= kValidSeeds)
+      break;
+    if (scene_->isValid(seeds[item.second]))
+      valid_seeds.push_back(seeds[item.second]);
+  }
+  if (valid_seeds_out)
+    *valid_seeds_out = valid_seeds;
+  return std::make_shared<PoseGoalRegion>(impl_->si, goal, ik, fk, std::move(seeds), std::move(valid_seeds),
+                                          start_rad, speed, seed);
+}
+
+PlanResult MotionPlanner::planToPose(const Vector6d& start_rad, const PoseGoalSpec& goal,
+                                     const std::string& planner, const PlannerSettings& settings)
+{
+  if (!start_rad.allFinite())
+    throw std::invalid_argument("planToPose: start joint vector contains NaN or inf");
+  checkSettings(settings);
+  createPlanner(planner, impl_->si);
+  const auto g0 = Clock::now();
+  std::vector<Vector6d> goals;  // collision-free goal states, best first
+  auto region = makeGoalRegion(goal, start_rad, settings, static_cast<unsigned>(ompl::RNG::getSeed() + (++goal_count_)),
+                               &goals);
+  PlanResult result;
+  if (!region)
+  {
+    result.status = PlanStatus::InvalidGoal;
+    result.message = "goal pose unreachable: no IK solution within the joint limits for any of " +
+                     std::to_string(settings.goal_yaw_samples) + " yaw samples in the tolerance";
+    result.goal_time_s = std::chrono::duration<double>(Clock::now() - g0).count();
+    return result;
+  }
+  result.goal_time_s = std::chrono::duration<double>(Clock::now() - g0).count();
+  const double goal_time_s = result.goal_time_s;
+  if (settings.goal_approach_m > 0.0)
+  {
+    const Eigen::Isometry3d tcp_T_back(Eigen::Translation3d(0.0, -settings.goal_approach_m, 0.0));
+    const auto make = [this, tcp_T_back](const Vector6d& g, Vector6d* r) {
+      PoseGoalSpec back;
+      back.base_T_tcp = baseTTcp(g) * tcp_T_back;
+      back.position_tolerance_m.setZero();
+      back.orientation_tolerance_rad.setZero();
+      const std::vector<Vector6d> solutions = goalSolutions(back, 1, nullptr);
+      if (solutions.empty())
+        return false;
+      *r = *std::min_element(solutions.begin(), solutions.end(), [&](const Vector6d& a, const Vector6d& b) {
+        return (a - g).squaredNorm() < (b - g).squaredNorm();
+      });
+      return scene_->isValid(*r) && scene_->pathIsFree({*r, g}, certifyFloor());
+    };
+    auto approach = std::make_shared<ApproachGoal>(impl_->si, goals, make,
+                                                   static_cast<std::size_t>(settings.goal_approach_states));
+    const auto tail = [approach](const Vector6d& end) { return approach->tailFor(end); };
+    result = solve(start_rad, approach, planner, settings, tail, region);
+    if (approach->found() == 0)
+    {
+      // No goal state has a usable approach: plan into the region in the time left.
+      PlannerSettings rest = settings;
+      rest.max_planning_time_s -= result.planning_time_s;
+      const double spent = result.planning_time_s;
+      if (rest.max_planning_time_s > 0.0)
+      {
+        result = solve(start_rad, region, planner, rest);
+        result.planning_time_s += spent;
+      }
+      result.message += " (no goal state had a collision-free approach: planned into the goal region)";
+    }
+  }
+  else
+    result = solve(start_rad, region, planner, settings);
+  result.goal_time_s = goal_time_s;
   if (result.status == PlanStatus::InvalidGoal || result.status == PlanStatus::Timeout)
   {
+    std::vector<bool> valid;
+    const std::size_t n = goalSolutions(goal, settings.goal_yaw_samples, &valid).size();
     const long n_valid = std::count(valid.begin(), valid.end(), true);
-    result.message += " (goal: " + std::to_string(valid.size()) + " IK solutions on the yaw grid, " +
+    result.message += " (goal: " + std::to_string(n) + " IK solutions on the yaw grid, " +
                       std::to_string(n_valid) + " collision-free)";
   }
   return result;
 }
 
 PlanResult MotionPlanner::solve(const Vector6d& start_rad, const std::shared_ptr<ob::Goal>& goal,
-                                const std::string& name, const PlannerSettings& settings)
+                                const std::string& name, const PlannerSettings& settings,
+                                const std::function<Vector6d(const Vector6d&)>& tail,
+                                const std::shared_ptr<ob::Goal>& simplify_goal)
 {
   std::lock_guard<std::mutex> lock(impl_->plan_mutex);
   const ob::SpaceInformationPtr& si = impl_->si;
@@ -595,26 +906,33 @@ PlanResult MotionPlanner::solve(const Vector6d& start_rad, const std::shared_ptr
     return result;
 
   og::PathGeometric path(*pdef->getSolutionPath()->as<og::PathGeometric>());
+  if (tail && result.status == PlanStatus::Exact)
+  {
+    // Append the certified approach motion of the goal state the path reached.
+    ob::ScopedState<> last(si);
+    fromVector(tail(toVector(path.getState(path.getStateCount() - 1))), last.get());
+    path.append(last.get());
+  }
   if (settings.simplify && result.status == PlanStatus::Exact)
   {
     const auto s0 = Clock::now();
-    og::PathSimplifier simplifier(si, goal);
+    og::PathSimplifier simplifier(si, simplify_goal ? simplify_goal : goal);
     simplifier.simplify(path, settings.simplify_time_s);
     result.simplify_time_s = std::chrono::duration<double>(Clock::now() - s0).count();
   }
-  // Independent re-check of the returned path at the motion resolution.
   for (std::size_t i = 0; i < path.getStateCount(); ++i)
   {
     result.path.push_back(toVector(path.getState(i)));
-    const bool ok = si->isValid(path.getState(i)) &&
-                    (i == 0 || si->checkMotion(path.getState(i - 1), path.getState(i)));
-    if (!ok)
-    {
-      result.status = PlanStatus::InvalidPath;
-      result.message = name + ": the returned path failed the collision re-check at waypoint " + std::to_string(i);
-    }
     if (i > 0)
       result.path_length_rad += (result.path[i] - result.path[i - 1]).norm();
+  }
+  // Independent re-check of the returned path, certified whichever motion check the planner used.
+  double fraction = 0.0;
+  if (!scene_->pathIsFree(result.path, certifyFloor(), nullptr, &fraction))
+  {
+    result.status = PlanStatus::InvalidPath;
+    result.message = name + ": the returned path failed the certified collision re-check at " +
+                     std::to_string(fraction * 100.0) + " % of its waypoints";
   }
   return result;
 }

@@ -20,10 +20,12 @@ import numpy as np
 from . import _core
 from .exceptions import InvalidInputError, NoIkError, UnknownPlannerError
 from .scene import PlanningScene, _pose, _q
-from .timing import Trajectory, densify, linear_trajectory, time_parameterize
+from .timing import (Trajectory, blend_corners, densify, linear_trajectory, time_parameterize,
+                     time_parameterize_dense)
 
 TCP_LINK = "tcp"
 EE_LINK = "ee"
+MOTION_CHECKS = {"clearance": _core.MotionCheck.Clearance, "discrete": _core.MotionCheck.Discrete}
 
 
 class PlanStatus(enum.IntEnum):
@@ -92,6 +94,10 @@ class PlannerConfig:
     spline_spacing_rad: float = 1.0
     seed: Optional[int] = None                # OMPL's global seed (effective before the first planner exists)
     log_level: str = "warn"
+    motion_check: str = "clearance"           # clearance: certified, exact; discrete: states every resolution
+    goal_yaw_samples: int = 73                # pose goals: IK seeds on this yaw grid over the z tolerance
+    goal_approach_m: float = 0.0              # pose goals: > 0 plans to states this far back along the approach
+    goal_approach_states: int = 8             # ... and prepares this many of them (best goals first)
 
     def validate(self):
         if self.planner not in _core.MotionPlanner.planner_names():
@@ -107,6 +113,12 @@ class PlannerConfig:
             raise ValueError(f"planning_attempts must be >= 1, got {self.planning_attempts}")
         if self.simplify_time_s < 0:
             raise ValueError("simplify_time_s must be >= 0")
+        if self.motion_check not in MOTION_CHECKS:
+            raise ValueError(f"motion_check must be one of {sorted(MOTION_CHECKS)}, got {self.motion_check!r}")
+        if not (math.isfinite(self.goal_approach_m) and self.goal_approach_m >= 0):
+            raise ValueError(f"goal_approach_m must be finite and >= 0, got {self.goal_approach_m!r}")
+        if self.goal_approach_states < 1 or self.goal_yaw_samples < 1:
+            raise ValueError("goal_approach_states and goal_yaw_samples must be >= 1")
 
 
 @dataclass
@@ -117,6 +129,7 @@ class PlanResult:
     path_q_rad: np.ndarray                       # (N, 6) waypoints of the simplified path
     trajectory: Optional[Trajectory] = None
     planning_time_s: float = 0.0                 # OMPL solve (all attempts)
+    goal_time_s: float = 0.0                     # pose goals: IK seeds and approach states, before the solve
     simplify_time_s: float = 0.0
     parameterization_time_s: float = 0.0         # time parameterisation and its collision re-check
     path_length_rad: float = 0.0
@@ -132,6 +145,11 @@ class PlanResult:
     @property
     def duration_s(self) -> float:
         return self.trajectory.duration_s if self.trajectory is not None else float("nan")
+
+    @property
+    def query_time_s(self) -> float:
+        """Goal preparation plus the OMPL solve: the time a caller waits for a path (without simplification)."""
+        return self.goal_time_s + self.planning_time_s
 
 
 def planner_names() -> List[str]:
@@ -164,6 +182,7 @@ class MotionPlanner:
         self.q_min_rad, self.q_max_rad = robot.q_min_rad.copy(), robot.q_max_rad.copy()
         self.core = _core.MotionPlanner(scene.core, self.q_min_rad, self.q_max_rad, EE_LINK, TCP_LINK,
                                         self.config.motion_resolution_rad)
+        self.core.set_motion_check(MOTION_CHECKS[self.config.motion_check])
 
     # ---- kinematics ----
     def base_T_tcp(self, q_rad) -> np.ndarray:
@@ -208,6 +227,7 @@ class MotionPlanner:
         result = PlanResult(
             status=_FROM_CORE[core_result.status], message=core_result.message, planner=name,
             path_q_rad=np.asarray(core_result.path).reshape(-1, 6), planning_time_s=core_result.planning_time_s,
+            goal_time_s=core_result.goal_time_s,
             simplify_time_s=core_result.simplify_time_s, path_length_rad=core_result.path_length_rad,
             attempts=core_result.attempts, roadmap_reused=core_result.roadmap_reused,
             roadmap_vertices=core_result.roadmap_vertices,
@@ -217,17 +237,26 @@ class MotionPlanner:
         return result
 
     def _parameterize(self, result: PlanResult) -> None:
-        """Time-parameterise and re-check every sample. TOPP-RA on a spline that hugs the path tighter after each
-        collision; the exact straight-segment trajectory is always a candidate too; the shortest valid one wins."""
+        """Time-parameterise and re-check. First choice: TOPP-RA along the path with its corners blended, each blend
+        as wide as the collision check allows (halved until its stretch is certified free). Fallbacks: TOPP-RA on a
+        spline through the resampled path (tighter after each collision) and the exact straight-segment
+        trajectory. Every candidate is re-checked on its samples; the shortest valid one wins."""
         t0 = time.perf_counter()
         c = self.config
         candidates = []
-        for k in range(3):
-            trajectory = time_parameterize(result.path_q_rad, c.max_velocity_rad_s, c.max_acceleration_rad_s2,
-                                           c.dt_s, c.spline_spacing_rad / 2 ** k)
+        dense = self.blended_path(result.path_q_rad)
+        if dense is not None:
+            trajectory = time_parameterize_dense(dense, c.max_velocity_rad_s, c.max_acceleration_rad_s2, c.dt_s,
+                                                 grid_spacing_rad=0.005)
             if self.trajectory_is_valid(trajectory):
                 candidates.append(trajectory)
-                break
+        if not candidates:
+            for k in range(3):
+                trajectory = time_parameterize(result.path_q_rad, c.max_velocity_rad_s, c.max_acceleration_rad_s2,
+                                               c.dt_s, c.spline_spacing_rad / 2 ** k)
+                if self.trajectory_is_valid(trajectory):
+                    candidates.append(trajectory)
+                    break
         linear = linear_trajectory(result.path_q_rad, c.max_velocity_rad_s, c.max_acceleration_rad_s2, c.dt_s)
         if self.trajectory_is_valid(linear):
             candidates.append(linear)
@@ -238,8 +267,44 @@ class MotionPlanner:
             result.message += "; no time parameterisation passed the collision re-check"
         result.parameterization_time_s = time.perf_counter() - t0
 
+    def blended_path(self, path_q_rad, halvings: int = 6) -> Optional[np.ndarray]:
+        """Dense samples of the path with its corners blended (blend_corners), the blends as wide as possible
+        (half the shorter adjacent segment, halved up to ``halvings`` times until certified free). None when
+        even the narrowest blends collide."""
+        path = np.asarray(path_q_rad, dtype=float)
+        keep = [0] + [i for i in range(1, len(path)) if np.linalg.norm(path[i] - path[i - 1]) > 1e-9]
+        path = path[keep]
+        if len(path) < 3:
+            return path if len(path) == 2 else None
+        lengths = np.linalg.norm(np.diff(path, axis=0), axis=1)
+        radii = 0.5 * np.minimum(lengths[:-1], lengths[1:])
+        for i in range(len(radii)):
+            for _ in range(halvings):
+                local = np.zeros(len(radii))
+                local[i] = radii[i]
+                piece = blend_corners(path[i:i + 3], local[i:i + 1], spacing_rad=0.02)
+                if self.check_path(piece):
+                    break
+                radii[i] *= 0.5
+            else:
+                radii[i] = 0.0
+        dense = blend_corners(path, radii, spacing_rad=0.02)
+        return dense if self.check_path(dense) else None
+
+    def check_path(self, q_rad) -> bool:
+        """The piecewise-linear joint path through the rows of q_rad is collision-free everywhere (certified)."""
+        Q = np.ascontiguousarray(np.asarray(q_rad, dtype=float))
+        if Q.ndim != 2 or Q.shape[1] != 6 or len(Q) < 1:
+            raise InvalidInputError(f"check_path: expected an (N >= 1, 6) array, got shape {Q.shape}")
+        return bool(self._call(self.core.check_path, Q)[0])
+
     def trajectory_is_valid(self, trajectory: Trajectory) -> bool:
-        """Every sample, densified to the motion resolution, is collision-free."""
+        """The trajectory is collision-free between and at its samples: certified on the piecewise-linear
+        interpolation of its samples (what the controller executes), which also covers every sample."""
+        return self.check_path(trajectory.q_rad)
+
+    def trajectory_is_valid_discrete(self, trajectory: Trajectory) -> bool:
+        """Every sample, densified to the motion resolution, is collision-free (the discrete re-check)."""
         states = densify(trajectory.q_rad, self.config.motion_resolution_rad)
         return bool(np.all(self.scene.check_batch(states)))
 
@@ -264,6 +329,10 @@ class MotionPlanner:
         s.simplify = c.simplify
         s.simplify_time_s = c.simplify_time_s
         s.stop_at_first_solution = c.stop_at_first_solution
+        s.goal_joint_speed_rad_s = np.broadcast_to(np.asarray(c.max_velocity_rad_s, dtype=float), (6,)).copy()
+        s.goal_yaw_samples = int(c.goal_yaw_samples)
+        s.goal_approach_m = float(c.goal_approach_m)
+        s.goal_approach_states = int(c.goal_approach_states)
         s.params = {str(k): str(v).lower() if isinstance(v, bool) else str(v)
                     for k, v in c.planner_params.get(name, {}).items()}
         if not (math.isfinite(s.max_planning_time_s) and s.max_planning_time_s > 0):

@@ -180,6 +180,62 @@ def time_parameterize(path_q_rad, v_max_rad_s, a_max_rad_s2, dt_s: float = 0.001
     return _enforce_limits(Trajectory(t, q, qd, qdd, "toppra"), evaluate, v_max, a_max, dt_s)
 
 
+def blend_corners(path_q_rad, radii_rad, spacing_rad: float = 0.01) -> np.ndarray:
+    """Dense samples of the path with each interior corner i replaced by a quadratic Bezier blend from
+    V - r u_in to V + r u_out (r = radii_rad[i - 1], clipped to half the shorter adjacent segment): C1, straight
+    elsewhere, within r of the corner. Samples are at most spacing_rad apart (L2)."""
+    path = _dedupe(_check_path(path_q_rad))
+    if len(path) < 3:
+        return densify(path, spacing_rad)
+    radii = np.asarray(radii_rad, dtype=float)
+    if radii.shape != (len(path) - 2,) or not np.all(np.isfinite(radii)) or np.any(radii < 0):
+        raise InvalidInputError(f"blend_corners: expected {len(path) - 2} radii >= 0, got {radii_rad!r}")
+    lengths = np.linalg.norm(np.diff(path, axis=0), axis=1)
+    r = np.minimum(radii, 0.5 * np.minimum(lengths[:-1], lengths[1:]))
+    pieces = [path[:1]]
+    previous_end = path[0]
+    for i in range(1, len(path) - 1):
+        u_in = (path[i] - path[i - 1]) / lengths[i - 1]
+        u_out = (path[i + 1] - path[i]) / lengths[i]
+        a, v, b = path[i] - r[i - 1] * u_in, path[i], path[i] + r[i - 1] * u_out
+        pieces.append(densify(np.stack([previous_end, a]), spacing_rad)[1:])
+        n = max(2, int(np.ceil(2 * r[i - 1] / spacing_rad)) + 1)
+        t = np.linspace(0.0, 1.0, n)[1:, None]
+        pieces.append((1 - t) ** 2 * a + 2 * t * (1 - t) * v + t ** 2 * b)
+        previous_end = b
+    pieces.append(densify(np.stack([previous_end, path[-1]]), spacing_rad)[1:])
+    return _dedupe(np.concatenate(pieces))
+
+
+def time_parameterize_dense(points_q_rad, v_max_rad_s, a_max_rad_s2, dt_s: float = 0.001,
+                            grid_spacing_rad: float = 0.02) -> Trajectory:
+    """Time-optimal trajectory (TOPP-RA) along a C2 spline through densely sampled path points (e.g. from
+    blend_corners), at rest at both ends; the limits are checked on the output as in time_parameterize."""
+    import toppra  # pylint: disable=import-outside-toplevel
+    import toppra.algorithm  # pylint: disable=import-outside-toplevel
+    import toppra.constraint  # pylint: disable=import-outside-toplevel
+
+    logging.getLogger("toppra").setLevel(logging.WARNING)
+    points = _dedupe(_check_path(points_q_rad))
+    v_max, a_max = _limits(v_max_rad_s, "v_max_rad_s"), _limits(a_max_rad_s2, "a_max_rad_s2")
+    if len(points) < 2:
+        return Trajectory(np.zeros(1), points[:1], np.zeros((1, 6)), np.zeros((1, 6)), "none")
+    s = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(points, axis=0), axis=1))])
+    spline = toppra.SplineInterpolator(s, points, bc_type="clamped")
+    constraints = [toppra.constraint.JointVelocityConstraint(np.stack([-v_max, v_max], axis=1)),
+                   toppra.constraint.JointAccelerationConstraint(np.stack([-a_max, a_max], axis=1))]
+    grid = np.linspace(0.0, s[-1], max(100, int(np.ceil(s[-1] / grid_spacing_rad))) + 1)
+    instance = toppra.algorithm.TOPPRA(constraints, spline, gridpoints=grid)
+    _, sd_grid, _ = instance.compute_parameterization(0.0, 0.0)
+    sd_grid = np.asarray(sd_grid, dtype=float) if sd_grid is not None else np.zeros(0)
+    if sd_grid.shape != grid.shape or not np.all(np.isfinite(sd_grid)):
+        return linear_trajectory(points, v_max, a_max, dt_s)
+    evaluate, duration = _const_accel_profile(spline, grid, np.maximum(sd_grid, 0.0))
+    t, q, qd, qdd = _sample(evaluate, duration, dt_s)
+    q[0], q[-1] = points[0], points[-1]
+    return _enforce_limits(Trajectory(t, q, qd, qdd, "toppra_blend"), evaluate, v_max, a_max, dt_s)
+
+
 def _const_accel_profile(spline, grid: np.ndarray, sd: np.ndarray):
     """s(t) with constant path acceleration between grid points (TOPP-RA's parameterisation), vectorised."""
     ds = np.diff(grid)

@@ -24,14 +24,15 @@ import numpy as np
 
 from ros_utils.params import ConfigError, load_yaml_config, to_dict
 from ros_utils.transforms import make_transform
-from rovi_system.experiments.planning_interpolation import _finite_or_none, _software_version
+from rovi_system.experiments.common import _finite_or_none, _software_version
 from rovi_system.stats import describe, wilson_interval
 from rovi_system.trial_log import TrialLog
 
 FIELDS = ["trial", "location", "planner", "reuse", "iteration", "status", "success", "planning_time_s",
-          "simplify_time_s", "attempts", "roadmap_reused", "roadmap_vertices", "path_length_rad", "tcp_path_length_m",
+          "goal_time_s", "query_time_s", "simplify_time_s", "attempts", "roadmap_reused", "roadmap_vertices", "path_length_rad", "tcp_path_length_m",
           "goal_position_error_m"] + [f"{k}_a{i}" for i in range(2) for k in
-                                      ("duration_s", "within_limits", "collision_free", "max_torque_ratio")]
+                                      ("duration_s", "within_limits", "collision_free", "max_torque_ratio",
+                                       "method")]
 
 
 @dataclasses.dataclass
@@ -55,6 +56,9 @@ class PlanningSamplingConfig:
     max_velocity_rad_s: float
     acceleration_limits_rad_s2: List[float]
     dt_s: float
+    goal_approach_m: float = 0.0
+    goal_approach_states: int = 8
+    motion_check: str = "clearance"
     reference: Dict[str, Dict[str, float]] = dataclasses.field(default_factory=dict)
     targets: Dict[str, float] = dataclasses.field(default_factory=dict)
 
@@ -91,7 +95,9 @@ def build(config: PlanningSamplingConfig, seed: int):
     planner = up.MotionPlanner(scene, up.PlannerConfig(
         max_planning_time_s=config.max_planning_time_s, planning_attempts=config.planning_attempts,
         motion_resolution_rad=config.motion_resolution_rad, simplify_time_s=config.simplify_time_s,
-        time_parameterize=False, seed=seed, log_level="error"))
+        time_parameterize=False, seed=seed, log_level="error", goal_approach_m=config.goal_approach_m,
+        goal_approach_states=config.goal_approach_states, motion_check=config.motion_check,
+        max_velocity_rad_s=config.max_velocity_rad_s, dt_s=config.dt_s))
     return scene, planner
 
 
@@ -135,7 +141,8 @@ def run(config: PlanningSamplingConfig, out_dir, seed: int, *, with_plots: bool 
                     result = planner.plan(home, goal, planner=name, reuse_roadmap=reuse)
                     row = {"trial": trial, "location": location, "planner": name, "reuse": reuse,
                            "iteration": iteration, "status": result.status.name, "success": result.success,
-                           "planning_time_s": result.planning_time_s, "simplify_time_s": result.simplify_time_s,
+                           "planning_time_s": result.planning_time_s, "goal_time_s": result.goal_time_s,
+                           "query_time_s": result.query_time_s, "simplify_time_s": result.simplify_time_s,
                            "attempts": result.attempts, "roadmap_reused": result.roadmap_reused,
                            "roadmap_vertices": result.roadmap_vertices, "path_length_rad": result.path_length_rad}
                     if result.success:
@@ -154,6 +161,7 @@ def run(config: PlanningSamplingConfig, out_dir, seed: int, *, with_plots: bool 
                             row[f"within_limits_a{i}"] = ok and traj.within_limits(config.max_velocity_rad_s, a_max)
                             row[f"collision_free_a{i}"] = ok and planner.trajectory_is_valid(traj)
                             row[f"max_torque_ratio_a{i}"] = _torque_ratio(traj, dynamics) if ok else float("nan")
+                            row[f"method_a{i}"] = traj.method if ok else ""
                             if ok and iteration == 0 and not reuse:
                                 examples[(name, location, i)] = (traj, tcp + scene.world_T_base[:3, 3])
                             result.trajectory = None
@@ -180,7 +188,7 @@ def read_trials(path) -> list:
                     out[key] = value == "True"
                 elif key in ("trial", "location", "iteration", "attempts", "roadmap_vertices"):
                     out[key] = int(value)
-                elif key in ("planner", "status"):
+                elif key in ("planner", "status", "method_a0", "method_a1"):
                     out[key] = value
                 else:
                     out[key] = float(value) if value not in ("", None) else None
@@ -202,6 +210,8 @@ def _stats(rows, prefix=""):
     lo, hi = wilson_interval(len(ok), len(rows)) if rows else (None, None)
     out = {"queries": len(rows), "successes": len(ok), "success_rate": len(ok) / len(rows) if rows else None,
            "success_rate_95ci": [lo, hi], "planning_time_s": describe(r["planning_time_s"] for r in rows),
+           "goal_time_s": describe(r.get("goal_time_s") for r in rows),
+           "query_time_s": describe(r.get("query_time_s") for r in rows),
            "path_length_rad": describe(r["path_length_rad"] for r in ok),
            "tcp_path_length_m": describe(r.get("tcp_path_length_m") for r in ok)}
     for i in range(2):
@@ -232,6 +242,9 @@ def summarize(config, rows, seed, wall_s, have_dynamics) -> dict:
             "median_planning_time_s": s["planning_time_s"]["median"],
             "median_planning_time_within_target": (s["planning_time_s"]["median"] or 1e9)
             <= t.get("median_planning_time_s", 0.02),
+            "median_query_time_s": s["query_time_s"]["median"],
+            "median_query_time_within_target": (s["query_time_s"]["median"] or 1e9)
+            <= t.get("median_planning_time_s", 0.02),
             f"median_duration_s_at_{a0}": s["duration_s_a0"]["median"],
             "median_duration_original_limits_within_target": (s["duration_s_a0"]["median"] or 1e9)
             <= t.get("median_duration_original_limits_s", 4.0),
@@ -239,6 +252,8 @@ def summarize(config, rows, seed, wall_s, have_dynamics) -> dict:
             "median_duration_our_limits_within_target": (s["duration_s_a1"]["median"] or 1e9)
             <= t.get("median_duration_our_limits_s", 2.5),
             "limits_respected": s["all_within_limits_a0"] and s["all_within_limits_a1"],
+            f"max_torque_ratio_at_{a1}": s["max_torque_ratio_a1"],
+            "torques_within_limits": (s["max_torque_ratio_a1"] or 0.0) <= 1.0,
             "trajectories_collision_free": s["all_collision_free_a0"] and s["all_collision_free_a1"]}
     return {
         "experiment": "planning_sampling",
@@ -256,8 +271,11 @@ def summarize(config, rows, seed, wall_s, have_dynamics) -> dict:
         "torque_check": ("max |tau| / tau_max over every 10th sample, ur5_dynamics.inverse_dynamics (with the "
                          "gripper payload)") if have_dynamics else "not done: ur5_dynamics not importable",
         "sim_execution": "not done: executing the trajectories in bullet_sim (contact check) is a later step",
-        "notes": "planning_time_s is the OMPL solve time (all attempts); the time parameterisation and its "
-                 "collision re-check are not included. SBL is not a roadmap planner, so it runs without reuse.",
+        "notes": "planning_time_s is the OMPL solve time (all attempts; with goal_approach_m > 0 it includes the "
+                 "lazily prepared approach states); goal_time_s the IK seeds before it; query_time_s their sum. "
+                 "Simplification, time parameterisation and the re-checks are not included. Trajectories are "
+                 "re-checked with the certified (exact) path check on their samples. SBL is not a roadmap planner, "
+                 "so it runs without reuse.",
     }
 
 
@@ -281,9 +299,9 @@ def write_plots(out: Path, config, rows, examples) -> None:
         ax3.set_xlabel("x [m]"), ax3.set_ylabel("y [m]"), ax3.set_zlabel("z [m]")
         ax3.set_title("TCP paths (first query)")
         ax3.legend(fontsize=7)
-        axes[1].boxplot([[1000 * r["planning_time_s"] for r in _group(subset, location=k)] for k in range(3)],
-                        tick_labels=labels)
-        axes[1].set_ylabel("planning time [ms]")
+        axes[1].boxplot([[1000 * (r.get("query_time_s") or r["planning_time_s"]) for r in _group(subset, location=k)]
+                         for k in range(3)], tick_labels=labels)
+        axes[1].set_ylabel("planning time (goal + solve) [ms]")
         axes[1].set_title(f"{name}{' (roadmap reuse)' if reuse else ''}: planning time")
         for i, a in enumerate(config.acceleration_limits_rad_s2):
             axes[2].boxplot([[r[f"duration_s_a{i}"] for r in _group(subset, location=k) if r["success"]]
@@ -298,10 +316,10 @@ def write_plots(out: Path, config, rows, examples) -> None:
     # Fig. 16: accumulated over the locations
     fig, axes = plt.subplots(1, 3, figsize=(15, 4.2))
     names = [f"{n}{' reuse' if r else ''}" for n, r in keys]
-    axes[0].boxplot([[1000 * x["planning_time_s"] for x in _group(rows, planner=n, reuse=r)] for n, r in keys],
-                    tick_labels=names)
+    axes[0].boxplot([[1000 * (x.get("query_time_s") or x["planning_time_s"]) for x in _group(rows, planner=n, reuse=r)]
+                     for n, r in keys], tick_labels=names)
     axes[0].set_yscale("log")
-    axes[0].set_ylabel("planning time [ms]")
+    axes[0].set_ylabel("planning time (goal + solve) [ms]")
     for i, a in enumerate(config.acceleration_limits_rad_s2):
         axes[1 + i].boxplot([[x[f"duration_s_a{i}"] for x in _group(rows, planner=n, reuse=r) if x["success"]]
                              for n, r in keys], tick_labels=names)

@@ -21,7 +21,7 @@ import numpy as np
 
 from ros_utils.params import ConfigError, load_yaml_config, to_dict
 from ros_utils.transforms import make_transform
-from rovi_system.experiments.planning_interpolation import _finite_or_none, _software_version
+from rovi_system.experiments.common import _finite_or_none, _software_version
 
 
 @dataclasses.dataclass

@@ -1,0 +1,32 @@
+"""Helpers shared by the experiment modules: the software version stamp and JSON-safe values."""
+from __future__ import annotations
+
+import subprocess
+from pathlib import Path
+
+import numpy as np
+
+
+def _software_version() -> str:
+    """``git describe --always --dirty`` of the checkout holding this file, or "unknown"."""
+    try:
+        out = subprocess.run(["git", "describe", "--always", "--dirty"], cwd=Path(__file__).resolve().parent,
+                             capture_output=True, text=True, timeout=5, check=True)
+        return out.stdout.strip()
+    except (OSError, subprocess.SubprocessError):
+        return "unknown"
+
+
+def _finite_or_none(value):
+    """NaN and infinities become None (JSON null), recursively through dicts, lists and tuples."""
+    if isinstance(value, float) and not np.isfinite(value):
+        return None
+    if isinstance(value, dict):
+        return {k: _finite_or_none(v) for k, v in value.items()}
+    if isinstance(value, (list, tuple)):
+        return [_finite_or_none(v) for v in value]
+    return value
+
+
+software_version = _software_version
+finite_or_none = _finite_or_none

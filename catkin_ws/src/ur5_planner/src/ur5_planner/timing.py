@@ -208,7 +208,7 @@ def blend_corners(path_q_rad, radii_rad, spacing_rad: float = 0.01) -> np.ndarra
 
 
 def time_parameterize_dense(points_q_rad, v_max_rad_s, a_max_rad_s2, dt_s: float = 0.001,
-                            grid_spacing_rad: float = 0.02) -> Trajectory:
+                            grid_spacing_rad: float = 0.005) -> Trajectory:
     """Time-optimal trajectory (TOPP-RA) along a C2 spline through densely sampled path points (e.g. from
     blend_corners), at rest at both ends; the limits are checked on the output as in time_parameterize."""
     import toppra  # pylint: disable=import-outside-toplevel
@@ -221,7 +221,9 @@ def time_parameterize_dense(points_q_rad, v_max_rad_s, a_max_rad_s2, dt_s: float
     if len(points) < 2:
         return Trajectory(np.zeros(1), points[:1], np.zeros((1, 6)), np.zeros((1, 6)), "none")
     s = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(points, axis=0), axis=1))])
-    spline = toppra.SplineInterpolator(s, points, bc_type="clamped")
+    # Natural ends (q'' = 0): the chord-length parameter keeps unit speed up to the ends; clamped ends
+    # (q' = 0) would stall the path there and TOPP-RA with it.
+    spline = toppra.SplineInterpolator(s, points, bc_type="natural")
     constraints = [toppra.constraint.JointVelocityConstraint(np.stack([-v_max, v_max], axis=1)),
                    toppra.constraint.JointAccelerationConstraint(np.stack([-a_max, a_max], axis=1))]
     grid = np.linspace(0.0, s[-1], max(100, int(np.ceil(s[-1] / grid_spacing_rad))) + 1)

@@ -10,6 +10,8 @@ planner:
   max_velocity_rad_s: 3.141592653589793
   max_acceleration_rad_s2: 4.0   # our UR5 limit: planning_sampling's torque check stays within the efforts
   dt_s: 0.001
+  motion_check: clearance      # certified (exact) motion checks; "discrete": OMPL's states every resolution
+  goal_approach_m: 0.0         # > 0: pose goals plan to approach states this far back along the approach (README)
   planner_params:
     PRM: {max_nearest_neighbors: 10}   # as the original (spec §4.2)
 scene:

@@ -926,14 +926,17 @@ PlanResult MotionPlanner::solve(const Vector6d& start_rad, const std::shared_ptr
     if (i > 0)
       result.path_length_rad += (result.path[i] - result.path[i - 1]).norm();
   }
-  // Independent re-check of the returned path, certified whichever motion check the planner used.
-  double fraction = 0.0;
-  if (!scene_->pathIsFree(result.path, certifyFloor(), nullptr, &fraction))
-  {
-    result.status = PlanStatus::InvalidPath;
-    result.message = name + ": the returned path failed the certified collision re-check at " +
-                     std::to_string(fraction * 100.0) + " % of its waypoints";
-  }
+  // Independent re-check of the returned path, certified segment by segment (as the validator certifies motions:
+  // two exact certificates may disagree only on motions within the bisection floor of contact) whichever motion
+  // check the planner used.
+  for (std::size_t i = 1; i < result.path.size(); ++i)
+    if (!scene_->pathIsFree({result.path[i - 1], result.path[i]}, certifyFloor()))
+    {
+      result.status = PlanStatus::InvalidPath;
+      result.message = name + ": the returned path failed the certified collision re-check on segment " +
+                       std::to_string(i);
+      break;
+    }
   return result;
 }
 

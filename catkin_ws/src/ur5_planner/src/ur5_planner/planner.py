@@ -260,11 +260,13 @@ class MotionPlanner:
         linear = linear_trajectory(result.path_q_rad, c.max_velocity_rad_s, c.max_acceleration_rad_s2, c.dt_s)
         if self.trajectory_is_valid(linear):
             candidates.append(linear)
+        # The limits are checked on the output samples; a candidate that still exceeds them is never used.
+        candidates = [t for t in candidates if t.within_limits(c.max_velocity_rad_s, c.max_acceleration_rad_s2)]
         if candidates:
             result.trajectory = min(candidates, key=lambda traj: traj.duration_s)
         else:
             result.status = PlanStatus.INVALID_TRAJECTORY
-            result.message += "; no time parameterisation passed the collision re-check"
+            result.message += "; no time parameterisation passed the collision and limit re-checks"
         result.parameterization_time_s = time.perf_counter() - t0
 
     def blended_path(self, path_q_rad, halvings: int = 6) -> Optional[np.ndarray]:

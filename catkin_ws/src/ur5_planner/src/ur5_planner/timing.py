@@ -74,12 +74,12 @@ def _enforce_limits(traj: Trajectory, evaluate: Callable, v_max, a_max, dt_s: fl
     """Slow the trajectory uniformly (t -> t / k) until every sample is within the limits. The samples move
     when k changes, so repeat with the accumulated factor until they all pass."""
     k_total = 1.0
-    for _ in range(20):
+    for _ in range(50):
         rv, ra = traj.limit_ratios(v_max, a_max)
         k = max(rv, np.sqrt(ra))
         if k <= 1.0:
             return traj
-        k_total *= k * (1.0 + 1e-6)
+        k_total *= k * (1.0 + 1e-4)
         kk = k_total
 
         def scaled(t, kk=kk):

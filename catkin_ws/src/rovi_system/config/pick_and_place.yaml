@@ -50,7 +50,10 @@ motion:
   grasp_effort_n: -20.0       # the original used -10 N; at -10 N the carton sometimes rotated in the jaws during the carry and fell at the release
   release_effort_n: 10.0
   grasp_settle_s: 0.6
-  release_settle_s: 0.5
+  release_settle_s: 0.5              # re-opening between grasp attempts
+  release_open_gap_m: 0.090          # the release waits for this jaw gap (carton 71 mm) before the retreat
+  release_timeout_s: 1.5
+  release_poll_s: 0.02
   home_q_rad: [1.57, -1.57, 1.57, 1.57, 1.57, 0.0]
   place_surface_z_m: 0.75
   contact_check_period_s: 0.01
@@ -58,6 +61,22 @@ motion:
   holding_max_velocity_rad_s: 1.2    # the carry: slow enough that the held carton does not slip
   holding_max_acceleration_rad_s2: 1.5
   place_sag_compensation: false     # measured: 17 of 62 cartons toppled with it, 3 of 39 without
+  direct_first: true                # pick approach and home: the straight joint-space line when free, else OMPL
+  # The carry (MotionGenerator.upright_carry). Diagnosed on the failed trials of the first campaign: the PRM
+  # carry turned the carton over (up to 180 deg of tilt) and swung the gripper about its jaw axis, the one rotation
+  # only the pads' friction resists; the carton turned 14-48 deg in the jaws, was set down on an edge and fell (or
+  # jammed between the jaws). The carry now keeps it upright and never turns it about the jaw axis.
+  upright_carry: true
+  carry_max_velocity_rad_s: 2.0
+  carry_max_acceleration_rad_s2: 3.0
+  carry_max_jaw_rotation_rad: 0.05
+  carry_max_tilt_rad: 0.05
+  carry_family_tolerance_rad: 0.1
+  carry_via_offsets_rad: [[-0.4, 0.0], [-0.8, 0.0], [-0.4, -0.4], [-0.8, -0.8], [0.0, -0.6], [-1.2, 0.0]]
+  carry_allow_roll_over: true       # last resort: a full roll about the approach axis (the pads' normal forces hold it)
+  carry_fallback_max_jaw_rotation_rad: 0.2   # an OMPL carry is used only when it turns the carton less than this
+  line_limit_margin_rad: 0.01
+  place_roll_margin_rad: 0.015      # the over-the-shoulder place puts q6 on its limit (pi): roll 0.9 deg off it
 success:
   xy_tolerance_m: 0.05
   max_tilt_rad: 0.175

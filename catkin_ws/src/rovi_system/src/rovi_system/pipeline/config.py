@@ -81,12 +81,35 @@ class MotionConfig:
     holding_max_velocity_rad_s: float = 1.2    # joint limits of the carry, so the held object does not slip
     holding_max_acceleration_rad_s2: float = 1.5
     place_sag_compensation: bool = False       # aim the descent off by the measured payload sag
+    direct_first: bool = True                  # try the straight joint-space line before OMPL (nothing held)
+    carry_max_velocity_rad_s: float = 2.0      # joint limits of the carry (it never turns the object about
+    carry_max_acceleration_rad_s2: float = 3.0 # the jaw axis, the one rotation only friction resists)
+    upright_carry: bool = True                 # carry the object upright (MotionGenerator.upright_carry)
+    carry_max_jaw_rotation_rad: float = 0.05   # the carry's total turn of the TCP about its jaw axis
+    carry_max_tilt_rad: float = 0.05           # an upright carry's largest tilt of the TCP from upright
+    line_limit_margin_rad: float = 0.01        # a carry's place and retreat lines keep this far from the limits
+    place_roll_margin_rad: float = 0.015       # place rolls tried besides 0 (moves q6 off its limit at pi)
+    carry_allow_roll_over: bool = True         # when nothing upright exists: roll the object over (a full turn)
+    carry_family_tolerance_rad: float = 0.1    # q2 + q3 + q4 and q6 of the carry's goal vs its start
+    carry_via_offsets_rad: List[Tuple[float, float]] = dataclasses.field(default_factory=lambda: [
+        (-0.4, 0.0), (-0.8, 0.0), (-0.4, -0.4), (-0.8, -0.8), (0.0, -0.6), (-1.2, 0.0)])   # (dq2, dq3) of via states
+    carry_fallback_max_jaw_rotation_rad: float = 0.2   # an OMPL carry (when no other exists) may turn this much
+    release_open_gap_m: float = 0.090          # the retreat starts once the jaws are this far open
+    release_timeout_s: float = 1.5
+    release_poll_s: float = 0.02
 
     def validate(self):
         for name in ("cartesian_speed_m_s", "cartesian_acceleration_m_s2", "cartesian_dt_s", "trajectory_dt_s",
-                     "lift_m", "pre_place_height_m", "retreat_distance_m", "contact_check_period_s"):
+                     "lift_m", "pre_place_height_m", "retreat_distance_m", "contact_check_period_s",
+                     "carry_max_velocity_rad_s",
+                     "carry_max_acceleration_rad_s2", "carry_max_jaw_rotation_rad", "carry_max_tilt_rad",
+                     "line_limit_margin_rad", "carry_family_tolerance_rad",
+                     "carry_fallback_max_jaw_rotation_rad",
+                     "release_open_gap_m", "release_timeout_s", "release_poll_s"):
             if not getattr(self, name) > 0:
                 raise ValueError(f"motion/{name} must be > 0, got {getattr(self, name)}")
+        if not 0.0 <= self.place_roll_margin_rad <= 0.1:
+            raise ValueError(f"motion/place_roll_margin_rad must be within 0..0.1 rad, got {self.place_roll_margin_rad}")
         if self.grasp_effort_n >= 0 or self.release_effort_n <= 0:
             raise ValueError("motion: grasp_effort_n must be < 0 (closing) and release_effort_n > 0 (opening)")
 

@@ -96,11 +96,13 @@ def grasp_candidates(world_T_obj: np.ndarray, spec: GraspSpec, motion: MotionCon
     return [grasp_at_yaw(world_T_obj, yaw, spec, motion) for yaw in yaws]
 
 
-def place_at_yaw(place_xy, approach_yaw_rad: float, tcp_T_obj: np.ndarray, motion: MotionConfig) -> PlacePlan:
+def place_at_yaw(place_xy, approach_yaw_rad: float, tcp_T_obj: np.ndarray, motion: MotionConfig,
+                 roll_rad: float = 0.0) -> PlacePlan:
     """TCP poses that put the held object (``tcp_T_obj``, as grasped) upright at ``place_xy``, approached along
     ``approach_yaw_rad``: released ``place_height_m`` above the place surface, then the TCP backs off along its
-    approach axis."""
-    R = side_tcp_rotation(approach_yaw_rad)
+    approach axis. ``roll_rad`` turns the TCP (and the object) about the approach axis: a small roll moves an arm
+    whose wrist would sit exactly on a joint limit (q6 = pi) off it."""
+    R = side_tcp_rotation(approach_yaw_rad) @ tf.rot_y(roll_rad)[:3, :3]
     obj_in_tcp = tf.check_rigid(tcp_T_obj, "tcp_T_obj")
     world_T_obj = tf.make_transform((place_xy[0], place_xy[1], motion.place_surface_z_m + motion.place_height_m),
                                     R=R @ obj_in_tcp[:3, :3])
@@ -113,9 +115,9 @@ def place_at_yaw(place_xy, approach_yaw_rad: float, tcp_T_obj: np.ndarray, motio
 
 
 def place_candidates(place_xy, tcp_T_obj: np.ndarray, motion: MotionConfig, world_T_base: np.ndarray,
-                     step_rad: float = math.radians(15.0)) -> list:
+                     step_rad: float = math.radians(15.0), rolls_rad=(0.0,)) -> list:
     """Place poses over the approach yaws (the object's yaw at the place is free), nearest the base-to-target
-    direction first."""
+    direction first, each with the rolls ``rolls_rad`` in turn."""
     preferred = yaw_from_base(world_T_base, place_xy)
-    return [place_at_yaw(place_xy, yaw, tcp_T_obj, motion)
-            for yaw in candidate_approach_yaws(0.0, preferred, 0, step_rad)]
+    return [place_at_yaw(place_xy, yaw, tcp_T_obj, motion, roll)
+            for yaw in candidate_approach_yaws(0.0, preferred, 0, step_rad) for roll in rolls_rad]

@@ -84,9 +84,28 @@ class MotionGenerator:
         return self._plan(q_start, goal)
 
     def plan_to_joints(self, q_start, q_goal, holding: bool = False) -> MotionResult:
-        """An OMPL plan to joint goal ``q_goal``; ``holding`` re-times it within the holding limits (so a held
-        object does not slip) and re-checks it."""
+        """The straight joint-space line to ``q_goal`` when it is free and nothing is held (``direct``), else an
+        OMPL plan; ``holding`` re-times it within the holding limits (so a held object does not slip) and
+        re-checks it."""
+        if not holding and self.motion.direct_first:
+            result = self.direct(q_start, q_goal)
+            if result.success:
+                return result
         return self._plan(q_start, self._up.JointGoal(np.asarray(q_goal, dtype=float)), holding)
+
+    def direct(self, q_start, q_goal) -> MotionResult:
+        """The straight joint-space line from ``q_start`` to ``q_goal`` if it is collision-free (certified),
+        timed within the planner's limits (TOPP-RA); shorter and quicker to find than an OMPL plan."""
+        import time
+        t0 = time.perf_counter()
+        path = np.array([np.asarray(q_start, dtype=float), np.asarray(q_goal, dtype=float)])
+        if not self.planner.check_path(path):
+            return MotionResult(False, "the straight joint-space line collides", None, time.perf_counter() - t0,
+                                "direct")
+        c = self.planner.config
+        trajectory = self._up.time_parameterize(path, c.max_velocity_rad_s, c.max_acceleration_rad_s2, c.dt_s)
+        return MotionResult(True, "straight joint-space line", self._resample(trajectory), time.perf_counter() - t0,
+                            "direct")
 
     def _plan(self, q_start, goal, holding: bool = False) -> MotionResult:
         import time
@@ -154,6 +173,209 @@ class MotionGenerator:
         qd[-1] = 0.0
         samples = JointTrajectorySamples(t[keep], Q[keep], qd[keep])
         return MotionResult(True, joints.message, samples, time.perf_counter() - t0, "line")
+
+    # --- the carry -----------------------------------------------------------------------------------------------
+    # Two pads hold a box firmly against every rotation but one: about the jaw axis (TCP x) only the pads' friction
+    # resists, at the few contact points the simulator keeps, and an unconstrained joint-space plan that swings
+    # the gripper about that axis (and turns it over) lets the box turn in the jaws (measured: 14 to 48 deg, the
+    # main cause of the failed places). The UR5's joints 2, 3 and 4 turn about parallel axes, so the tool's
+    # orientation depends on q1, s = q2 + q3 + q4, q5 and q6 only; a side grasp holds the object upright when s
+    # and q6 are multiples of pi (joint 5 then turns about the vertical), and joint 6 turns about the approach
+    # axis. Hence the carries, all in joint space:
+    #   - upright: the ends have the same s and q6. A straight line (or a spline through states with that s and
+    #     q6) keeps the object exactly upright, turning it about the vertical only;
+    #   - reconfiguring: s and q6 differ by multiples of pi. Joint 5 first turns the approach axis parallel to the
+    #     joint-2 axis (about the vertical), then q2, q3, q4 and q6 move together: the first three roll the tool
+    #     about an axis parallel to its approach axis, q6 rolls it about the approach axis itself; where the two
+    #     cancel the object stays upright all the way, otherwise (a roll-over) it turns over about the approach
+    #     axis, held by the pads' normal forces, not their friction. Then q1 and q5 go to the goal (about the
+    #     vertical again). The place pad is reachable only with the arm reaching back over its shoulder, which
+    #     changes s by pi or 2 pi from the pick (joint 4 cannot take that up within its limits).
+    def upright_carry(self, q_start, world_T_tcp_goal: np.ndarray, q_goal=None, accept_end=None,
+                      allow_roll_over: Optional[bool] = None) -> MotionResult:
+        """A carry of the held object from ``q_start`` to the TCP pose ``world_T_tcp_goal`` that never turns it
+        about the jaw axis (see above) and ends with it upright.
+
+        Goal states: ``q_goal``, or every IK solution of the goal pose whose s and q6 differ from the start's by
+        multiples of pi; ``accept_end(q_rad) -> str`` may veto one ("" accepts it, else the reason). Paths: for an
+        upright pair the straight line, then two-segment paths through via states (the midpoint moved by
+        ``carry_via_offsets_rad`` in q2, q3, with q4 keeping s); otherwise the reconfiguring path. Those that keep
+        the object within ``carry_max_tilt_rad`` of upright come first (roll-overs only if
+        ``allow_roll_over``, default ``carry_allow_roll_over``), each kind shortest in joint space first. The first collision-free path (the
+        object attached) is timed within the carry limits (straight segments, trapezoidal) and re-checked: collision-free, upright as
+        its kind says, turning the TCP about its jaw axis by at most ``carry_max_jaw_rotation_rad`` in all.
+        """
+        import time
+        from ur5_planner.timing import densify
+        t0 = time.perf_counter()
+        q_start = np.asarray(q_start, dtype=float)
+        m = self.motion
+        allow_roll_over = m.carry_allow_roll_over if allow_roll_over is None else allow_roll_over
+        goals = [np.asarray(q_goal, dtype=float)] if q_goal is not None else \
+            self.carry_goal_states(q_start, world_T_tcp_goal)
+        candidates = []
+        q_min, q_max = self.planner.q_min_rad, self.planner.q_max_rad
+        for q_end in goals:
+            for path in self._carry_paths(q_start, q_end):
+                if np.any(path < q_min - 1e-6) or np.any(path > q_max + 1e-6):
+                    continue
+                path = np.clip(path, q_min, q_max)      # IK solutions on a limit (q6 = pi) by rounding
+                upright = self.max_tilt_rad(densify(path, 0.05)) <= m.carry_max_tilt_rad
+                if upright or allow_roll_over:
+                    length = float(np.linalg.norm(np.diff(path, axis=0), axis=1).sum())
+                    candidates.append((0 if upright else 1, length, len(candidates), path, upright))
+        candidates.sort(key=lambda c: c[:3])
+        reasons = [] if candidates else ["no goal state is reachable without turning the object"]
+        vetted = {}
+        for _, _, _, path, upright in candidates:
+            key = tuple(np.round(path[-1], 9))
+            if accept_end is not None:
+                if key not in vetted:
+                    vetted[key] = accept_end(path[-1])
+                if vetted[key]:
+                    reasons.append(vetted[key])
+                    continue
+            if not self.planner.check_path(path):
+                reasons.append("collides")
+                continue
+            # exact path following (at rest at each via state): a spline would cut the corners, leaving the
+            # hyperplanes and overshooting joint limits the goal states may sit on (q6 = pi)
+            trajectory = self._up.linear_trajectory(path, m.carry_max_velocity_rad_s, m.carry_max_acceleration_rad_s2,
+                                                    self.planner.config.dt_s)
+            turn = self.jaw_axis_rotation_rad(trajectory.q_rad)
+            tilt = self.max_tilt_rad(trajectory.q_rad)
+            if turn > m.carry_max_jaw_rotation_rad:
+                reasons.append(f"timed path turns {np.degrees(turn):.1f} deg about the jaw axis")
+                continue
+            if upright and tilt > m.carry_max_tilt_rad:
+                reasons.append(f"timed path tilts {np.degrees(tilt):.1f} deg")
+                continue
+            if not self.planner.trajectory_is_valid(trajectory):
+                reasons.append("timed path collides")
+                continue
+            kind = ("upright" if len(path) <= 3 else "reconfiguring") if upright else "roll-over"
+            return MotionResult(True, f"{kind} carry ({len(path) - 2} via states), tilt <= {np.degrees(tilt):.1f} "
+                                f"deg, {np.degrees(turn):.2f} deg about the jaw axis", self._resample(trajectory),
+                                time.perf_counter() - t0, f"{kind}_carry")
+        return MotionResult(False, "no carry: " + "; ".join(sorted(set(reasons))), None,
+                            time.perf_counter() - t0, "carry")
+
+    def carry_goal_states(self, q_start, world_T_tcp_goal: np.ndarray) -> list:
+        """Collision-free IK solutions of ``world_T_tcp_goal`` whose s = q2 + q3 + q4 and q6 differ from those of
+        ``q_start`` by multiples of pi (within ``carry_family_tolerance_rad``)."""
+        q_start = np.asarray(q_start, dtype=float)
+        tol = self.motion.carry_family_tolerance_rad
+        out = []
+        for q in self.planner.ik(self.base_T_tcp(tf.check_rigid(world_T_tcp_goal, "world_T_tcp_goal"))):
+            ds, d6 = q[1:4].sum() - q_start[1:4].sum(), q[5] - q_start[5]
+            off = [abs(v - np.pi * round(v / np.pi)) for v in (ds, d6)]
+            if max(off) <= tol and self.scene.is_valid(q):
+                out.append(q)
+        return out
+
+    def _carry_paths(self, q_start: np.ndarray, q_end: np.ndarray):
+        """Joint paths (rows: states) from ``q_start`` to ``q_end`` (see upright_carry)."""
+        tol = self.motion.carry_family_tolerance_rad
+        if abs(q_end[1:4].sum() - q_start[1:4].sum()) <= tol and abs(q_end[5] - q_start[5]) <= tol:
+            yield np.array([q_start, q_end])
+            mid = 0.5 * (q_start + q_end)
+            for d2, d3 in self.motion.carry_via_offsets_rad:
+                via = mid.copy()
+                via[1] += d2
+                via[2] += d3
+                via[3] -= d2 + d3            # s unchanged
+                yield np.array([q_start, via, q_end])
+            return
+        for q5 in self._roll_q5(q_start):
+            a = q_start.copy()
+            a[4] = q5
+            b = a.copy()
+            b[1:4] = q_end[1:4]
+            b[5] = q_end[5]
+            yield np.array([q_start, a, b, q_end])
+
+    def _roll_q5(self, q_rad: np.ndarray) -> list:
+        """The q5 values (within the limits, nearest first) that turn the approach axis (TCP +y) parallel to the
+        joint-2 axis at ``q_rad``, so that moving q2, q3, q4 rolls the tool about an axis parallel to its approach
+        axis."""
+        def approach(q):
+            return (np.asarray(self._kin.fwd_kin(q))[:3, :3] @ np.asarray(self._kin.EE_T_TCP)[:3, :3])[:, 1]
+
+        def rotation_axis(q, joint, eps=1e-4):
+            dq = np.zeros(6)
+            dq[joint] = eps
+            R0 = np.asarray(self._kin.fwd_kin(q))[:3, :3]
+            R1 = np.asarray(self._kin.fwd_kin(q + dq))[:3, :3]
+            W = R1 @ R0.T
+            return np.array([W[2, 1] - W[1, 2], W[0, 2] - W[2, 0], W[1, 0] - W[0, 1]]) / (2.0 * eps)
+
+        axis2 = rotation_axis(q_rad, 1)
+        axis5 = rotation_axis(q_rad, 4)
+        a = approach(q_rad)
+        # the approach turns about axis5 with q5: find the angle that brings it onto +-axis2 (both in the plane
+        # normal to axis5 for an upright grasp)
+        n = axis5 / np.linalg.norm(axis5)
+        a_p = a - n * (n @ a)
+        t_p = axis2 - n * (n @ axis2)
+        angle = float(np.arctan2(n @ np.cross(a_p, t_p), a_p @ t_p))
+        out = []
+        for delta in (angle, angle + np.pi, angle - np.pi, angle + 2 * np.pi, angle - 2 * np.pi):
+            q5 = q_rad[4] + delta
+            if self.planner.q_min_rad[4] <= q5 <= self.planner.q_max_rad[4]:
+                out.append(q5)
+        return sorted(set(out), key=lambda v: abs(v - q_rad[4]))
+
+    def jaw_axis_rotation_rad(self, Q) -> float:
+        """The tool's total rotation about its own jaw axis (TCP x) along the joint states Q (N, 6) [rad]."""
+        Q = np.atleast_2d(np.asarray(Q, dtype=float))
+        if len(Q) < 2:
+            return 0.0
+        R = np.asarray(self._kin.fwd_kin_batch(Q))[:, :3, :3] @ np.asarray(self._kin.EE_T_TCP)[:3, :3]
+        D = np.einsum("nji,njk->nik", R[:-1], R[1:])          # R_k^T R_{k+1}: the step in the tool frame
+        return float(np.abs(0.5 * (D[:, 2, 1] - D[:, 1, 2])).sum())
+
+    def max_tilt_rad(self, Q) -> float:
+        """The largest angle between the TCP's z axis and the world's -z over the joint states Q (N, 6): how far
+        a held, upright-grasped object is turned from upright."""
+        Q = np.atleast_2d(np.asarray(Q, dtype=float))
+        world_T_base = self.scene.world_T_base
+        ee_T_tcp = np.asarray(self._kin.EE_T_TCP, dtype=float)
+        z = (world_T_base[:3, :3] @ np.asarray(self._kin.fwd_kin_batch(Q))[:, :3, :3] @ ee_T_tcp[:3, :3])[:, :, 2]
+        return float(np.arccos(np.clip(-z[:, 2], -1.0, 1.0)).max())
+
+    def select_carry(self, candidates, q_start) -> tuple:
+        """The first candidate reached by an upright carry from ``q_start`` from whose end every straight line
+        of the candidate is feasible.
+
+        ``candidates``: as for ``select_start``. Returns ``(index, carry MotionResult, tried)``, index None when
+        no candidate has one; the carry's last state is where the lines start.
+        """
+        tried = []
+        passes = (False, True) if self.motion.carry_allow_roll_over else (False,)
+        for roll_over in passes:               # a carry that keeps the object upright at any candidate first
+            for index, (start, goals) in enumerate(candidates):
+                result = self.upright_carry(q_start, start, accept_end=lambda q, goals=goals: self._lines_from(q, goals),
+                                            allow_roll_over=roll_over)
+                if result.success:
+                    return index, result, tried
+                tried.append(f"#{index}{' (roll-over)' if roll_over else ''}: {result.message}")
+        return None, None, tried
+
+    def _lines_from(self, q_rad, goals) -> str:
+        """"" if the straight lines through ``goals`` are feasible one after another from ``q_rad`` and keep
+        ``line_limit_margin_rad`` from the joint limits (the arm will start them a little off ``q_rad``), else why
+        not."""
+        q_now = np.asarray(q_rad, dtype=float)
+        margin = self.motion.line_limit_margin_rad
+        for goal in goals:
+            line = self.line(q_now, goal)
+            if not line.success:
+                return line.message
+            Q = line.trajectory.q_rad
+            if np.any(Q < self.planner.q_min_rad + margin) or np.any(Q > self.planner.q_max_rad - margin):
+                return f"a line passes within {margin} rad of a joint limit"
+            q_now = Q[-1]
+        return ""
 
     def select_start(self, candidates, q_reference) -> tuple:
         """The first candidate whose start pose has a collision-free IK solution from which every straight line

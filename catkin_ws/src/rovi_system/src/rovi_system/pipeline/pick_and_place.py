@@ -182,16 +182,30 @@ class PickAndPlace:
             holding = cfg.motion.holding_goal_tolerance_rad
             self._line(clock, "lift", grasp.lift, watch, stats, goal_tolerance_rad=holding)
             with clock.phase("compute_place") as p:
-                places = place_candidates(scene.place_xy, tf.invert(grasp.obj_T_tcp), cfg.motion, wc.world_T_base())
-                index, q_pre_place, tried = self.motion.select_start(
-                    [(pl.pre_place, [pl.place, pl.retreat]) for pl in places], wc.joint_positions())
+                r = cfg.motion.place_roll_margin_rad
+                places = place_candidates(scene.place_xy, tf.invert(grasp.obj_T_tcp), cfg.motion, wc.world_T_base(),
+                                          rolls_rad=(0.0, r, -r) if r > 0 else (0.0,))
+                candidates = [(pl.pre_place, [pl.place, pl.retreat]) for pl in places]
+                index, carry, tried = None, None, []
+                if cfg.motion.upright_carry:
+                    index, carry, tried = self.motion.select_carry(candidates, wc.joint_positions())
+                    stats["planning_wall_s"] += sum([carry.planning_time_s] if carry is not None else [])
+                if index is not None:
+                    q_pre_place = carry.trajectory.q_rad[-1]
+                else:
+                    index, q_pre_place, tried_ompl = self.motion.select_start(candidates, wc.joint_positions())
+                    tried += tried_ompl
                 if index is None:
                     p.fail(f"no reachable collision-free place of {len(places)}: {'; '.join(tried)}")
                 place: PlacePlan = places[index]
-                p.message = f"place {index + 1} of {len(places)}, approach yaw {math.degrees(place.approach_yaw_rad):.1f} deg"
-            self._plan_and_execute(clock, "plan_place", "execute_place",
-                                   lambda q: self.motion.plan_to_joints(q, q_pre_place, holding=True), watch, stats,
-                                   holding)
+                p.message = (f"place {index + 1} of {len(places)}, approach yaw "
+                             f"{math.degrees(place.approach_yaw_rad):.1f} deg, "
+                             f"{'upright carry' if carry is not None else 'OMPL carry'}")
+            q_carry_start = wc.joint_positions()
+            self._plan_and_execute(
+                clock, "plan_place", "execute_place",
+                lambda q: carry if carry is not None and np.allclose(q, q_carry_start) else
+                self._carry(q, place.pre_place, q_pre_place), watch, stats, holding)
             # The arm sags under the unmodelled payload (~3 mm here). With place_sag_compensation the descent is aimed
             # as far off as the TCP now is from where it was commanded; measured worse (the carton then drops and
             # topples more often), so the default lets the sag set the carton down on the pad.
@@ -200,8 +214,12 @@ class PickAndPlace:
                 place_target[:3, 3] += (self._tcp(stats["last_command_q"])[:3, 3]
                                         - self._tcp(wc.joint_positions())[:3, 3])
             self._line(clock, "place", place_target, watch, stats, goal_tolerance_rad=holding)
-            with clock.phase("release"):
-                wc.set_gripper_effort(cfg.motion.release_effort_n, cfg.motion.release_settle_s)
+            with clock.phase("release") as p:
+                gap = self._open_jaws(cfg.motion.release_open_gap_m, cfg.motion.release_timeout_s)
+                if gap < cfg.motion.release_open_gap_m:
+                    p.fail(f"the jaws opened to {1e3 * gap:.1f} mm only, not {1e3 * cfg.motion.release_open_gap_m:.1f} "
+                           f"mm, within {cfg.motion.release_timeout_s:.1f} s (the object is stuck between them)")
+                p.message = f"jaw gap {1e3 * gap:.1f} mm"
                 self.motion.detach(scene.object_name, wc.joint_positions())
             self._line(clock, "retreat", place.retreat, watch, stats)
             self._go_home(clock, home, watch, stats)
@@ -209,6 +227,39 @@ class PickAndPlace:
             failed, message = failure.phase, failure.message
         return self._result(trial, scene, clock, stats, estimate, true_pick, grasp_width, failed, message,
                             t0, s0 if s0 is not None else wc.sim_time_s())
+
+    def _carry(self, q_rad, world_T_tcp_pre_place: np.ndarray, q_pre_place: np.ndarray) -> MotionResult:
+        """The carry to the pre-place pose: MotionGenerator.upright_carry when it can be, else an OMPL plan
+        re-timed within the holding limits, refused if it turns the object about the jaw axis by more than
+        ``carry_fallback_max_jaw_rotation_rad``."""
+        m = self.config.motion
+        messages = []
+        if m.upright_carry:
+            result = self.motion.upright_carry(q_rad, world_T_tcp_pre_place, q_pre_place)
+            if result.success:
+                return result
+            messages.append(result.message)
+        result = self.motion.plan_to_joints(q_rad, q_pre_place, holding=True)
+        if result.success:
+            turn = self.motion.jaw_axis_rotation_rad(result.trajectory.q_rad)
+            if turn <= m.carry_fallback_max_jaw_rotation_rad:
+                return result
+            result = MotionResult(False, f"the {result.method} plan turns the object {np.degrees(turn):.0f} deg "
+                                  "about the jaw axis", None, result.planning_time_s, result.method)
+        messages.append(result.message)
+        return MotionResult(False, "; ".join(messages), None, result.planning_time_s, result.method)
+
+    def _open_jaws(self, gap_m: float, timeout_s: float) -> float:
+        """Command the release effort and wait until the jaw gap reaches ``gap_m`` (or ``timeout_s`` passes);
+        returns the gap [m]."""
+        wc, m = self.workcell, self.config.motion
+        wc.set_gripper_effort(m.release_effort_n, 0.0)
+        t_end = wc.sim_time_s() + timeout_s
+        gap = wc.finger_width_m()
+        while gap < gap_m and wc.sim_time_s() < t_end:
+            wc.wait(m.release_poll_s)
+            gap = wc.finger_width_m()
+        return gap
 
     def _go_home(self, clock, home, watch, stats) -> None:
         b = self.config.budget

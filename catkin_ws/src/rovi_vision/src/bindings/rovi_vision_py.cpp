@@ -71,7 +71,9 @@ void bind_params(py::module_& m) {
       .def_readwrite("feature_radius_m", &FeatureParams::feature_radius_m)
       .def_readwrite("descriptor", &FeatureParams::descriptor)
       .def_readwrite("spin_image_width", &FeatureParams::spin_image_width)
-      .def_readwrite("viewpoint_m", &FeatureParams::viewpoint_m);
+      .def_readwrite("viewpoint_m", &FeatureParams::viewpoint_m)
+      .def_readwrite("keypoint_leaf_m", &FeatureParams::keypoint_leaf_m)
+      .def_readwrite("max_correspondences", &FeatureParams::max_correspondences);
   py::class_<RansacParams>(m, "RansacParams", "Seeded multi-threaded RANSAC on 3 correspondences.")
       .def(py::init<>())
       .def_readwrite("max_iterations", &RansacParams::max_iterations)
@@ -98,10 +100,26 @@ void bind_params(py::module_& m) {
       .def_readwrite("enabled", &UprightParams::enabled)
       .def_readwrite("on_support_plane", &UprightParams::on_support_plane)
       .def_readwrite("yaw_starts", &UprightParams::yaw_starts)
-      .def_readwrite("yaw_start_step_rad", &UprightParams::yaw_start_step_rad);
+      .def_readwrite("yaw_start_step_rad", &UprightParams::yaw_start_step_rad)
+      .def_readwrite("yaw_search_starts", &UprightParams::yaw_search_starts)
+      .def_readwrite("yaw_search_period_rad", &UprightParams::yaw_search_period_rad)
+      .def_readwrite("coarse_iterations", &UprightParams::coarse_iterations)
+      .def_readwrite("coarse_max_points", &UprightParams::coarse_max_points)
+      .def_readwrite("refine_candidates", &UprightParams::refine_candidates)
+      .def_readwrite("ransac_enabled", &UprightParams::ransac_enabled);
+  py::class_<ClusterParams>(m, "ClusterParams", "Euclidean clustering and the plausible-size check.")
+      .def(py::init<>())
+      .def_readwrite("enabled", &ClusterParams::enabled)
+      .def_readwrite("tolerance_m", &ClusterParams::tolerance_m)
+      .def_readwrite("tolerance_k", &ClusterParams::tolerance_k)
+      .def_readwrite("min_points", &ClusterParams::min_points)
+      .def_readwrite("max_clusters", &ClusterParams::max_clusters)
+      .def_readwrite("max_spread_k", &ClusterParams::max_spread_k)
+      .def_readwrite("height_margin_m", &ClusterParams::height_margin_m);
   py::class_<NoiseAdaptationParams>(m, "NoiseAdaptationParams", "Thresholds scaled by the plane's noise estimate.")
       .def(py::init<>())
       .def_readwrite("enabled", &NoiseAdaptationParams::enabled)
+      .def_readwrite("leaf_k", &NoiseAdaptationParams::leaf_k)
       .def_readwrite("inlier_k", &NoiseAdaptationParams::inlier_k)
       .def_readwrite("rmse_k", &NoiseAdaptationParams::rmse_k)
       .def_readwrite("icp_k", &NoiseAdaptationParams::icp_k);
@@ -122,6 +140,7 @@ void bind_params(py::module_& m) {
       .def_readwrite("ransac", &EstimatorParams::ransac)
       .def_readwrite("icp", &EstimatorParams::icp)
       .def_readwrite("upright", &EstimatorParams::upright)
+      .def_readwrite("cluster", &EstimatorParams::cluster)
       .def_readwrite("noise", &EstimatorParams::noise)
       .def_readwrite("acceptance", &EstimatorParams::acceptance);
   m.def("validate", &validate, py::arg("params"), "Raise ValueError naming the first invalid field.");
@@ -145,6 +164,9 @@ void bind_result(py::module_& m) {
       .def_readonly("support_plane", &PoseResult::support_plane)
       .def_readonly("noise_sigma_m", &PoseResult::noise_sigma_m)
       .def_readonly("inlier_distance_m", &PoseResult::inlier_distance_m)
+      .def_readonly("clusters", &PoseResult::clusters)
+      .def_readonly("cluster_points", &PoseResult::cluster_points)
+      .def_readonly("hypothesis", &PoseResult::hypothesis)
       .def_readonly("timings_s", &PoseResult::timings_s)
       .def_property_readonly("found", &PoseResult::found);
   m.def("status_name", &status_name, py::arg("status"));

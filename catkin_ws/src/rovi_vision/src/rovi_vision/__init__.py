@@ -4,18 +4,17 @@ Depth-based (``rovi_vision.depth``, re-exported here): ``estimate_pose(cloud_xyz
 params=None) -> PoseEstimate``, ``PoseEstimator`` for repeated estimates, ``kabsch(src, dst)`` and
 ``yaw_error(estimate, truth, symmetry_order)``. Importable without ROS.
 """
-from rovi_vision.depth import (SYMMETRY_ORDER, AcceptanceParams, CropBoxParams, DepthPoseParams, FeatureParams,
-                               IcpParams, NoiseAdaptationParams, OutlierParams, PlaneParams, PoseEstimate,
-                               PoseEstimator, PreprocessParams, RansacParams, RoviModelsSource, SyntheticModelSource,
-                               UprightParams, VoxelGridParams, as_cloud,
-                               canonical_pose, canonical_yaw, estimate_pose, kabsch, preprocess, tilt_of, yaw_error,
-                               yaw_of)
+from rovi_vision.depth import (SYMMETRY_ORDER, AcceptanceParams, ClusterParams, CropBoxParams, DepthPoseParams,
+                               FeatureParams, IcpParams, NoiseAdaptationParams, OutlierParams, PlaneParams,
+                               PoseEstimate, PoseEstimator, PreprocessParams, RansacParams, RoviModelsSource,
+                               SyntheticModelSource, UprightParams, VoxelGridParams, as_cloud, canonical_pose,
+                               canonical_yaw, estimate_pose, kabsch, preprocess, tilt_of, yaw_error, yaw_of)
 from rovi_vision.exceptions import ModelSourceError, RoviVisionError, UnknownModelError
 
 __all__ = [
-    "AcceptanceParams", "CropBoxParams", "DepthPoseParams", "FeatureParams", "IcpParams", "NoiseAdaptationParams", "ModelSourceError",
-    "OutlierParams", "PlaneParams", "PoseEstimate", "PoseEstimator", "PreprocessParams", "RansacParams",
-    "RoviModelsSource", "RoviVisionError", "SYMMETRY_ORDER", "SyntheticModelSource", "UprightParams", "UnknownModelError",
-    "VoxelGridParams", "as_cloud", "canonical_pose", "canonical_yaw", "estimate_pose", "kabsch", "preprocess",
-    "tilt_of", "yaw_error", "yaw_of",
+    "AcceptanceParams", "ClusterParams", "CropBoxParams", "DepthPoseParams", "FeatureParams", "IcpParams",
+    "ModelSourceError", "NoiseAdaptationParams", "OutlierParams", "PlaneParams", "PoseEstimate", "PoseEstimator",
+    "PreprocessParams", "RansacParams", "RoviModelsSource", "RoviVisionError", "SYMMETRY_ORDER",
+    "SyntheticModelSource", "UnknownModelError", "UprightParams", "VoxelGridParams", "as_cloud", "canonical_pose",
+    "canonical_yaw", "estimate_pose", "kabsch", "preprocess", "tilt_of", "yaw_error", "yaw_of",
 ]

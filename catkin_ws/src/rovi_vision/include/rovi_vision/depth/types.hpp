@@ -86,6 +86,12 @@ struct FeatureParams {
   int spin_image_width = 8;  // 8 gives PCL's 153-bin spin image
   /// Scene normals are flipped toward this point (the sensor origin, in the scene's frame).
   Eigen::Vector3f viewpoint_m{0.4f, 1.96f, 1.28f};
+  /// Scene descriptors are computed only at keypoints, one per cubic cell of this size (the point
+  /// nearest the cell's first point in cloud order), over the whole cluster as the search surface.
+  /// <= 0: every point is a keypoint.
+  float keypoint_leaf_m = 0.0f;
+  /// At most this many correspondences (the smallest descriptor distances) enter RANSAC; 0: all.
+  int max_correspondences = 0;
 };
 
 // ----------------------------------------------------------------------------------------------
@@ -113,18 +119,51 @@ enum class IcpMethod { point_to_point = 0, point_to_plane = 1 };
 /// was found), and ICP then solves only x, y and the yaw.
 /// ICP starts from the RANSAC pose and from its turns about the object's z axis by k yaw_start_step_rad,
 /// k < yaw_starts; the refined candidate with the largest two-way overlap wins.
+///
+/// Yaw search (needs the prior): besides the RANSAC pose, every cluster gets yaw_search_starts poses
+/// with yaws k * yaw_search_period_rad / yaw_search_starts, each placed so that the centroid of the
+/// model points that would face the sensor falls on the cluster's centroid. All candidates get
+/// coarse_iterations of ICP on the registration cloud and a cheap two-way overlap score; the
+/// refine_candidates best (distinct in yaw) get the full ICP and score. yaw_search_starts = 0 turns
+/// the search off (RANSAC only); with ransac_enabled false the search alone makes the hypotheses.
 struct UprightParams {
   bool enabled = true;
   bool on_support_plane = true;
   int yaw_starts = 2;
   double yaw_start_step_rad = M_PI / 2;
+  int yaw_search_starts = 12;
+  double yaw_search_period_rad = 2.0 * M_PI;  // the model's symmetry period (set per model)
+  int coarse_iterations = 4;
+  int coarse_max_points = 300;  // an even stride of the cluster for the coarse stage (0: all points)
+  int refine_candidates = 2;
+  bool ransac_enabled = true;
+};
+
+/// Euclidean clustering of the preprocessed (above-plane) scene before features and registration:
+/// points closer than max(tolerance_m, tolerance_k sigma) join a cluster. A cluster is a candidate
+/// when it has at least min_points points and its size is plausible for the model: the standard
+/// deviation of its points along their main horizontal axis at most
+/// max_spread_k sqrt(d^2 / 12 + sigma^2) (d: the model's footprint diameter), and its top at most
+/// the model height + max(height_margin_m, 3 sigma) above the plane. The largest max_clusters
+/// candidates are registered; the best scoring one wins. Needs a support plane (else skipped).
+struct ClusterParams {
+  bool enabled = true;
+  float tolerance_m = 0.02f;
+  double tolerance_k = 1.0;
+  int min_points = 30;
+  int max_clusters = 3;
+  double max_spread_k = 1.6;
+  double height_margin_m = 0.03;
 };
 
 /// Noise-aware thresholds from the support-plane noise estimate sigma (PlaneParams): the inlier distance
 /// (RANSAC and scoring) becomes max(inlier_distance_m, inlier_k sigma), the acceptance RMSE limit
 /// max(max_inlier_rmse_m, rmse_k sigma) and the ICP correspondence distance max(.., icp_k sigma).
+/// Each cluster is registered (descriptors, RANSAC, yaw-search ranking) on a voxel grid of
+/// max(model leaf, leaf_k sigma).
 struct NoiseAdaptationParams {
   bool enabled = true;
+  double leaf_k = 1.0;
   double inlier_k = 2.0;
   double rmse_k = 1.5;
   double icp_k = 3.0;
@@ -162,6 +201,7 @@ struct EstimatorParams {
   RansacParams ransac;
   IcpParams icp;
   UprightParams upright;
+  ClusterParams cluster;
   NoiseAdaptationParams noise;
   AcceptanceParams acceptance;
 };
@@ -202,6 +242,9 @@ struct PoseResult {
   Eigen::Vector4d support_plane = Eigen::Vector4d::Constant(std::numeric_limits<double>::quiet_NaN());
   double noise_sigma_m = std::numeric_limits<double>::quiet_NaN();  // from the plane fit; NaN if none
   double inlier_distance_m = 0.0;  // the effective (noise-adapted) inlier distance
+  int clusters = 0;                // candidate clusters registered (0 without clustering)
+  int cluster_points = 0;          // points of the winning cluster (the whole scene without clustering)
+  std::string hypothesis = "";     // where the winning pose came from: "ransac" or "yaw_search"
   std::vector<std::pair<std::string, double>> timings_s;  // stage name, wall time
 
   bool found() const { return status == Status::found; }

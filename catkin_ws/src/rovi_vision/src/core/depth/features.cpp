@@ -5,6 +5,8 @@
 #include <pcl/search/kdtree.h>
 
 #include <cmath>
+#include <cstdint>
+#include <unordered_set>
 #include <limits>
 #include <stdexcept>
 
@@ -54,8 +56,23 @@ void drop_invalid_normals(PointCloud& cloud, NormalCloud& normals) {
   normals.resize(kept);
 }
 
+pcl::IndicesPtr grid_keypoints(const PointCloud& cloud, float leaf_m) {
+  pcl::IndicesPtr out(new pcl::Indices);
+  std::unordered_set<std::int64_t> seen;
+  seen.reserve(cloud.size());
+  const float inv = 1.0f / leaf_m;
+  for (std::size_t i = 0; i < cloud.size(); ++i) {
+    const Eigen::Vector3f p = cloud[i].getVector3fMap() * inv;
+    const std::int64_t x = static_cast<std::int64_t>(std::floor(p.x())) & 0x1fffff;
+    const std::int64_t y = static_cast<std::int64_t>(std::floor(p.y())) & 0x1fffff;
+    const std::int64_t z = static_cast<std::int64_t>(std::floor(p.z())) & 0x1fffff;
+    if (seen.insert((x << 42) | (y << 21) | z).second) out->push_back(static_cast<pcl::index_t>(i));
+  }
+  return out;
+}
+
 Descriptors compute_descriptors(const PointCloud::ConstPtr& cloud, const NormalCloud::ConstPtr& normals,
-                                const FeatureParams& params, int num_threads) {
+                                const FeatureParams& params, int num_threads, const pcl::IndicesPtr& keypoints) {
   if (cloud->size() != normals->size()) throw std::invalid_argument("compute_descriptors: cloud/normals size mismatch");
   pcl::search::KdTree<pcl::PointXYZ>::Ptr tree(new pcl::search::KdTree<pcl::PointXYZ>);
   if (params.descriptor == DescriptorKind::fpfh) {
@@ -63,6 +80,7 @@ Descriptors compute_descriptors(const PointCloud::ConstPtr& cloud, const NormalC
     if (!cloud->empty()) {
       pcl::FPFHEstimationOMP<pcl::PointXYZ, pcl::Normal, pcl::FPFHSignature33> fpfh(static_cast<unsigned>(num_threads));
       fpfh.setInputCloud(cloud);
+      if (keypoints) fpfh.setIndices(keypoints);
       fpfh.setInputNormals(normals);
       fpfh.setSearchMethod(tree);
       fpfh.setRadiusSearch(params.feature_radius_m);
@@ -81,6 +99,7 @@ Descriptors compute_descriptors(const PointCloud::ConstPtr& cloud, const NormalC
   if (!cloud->empty()) {
     pcl::SpinImageEstimation<pcl::PointXYZ, pcl::Normal, SpinImage> spin(kSpinImageWidth);
     spin.setInputCloud(cloud);
+    if (keypoints) spin.setIndices(keypoints);
     spin.setInputNormals(normals);
     spin.setSearchMethod(tree);
     spin.setRadiusSearch(params.feature_radius_m);

@@ -53,8 +53,22 @@ void validate(const EstimatorParams& p) {
           "plane_removal.noise_distance_k must be >= 0");
   require(p.upright.yaw_starts >= 1, "upright.yaw_starts must be >= 1");
   require(std::isfinite(p.upright.yaw_start_step_rad), "upright.yaw_start_step_rad must be finite");
-  for (const double k : {p.noise.inlier_k, p.noise.rmse_k, p.noise.icp_k}) {
-    require(std::isfinite(k) && k >= 0.0, "noise.inlier_k, noise.rmse_k and noise.icp_k must be >= 0");
+  require(p.upright.yaw_search_starts >= 0, "upright.yaw_search_starts must be >= 0 (0: no yaw search)");
+  require(positive(p.upright.yaw_search_period_rad), "upright.yaw_search_period_rad must be > 0");
+  require(p.upright.coarse_iterations >= 0, "upright.coarse_iterations must be >= 0");
+  require(p.upright.coarse_max_points >= 0, "upright.coarse_max_points must be >= 0 (0: all)");
+  require(p.upright.refine_candidates >= 1, "upright.refine_candidates must be >= 1");
+  const ClusterParams& c = p.cluster;
+  require(positive(c.tolerance_m), "cluster.tolerance_m must be > 0");
+  require(std::isfinite(c.tolerance_k) && c.tolerance_k >= 0.0, "cluster.tolerance_k must be >= 0");
+  require(c.min_points >= 1, "cluster.min_points must be >= 1");
+  require(c.max_clusters >= 1, "cluster.max_clusters must be >= 1");
+  require(positive(c.max_spread_k), "cluster.max_spread_k must be > 0");
+  require(std::isfinite(c.height_margin_m) && c.height_margin_m >= 0.0, "cluster.height_margin_m must be >= 0");
+  require(std::isfinite(p.features.keypoint_leaf_m), "features.keypoint_leaf_m must be finite (<= 0: every point)");
+  require(p.features.max_correspondences >= 0, "features.max_correspondences must be >= 0 (0: all)");
+  for (const double k : {p.noise.leaf_k, p.noise.inlier_k, p.noise.rmse_k, p.noise.icp_k}) {
+    require(std::isfinite(k) && k >= 0.0, "noise.leaf_k, noise.inlier_k, noise.rmse_k and noise.icp_k must be >= 0");
   }
   require(positive(p.model_leaf_m), "model_leaf_m must be > 0");
   require(positive(p.features.normal_radius_m), "features.normal_radius_m must be > 0");

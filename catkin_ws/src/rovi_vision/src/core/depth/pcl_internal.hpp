@@ -4,6 +4,7 @@
 
 #include <pcl/point_cloud.h>
 #include <pcl/point_types.h>
+#include <pcl/types.h>
 
 #include <chrono>
 #include <limits>
@@ -52,8 +53,15 @@ NormalCloud::Ptr estimate_normals(const PointCloud::ConstPtr& cloud, float radiu
                                   const Eigen::Vector3f& viewpoint_m, bool orient_outward, int num_threads);
 /// Keeps the points (and normals) whose normal is finite.
 void drop_invalid_normals(PointCloud& cloud, NormalCloud& normals);
+/// Descriptors at keypoints (indices into cloud; null: every point), with the whole cloud as the search
+/// surface; one row per keypoint.
 Descriptors compute_descriptors(const PointCloud::ConstPtr& cloud, const NormalCloud::ConstPtr& normals,
-                                const FeatureParams& params, int num_threads);
+                                const FeatureParams& params, int num_threads,
+                                const pcl::IndicesPtr& keypoints = nullptr);
+/// One keypoint per cubic cell of leaf_m: the first point of each occupied cell in cloud order.
+pcl::IndicesPtr grid_keypoints(const PointCloud& cloud, float leaf_m);
+/// Euclidean clusters (point indices, largest first) of at least min_points points.
+std::vector<pcl::Indices> euclidean_clusters(const PointCloud::ConstPtr& cloud, float tolerance_m, int min_points);
 
 /// Wall-clock stopwatch for per-stage timings.
 class Stopwatch {

@@ -6,6 +6,8 @@
 #include <pcl/filters/voxel_grid.h>
 #include <pcl/sample_consensus/method_types.h>
 #include <pcl/sample_consensus/model_types.h>
+#include <pcl/search/kdtree.h>
+#include <pcl/segmentation/extract_clusters.h>
 #include <pcl/segmentation/sac_segmentation.h>
 
 #include <algorithm>
@@ -156,6 +158,24 @@ PointCloud::Ptr remove_plane(const PointCloud::ConstPtr& cloud, const PlaneParam
     const bool below = params.remove_below && d < d_max;
     if (!on_plane && !below) out->push_back(p);
   }
+  return out;
+}
+
+std::vector<pcl::Indices> euclidean_clusters(const PointCloud::ConstPtr& cloud, float tolerance_m, int min_points) {
+  std::vector<pcl::Indices> out;
+  if (cloud->empty()) return out;
+  pcl::search::KdTree<pcl::PointXYZ>::Ptr tree(new pcl::search::KdTree<pcl::PointXYZ>);
+  tree->setInputCloud(cloud);
+  pcl::EuclideanClusterExtraction<pcl::PointXYZ> extraction;
+  extraction.setClusterTolerance(tolerance_m);
+  extraction.setMinClusterSize(std::max(1, min_points));
+  extraction.setMaxClusterSize(std::numeric_limits<int>::max());
+  extraction.setSearchMethod(tree);
+  extraction.setInputCloud(cloud);
+  std::vector<pcl::PointIndices> clusters;
+  extraction.extract(clusters);  // sorted by size, largest first
+  out.reserve(clusters.size());
+  for (auto& c : clusters) out.push_back(std::move(c.indices));
   return out;
 }
 

@@ -1,11 +1,13 @@
 // Descriptor matching, seeded multi-threaded RANSAC on triangle-similar samples, ICP refinement,
 // scoring, and the DepthPoseEstimator that chains them with the preprocessing stages.
 #include <pcl/common/common.h>
+#include <pcl/common/io.h>
 #include <pcl/kdtree/kdtree_flann.h>
 #include <pcl/registration/icp.h>
 #include <pcl/registration/transformation_estimation_point_to_plane_lls.h>
 #include <pcl/search/kdtree.h>
 
+#include <Eigen/Eigenvalues>
 #include <Eigen/SVD>
 
 #include <algorithm>
@@ -30,10 +32,17 @@ using internal::Stopwatch;
 using Timings = std::vector<std::pair<std::string, double>>;
 
 // ---- Descriptor matching: exact nearest neighbour in descriptor space, by one matrix product. ----
-// Returns, for each scene row, the index of the nearest model row (-1 where the scene row is not finite).
-std::vector<int> match_descriptors(const Descriptors& scene, const Descriptors& model) {
-  std::vector<int> match(static_cast<std::size_t>(scene.rows()), -1);
-  if (scene.rows() == 0 || model.rows() == 0) return match;
+struct Match {
+  int scene = -1;   // descriptor row
+  int model = -1;   // model point
+  float distance_sq = 0.0f;
+};
+
+// For each finite scene row, its nearest model row; sorted by descriptor distance (ascending, ties by
+// scene row) and cut to max_matches (0: all).
+std::vector<Match> match_descriptors(const Descriptors& scene, const Descriptors& model, int max_matches) {
+  std::vector<Match> out;
+  if (scene.rows() == 0 || model.rows() == 0) return out;
   const Eigen::Array<bool, Eigen::Dynamic, 1> scene_ok = scene.array().isFinite().rowwise().all();
   const Eigen::Array<bool, Eigen::Dynamic, 1> model_ok = model.array().isFinite().rowwise().all();
   Descriptors s = scene;
@@ -46,15 +55,22 @@ std::vector<int> match_descriptors(const Descriptors& scene, const Descriptors& 
     if (!model_ok(j)) m.row(j).setZero();
     m_norm(j) = model_ok(j) ? m.row(j).squaredNorm() : std::numeric_limits<float>::infinity();
   }
-  // |s - m|^2 = |s|^2 + |m|^2 - 2 s.m; |s|^2 does not change the argmin over m.
+  // |s - m|^2 = |s|^2 + |m|^2 - 2 s.m
   const Eigen::MatrixXf cross = s * m.transpose();
+  out.reserve(static_cast<std::size_t>(scene.rows()));
   for (Eigen::Index i = 0; i < scene.rows(); ++i) {
     if (!scene_ok(i)) continue;
     Eigen::Index best = 0;
-    (m_norm.transpose() - 2.0f * cross.row(i)).minCoeff(&best);
-    if (std::isfinite(m_norm(best))) match[static_cast<std::size_t>(i)] = static_cast<int>(best);
+    const float d = (m_norm.transpose() - 2.0f * cross.row(i)).minCoeff(&best);
+    if (std::isfinite(m_norm(best))) {
+      out.push_back({static_cast<int>(i), static_cast<int>(best), d + s.row(i).squaredNorm()});
+    }
   }
-  return match;
+  std::stable_sort(out.begin(), out.end(), [](const Match& a, const Match& b) { return a.distance_sq < b.distance_sq; });
+  if (max_matches > 0 && out.size() > static_cast<std::size_t>(max_matches)) {
+    out.resize(static_cast<std::size_t>(max_matches));
+  }
+  return out;
 }
 
 // ---- The upright prior ----
@@ -470,9 +486,41 @@ struct DepthPoseEstimator::Impl {
   pcl::KdTreeFLANN<pcl::PointXYZ> model_tree;
   pcl::PointCloud<pcl::PointNormal>::Ptr model_fine;  // ICP target
   pcl::search::KdTree<pcl::PointNormal>::Ptr model_fine_tree;
+  double model_footprint_m = 0.0;  // diameter of the model's footprint about its z axis
+  double model_height_m = 0.0;     // top of the model above its origin
+
+  // Everything estimate() derives from the preprocessing before registering a cluster.
+  struct Context {
+    internal::PreprocessTrace trace;
+    UprightPrior prior;
+    RansacParams ransac;
+    float icp_distance_m = 0.0f;
+    double sigma_m = 0.0;
+  };
+  struct Candidate {
+    Eigen::Matrix4d world_T_obj = Eigen::Matrix4d::Identity();
+    const char* source = "";
+    double overlap = -1.0;
+  };
 
   PoseResult estimate(const Cloud& scene) const;
-  void refine(const internal::PreprocessTrace& trace, const UprightPrior& prior, float max_distance_m,
+  // The clusters of the preprocessed scene worth registering (the whole scene without clustering or
+  // without a plane); why receives a summary when none is.
+  std::vector<PointCloud::Ptr> select_clusters(const PointCloud::Ptr& scene, const Context& ctx,
+                                               std::string& why) const;
+  // Registers one cluster: the hypotheses (RANSAC, yaw search), coarse ICP and ranking, full ICP and
+  // scoring of the best few. result gets the winner (status no_hypothesis if there was none).
+  void register_cluster(const PointCloud::Ptr& cluster_in, const Context& ctx, Timings& timings,
+                        PoseResult& result) const;
+  bool ransac_hypothesis(const PointCloud& cluster, const Context& ctx, Timings& timings, PoseResult& result,
+                         Eigen::Matrix4d& world_T_obj) const;
+  // The pose with the given yaw (about the up axis) that puts the centroid of the sensor-facing model
+  // points above the plane band on the cluster centroid, the origin on the plane.
+  Eigen::Matrix4d yaw_search_pose(double yaw_rad, const Eigen::Vector3f& centroid, const Context& ctx) const;
+  // Cheap soft two-way overlap on the registration clouds (cluster and model voxels), for the ranking.
+  double quick_overlap(const PointCloud& cluster, const pcl::KdTreeFLANN<pcl::PointXYZ>& cluster_tree,
+                       const Eigen::Matrix4d& world_T_obj, const Context& ctx) const;
+  void refine(const PointCloud& fine_world, const UprightPrior& prior, float max_distance_m,
               Eigen::Matrix4d& world_T_obj, PoseResult& result) const;
   // The leaf of the finer scene: icp.leaf_m, grown to the noise sigma (finer cells would only keep noise).
   float fine_leaf_m(const internal::PreprocessTrace& trace) const {
@@ -481,10 +529,28 @@ struct DepthPoseEstimator::Impl {
     }
     return std::max(params.icp.leaf_m, static_cast<float>(trace.noise_sigma_m));
   }
-  PointCloud::Ptr fine_scene_near(const internal::PreprocessTrace& trace, const Eigen::Matrix4d& world_T_obj,
+  // The finer scene around a cluster: the last full-resolution cloud within margin_m of the cluster's
+  // bounding box, minus the support-plane band, on the fine leaf (world frame).
+  PointCloud::Ptr fine_scene_around(const internal::PreprocessTrace& trace, const PointCloud& cluster,
+                                    float margin_m) const;
+  // The points of fine_world within margin_m of the model's box at world_T_obj, in the object frame.
+  PointCloud::Ptr fine_scene_near(const PointCloud& fine_world, const Eigen::Matrix4d& world_T_obj,
                                   float margin_m) const;
-  void score(const PointCloud::ConstPtr& scene, const Eigen::Matrix4d& world_T_obj, float inlier_m,
-             const internal::PreprocessTrace& trace, PoseResult& result) const;
+  double fitness_distance_m(float inlier_m) const {
+    return std::max(params.acceptance.fitness_distance_m, static_cast<double>(inlier_m) *
+                                                              params.acceptance.fitness_distance_m /
+                                                              params.ransac.inlier_distance_m);
+  }
+  void score(const PointCloud::ConstPtr& scene, const PointCloud& fine_world, const Eigen::Matrix4d& world_T_obj,
+             float inlier_m, const internal::PreprocessTrace& trace, PoseResult& result) const;
+  bool model_point_visible(const Eigen::Vector3f& p_world, const Eigen::Vector3f& n_world,
+                           const internal::PreprocessTrace& trace) const {
+    const Eigen::Vector3f to_view = params.features.viewpoint_m - p_world;
+    if (n_world.dot(to_view) <= static_cast<float>(params.acceptance.min_view_cos) * to_view.norm()) return false;
+    // Model points inside the removed support-plane band cannot be explained by the scene.
+    return !(trace.plane.allFinite() &&
+             trace.plane.head<3>().dot(p_world) + trace.plane(3) <= static_cast<float>(trace.plane_band_m));
+  }
 };
 
 DepthPoseEstimator::DepthPoseEstimator(const Cloud& model_xyz_obj, const EstimatorParams& params)
@@ -509,6 +575,10 @@ DepthPoseEstimator::DepthPoseEstimator(const Cloud& model_xyz_obj, const Estimat
   }
   m.model_descriptors = internal::compute_descriptors(m.model, m.model_normals, params.features, params.num_threads);
   m.model_tree.setInputCloud(m.model);
+  for (const auto& p : *raw) {
+    m.model_footprint_m = std::max(m.model_footprint_m, 2.0 * std::hypot(p.x, p.y));
+    m.model_height_m = std::max(m.model_height_m, static_cast<double>(p.z));
+  }
 
   PointCloud::Ptr fine = params.icp.leaf_m > 0.0f ? internal::voxel_grid(raw, params.icp.leaf_m) : m.model;
   NormalCloud::Ptr fine_normals =
@@ -528,6 +598,27 @@ Cloud DepthPoseEstimator::model_cloud() const { return internal::from_pcl(*impl_
 
 PoseResult DepthPoseEstimator::estimate(const Cloud& scene_xyz_world) const { return impl_->estimate(scene_xyz_world); }
 
+namespace {
+
+void add_time(Timings& timings, const std::string& name, double s) {
+  for (auto& entry : timings) {
+    if (entry.first == name) {
+      entry.second += s;
+      return;
+    }
+  }
+  timings.emplace_back(name, s);
+}
+
+// Yaw of R2 relative to R1 about z, wrapped to [-period / 2, period / 2).
+double relative_yaw(const Eigen::Matrix4d& T1, const Eigen::Matrix4d& T2, double period) {
+  const Eigen::Matrix3d rel = T1.topLeftCorner<3, 3>().transpose() * T2.topLeftCorner<3, 3>();
+  const double yaw = std::atan2(rel(1, 0), rel(0, 0));
+  return yaw - period * std::floor((yaw + period / 2.0) / period);
+}
+
+}  // namespace
+
 PoseResult DepthPoseEstimator::Impl::estimate(const Cloud& scene_xyz_world) const {
   PoseResult result;
   Stopwatch total;
@@ -545,7 +636,8 @@ PoseResult DepthPoseEstimator::Impl::estimate(const Cloud& scene_xyz_world) cons
     return fail(Status::no_finite_points,
                 "all " + std::to_string(scene_xyz_world.rows()) + " scene points are NaN or infinite");
   }
-  internal::PreprocessTrace trace;
+  Context ctx;
+  internal::PreprocessTrace& trace = ctx.trace;
   PointCloud::Ptr scene = internal::preprocess(finite, params.preprocess, result.timings_s, trace);
   watch.lap_s();
   if (trace.crop_empty) {
@@ -554,107 +646,68 @@ PoseResult DepthPoseEstimator::Impl::estimate(const Cloud& scene_xyz_world) cons
                                         format_vector(params.preprocess.crop_box.min_m) + " to " +
                                         format_vector(params.preprocess.crop_box.max_m) + " m");
   }
-  const auto too_few = [&](const std::string& where) {
-    return fail(Status::too_few_points, "only " + std::to_string(scene->size()) + " scene points left " + where +
-                                            " (need " + std::to_string(params.acceptance.min_scene_points) + ")");
-  };
-  if (scene->size() < static_cast<std::size_t>(params.acceptance.min_scene_points)) {
-    result.scene_points = static_cast<int>(scene->size());
-    return too_few("after preprocessing");
-  }
-
-  NormalCloud::Ptr normals = internal::estimate_normals(scene, params.features.normal_radius_m,
-                                                        params.features.viewpoint_m, false, params.num_threads);
-  internal::drop_invalid_normals(*scene, *normals);
   result.scene_points = static_cast<int>(scene->size());
-  result.timings_s.emplace_back("normals", watch.lap_s());
   if (scene->size() < static_cast<std::size_t>(params.acceptance.min_scene_points)) {
-    return too_few("with valid normals");
+    return fail(Status::too_few_points, "only " + std::to_string(scene->size()) +
+                                            " scene points left after preprocessing (need " +
+                                            std::to_string(params.acceptance.min_scene_points) + ")");
   }
-  const Descriptors descriptors = internal::compute_descriptors(scene, normals, params.features, params.num_threads);
-  result.timings_s.emplace_back("descriptors", watch.lap_s());
-
-  const std::vector<int> match = match_descriptors(descriptors, model_descriptors);
-  std::vector<std::pair<int, int>> correspondences;
-  correspondences.reserve(match.size());
-  for (std::size_t i = 0; i < match.size(); ++i) {
-    if (match[i] >= 0) correspondences.emplace_back(static_cast<int>(i), match[i]);
-  }
-  result.correspondences = static_cast<int>(correspondences.size());
-  result.timings_s.emplace_back("matching", watch.lap_s());
 
   // The upright prior and the noise-adapted thresholds (from the support plane, when one was found).
   const bool have_plane = trace.plane.allFinite();
   if (have_plane) result.support_plane = trace.plane.cast<double>();
   result.noise_sigma_m = trace.noise_sigma_m;
-  const double sigma = params.noise.enabled && std::isfinite(trace.noise_sigma_m) ? trace.noise_sigma_m : 0.0;
-  RansacParams ransac_params = params.ransac;
-  ransac_params.inlier_distance_m =
-      static_cast<float>(std::max<double>(params.ransac.inlier_distance_m, params.noise.inlier_k * sigma));
-  result.inlier_distance_m = ransac_params.inlier_distance_m;
-  const float icp_distance_m = static_cast<float>(
-      std::max<double>(params.icp.max_correspondence_distance_m, params.noise.icp_k * sigma));
-  const double max_rmse_m = std::max(params.acceptance.max_inlier_rmse_m, params.noise.rmse_k * sigma);
-  UprightPrior prior;
-  prior.enabled = params.upright.enabled;
-  prior.has_plane = params.upright.on_support_plane && have_plane;
-  prior.up = prior.has_plane ? Eigen::Vector3f(trace.plane.head<3>()) : params.ransac.up_axis.normalized();
-  prior.plane = trace.plane;
+  ctx.sigma_m = params.noise.enabled && std::isfinite(trace.noise_sigma_m) ? trace.noise_sigma_m : 0.0;
+  ctx.ransac = params.ransac;
+  ctx.ransac.inlier_distance_m =
+      static_cast<float>(std::max<double>(params.ransac.inlier_distance_m, params.noise.inlier_k * ctx.sigma_m));
+  result.inlier_distance_m = ctx.ransac.inlier_distance_m;
+  ctx.icp_distance_m = static_cast<float>(
+      std::max<double>(params.icp.max_correspondence_distance_m, params.noise.icp_k * ctx.sigma_m));
+  const double max_rmse_m = std::max(params.acceptance.max_inlier_rmse_m, params.noise.rmse_k * ctx.sigma_m);
+  ctx.prior.enabled = params.upright.enabled;
+  ctx.prior.has_plane = params.upright.on_support_plane && have_plane;
+  ctx.prior.up = ctx.prior.has_plane ? Eigen::Vector3f(trace.plane.head<3>()) : params.ransac.up_axis.normalized();
+  ctx.prior.plane = trace.plane;
 
-  const Ransac ransac(*scene, correspondences, *model, model_tree, ransac_params, prior);
-  const RansacOutcome outcome = ransac.run(params.num_threads);
-  result.ransac_iterations = outcome.iterations;
-  result.ransac_scored = static_cast<int>(std::min<long long>(outcome.scored, std::numeric_limits<int>::max()));
-  result.ransac_correspondence_inlier_ratio = outcome.correspondence_inlier_ratio;
-  result.timings_s.emplace_back("ransac", watch.lap_s());
-  if (outcome.best.inliers <= 0) {
-    return fail(Status::no_hypothesis, "no RANSAC sample passed the similarity and consistency checks in " +
-                                           std::to_string(outcome.iterations) + " iterations (" +
-                                           std::to_string(correspondences.size()) + " correspondences)");
-  }
-  Eigen::Matrix4d world_T_obj = Eigen::Matrix4d::Identity();
-  world_T_obj.topLeftCorner<3, 3>() = outcome.best.R.cast<double>();
-  world_T_obj.topRightCorner<3, 1>() = outcome.best.t.cast<double>();
-  world_T_obj = orthonormalised(world_T_obj);
+  std::string why;
+  const std::vector<PointCloud::Ptr> clusters = select_clusters(scene, ctx, why);
+  result.clusters = static_cast<int>(clusters.size());
+  result.timings_s.emplace_back("clustering", watch.lap_s());
+  if (clusters.empty()) return fail(Status::no_hypothesis, why);
 
-  // Refine and score the RANSAC pose and, under the upright prior, its turns about the object's z
-  // axis by multiples of yaw_start_step_rad (for a box with a near-square footprint the 90-degree turn
-  // fits almost as well as the truth). Keep the candidate with the largest two-way overlap: the
-  // explained sensor-facing model points plus the explained scene points, over both counts.
-  const int starts = prior.enabled ? params.upright.yaw_starts : 1;
+  // Register each candidate cluster; the best two-way overlap wins.
+  Timings stage_times;
+  PoseResult best;
   double best_overlap = -1.0;
-  PoseResult best = result;
-  double icp_s = 0.0, score_s = 0.0;
-  for (int k = 0; k < starts; ++k) {
+  bool any = false;
+  std::string no_hypothesis_reason;
+  for (const PointCloud::Ptr& cluster : clusters) {
     PoseResult candidate = result;
-    Eigen::Matrix4d T = world_T_obj;
-    if (k > 0) {
-      Eigen::Matrix4d turn = Eigen::Matrix4d::Identity();
-      turn.topLeftCorner<3, 3>() =
-          Eigen::AngleAxisd(k * params.upright.yaw_start_step_rad, Eigen::Vector3d::UnitZ()).toRotationMatrix();
-      T = T * turn;
+    register_cluster(cluster, ctx, stage_times, candidate);
+    if (candidate.status == Status::no_hypothesis) {
+      if (no_hypothesis_reason.empty()) no_hypothesis_reason = candidate.reason;
+      continue;
     }
-    if (params.icp.enabled) refine(trace, prior, icp_distance_m, T, candidate);
-    if (prior.enabled) {
-      prior.snap(T);
-      T = orthonormalised(T);
-    }
-    icp_s += watch.lap_s();
-    candidate.world_T_obj = T;
-    score(scene, T, ransac_params.inlier_distance_m, trace, candidate);
-    score_s += watch.lap_s();
     const double visible = candidate.fitness > 0.0 ? candidate.inliers / candidate.fitness : 0.0;
-    const double denominator = visible + static_cast<double>(scene->size());
-    const double overlap =
-        denominator > 0.0 ? (candidate.inliers + candidate.scene_inlier_ratio * scene->size()) / denominator : 0.0;
-    if (overlap > best_overlap) {
+    const double denominator = visible + static_cast<double>(candidate.cluster_points);
+    const double overlap = denominator > 0.0
+                               ? (candidate.inliers + candidate.scene_inlier_ratio * candidate.cluster_points) /
+                                     denominator
+                               : 0.0;
+    if (!any || overlap > best_overlap) {
       best_overlap = overlap;
       best = candidate;
+      any = true;
     }
   }
+  for (const auto& entry : stage_times) result.timings_s.push_back(entry);
+  if (!any) {
+    result.ransac_iterations = 0;
+    return fail(Status::no_hypothesis, no_hypothesis_reason.empty() ? "no hypothesis" : no_hypothesis_reason);
+  }
+  best.timings_s = result.timings_s;
   result = best;
-  if (params.icp.enabled) result.timings_s.emplace_back("icp", icp_s);
-  result.timings_s.emplace_back("scoring", score_s);
 
   const AcceptanceParams& acc = params.acceptance;
   if (result.fitness < acc.min_fitness || result.inliers < acc.min_inliers || result.inlier_rmse_m > max_rmse_m) {
@@ -666,28 +719,344 @@ PoseResult DepthPoseEstimator::Impl::estimate(const Cloud& scene_xyz_world) cons
     return fail(Status::low_score, s.str());
   }
   result.status = Status::found;
+  result.reason.clear();
   result.timings_s.emplace_back("total", total.lap_s());
   return result;
 }
 
-PointCloud::Ptr DepthPoseEstimator::Impl::fine_scene_near(const internal::PreprocessTrace& trace,
+std::vector<PointCloud::Ptr> DepthPoseEstimator::Impl::select_clusters(const PointCloud::Ptr& scene,
+                                                                       const Context& ctx, std::string& why) const {
+  const ClusterParams& cp = params.cluster;
+  const Eigen::Vector4f& plane = ctx.trace.plane;
+  if (!cp.enabled || !plane.allFinite()) return {scene};
+  const double sigma = ctx.sigma_m;
+  const float tolerance = static_cast<float>(std::max<double>(cp.tolerance_m, cp.tolerance_k * sigma));
+  const std::vector<pcl::Indices> found = internal::euclidean_clusters(scene, tolerance, cp.min_points);
+  const double max_spread = cp.max_spread_k * std::sqrt(model_footprint_m * model_footprint_m / 12.0 + sigma * sigma);
+  const double max_height = model_height_m + std::max(cp.height_margin_m, 3.0 * sigma);
+  // A basis of the plane for the horizontal spread.
+  const Eigen::Vector3f n = plane.head<3>();
+  const Eigen::Vector3f e1 = n.unitOrthogonal();
+  const Eigen::Vector3f e2 = n.cross(e1);
+  std::vector<PointCloud::Ptr> out;
+  std::ostringstream rejected;
+  rejected.precision(3);
+  for (const pcl::Indices& indices : found) {
+    Eigen::Vector2d mean = Eigen::Vector2d::Zero();
+    std::vector<float> height;
+    height.reserve(indices.size());
+    for (const auto i : indices) {
+      const Eigen::Vector3f p = (*scene)[static_cast<std::size_t>(i)].getVector3fMap();
+      mean += Eigen::Vector2d(e1.dot(p), e2.dot(p));
+      height.push_back(n.dot(p) + plane(3));
+    }
+    mean /= static_cast<double>(indices.size());
+    // The top: the 97th percentile of the heights (a few noise strays lie higher).
+    const auto top_it = height.begin() + static_cast<long>(0.97 * static_cast<double>(height.size() - 1));
+    std::nth_element(height.begin(), top_it, height.end());
+    const double top = *top_it;
+    Eigen::Matrix2d cov = Eigen::Matrix2d::Zero();
+    for (const auto i : indices) {
+      const Eigen::Vector3f p = (*scene)[static_cast<std::size_t>(i)].getVector3fMap();
+      const Eigen::Vector2d d = Eigen::Vector2d(e1.dot(p), e2.dot(p)) - mean;
+      cov += d * d.transpose();
+    }
+    cov /= static_cast<double>(indices.size());
+    const double spread = std::sqrt(std::max(0.0, Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d>(cov).eigenvalues()(1)));
+    if (spread > max_spread || top > max_height) {
+      rejected << " " << indices.size() << " points with spread " << spread * 1000.0 << " mm and top "
+               << top * 1000.0 << " mm;";
+      continue;
+    }
+    if (static_cast<int>(out.size()) < cp.max_clusters) {
+      PointCloud::Ptr cluster(new PointCloud);
+      pcl::copyPointCloud(*scene, indices, *cluster);
+      out.push_back(cluster);
+    }
+  }
+  if (out.empty()) {
+    std::ostringstream s;
+    s.precision(3);
+    s << "no cluster of plausible size for the model: " << found.size() << " cluster(s) of >= " << cp.min_points
+      << " points (tolerance " << tolerance * 1000.0 << " mm) in " << scene->size()
+      << " scene points; the model allows a horizontal spread <= " << max_spread * 1000.0 << " mm and a top <= "
+      << max_height * 1000.0 << " mm above the plane;" << rejected.str();
+    why = s.str();
+  }
+  return out;
+}
+
+bool DepthPoseEstimator::Impl::ransac_hypothesis(const PointCloud& cluster, const Context& ctx, Timings& timings,
+                                                 PoseResult& result, Eigen::Matrix4d& world_T_obj) const {
+  Stopwatch watch;
+  PointCloud::Ptr points(new PointCloud(cluster));
+  NormalCloud::Ptr normals = internal::estimate_normals(points, params.features.normal_radius_m,
+                                                        params.features.viewpoint_m, false, params.num_threads);
+  internal::drop_invalid_normals(*points, *normals);
+  add_time(timings, "normals", watch.lap_s());
+  if (points->size() < 3) {
+    result.reason = "fewer than 3 cluster points with valid normals";
+    return false;
+  }
+  const pcl::IndicesPtr keypoints =
+      params.features.keypoint_leaf_m > 0.0f ? internal::grid_keypoints(*points, params.features.keypoint_leaf_m)
+                                             : pcl::IndicesPtr();
+  const Descriptors descriptors =
+      internal::compute_descriptors(points, normals, params.features, params.num_threads, keypoints);
+  add_time(timings, "descriptors", watch.lap_s());
+  const std::vector<Match> matches =
+      match_descriptors(descriptors, model_descriptors, params.features.max_correspondences);
+  std::vector<std::pair<int, int>> correspondences;
+  correspondences.reserve(matches.size());
+  for (const Match& m : matches) {
+    const int scene_index = keypoints ? static_cast<int>((*keypoints)[static_cast<std::size_t>(m.scene)]) : m.scene;
+    correspondences.emplace_back(scene_index, m.model);
+  }
+  result.correspondences = static_cast<int>(correspondences.size());
+  add_time(timings, "matching", watch.lap_s());
+
+  const Ransac ransac(*points, correspondences, *model, model_tree, ctx.ransac, ctx.prior);
+  const RansacOutcome outcome = ransac.run(params.num_threads);
+  result.ransac_iterations = outcome.iterations;
+  result.ransac_scored = static_cast<int>(std::min<long long>(outcome.scored, std::numeric_limits<int>::max()));
+  result.ransac_correspondence_inlier_ratio = outcome.correspondence_inlier_ratio;
+  add_time(timings, "ransac", watch.lap_s());
+  if (outcome.best.inliers <= 0) {
+    result.reason = "no RANSAC sample passed the similarity and consistency checks in " +
+                    std::to_string(outcome.iterations) + " iterations (" + std::to_string(correspondences.size()) +
+                    " correspondences)";
+    return false;
+  }
+  world_T_obj.setIdentity();
+  world_T_obj.topLeftCorner<3, 3>() = outcome.best.R.cast<double>();
+  world_T_obj.topRightCorner<3, 1>() = outcome.best.t.cast<double>();
+  world_T_obj = orthonormalised(world_T_obj);
+  return true;
+}
+
+Eigen::Matrix4d DepthPoseEstimator::Impl::yaw_search_pose(double yaw_rad, const Eigen::Vector3f& centroid,
+                                                          const Context& ctx) const {
+  const Eigen::Matrix3f R = Eigen::Quaternionf::FromTwoVectors(Eigen::Vector3f::UnitZ(), ctx.prior.up).toRotationMatrix() *
+                            Eigen::AngleAxisf(static_cast<float>(yaw_rad), Eigen::Vector3f::UnitZ()).toRotationMatrix();
+  Eigen::Vector3f t = centroid;
+  if (ctx.prior.has_plane) t -= (ctx.prior.plane.head<3>().dot(t) + ctx.prior.plane(3)) * ctx.prior.plane.head<3>();
+  Eigen::Vector3f sum = Eigen::Vector3f::Zero();
+  int count = 0;
+  for (std::size_t i = 0; i < model->size(); ++i) {
+    const Eigen::Vector3f p = R * (*model)[i].getVector3fMap() + t;
+    if (!model_point_visible(p, R * (*model_normals)[i].getNormalVector3fMap(), ctx.trace)) continue;
+    sum += p;
+    ++count;
+  }
+  if (count > 0) {
+    Eigen::Vector3f shift = centroid - sum / static_cast<float>(count);
+    shift -= shift.dot(ctx.prior.up) * ctx.prior.up;  // along the plane only
+    t += shift;
+  }
+  Eigen::Matrix4d T = Eigen::Matrix4d::Identity();
+  T.topLeftCorner<3, 3>() = R.cast<double>();
+  T.topRightCorner<3, 1>() = t.cast<double>();
+  return T;
+}
+
+double DepthPoseEstimator::Impl::quick_overlap(const PointCloud& cluster,
+                                               const pcl::KdTreeFLANN<pcl::PointXYZ>& cluster_tree,
+                                               const Eigen::Matrix4d& world_T_obj, const Context& ctx) const {
+  const float inlier_sq = ctx.ransac.inlier_distance_m * ctx.ransac.inlier_distance_m;
+  const Eigen::Matrix3f R = world_T_obj.topLeftCorner<3, 3>().cast<float>();
+  const Eigen::Vector3f t = world_T_obj.topRightCorner<3, 1>().cast<float>();
+  const Eigen::Matrix3f Rt = R.transpose();
+  const Eigen::Vector3f t_obj = -(Rt * t);
+  pcl::Indices index(1);
+  std::vector<float> sq_dist(1);
+  pcl::PointXYZ q;
+  // A truncated quadratic: each point costs min(d^2, inlier^2) / inlier^2 (0 on the surface, 1 beyond
+  // the inlier distance), so unlike an inlier count it still ranks poses when noise puts every point
+  // within the (noise-adapted) inlier distance.
+  auto cost = [inlier_sq](int found, float d_sq) { return found > 0 ? std::min(d_sq, inlier_sq) / inlier_sq : 1.0f; };
+  double total = 0.0;
+  for (const auto& p : cluster) {
+    q.getVector3fMap() = Rt * p.getVector3fMap() + t_obj;
+    total += cost(model_tree.nearestKSearch(q, 1, index, sq_dist), sq_dist[0]);
+  }
+  int visible = 0;
+  for (std::size_t i = 0; i < model->size(); ++i) {
+    const Eigen::Vector3f p = R * (*model)[i].getVector3fMap() + t;
+    if (!model_point_visible(p, R * (*model_normals)[i].getNormalVector3fMap(), ctx.trace)) continue;
+    ++visible;
+    q.getVector3fMap() = p;
+    total += cost(cluster_tree.nearestKSearch(q, 1, index, sq_dist), sq_dist[0]);
+  }
+  const double denominator = static_cast<double>(visible) + static_cast<double>(cluster.size());
+  return denominator > 0.0 ? 1.0 - total / denominator : 0.0;
+}
+
+void DepthPoseEstimator::Impl::register_cluster(const PointCloud::Ptr& cluster_in, const Context& ctx,
+                                                Timings& timings, PoseResult& result) const {
+  const UprightParams& up = params.upright;
+  // Under noise the voxels of a surface fill a shell a few sigma thick: register on a cloud thinned to
+  // the noise (the scoring and the ICP use the finer scene anyway).
+  const float leaf_m = static_cast<float>(std::max<double>(params.model_leaf_m, params.noise.leaf_k * ctx.sigma_m));
+  PointCloud::Ptr cluster = leaf_m > 1.01f * params.model_leaf_m ? internal::voxel_grid(cluster_in, leaf_m) : cluster_in;
+  result.cluster_points = static_cast<int>(cluster->size());
+  std::vector<Candidate> candidates;
+  Eigen::Matrix4d ransac_T;
+  const bool search = ctx.prior.enabled && up.yaw_search_starts > 0;
+  if ((up.ransac_enabled || !search) && ransac_hypothesis(*cluster, ctx, timings, result, ransac_T)) {
+    // The RANSAC pose and, under the prior, its turns about the object's z axis (for a box with a
+    // near-square footprint the 90-degree turn fits almost as well as the truth).
+    const int turns = ctx.prior.enabled ? up.yaw_starts : 1;
+    for (int k = 0; k < turns; ++k) {
+      Candidate c;
+      c.world_T_obj = ransac_T;
+      if (k > 0) {
+        Eigen::Matrix4d turn = Eigen::Matrix4d::Identity();
+        turn.topLeftCorner<3, 3>() =
+            Eigen::AngleAxisd(k * up.yaw_start_step_rad, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+        c.world_T_obj = ransac_T * turn;
+      }
+      c.source = "ransac";
+      candidates.push_back(c);
+    }
+  }
+  Stopwatch watch;
+  if (search) {
+    Eigen::Vector3f centroid = Eigen::Vector3f::Zero();
+    for (const auto& p : *cluster) centroid += p.getVector3fMap();
+    centroid /= static_cast<float>(cluster->size());
+    for (int k = 0; k < up.yaw_search_starts; ++k) {
+      Candidate c;
+      c.world_T_obj = yaw_search_pose(k * up.yaw_search_period_rad / up.yaw_search_starts, centroid, ctx);
+      c.source = "yaw_search";
+      candidates.push_back(c);
+    }
+  }
+  if (candidates.empty()) {
+    result.status = Status::no_hypothesis;
+    if (result.reason.empty()) result.reason = "no hypothesis";
+    return;
+  }
+  result.reason.clear();
+
+  // At most coarse_max_points cluster points (an even stride) for the coarse ICP and the ranking.
+  PointCloud::Ptr sparse = cluster;
+  if (up.coarse_max_points > 0 && cluster->size() > static_cast<std::size_t>(up.coarse_max_points)) {
+    sparse.reset(new PointCloud);
+    const double stride = static_cast<double>(cluster->size()) / up.coarse_max_points;
+    for (int i = 0; i < up.coarse_max_points; ++i) sparse->push_back((*cluster)[static_cast<std::size_t>(i * stride)]);
+  }
+  pcl::KdTreeFLANN<pcl::PointXYZ> cluster_tree;
+  cluster_tree.setInputCloud(sparse);
+  // Coarse ICP on the registration clouds and a cheap ranking (only when there is a choice to make).
+  const bool rank = static_cast<int>(candidates.size()) > up.refine_candidates;
+  if (rank) {
+    IcpParams coarse = params.icp;
+    coarse.max_iterations = up.coarse_iterations;
+    for (Candidate& c : candidates) {
+      if (ctx.prior.enabled && up.coarse_iterations > 0) {
+        const Eigen::Matrix4f obj_T_world = c.world_T_obj.inverse().cast<float>();
+        PointCloud source;
+        source.resize(sparse->size());
+        for (std::size_t i = 0; i < sparse->size(); ++i) {
+          source[i].getVector3fMap() = obj_T_world.topLeftCorner<3, 3>() * (*sparse)[i].getVector3fMap() +
+                                       obj_T_world.topRightCorner<3, 1>();
+        }
+        Eigen::Matrix4d correction;
+        if (upright_icp(source, *model_fine, *model_fine_tree, coarse, ctx.icp_distance_m, !ctx.prior.has_plane,
+                        correction)) {
+          c.world_T_obj = orthonormalised(c.world_T_obj * orthonormalised(correction).inverse());
+          ctx.prior.snap(c.world_T_obj);
+          c.world_T_obj = orthonormalised(c.world_T_obj);
+        }
+      }
+      c.overlap = quick_overlap(*sparse, cluster_tree, c.world_T_obj, ctx);
+    }
+    std::stable_sort(candidates.begin(), candidates.end(),
+                     [](const Candidate& a, const Candidate& b) { return a.overlap > b.overlap; });
+    // Keep the best refine_candidates that differ in yaw (modulo the search period) or position.
+    std::vector<Candidate> kept;
+    const double period = up.yaw_search_period_rad;
+    const double min_yaw = up.yaw_search_starts > 0 ? 0.5 * period / up.yaw_search_starts : 0.0;
+    const double min_shift = params.model_leaf_m;
+    for (const Candidate& c : candidates) {
+      bool duplicate = false;
+      for (const Candidate& k : kept) {
+        const double dyaw = std::abs(relative_yaw(k.world_T_obj, c.world_T_obj, period));
+        const double shift = (k.world_T_obj.topRightCorner<3, 1>() - c.world_T_obj.topRightCorner<3, 1>()).norm();
+        duplicate = duplicate || (dyaw < min_yaw && shift < min_shift);
+      }
+      if (!duplicate) kept.push_back(c);
+      if (static_cast<int>(kept.size()) >= up.refine_candidates) break;
+    }
+    candidates = kept;
+  }
+  add_time(timings, "hypotheses", watch.lap_s());
+
+  // Full refinement and scoring of the kept candidates; the largest two-way overlap (explained
+  // sensor-facing model points on the fine scene plus explained cluster points) wins.
+  const float fine_margin_m = static_cast<float>(
+      std::max<double>(ctx.icp_distance_m, fitness_distance_m(ctx.ransac.inlier_distance_m)) + model_footprint_m / 2);
+  const PointCloud::Ptr fine_world = fine_scene_around(ctx.trace, *cluster_in, fine_margin_m);
+  double best_overlap = -1.0;
+  PoseResult best = result;
+  for (const Candidate& c : candidates) {
+    PoseResult candidate = result;
+    Eigen::Matrix4d T = c.world_T_obj;
+    if (params.icp.enabled) refine(*fine_world, ctx.prior, ctx.icp_distance_m, T, candidate);
+    if (ctx.prior.enabled) {
+      ctx.prior.snap(T);
+      T = orthonormalised(T);
+    }
+    add_time(timings, "icp", watch.lap_s());
+    candidate.world_T_obj = T;
+    candidate.hypothesis = c.source;
+    score(cluster, *fine_world, T, ctx.ransac.inlier_distance_m, ctx.trace, candidate);
+    add_time(timings, "scoring", watch.lap_s());
+    const double visible = candidate.fitness > 0.0 ? candidate.inliers / candidate.fitness : 0.0;
+    const double denominator = visible + static_cast<double>(cluster->size());
+    const double overlap =
+        denominator > 0.0 ? (candidate.inliers + candidate.scene_inlier_ratio * cluster->size()) / denominator : 0.0;
+    if (overlap > best_overlap) {
+      best_overlap = overlap;
+      best = candidate;
+    }
+  }
+  best.status = Status::low_score;  // provisional: acceptance decides
+  result = best;
+}
+
+PointCloud::Ptr DepthPoseEstimator::Impl::fine_scene_around(const internal::PreprocessTrace& trace,
+                                                            const PointCloud& cluster, float margin_m) const {
+  Eigen::Vector4f lo, hi;
+  pcl::getMinMax3D(cluster, lo, hi);
+  const Eigen::Vector3f box_lo = lo.head<3>() - Eigen::Vector3f::Constant(margin_m);
+  const Eigen::Vector3f box_hi = hi.head<3>() + Eigen::Vector3f::Constant(margin_m);
+  const bool have_plane = trace.plane.allFinite();
+  const float plane_d = static_cast<float>(trace.plane_band_m);
+  PointCloud::Ptr near(new PointCloud);
+  for (const auto& p : *trace.before_voxel_grid) {
+    const Eigen::Vector3f v = p.getVector3fMap();
+    if ((v.array() < box_lo.array()).any() || (v.array() > box_hi.array()).any()) continue;
+    if (have_plane) {
+      const float d = trace.plane.head<3>().dot(v) + trace.plane(3);
+      if (std::abs(d) <= plane_d || (params.preprocess.plane_removal.remove_below && d < plane_d)) continue;
+    }
+    near->push_back(p);
+  }
+  const float leaf_m = fine_leaf_m(trace);
+  return leaf_m > 0.0f ? internal::voxel_grid(near, leaf_m) : near;
+}
+
+PointCloud::Ptr DepthPoseEstimator::Impl::fine_scene_near(const PointCloud& fine_world,
                                                           const Eigen::Matrix4d& world_T_obj, float margin_m) const {
-  // The last full-resolution cloud within margin_m of the model's box at world_T_obj, minus the
-  // support-plane band, in the object frame.
   const Eigen::Matrix4f obj_T_world = world_T_obj.inverse().cast<float>();
   Eigen::Vector4f lo, hi;
   pcl::getMinMax3D(*model, lo, hi);
   const Eigen::Vector3f margin = Eigen::Vector3f::Constant(margin_m);
   const Eigen::Vector3f box_lo = lo.head<3>() - margin;
   const Eigen::Vector3f box_hi = hi.head<3>() + margin;
-  const bool have_plane = trace.plane.allFinite();
-  const float plane_d = static_cast<float>(trace.plane_band_m);
   PointCloud::Ptr near(new PointCloud);
-  for (const auto& p : *trace.before_voxel_grid) {
-    if (have_plane) {
-      const float d = trace.plane.head<3>().dot(p.getVector3fMap()) + trace.plane(3);
-      if (std::abs(d) <= plane_d || (params.preprocess.plane_removal.remove_below && d < plane_d)) continue;
-    }
+  for (const auto& p : fine_world) {
     pcl::PointXYZ q;
     q.getVector3fMap() = obj_T_world.topLeftCorner<3, 3>() * p.getVector3fMap() + obj_T_world.topRightCorner<3, 1>();
     if ((q.getVector3fMap().array() >= box_lo.array()).all() && (q.getVector3fMap().array() <= box_hi.array()).all()) {
@@ -697,12 +1066,10 @@ PointCloud::Ptr DepthPoseEstimator::Impl::fine_scene_near(const internal::Prepro
   return near;
 }
 
-void DepthPoseEstimator::Impl::refine(const internal::PreprocessTrace& trace, const UprightPrior& prior,
-                                      float max_distance_m, Eigen::Matrix4d& world_T_obj, PoseResult& result) const {
+void DepthPoseEstimator::Impl::refine(const PointCloud& fine_world, const UprightPrior& prior, float max_distance_m,
+                                      Eigen::Matrix4d& world_T_obj, PoseResult& result) const {
   const IcpParams& ip = params.icp;
-  const PointCloud::Ptr near = fine_scene_near(trace, world_T_obj, max_distance_m);
-  const float leaf_m = fine_leaf_m(trace);
-  PointCloud::Ptr source = leaf_m > 0.0f ? internal::voxel_grid(near, leaf_m) : near;
+  const PointCloud::Ptr source = fine_scene_near(fine_world, world_T_obj, max_distance_m);
   if (source->size() < 3) return;
   Eigen::Matrix4d correction;  // obj'_T_obj
   if (prior.enabled) {
@@ -731,9 +1098,9 @@ void DepthPoseEstimator::Impl::refine(const internal::PreprocessTrace& trace, co
   world_T_obj = orthonormalised(world_T_obj * orthonormalised(correction).inverse());
 }
 
-void DepthPoseEstimator::Impl::score(const PointCloud::ConstPtr& scene, const Eigen::Matrix4d& world_T_obj,
-                                     float inlier, const internal::PreprocessTrace& trace,
-                                     PoseResult& result) const {
+void DepthPoseEstimator::Impl::score(const PointCloud::ConstPtr& scene, const PointCloud& fine_world,
+                                     const Eigen::Matrix4d& world_T_obj, float inlier,
+                                     const internal::PreprocessTrace& trace, PoseResult& result) const {
   const float inlier_sq = inlier * inlier;
   const Eigen::Matrix3f R = world_T_obj.topLeftCorner<3, 3>().cast<float>();
   const Eigen::Vector3f t = world_T_obj.topRightCorner<3, 1>().cast<float>();
@@ -742,12 +1109,9 @@ void DepthPoseEstimator::Impl::score(const PointCloud::ConstPtr& scene, const Ei
   const float band = static_cast<float>(trace.plane_band_m);
   // Fitness on the finer scene (the voxel centroids of the registration cloud lie up to ~0.7 voxel
   // apart, which would hide shape differences such as a cylinder's against a box's).
-  const double fitness_m = std::max(params.acceptance.fitness_distance_m, static_cast<double>(inlier) *
-                                        params.acceptance.fitness_distance_m / params.ransac.inlier_distance_m);
+  const double fitness_m = fitness_distance_m(inlier);
   const float fitness_sq = static_cast<float>(fitness_m * fitness_m);
-  PointCloud::Ptr fine = fine_scene_near(trace, world_T_obj, static_cast<float>(fitness_m));
-  const float leaf_m = fine_leaf_m(trace);
-  if (leaf_m > 0.0f) fine = internal::voxel_grid(fine, leaf_m);
+  const PointCloud::Ptr fine = fine_scene_near(fine_world, world_T_obj, static_cast<float>(fitness_m));
   pcl::KdTreeFLANN<pcl::PointXYZ> scene_tree;
   if (!fine->empty()) scene_tree.setInputCloud(fine);
   pcl::Indices index(1);

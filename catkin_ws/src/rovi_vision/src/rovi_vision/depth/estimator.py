@@ -50,6 +50,9 @@ class PoseEstimate:
     inlier_distance_m: float = math.nan
     candidate_world_T_obj: np.ndarray = dataclasses.field(default_factory=lambda: _NAN_POSE.copy())
     frame_id: str = "world"
+    clusters: int = 0
+    cluster_points: int = 0
+    hypothesis: str = ""
 
 
 def as_cloud(cloud_xyz, what: str = "cloud") -> np.ndarray:
@@ -91,8 +94,14 @@ class PoseEstimator:
         if model_name not in self._prepared:
             cloud = _models.load_model_cloud(self.model_source, model_name)
             start = time.perf_counter()
+            core_params = self.params.to_core()
+            # The yaw search covers one symmetry period; a continuous symmetry needs one start only.
+            order = self.symmetry_order(model_name)
+            core_params.upright.yaw_search_period_rad = 2.0 * math.pi / max(1, order)
+            if order == 0:
+                core_params.upright.yaw_search_starts = min(1, core_params.upright.yaw_search_starts)
             self._prepared[model_name] = _core.DepthPoseEstimator(as_cloud(cloud, f"model {model_name!r}"),
-                                                                 self._core_params)
+                                                                 core_params)
             self.preparation_time_s[model_name] = time.perf_counter() - start
         return self._prepared[model_name]
 
@@ -136,6 +145,9 @@ class PoseEstimator:
             noise_sigma_m=float(result.noise_sigma_m),
             inlier_distance_m=float(result.inlier_distance_m),
             candidate_world_T_obj=pose if (has_pose and not found) else _NAN_POSE.copy(),
+            clusters=int(result.clusters),
+            cluster_points=int(result.cluster_points),
+            hypothesis=str(result.hypothesis),
         )
 
 

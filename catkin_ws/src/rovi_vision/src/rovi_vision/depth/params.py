@@ -125,12 +125,18 @@ class PreprocessParams:
 @dataclasses.dataclass
 class FeatureParams:
     """Normals (scene: toward viewpoint_xyz_m, the sensor origin in the world; model: outward) and
-    descriptors: FPFH (33 bins) or spin images (153 bins, image width 8, as in the report)."""
+    descriptors: FPFH (33 bins) or spin images (153 bins, image width 8, as in the report). Scene
+    descriptors are computed at keypoints only, one per cube of keypoint_leaf_voxels (0: at every
+    point), over the whole cluster as the search surface; at most max_correspondences of them (the
+    smallest descriptor distances; 0: all) enter RANSAC. Both bound the work when noise multiplies the
+    points that survive preprocessing."""
 
     descriptor: str = "fpfh"
     normal_radius_voxels: float = 2.5
     feature_radius_voxels: float = 5.0
     viewpoint_xyz_m: Tuple[float, float, float] = (0.4, 1.96, 1.28)
+    keypoint_leaf_voxels: float = 3.0
+    max_correspondences: int = 100
 
     def validate(self) -> None:
         _require(self.descriptor in DESCRIPTORS,
@@ -141,6 +147,10 @@ class FeatureParams:
                  "features: feature_radius_voxels must be > 0")
         _require(len(self.viewpoint_xyz_m) == 3 and _finite(*self.viewpoint_xyz_m),
                  f"features: viewpoint_xyz_m must be 3 finite values, got {self.viewpoint_xyz_m}")
+        _require(_finite(self.keypoint_leaf_voxels) and self.keypoint_leaf_voxels >= 0,
+                 f"features: keypoint_leaf_voxels must be >= 0 (0: every point), got {self.keypoint_leaf_voxels}")
+        _require(isinstance(self.max_correspondences, int) and self.max_correspondences >= 0,
+                 f"features: max_correspondences must be an integer >= 0 (0: all), got {self.max_correspondences!r}")
 
 
 @dataclasses.dataclass
@@ -149,9 +159,11 @@ class RansacParams:
     model triangles within edge_ratio_range, Kabsch, the sample consistent with its own transform,
     the object's z axis within max_tilt_rad of up_axis (the report's upright-object assumption;
     >= pi disables it), inliers by kd-tree within inlier_voxels; stops at the confidence or after
-    max_iterations. Seeded: the same seed and num_threads give the same result."""
+    max_iterations. Seeded: the same seed and num_threads give the same result. Under the upright
+    prior RANSAC is one of two hypothesis sources (UprightParams: the yaw search), so its budget is
+    small; without the prior (or with the search off) raise max_iterations (e.g. 30000)."""
 
-    max_iterations: int = 30_000
+    max_iterations: int = 2000
     confidence: float = 0.999
     inlier_voxels: float = 1.0
     edge_ratio_range: Tuple[float, float] = (0.7, 1.3)
@@ -210,17 +222,68 @@ class UprightParams:
     then solves only x, y and the yaw (plus z without a plane). ICP starts from the RANSAC pose and
     from its turns about the object's z axis by k * yaw_start_step_rad (k < yaw_starts): for the
     milk's near-square footprint the 90-degree turn fits almost as well as the truth, so the refined
-    candidate with the largest two-way overlap (explained model and scene points) is kept."""
+    candidate with the largest two-way overlap (explained model and scene points) is kept.
+
+    The prior reduces the pose to x, y and the yaw, so besides RANSAC each cluster also gets a yaw
+    search: yaw_search_starts yaws evenly over the model's symmetry period (360 deg / symmetry order),
+    each placed so that the centroid of the model points that would face the sensor lies on the
+    cluster's centroid. This finds the face-on views (one flat face and the roof visible) where
+    descriptors of the flat face are uninformative and no RANSAC sample is consistent. Every candidate
+    gets coarse_iterations of x/y/yaw ICP on the registration cloud (at most coarse_max_points of its
+    points, an even stride; 0: all) and a cheap two-way overlap; the
+    refine_candidates best distinct ones get the full ICP and score. yaw_search_starts 0 disables the
+    search; ransac_enabled false leaves the search alone (no descriptors)."""
 
     enabled: bool = True
     on_support_plane: bool = True
     yaw_starts: int = 2
     yaw_start_step_rad: float = math.pi / 2
+    yaw_search_starts: int = 12
+    coarse_iterations: int = 4
+    coarse_max_points: int = 300
+    refine_candidates: int = 2
+    ransac_enabled: bool = True
 
     def validate(self) -> None:
         _require(isinstance(self.yaw_starts, int) and self.yaw_starts >= 1,
                  f"upright: yaw_starts must be an integer >= 1, got {self.yaw_starts!r}")
         _require(_finite(self.yaw_start_step_rad), "upright: yaw_start_step_rad must be finite")
+        for name in ("yaw_search_starts", "coarse_iterations", "coarse_max_points"):
+            value = getattr(self, name)
+            _require(isinstance(value, int) and value >= 0, f"upright: {name} must be an integer >= 0, got {value!r}")
+        _require(isinstance(self.refine_candidates, int) and self.refine_candidates >= 1,
+                 f"upright: refine_candidates must be an integer >= 1, got {self.refine_candidates!r}")
+
+
+@dataclasses.dataclass
+class ClusterParams:
+    """Euclidean clustering of the preprocessed (above-plane) scene, so that features and registration
+    see only object-sized regions. Points within max(tolerance_voxels * voxel, tolerance_k * sigma) of
+    each other join a cluster (sigma: the plane's noise estimate). A cluster of at least min_points
+    points is registered when its size is plausible for the model: the standard deviation of its
+    points along their main horizontal axis at most max_spread_k * sqrt(d^2 / 12 + sigma^2) (d: the
+    model's footprint diameter; d / sqrt(12) is the spread of a segment of length d) and its top at
+    most the model height + max(height_margin_m, 3 sigma) above the plane. This rejects the noise
+    slabs and strays of empty scenes. The max_clusters largest plausible clusters are registered and
+    the best scoring one wins. Without a support plane the whole scene is one cluster."""
+
+    enabled: bool = True
+    tolerance_voxels: float = 2.0
+    tolerance_k: float = 1.0
+    min_points: int = 30
+    max_clusters: int = 3
+    max_spread_k: float = 1.6
+    height_margin_m: float = 0.03
+
+    def validate(self) -> None:
+        _require(_finite(self.tolerance_voxels) and self.tolerance_voxels > 0,
+                 f"cluster: tolerance_voxels must be > 0, got {self.tolerance_voxels}")
+        _require(_finite(self.tolerance_k) and self.tolerance_k >= 0, f"cluster: tolerance_k must be >= 0")
+        for name in ("min_points", "max_clusters"):
+            value = getattr(self, name)
+            _require(isinstance(value, int) and value >= 1, f"cluster: {name} must be an integer >= 1, got {value!r}")
+        _require(_finite(self.max_spread_k) and self.max_spread_k > 0, "cluster: max_spread_k must be > 0")
+        _require(_finite(self.height_margin_m) and self.height_margin_m >= 0, "cluster: height_margin_m must be >= 0")
 
 
 @dataclasses.dataclass
@@ -229,15 +292,18 @@ class NoiseAdaptationParams:
     distance of RANSAC and scoring becomes max(inlier_voxels * voxel, inlier_k * sigma), the
     acceptance RMSE limit max(max_rmse_voxels * voxel, rmse_k * sigma) and the ICP correspondence
     distance max(max_correspondence_voxels * voxel, icp_k * sigma). A clean cloud (sigma ~ 0) keeps
-    the voxel-based values."""
+    the voxel-based values. Each cluster is registered (descriptors, RANSAC, ranking of the
+    hypotheses) on a voxel grid of max(voxel, leaf_k * sigma): under noise the voxels of a surface
+    fill a shell a few sigma thick, which multiplies the points without adding information."""
 
     enabled: bool = True
+    leaf_k: float = 2.0
     inlier_k: float = 2.0
     rmse_k: float = 1.5
     icp_k: float = 3.0
 
     def validate(self) -> None:
-        for name in ("inlier_k", "rmse_k", "icp_k"):
+        for name in ("leaf_k", "inlier_k", "rmse_k", "icp_k"):
             value = getattr(self, name)
             _require(_finite(value) and value >= 0, f"noise: {name} must be >= 0, got {value}")
 
@@ -280,6 +346,7 @@ class DepthPoseParams:
     ransac: RansacParams = dataclasses.field(default_factory=RansacParams)
     icp: IcpParams = dataclasses.field(default_factory=IcpParams)
     upright: UprightParams = dataclasses.field(default_factory=UprightParams)
+    cluster: ClusterParams = dataclasses.field(default_factory=ClusterParams)
     noise: NoiseAdaptationParams = dataclasses.field(default_factory=NoiseAdaptationParams)
     acceptance: AcceptanceParams = dataclasses.field(default_factory=AcceptanceParams)
     symmetry_order: Optional[int] = None
@@ -289,7 +356,8 @@ class DepthPoseParams:
         _require(1 <= self.num_threads <= 256, f"num_threads must be in [1, 256], got {self.num_threads}")
         _require(self.symmetry_order is None or self.symmetry_order >= 0,
                  f"symmetry_order must be None or >= 0 (0: continuous), got {self.symmetry_order}")
-        for part in (self.preprocess, self.features, self.ransac, self.icp, self.upright, self.noise, self.acceptance):
+        for part in (self.preprocess, self.features, self.ransac, self.icp, self.upright, self.cluster, self.noise,
+                     self.acceptance):
             part.validate()
 
     def to_core(self) -> "_core.EstimatorParams":
@@ -325,6 +393,8 @@ class DepthPoseParams:
         core.features.normal_radius_m = f.normal_radius_voxels * v
         core.features.feature_radius_m = f.feature_radius_voxels * v
         core.features.viewpoint_m = list(f.viewpoint_xyz_m)
+        core.features.keypoint_leaf_m = f.keypoint_leaf_voxels * v
+        core.features.max_correspondences = f.max_correspondences
         r = self.ransac
         core.ransac.max_iterations = r.max_iterations
         core.ransac.confidence = r.confidence
@@ -347,7 +417,21 @@ class DepthPoseParams:
         core.upright.on_support_plane = self.upright.on_support_plane
         core.upright.yaw_starts = self.upright.yaw_starts
         core.upright.yaw_start_step_rad = self.upright.yaw_start_step_rad
+        core.upright.yaw_search_starts = self.upright.yaw_search_starts
+        core.upright.coarse_iterations = self.upright.coarse_iterations
+        core.upright.coarse_max_points = self.upright.coarse_max_points
+        core.upright.refine_candidates = self.upright.refine_candidates
+        core.upright.ransac_enabled = self.upright.ransac_enabled
+        c = self.cluster
+        core.cluster.enabled = c.enabled
+        core.cluster.tolerance_m = c.tolerance_voxels * v
+        core.cluster.tolerance_k = c.tolerance_k
+        core.cluster.min_points = c.min_points
+        core.cluster.max_clusters = c.max_clusters
+        core.cluster.max_spread_k = c.max_spread_k
+        core.cluster.height_margin_m = c.height_margin_m
         core.noise.enabled = self.noise.enabled
+        core.noise.leaf_k = self.noise.leaf_k
         core.noise.inlier_k = self.noise.inlier_k
         core.noise.rmse_k = self.noise.rmse_k
         core.noise.icp_k = self.noise.icp_k

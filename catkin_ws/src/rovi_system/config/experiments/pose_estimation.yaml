@@ -37,8 +37,10 @@ linemod:
   iterations: 20
   params:
     template_folder: ~/.cache/rovi_vision/templates/milk_online
-    t_pyramid: [8, 4, 2, 1]   # the report's pyramid
-    grid: {}                  # rovi_vision.rgb.GridParams overrides (default: the original's online grid)
+    t_pyramid: [4, 2]         # rovi_vision.rgb's default; the report's [8, 4, 2, 1] loses 10 % of the templates
+    full_circle: true         # yaw 0:pi/8:15pi/8: the milk's print is not 180-degree symmetric
+    grid: {}                  # rovi_vision.rgb.GridParams overrides (x, y: the original's online grid)
+    detector: {top_k: 5, num_threads: 1}   # rovi_vision.rgb.DetectorParams overrides (measured faster, as accurate)
   reference:                # the original (spec §6.4, m4_data X)
     sigmas: [0, 30, 60, 90, 120, 150, 180]
     binary_pct: [54.0, 63.95, 72.6, 66.55, 52.7, 32.3, 17.75]

@@ -330,10 +330,15 @@ class LinemodMethod:
         self.rgb = rgb
         p = dict(params)
         folder = Path(os.path.expanduser(p.pop("template_folder", "~/.cache/rovi_vision/templates/milk_online")))
-        pyramid = tuple(p.pop("t_pyramid", (8, 4, 2, 1)))
-        grid = rgb.GridParams(**p.pop("grid", {}))
+        pyramid = tuple(p.pop("t_pyramid", (4, 2)))
+        # The milk's print is not 180-degree symmetric: the templates must cover the full circle of yaws.
+        full_circle = bool(p.pop("full_circle", True))
+        grid_overrides = dict(p.pop("grid", {}))
+        grid = rgb.GridParams.full_circle(**grid_overrides) if full_circle else rgb.GridParams(**grid_overrides)
+        detector_params = load_config(rgb.DetectorParams, dict(p.pop("detector", {})), "linemod.params.detector")
         if p:
-            raise ConfigError(f"linemod.params: unknown key(s) {sorted(p)}; valid: template_folder, t_pyramid, grid")
+            raise ConfigError(f"linemod.params: unknown key(s) {sorted(p)}; valid: template_folder, t_pyramid, "
+                              f"full_circle, grid, detector")
         obj = rgb.object_model(config.model_name)
         camera = rgb.top_camera()
         key = rgb.cache_key("online", grid, camera, obj)
@@ -342,8 +347,17 @@ class LinemodMethod:
             templates = rgb.cached_templates(folder, key, lambda: rgb.generate_online(scene, obj, grid))
         finally:
             scene.close()
-        self.detector = rgb.LinemodDetector(rgb.LinemodTrainer(rgb.TrainerParams(t_pyramid=pyramid)).train(templates))
+        self.params = detector_params
+        self.grid = grid
+        self.model = rgb.LinemodTrainer(rgb.TrainerParams(t_pyramid=pyramid)).train(templates)
+        self.detector = None  # built in prepare(), with the experiment scene's own background
         self.model_xyz = np.asarray(rovi_models.model_cloud(config.model_name), float)
+
+    def prepare(self, scene: SimScene):
+        """The detector's background image is the empty experiment scene (with the robot when it is in the
+        scene): the template generator's scene has no robot, whose arm the top camera sees."""
+        scene.place(None)
+        self.detector = self.rgb.LinemodDetector(self.model, self.params, background_bgr=scene.camera_bgr())
 
     def observe(self, scene: SimScene):
         return scene.camera_bgr()
@@ -421,6 +435,8 @@ def run(config: PoseEstimationConfig, method_name: str, out_dir, seed: int, *, p
     try:
         method = _make_method(method_name, config, mc.params, seed)
         method.name, method.unit = method_name, mc.sigma_unit
+        if hasattr(method, "prepare"):
+            method.prepare(scene)
         model_xyz = method.model_xyz
         if len(model_xyz) > 4000:  # ADD-S on an evenly thinned model cloud
             model_xyz = model_xyz[np.random.default_rng(0).permutation(len(model_xyz))[:4000]]

@@ -44,7 +44,36 @@ class ForegroundExtractor:
         self.params.validate()
         if background_bgr is None or background_bgr.ndim != 3 or background_bgr.shape[2] != 3:
             raise LinemodParamError("ForegroundExtractor: background_bgr must be an (H, W, 3) image")
-        self._background = _blur(background_bgr.astype(np.float32), self.params.blur_sigma_px)
+        self._raw = background_bgr.astype(np.float32)
+        self._background = _blur(self._raw, self.params.blur_sigma_px)
+        self._noisy_backgrounds = {}  # noise-sigma bucket -> blurred expected background under clipped noise
+
+    def noise_sigma(self, image_bgr: np.ndarray, roi) -> float:
+        """Robust estimate of the image noise: 1.4826 MAD of image - background over the unsaturated pixels."""
+        u0, v0, u1, v1 = roi
+        bg = self._raw[v0:v1:2, u0:u1:2]
+        d = image_bgr[v0:v1:2, u0:u1:2].astype(np.float32) - bg
+        d = d[(bg > 40) & (bg < 215)]
+        return float(1.4826 * np.median(np.abs(d - np.median(d)))) if d.size else 0.0
+
+    def expected_background(self, sigma: float) -> np.ndarray:
+        """The blurred background as a noisy image of it looks on average: Gaussian noise of sigma clipped to
+        [0, 255] has a non-zero mean near black and white (about +0.4 sigma at 0), which plain differencing
+        reports as change (the robot's dark links under strong noise)."""
+        bucket = int(round(sigma / 4.0))
+        if bucket < 3:  # sigma < 10: the clipping bias is below the threshold
+            return self._background
+        cached = self._noisy_backgrounds.get(bucket)
+        if cached is None:
+            from scipy.special import ndtr
+            s = 4.0 * bucket
+            b = self._raw
+            lo, hi = (0.0 - b) / s, (255.0 - b) / s
+            pdf = lambda z: np.exp(-0.5 * z * z) / math.sqrt(2.0 * math.pi)  # noqa: E731
+            mean = 255.0 * (1.0 - ndtr(hi)) + b * (ndtr(hi) - ndtr(lo)) + s * (pdf(lo) - pdf(hi))
+            cached = _blur(mean.astype(np.float32), self.params.blur_sigma_px)
+            self._noisy_backgrounds[bucket] = cached
+        return cached
 
     def mask(self, image_bgr: np.ndarray, roi=None) -> tuple[np.ndarray, int]:
         """(mask of the largest changed blob, its area in px); ``roi`` (u0, v0, u1, v1) limits the search."""
@@ -53,8 +82,9 @@ class ForegroundExtractor:
                                     f"{self._background.shape}")
         p = self.params
         u0, v0, u1, v1 = roi if roi is not None else (0, 0, image_bgr.shape[1], image_bgr.shape[0])
+        background = self.expected_background(self.noise_sigma(image_bgr, (u0, v0, u1, v1)))
         img = _blur(image_bgr[v0:v1, u0:u1].astype(np.float32), p.blur_sigma_px)
-        diff = np.abs(img - self._background[v0:v1, u0:u1]).max(axis=2)
+        diff = np.abs(img - background[v0:v1, u0:u1]).max(axis=2)
         m = np.where(diff > p.diff_threshold, 255, 0).astype(np.uint8)
         if p.open_px:
             k = np.ones((3, 3), np.uint8)

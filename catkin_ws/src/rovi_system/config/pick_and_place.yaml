@@ -38,6 +38,7 @@ budget:
   plan_attempts: 3
   execute_attempts: 2
   grasp_attempts: 2
+  release_attempts: 3
 motion:
   cartesian_speed_m_s: 0.25
   cartesian_acceleration_m_s2: 1.0
@@ -54,6 +55,7 @@ motion:
   release_open_gap_m: 0.090          # the release waits for this jaw gap (carton 71 mm) before the retreat
   release_timeout_s: 1.5
   release_poll_s: 0.02
+  release_unstick_m: 0.004          # a stuck release backs the TCP off this much along the approach, then opens again
   home_q_rad: [1.57, -1.57, 1.57, 1.57, 1.57, 0.0]
   place_surface_z_m: 0.75
   contact_check_period_s: 0.01

@@ -332,7 +332,7 @@ def write_plots(out: Path, rows, scenario_names, experiment: ExperimentConfig, r
         k = sum(r["success"] == "1" for r in group)
         n = max(len(group), 1)
         lo, hi = wilson_interval(k, n)
-        rates.append(k / n), lows.append(k / n - lo), highs.append(hi - k / n)
+        rates.append(k / n), lows.append(max(0.0, k / n - lo)), highs.append(max(0.0, hi - k / n))   # rounding
     ax.bar(x - 0.2, rates, 0.4, yerr=[lows, highs], capsize=4, label="ROVI (this run)", color="tab:blue")
     ref = experiment.reference
     ref_rates = [ref.success[i] / ref.trials[i] if (i := _location_index(n)) is not None and i < len(ref.success)

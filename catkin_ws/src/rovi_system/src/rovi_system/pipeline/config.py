@@ -52,6 +52,7 @@ class BudgetConfig:
     plan_attempts: int = 3          # per planning phase (pick, place, home)
     execute_attempts: int = 2       # a failed execution re-plans from where the arm stopped
     grasp_attempts: int = 2         # re-open, re-approach is not tried: re-close in place
+    release_attempts: int = 3       # a stuck release backs the TCP off a little and opens again
 
     def validate(self):
         for f in dataclasses.fields(self):
@@ -97,6 +98,7 @@ class MotionConfig:
     release_open_gap_m: float = 0.090          # the retreat starts once the jaws are this far open
     release_timeout_s: float = 1.5
     release_poll_s: float = 0.02
+    release_unstick_m: float = 0.004            # back-off along the approach axis of a stuck release
 
     def validate(self):
         for name in ("cartesian_speed_m_s", "cartesian_acceleration_m_s2", "cartesian_dt_s", "trajectory_dt_s",
@@ -105,7 +107,7 @@ class MotionConfig:
                      "carry_max_acceleration_rad_s2", "carry_max_jaw_rotation_rad", "carry_max_tilt_rad",
                      "line_limit_margin_rad", "carry_family_tolerance_rad",
                      "carry_fallback_max_jaw_rotation_rad",
-                     "release_open_gap_m", "release_timeout_s", "release_poll_s"):
+                     "release_open_gap_m", "release_timeout_s", "release_poll_s", "release_unstick_m"):
             if not getattr(self, name) > 0:
                 raise ValueError(f"motion/{name} must be > 0, got {getattr(self, name)}")
         if not 0.0 <= self.place_roll_margin_rad <= 0.1:

@@ -216,6 +216,19 @@ class PickAndPlace:
             self._line(clock, "place", place_target, watch, stats, goal_tolerance_rad=holding)
             with clock.phase("release") as p:
                 gap = self._open_jaws(cfg.motion.release_open_gap_m, cfg.motion.release_timeout_s)
+                # Measured (location 2, 3 of 50): the carton can stay wedged between the opening jaws, pressed on
+                # one bottom edge; backing the TCP off along the approach axis by a few mm frees it.
+                for _ in range(cfg.budget.release_attempts - 1):
+                    if gap >= cfg.motion.release_open_gap_m:
+                        break
+                    p.retry(f"jaw gap {1e3 * gap:.1f} mm: the object is stuck between the jaws; backing off")
+                    wc_pose = self.motion.scene.world_T_base @ self._tcp(wc.joint_positions())
+                    nudge = wc_pose.copy()
+                    nudge[:3, 3] -= cfg.motion.release_unstick_m * wc_pose[:3, 1]
+                    result = self.motion.line(wc.joint_positions(), nudge, check_collisions=False)
+                    if result.success:
+                        self._account(wc.execute(result.trajectory, watch), stats)
+                    gap = self._open_jaws(cfg.motion.release_open_gap_m, cfg.motion.release_timeout_s)
                 if gap < cfg.motion.release_open_gap_m:
                     p.fail(f"the jaws opened to {1e3 * gap:.1f} mm only, not {1e3 * cfg.motion.release_open_gap_m:.1f} "
                            f"mm, within {cfg.motion.release_timeout_s:.1f} s (the object is stuck between them)")

@@ -19,8 +19,6 @@
   <exec_depend>rovi_models</exec_depend>
   <exec_depend>ur5_description</exec_depend>
   <exec_depend>ur5_dynamics</exec_depend>
-  <exec_depend>ur5_controllers</exec_depend>
-  <exec_depend>wsg50</exec_depend>
   <exec_depend>ros_utils</exec_depend>
   <exec_depend>robot_state_publisher</exec_depend>
   <exec_depend>python3-numpy</exec_depend>

@@ -24,4 +24,5 @@
   <exec_depend>wsg50</exec_depend>
   <exec_depend>robot_state_publisher</exec_depend>
   <exec_depend>rviz</exec_depend>
+  <exec_depend>ur5_controllers</exec_depend>
 </package>

@@ -7,8 +7,12 @@ nothing and --resume continues it. summary.json holds, per location and overall:
 robot-obstacle contacts, wall time per trial and the process RSS over the run; plots follow the report's Fig. 22.
 
 Seeding: trial K of scenario S takes its random pose and its sensor noise from SeedSequence([seed, S.seed, K]), so
---trial K re-runs exactly that scene. The RANSAC seed is the campaign seed (plus the retry index). OMPL seeds its
-sampler once per process (config planner.seed), so a re-run trial may take another, equally valid path.
+--trial K re-runs exactly that scene, with the same RANSAC seed (the campaign seed; retries vary the parameters).
+Motions are deterministic functions of the arm state (straight joint lines, the carry, straight TCP lines), except
+where OMPL is the fallback (a blocked pick approach or way home): OMPL seeds its sampler once per process
+(ompl::RNG::setSeed, config planner.seed), so there a re-run may take another, equally valid path. The physics is
+not bit-identical either: a campaign re-uses one pybullet world, and its contact caches carry over from trial to
+trial, so a re-run lands within a fraction of a millimetre of the campaign's trial, not on it.
 """
 from __future__ import annotations
 

@@ -7,7 +7,7 @@ from pathlib import Path
 import numpy as np
 
 
-def _software_version() -> str:
+def software_version() -> str:
     """``git describe --always --dirty`` of the checkout holding this file, or "unknown"."""
     try:
         out = subprocess.run(["git", "describe", "--always", "--dirty"], cwd=Path(__file__).resolve().parent,
@@ -17,16 +17,13 @@ def _software_version() -> str:
         return "unknown"
 
 
-def _finite_or_none(value):
+def finite_or_none(value):
     """NaN and infinities become None (JSON null), recursively through dicts, lists and tuples."""
     if isinstance(value, float) and not np.isfinite(value):
         return None
     if isinstance(value, dict):
-        return {k: _finite_or_none(v) for k, v in value.items()}
+        return {k: finite_or_none(v) for k, v in value.items()}
     if isinstance(value, (list, tuple)):
-        return [_finite_or_none(v) for v in value]
+        return [finite_or_none(v) for v in value]
     return value
 
-
-software_version = _software_version
-finite_or_none = _finite_or_none

@@ -21,7 +21,6 @@ import dataclasses
 import json
 import math
 import os
-import subprocess
 import sys
 import time
 from pathlib import Path
@@ -35,6 +34,7 @@ from rovi_system.pipeline.phases import PHASES
 from rovi_system.scenario import Scenario, ScenarioError, load_scenario
 from rovi_system.stats import describe, wilson_interval
 from rovi_system.trial_log import TrialLog
+from rovi_system.experiments.common import software_version
 
 FIELDS = (["scenario", "trial", "estimator", "success", "failed_phase", "message", "pick_x_m", "pick_y_m",
            "pick_yaw_rad", "est_found", "est_x_m", "est_y_m", "est_yaw_rad", "est_xy_error_m", "est_yaw_error_rad",
@@ -175,14 +175,6 @@ class Progress:
             self.stream.write("\n")
 
 
-def _software_version() -> str:
-    try:
-        out = subprocess.run(["git", "describe", "--always", "--dirty"], cwd=Path(__file__).resolve().parent,
-                             capture_output=True, text=True, timeout=5, check=True)
-        return out.stdout.strip()
-    except (OSError, subprocess.SubprocessError):
-        return "unknown"
-
 
 def run_campaign(scenarios: List[Scenario], trials: int, seed: int, out_dir, *, pipeline: PipelineConfig,
                  experiment: ExperimentConfig, random_poses: bool = False, only_trial: Optional[int] = None,
@@ -222,7 +214,7 @@ def run_campaign(scenarios: List[Scenario], trials: int, seed: int, out_dir, *, 
     meta = {"experiment": "pick_and_place", "seed": seed, "random_poses": random_poses, "trials": trials,
             "only_trial": only_trial, "estimator": pipeline.estimator,
             "diagnosis_only": pipeline.estimator == "ground_truth",
-            "scenarios": [dataclasses.asdict(s) for s in scenarios], "software_version": _software_version(),
+            "scenarios": [dataclasses.asdict(s) for s in scenarios], "software_version": software_version(),
             "pipeline_config": to_dict(pipeline), "experiment_config": to_dict(experiment),
             "wall_time_this_run_s": wall_run_s, "csv": csv_name}
     summary = summarize(rows, [s.name for s in scenarios], experiment, random_poses, meta)

@@ -20,7 +20,6 @@ import csv
 import dataclasses
 import importlib
 import json
-import subprocess
 import sys
 import time
 from pathlib import Path
@@ -31,6 +30,7 @@ import numpy as np
 from ros_utils.params import ConfigError, load_yaml_config, to_dict
 from ros_utils.transforms import check_rigid, invert, make_transform, rot_z
 from rovi_system.stats import describe
+from rovi_system.experiments.common import finite_or_none, software_version
 
 METHODS = ("lin", "par")
 STARTS = ("home", "original")
@@ -152,14 +152,6 @@ def plan(rp, method: str, waypoints, config):
     return rp.traj_par(waypoints, config.v_max_m_s, config.a_max_m_s2, config.corner_radius_m, config.eq_radius_m)
 
 
-def _software_version() -> str:
-    try:
-        out = subprocess.run(["git", "describe", "--always", "--dirty"], cwd=Path(__file__).resolve().parent,
-                             capture_output=True, text=True, timeout=5, check=True)
-        return out.stdout.strip()
-    except (OSError, subprocess.SubprocessError):
-        return "unknown"
-
 
 def _write_csv(path: Path, header, rows):
     with path.open("w", newline="") as handle:
@@ -269,7 +261,7 @@ def run(config: PlanningInterpolationConfig, out_dir, seed: int, *, with_plots: 
     summary = {
         "experiment": "planning_interpolation",
         "seed": seed,
-        "software_version": _software_version(),
+        "software_version": software_version(),
         "config": to_dict(config),
         "home_start_source": home_source,
         "home_start_base_T_ee": None if home_T is None else home_T.tolist(),
@@ -282,21 +274,11 @@ def run(config: PlanningInterpolationConfig, out_dir, seed: int, *, with_plots: 
         "sim_execution": {"status": "not_run", "reason": "executing the joint trajectories in bullet_sim (tracking "
                                                          "error) is not implemented in this experiment yet"},
     }
-    (out / "summary.json").write_text(json.dumps(_finite_or_none(summary), indent=2, allow_nan=False))
+    (out / "summary.json").write_text(json.dumps(finite_or_none(summary), indent=2, allow_nan=False))
     if with_plots:
         write_plots(out, config, waypoints, trajectories, joint_results, timing_rows)
     return summary
 
-
-def _finite_or_none(value):
-    """NaN and infinities become None (JSON null), recursively."""
-    if isinstance(value, float) and not np.isfinite(value):
-        return None
-    if isinstance(value, dict):
-        return {k: _finite_or_none(v) for k, v in value.items()}
-    if isinstance(value, (list, tuple)):
-        return [_finite_or_none(v) for v in value]
-    return value
 
 
 def _convert_to_joints(rp, traj, config, kinematics, kin_error, joint_rows, pick, start, method):

@@ -24,9 +24,9 @@ import numpy as np
 
 from ros_utils.params import ConfigError, load_yaml_config, to_dict
 from ros_utils.transforms import make_transform
-from rovi_system.experiments.common import _finite_or_none, _software_version
 from rovi_system.stats import describe, wilson_interval
 from rovi_system.trial_log import TrialLog
+from rovi_system.experiments.common import finite_or_none, software_version
 
 FIELDS = ["trial", "location", "planner", "reuse", "iteration", "status", "success", "planning_time_s",
           "goal_time_s", "query_time_s", "simplify_time_s", "attempts", "roadmap_reused", "roadmap_vertices", "path_length_rad", "tcp_path_length_m",
@@ -170,7 +170,7 @@ def run(config: PlanningSamplingConfig, out_dir, seed: int, *, with_plots: bool 
                     rows.append(row)
                     trial += 1
     summary = summarize(config, rows, seed, time.time() - t_start, dynamics is not None)
-    (out / "summary.json").write_text(json.dumps(_finite_or_none(summary), indent=2, allow_nan=False))
+    (out / "summary.json").write_text(json.dumps(finite_or_none(summary), indent=2, allow_nan=False))
     if with_plots:
         write_plots(out, config, rows, examples)
     return summary
@@ -258,7 +258,7 @@ def summarize(config, rows, seed, wall_s, have_dynamics) -> dict:
     return {
         "experiment": "planning_sampling",
         "seed": seed,
-        "software_version": _software_version(),
+        "software_version": software_version(),
         "config": to_dict(config),
         "wall_time_s": wall_s,
         "queries": len(rows),
@@ -357,7 +357,7 @@ def main(argv=None) -> int:
         rows = read_trials(args.out / "trials.csv")
         summary = summarize(config, rows, args.seed, float("nan"), True)
         summary["note_partial"] = f"recomputed from {len(rows)} logged trials (--summarize-only)"
-        (args.out / "summary.json").write_text(json.dumps(_finite_or_none(summary), indent=2, allow_nan=False))
+        (args.out / "summary.json").write_text(json.dumps(finite_or_none(summary), indent=2, allow_nan=False))
         if not args.no_plots:
             write_plots(args.out, config, rows, {})
     else:

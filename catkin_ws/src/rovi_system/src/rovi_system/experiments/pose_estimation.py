@@ -24,7 +24,6 @@ import dataclasses
 import json
 import math
 import os
-import subprocess
 import sys
 import time
 from pathlib import Path
@@ -36,6 +35,7 @@ from ros_utils.params import ConfigError, load_config, to_dict
 from ros_utils import transforms as tf
 from rovi_system.stats import wilson_interval
 from rovi_system.trial_log import TrialLog
+from rovi_system.experiments.common import software_version
 
 METHODS = ("ransac", "linemod")
 EMPTY_POSE = -1  # the pose index of empty-scene rows
@@ -406,14 +406,6 @@ def _row(method, config, sigma, pose, iteration, truth, result, model_xyz, diame
     return row
 
 
-def _software_version() -> str:
-    try:
-        out = subprocess.run(["git", "describe", "--always", "--dirty"], cwd=Path(__file__).resolve().parent,
-                             capture_output=True, text=True, timeout=5, check=True)
-        return out.stdout.strip()
-    except (OSError, subprocess.SubprocessError):
-        return "unknown"
-
 
 def run(config: PoseEstimationConfig, method_name: str, out_dir, seed: int, *, poses: Optional[int] = None,
         iterations: Optional[int] = None, sigmas: Optional[List[float]] = None, empty_scenes: Optional[int] = None,
@@ -465,7 +457,7 @@ def run(config: PoseEstimationConfig, method_name: str, out_dir, seed: int, *, p
         method=method_name, seed=seed, poses=poses, iterations=iterations, sigmas=sigmas, sigma_unit=mc.sigma_unit,
         empty_scenes_per_sigma=empty_scenes, model_diameter_m=diameter_m, add_s_threshold_m=config.add_s_fraction *
         diameter_m, run_time_s=time.perf_counter() - t_start, load_average_before=list(load_before),
-        load_average_after=list(os.getloadavg()), cpu_count=os.cpu_count(), software_version=_software_version(),
+        load_average_after=list(os.getloadavg()), cpu_count=os.cpu_count(), software_version=software_version(),
         config=to_dict(config), estimator_params=_estimator_params(method))
     (out / "summary.json").write_text(json.dumps(summary, indent=2, default=_json_default))
     if with_plots:

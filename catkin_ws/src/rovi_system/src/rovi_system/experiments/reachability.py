@@ -21,7 +21,7 @@ import numpy as np
 
 from ros_utils.params import ConfigError, load_yaml_config, to_dict
 from ros_utils.transforms import make_transform
-from rovi_system.experiments.common import _finite_or_none, _software_version
+from rovi_system.experiments.common import finite_or_none, software_version
 
 
 @dataclasses.dataclass
@@ -102,11 +102,11 @@ def run(config: ReachabilityConfig, out_dir, seed: int, *, with_plots: bool = Tr
                           "max_ik_solutions": int(totals.max()), "original": config.reference.get(grasp, {})}
         if with_plots:
             _heatmap(out / f"heatmap_{grasp}.png", xs, ys, scores, grasp, config)
-    summary = {"experiment": "reachability", "seed": seed, "software_version": _software_version(),
+    summary = {"experiment": "reachability", "seed": seed, "software_version": software_version(),
                "config": to_dict(config), "wall_time_s": time.time() - t0, "results": results,
                "scene": sorted(scene.object_names()),
                "note": "deterministic: analytic IK and collision checks only (the seed is unused)"}
-    (out / "summary.json").write_text(json.dumps(_finite_or_none(summary), indent=2, allow_nan=False))
+    (out / "summary.json").write_text(json.dumps(finite_or_none(summary), indent=2, allow_nan=False))
     return summary
 
 

@@ -12,6 +12,8 @@ planner:
   dt_s: 0.001
   motion_check: clearance      # certified (exact) motion checks; "discrete": OMPL's states every resolution
   goal_approach_m: 0.0         # > 0: pose goals plan to approach states this far back along the approach (README)
+  smoothing: true              # post-processing also times smooth curves: direct ones to the goal states quickest
+                               # by the time lower bound, B-splines of the path (README "Trajectories")
   planner_params:
     PRM: {max_nearest_neighbors: 10}   # as the original (spec §4.2)
 scene:

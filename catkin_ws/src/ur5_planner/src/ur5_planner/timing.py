@@ -59,7 +59,7 @@ def _check_path(path_q_rad) -> np.ndarray:
 
 
 def _dedupe(path: np.ndarray, eps: float = 1e-9) -> np.ndarray:
-    keep = [0] + [i for i in range(1, len(path)) if np.linalg.norm(path[i] - path[i - 1]) > eps]
+    keep = np.concatenate([[True], np.linalg.norm(np.diff(path, axis=0), axis=1) > eps])
     return path[keep]
 
 

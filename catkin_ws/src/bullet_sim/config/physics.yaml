@@ -17,11 +17,11 @@
 #     1.5 mm under the sideways inertial load; 20000 N/m keeps it at 0.2 mm.
 time_step_s: 0.001
 solver_iterations: 150
+# With merge_fixed_links (the default) each finger, its slider and its pad are one simulated link, so the whole jaw
+# has the pad's material; only the pads touch a grasped object.
 robot_links:
   wsg50_tip_l: {lateral_friction: 1.5, friction_anchor: true}
   wsg50_tip_r: {lateral_friction: 1.5, friction_anchor: true}
-  wsg50_finger_l: {lateral_friction: 1.0}
-  wsg50_finger_r: {lateral_friction: 1.0}
 model_contacts:
   milk: {lateral_friction: 1.0, friction_anchor: true}
   bottle: {lateral_friction: 1.0, friction_anchor: true}

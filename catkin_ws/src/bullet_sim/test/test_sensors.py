@@ -440,8 +440,21 @@ def test_config_from_the_rovi_models_world_file():
     np.testing.assert_allclose(Projector(cfg.projector).camera.optical_axis_world, (0, 0, -1), atol=1e-3)
 
 
-def test_noiseless_kinect_cloud_of_the_milk_model_within_1mm(client):
-    """The same acceptance check on the real workcell: rovi_models' table, obstacles and gable-top milk carton."""
+@pytest.fixture(params=["tiny", "egl"])
+def any_renderer_client(request):
+    """A DIRECT client rendering with TinyRenderer, or with the EGL plugin the Simulator loads by default."""
+    from bullet_sim.simulator import load_egl_renderer
+    cid = pybullet.connect(pybullet.DIRECT)
+    if request.param == "egl":
+        assert load_egl_renderer(cid) == "egl", "the EGL renderer (libEGL + Mesa, apt-packages.txt) did not load"
+    yield cid
+    pybullet.disconnect(cid)
+
+
+def test_noiseless_kinect_cloud_of_the_milk_model_within_1mm(any_renderer_client):
+    """The same acceptance check on the real workcell: rovi_models' table, obstacles and gable-top milk carton,
+    with either renderer."""
+    client = any_renderer_client
     rovi_models = pytest.importorskip("rovi_models")
     try:
         world = rovi_models.load_world()

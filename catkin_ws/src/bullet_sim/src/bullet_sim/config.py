@@ -67,6 +67,14 @@ class SimConfig:
     solver_iterations: int = 150
     contact_breaking_threshold_m: float = 0.02   # pairs closer than this keep contact points (pybullet default)
     allow_sleeping: bool = True      # dynamic models at rest sleep (no collision/solver cost) until touched
+    # Merge the robot's fixed-joint links into their parents (pybullet URDF_MERGE_FIXED_LINKS): 16 -> 8 bodies in
+    # the articulated-body solver, ~40 % off the robot's step cost. Frames such as tcp stay available through
+    # get_link_state; merged links share their carrier's contact material.
+    merge_fixed_links: bool = False
+    # Camera rendering: "egl" loads pybullet's EGL plugin (OpenGL through Mesa; software llvmpipe on a machine
+    # without a GPU, multi-threaded: a 640x480 Kinect frame in ~60 ms instead of ~150 ms) and falls back to
+    # "tiny" (pybullet's single-threaded TinyRenderer) when EGL cannot be loaded. Ignored with gui.
+    renderer: str = "egl"
     robot_collision_disabled_links: list = field(default_factory=lambda: ["world", "link0"])  # fixed: no contacts
     default_objects: dict = field(default_factory=lambda: {
         "mug": [0.1, 1.05, 0.75], "milk": [0.3, 1.05, 0.75], "bottle": [0.5, 1.05, 0.75],
@@ -77,6 +85,8 @@ class SimConfig:
     def validate(self):
         if not 1e-5 <= self.time_step_s <= 0.05:
             raise ValueError(f"time_step_s must be in [1e-5, 0.05] s, got {self.time_step_s}")
+        if self.renderer not in ("egl", "tiny"):
+            raise ValueError(f"renderer must be 'egl' or 'tiny', got {self.renderer!r}")
         if self.solver_iterations <= 0:
             raise ValueError(f"solver_iterations must be > 0, got {self.solver_iterations}")
         self.robot_links = {k: v if isinstance(v, ContactConfig) else load_config(ContactConfig, v, f"robot_links/{k}")

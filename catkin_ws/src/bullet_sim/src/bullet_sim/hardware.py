@@ -55,7 +55,11 @@ class JointHandle:
 
 
 class JointGroup:
-    """Vector access to several handles of one hardware: views (slices) when they are contiguous, else index arrays."""
+    """Vector access to several handles of one hardware.
+
+    For contiguous joints ``position``/``velocity``/``effort`` are views made once, which the hardware updates in
+    place every cycle (so a controller may keep them); otherwise each access gathers by an index array (a copy).
+    """
 
     def __init__(self, handles):
         if not handles:
@@ -67,10 +71,11 @@ class JointGroup:
         self.names = [h.name for h in handles]
         self._hw = handles[0]._hw
         idx = np.array([h.index for h in handles])
-        if np.all(np.diff(idx) == 1):
-            self._sel = slice(int(idx[0]), int(idx[-1]) + 1)
-        else:
-            self._sel = idx
+        self.contiguous = bool(np.all(np.diff(idx) == 1))
+        self._sel = slice(int(idx[0]), int(idx[-1]) + 1) if self.contiguous else idx
+        if self.contiguous:
+            self._views = (self._hw.position[self._sel], self._hw.velocity[self._sel], self._hw.effort[self._sel],
+                           self._hw.command[self._sel])
         self.lower = np.array([h.limits.lower for h in handles])
         self.upper = np.array([h.limits.upper for h in handles])
         self.velocity_limit = np.array([h.limits.velocity for h in handles])
@@ -82,18 +87,21 @@ class JointGroup:
 
     @property
     def position(self):
-        return self._hw.position[self._sel]
+        return self._views[0] if self.contiguous else self._hw.position[self._sel]
 
     @property
     def velocity(self):
-        return self._hw.velocity[self._sel]
+        return self._views[1] if self.contiguous else self._hw.velocity[self._sel]
 
     @property
     def effort(self):
-        return self._hw.effort[self._sel]
+        return self._views[2] if self.contiguous else self._hw.effort[self._sel]
 
     def set_command(self, effort):
-        self._hw.command[self._sel] = effort
+        if self.contiguous:
+            self._views[3][:] = effort
+        else:
+            self._hw.command[self._sel] = effort
 
 
 class RobotHardware:
@@ -138,9 +146,11 @@ class RobotHardware:
             raise ControllerError(f"unknown joint '{name}' (the robot has {self.joint_names})") from None
 
     def read(self):
-        states = pybullet.getJointStates(self._body, self.joint_indices, physicsClientId=self._client)
-        self.position[:] = [s[0] for s in states]
-        self.velocity[:] = [s[1] for s in states]
+        # in place: JointGroup views and controllers keep referring to these arrays
+        position, velocity, _, _ = zip(*pybullet.getJointStates(self._body, self.joint_indices,
+                                                                physicsClientId=self._client))
+        self.position[:] = position
+        self.velocity[:] = velocity
 
     def write(self):
         pybullet.setJointMotorControlArray(self._body, self.joint_indices, pybullet.TORQUE_CONTROL,

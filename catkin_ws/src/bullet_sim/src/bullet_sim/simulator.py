@@ -9,7 +9,8 @@ keeps a body's base in its centre-of-mass frame; the conversion is done here, so
 import os
 import re
 import tempfile
-from dataclasses import dataclass
+import xml.etree.ElementTree as ET
+from dataclasses import dataclass, field
 
 import numpy as np
 import pybullet
@@ -21,6 +22,7 @@ from .config import SimConfig
 from .controller_manager import ControllerManager
 from .exceptions import BulletSimError, ModelError
 from .hardware import RobotHardware
+from .sensors.render import forget_client, load_egl_renderer
 
 _NAME_RE = re.compile(r"^[A-Za-z_][A-Za-z0-9_\-]*$")
 
@@ -33,7 +35,10 @@ class _Model:
     static: bool
     initial_world_T_model: np.ndarray
     com_T_model: np.ndarray          # inverse of the base inertial frame (model frame in the COM frame)
-    links: dict                      # link name -> pybullet link index (-1 = base)
+    links: dict                      # link name -> pybullet link index (-1 = base), the bodies pybullet simulates
+    # every URDF link name -> (pybullet link index carrying it, carrier_T_link): a link merged into its parent by
+    # URDF_MERGE_FIXED_LINKS is a fixed frame on that carrier
+    frames: dict = field(default_factory=dict)
 
 
 def resolve_package_uris(urdf_xml):
@@ -51,6 +56,30 @@ def resolve_package_uris(urdf_xml):
                 raise BulletSimError(f"robot_description refers to unknown package '{pkg}'") from e
         return cache[pkg] + "/"
     return re.sub(r"package://([^/]+)/", repl, urdf_xml)
+
+
+def fixed_frames(urdf_xml, carriers):
+    """Map every link of a URDF to ``(carrier index, carrier_T_link)``, where the carrier is the nearest link at or
+    above it that pybullet kept (``carriers``: name -> index); only fixed joints may lie in between."""
+    root = ET.fromstring(urdf_xml)
+    parent_joint = {}
+    for joint in root.findall("joint"):
+        origin = joint.find("origin")
+        xyz = [float(v) for v in (origin.get("xyz", "0 0 0") if origin is not None else "0 0 0").split()]
+        rpy = [float(v) for v in (origin.get("rpy", "0 0 0") if origin is not None else "0 0 0").split()]
+        parent_joint[joint.find("child").get("link")] = (joint.find("parent").get("link"), joint.get("type"),
+                                                         tf.make_transform(xyz, rpy=rpy))
+    frames = {}
+    for link in root.findall("link"):
+        name = link.get("name")
+        carrier_T_link, current = np.eye(4), name
+        while current not in carriers:
+            if current not in parent_joint or parent_joint[current][1] != "fixed":
+                raise BulletSimError(f"link '{name}' is neither simulated nor fixed to a simulated link")
+            current, _, parent_T_child = parent_joint[current]
+            carrier_T_link = parent_T_child @ carrier_T_link
+        frames[name] = (carriers[current], carrier_T_link)
+    return frames
 
 
 def _twist_of_point(v_com, w, com_p_point_world):
@@ -75,6 +104,8 @@ class Simulator:
             raise BulletSimError("cannot connect to pybullet (GUI requested without a display?)")
         c = self._client
         pybullet.resetSimulation(physicsClientId=c)
+        # before any model is loaded: the EGL plugin only draws visual shapes created after it
+        self.renderer = "gui" if cfg.gui else (load_egl_renderer(c) if cfg.renderer == "egl" else "tiny")
         pybullet.setPhysicsEngineParameter(fixedTimeStep=cfg.time_step_s, numSolverIterations=cfg.solver_iterations,
                                            numSubSteps=0, deterministicOverlappingPairs=1,
                                            contactBreakingThreshold=cfg.contact_breaking_threshold_m, physicsClientId=c)
@@ -106,7 +137,10 @@ class Simulator:
     def _load_world(self, world):
         if world.ground_plane:
             c = self._client
-            shape = pybullet.createCollisionShape(pybullet.GEOM_PLANE, physicsClientId=c)
+            # a 10 m x 10 m slab with its top at z = 0, not an infinite plane: a plane's AABB overlaps every link,
+            # so each robot link would be tested against it in every step
+            shape = pybullet.createCollisionShape(pybullet.GEOM_BOX, halfExtents=[5.0, 5.0, 0.05],
+                                                  collisionFramePosition=[0.0, 0.0, -0.05], physicsClientId=c)
             body = pybullet.createMultiBody(0.0, shape, physicsClientId=c)
             self._register("ground_plane", "ground_plane", body, static=True, initial=np.eye(4))
         for m in world.models:
@@ -129,24 +163,33 @@ class Simulator:
             path = f.name
         try:
             flags = pybullet.URDF_USE_INERTIA_FROM_FILE | pybullet.URDF_MAINTAIN_LINK_ORDER
+            if self.config.merge_fixed_links:
+                flags |= pybullet.URDF_MERGE_FIXED_LINKS
             body = pybullet.loadURDF(path, useFixedBase=True, flags=flags, physicsClientId=self._client)
         except pybullet.error as e:
             raise BulletSimError(f"pybullet cannot load robot_description: {e}") from e
         finally:
             os.unlink(path)
         model = self._register(name, "robot", body, static=True)
+        model.frames = fixed_frames(xml, model.links)
         self.robot = model
-        if self.config.robot_base_link not in model.links:
+        if self.config.robot_base_link not in model.frames:
             raise BulletSimError(f"robot_base_link '{self.config.robot_base_link}' is not a link of the robot "
-                                 f"(links: {sorted(model.links)})")
+                                 f"(links: {sorted(model.frames)})")
+        contact_by_carrier = {}
         for link, contact in self.config.robot_links.items():
-            if link not in model.links:
+            if link not in model.frames:
                 raise BulletSimError(f"robot_links: '{link}' is not a link of the robot")
-            self._apply_contact(body, model.links[link], contact)
+            carrier = model.frames[link][0]
+            other = contact_by_carrier.setdefault(carrier, (link, contact))
+            if other[1] != contact:
+                raise BulletSimError(f"robot_links: '{link}' and '{other[0]}' are merged into one simulated link "
+                                     f"and need the same contact settings")
+            self._apply_contact(body, carrier, contact)
         for link in self.config.robot_collision_disabled_links:
-            if link not in model.links:
+            if link not in model.frames:
                 raise BulletSimError(f"robot_collision_disabled_links: '{link}' is not a link of the robot")
-            pybullet.setCollisionFilterGroupMask(body, model.links[link], 0, 0, physicsClientId=self._client)
+            pybullet.setCollisionFilterGroupMask(body, model.frames[link][0], 0, 0, physicsClientId=self._client)
         self.hardware = RobotHardware(self._client, body)
         self.hardware.reset(self._initial_q())
 
@@ -165,7 +208,8 @@ class Simulator:
             links[pybullet.getJointInfo(body, j, physicsClientId=c)[12].decode()] = j
         dyn = pybullet.getDynamicsInfo(body, -1, physicsClientId=c)
         model_T_com = tf.make_transform(dyn[3], quat_xyzw=dyn[4])
-        m = _Model(name, model_type, body, static, None, tf.invert(model_T_com), links)
+        m = _Model(name, model_type, body, static, None, tf.invert(model_T_com), links,
+                   {link: (index, np.eye(4)) for link, index in links.items()})
         self._models[name] = m
         m.initial_world_T_model = initial if initial is not None else self.get_model_state(name)[0]
         return m
@@ -281,20 +325,29 @@ class Simulator:
         pybullet.resetBaseVelocity(m.body, v_com.tolist(), tw[3:].tolist(), physicsClientId=c)
 
     def get_link_state(self, model_name, link_name):
-        """Return ``(world_T_link (4,4), twist (6,))`` of a link's URDF frame."""
+        """Return ``(world_T_link (4,4), twist (6,))`` of a link's URDF frame (merged links included)."""
         m = self._model(model_name)
-        if link_name not in m.links:
-            raise ModelError(f"model '{model_name}' has no link '{link_name}' (links: {sorted(m.links)})")
-        idx = m.links[link_name]
+        if link_name not in m.frames:
+            raise ModelError(f"model '{model_name}' has no link '{link_name}' (links: {sorted(m.frames)})")
+        idx, carrier_T_link = m.frames[link_name]
         if idx == -1 and m is not self.robot:
-            return self.get_model_state(model_name)
+            world_T_model, twist = self.get_model_state(model_name)
+            if link_name in m.links:
+                return world_T_model, twist
+            return self._frame_state(world_T_model, twist, carrier_T_link)
         if idx == -1:      # the robot's fixed root link
             pos, quat = pybullet.getBasePositionAndOrientation(m.body, physicsClientId=self._client)
-            return tf.make_transform(pos, quat_xyzw=quat) @ m.com_T_model, np.zeros(6)
+            return tf.make_transform(pos, quat_xyzw=quat) @ m.com_T_model @ carrier_T_link, np.zeros(6)
         s = pybullet.getLinkState(m.body, idx, computeLinkVelocity=1, computeForwardKinematics=1,
                                   physicsClientId=self._client)
-        world_T_link = tf.make_transform(s[4], quat_xyzw=s[5])
+        world_T_carrier = tf.make_transform(s[4], quat_xyzw=s[5])
+        world_T_link = world_T_carrier @ carrier_T_link
         return world_T_link, _twist_of_point(s[6], s[7], world_T_link[:3, 3] - np.asarray(s[0]))
+
+    @staticmethod
+    def _frame_state(world_T_model, twist, model_T_link):
+        world_T_link = world_T_model @ model_T_link
+        return world_T_link, _twist_of_point(twist[:3], twist[3:], world_T_link[:3, 3] - world_T_model[:3, 3])
 
     def model_states(self):
         """Return ``(names, world_T_models (N,4,4), twists (N,6))`` of every model."""
@@ -306,7 +359,8 @@ class Simulator:
         return names, Ts, tws
 
     def link_names(self, model_name):
-        return list(self._model(model_name).links)
+        """Every URDF link of a model, the ones merged into their parents included."""
+        return list(self._model(model_name).frames)
 
     def body_id(self, model_name):
         """The pybullet body id of a model (for sensors that render the scene in this client)."""
@@ -333,6 +387,7 @@ class Simulator:
     def close(self):
         if self._client is not None and self._client >= 0:
             pybullet.disconnect(physicsClientId=self._client)
+            forget_client(self._client)
         self._client = None
 
     def __enter__(self):

@@ -23,6 +23,40 @@ from bullet_sim.hardware import JointGroup
 
 from . import trajectory as tj
 
+_umax = np.maximum.reduce     # ndarray.max() without its Python wrapper: this runs every cycle
+
+class _SamplesAhead:
+    """The trajectory's desired states for the next ``BLOCK`` cycles, sampled in one vectorised call.
+
+    The desired state depends only on time, so sampling ahead changes nothing but the cost (~20 numpy calls per
+    cycle become one copy). Cycle times are predicted as integer multiples of dt_s, exactly as the simulator
+    computes them; a cycle at any other time re-samples from there.
+    """
+    BLOCK = 64
+
+    def __init__(self):
+        self.clear()
+
+    def clear(self):
+        self._t = ()
+        self._i = 0
+
+    def next(self, trajectory, t0_s, t_s, dt_s, desired_out):
+        """Write the desired [q; q̇; q̈] at sim time ``t_s`` into ``desired_out``; True once past the end."""
+        i = self._i
+        if i >= len(self._t) or self._t[i] != t_s:
+            steps = np.arange(self.BLOCK)
+            times = (round(t_s / dt_s) + steps) * dt_s
+            if times[0] != t_s:
+                times = t_s + steps * dt_s
+            self._pva, self._past_end = trajectory.sample_many(times - t0_s)
+            self._t = times.tolist()
+            i = 0
+        desired_out[:] = self._pva[i]
+        self._i = i + 1
+        return self._past_end[i]
+
+
 UR5_JOINTS = ["joint1", "joint2", "joint3", "joint4", "joint5", "joint6"]
 
 
@@ -105,14 +139,16 @@ class JointPositionController(Controller):
         self._effort_limit = self._g.effort_limit.copy()
         self._damping = self._g.damping.copy() if cfg.damping_compensation else None
         self._damping_or_zero = self._damping if self._damping is not None else np.zeros(n)
-        self._q_d = np.zeros(n)
-        self._qd_d = np.zeros(n)
-        self._qdd_d = np.zeros(n)
+        # the desired [q; q̇; q̈] as one (3, n) array, so a trajectory sample is copied in with one assignment
+        self._desired = np.zeros((3, n))
+        self._q_d, self._qd_d, self._qdd_d = self._desired
+        self._ahead = _SamplesAhead()
         self._tau = np.zeros(n)
         self._tau_out = np.zeros(n)
         self._any_saturated = False
         self._a = np.zeros(n)
         self._tmp = np.zeros(n)
+        self._err = np.zeros(n)
         self._min_effort_limit = float(self._effort_limit.min())
         self.saturated = np.zeros(n, dtype=bool)
         self.saturation_count = np.zeros(n, dtype=np.int64)   # cycles with the effort clamped, per joint
@@ -204,23 +240,25 @@ class JointPositionController(Controller):
             goal = value
             self._goal_t0 = t_s if goal.start_time_s is None else max(goal.start_time_s, t_s)
             goal.trajectory.build(self._q_d, self._qd_d, self._qdd_d)
+            self._ahead.clear()
             self._goal_end_deadline = self._goal_t0 + goal.trajectory.duration_s + goal.goal_time_tolerance_s
             self._goal = goal
 
-    def _track_goal(self, t_s, q, qd):
+    def _track_goal(self, t_s, dt_s, q, qd):
         goal = self._goal
         if goal._cancel:
             self._finish_goal(tj.PREEMPTED, "cancelled")
             self._qd_d[:] = 0.0          # stop where the desired state is now
             self._qdd_d[:] = 0.0
             return
-        past_end = goal.trajectory.sample(t_s - self._goal_t0, self._q_d, self._qd_d, self._qdd_d)
-        err = np.abs(self._q_d - q)
-        goal.max_error = max(goal.max_error, float(err.max()))
+        past_end = self._ahead.next(goal.trajectory, self._goal_t0, t_s, dt_s, self._desired)
+        err = self._err
+        np.subtract(self._q_d, q, out=err)
+        np.abs(err, out=err)
+        np.maximum(goal.max_error_per_joint, err, out=goal.max_error_per_joint)
         if not past_end:
-            viol = (goal.path_tolerance > 0) & (err > goal.path_tolerance)
-            if viol.any():
-                j = int(np.argmax(viol))
+            if goal.checks_path and _umax(np.subtract(err, goal.path_limit, out=self._tmp)) > 0.0:
+                j = int(np.argmax(err > goal.path_limit))
                 self._finish_goal(tj.PATH_TOLERANCE_VIOLATED,
                                   f"{self.joint_names[j]}: error {err[j]:.4g} rad > path tolerance "
                                   f"{goal.path_tolerance[j]:.4g} at t = {t_s - self._goal_t0:.3f} s")
@@ -245,7 +283,7 @@ class JointPositionController(Controller):
         g = self._g
         q, qd = g.position, g.velocity
         if self._goal is not None:
-            self._track_goal(t_s, q, qd)
+            self._track_goal(t_s, dt_s, q, qd)
         if self._computed_torque is not None:
             tau = self._tau_out
             if self._computed_torque(q, qd, self._q_d, self._qd_d, self._qdd_d, self.kp, self.kd,

@@ -101,7 +101,6 @@ class JointTrajectory:
         self._t = np.array(knots_t)
         self._c = np.array(coeffs) if coeffs else np.zeros((0, 6, n))
         self._end = knots[-1]
-        self._cursor = 0
         return self
 
     def sample(self, t_s, p_out, v_out, a_out):
@@ -109,23 +108,34 @@ class JointTrajectory:
 
         Before the start: the first knot. After the end: the last point, at rest. Returns True once past the end.
         """
+        pva, past_end = self.sample_many(np.array([t_s], dtype=float))
+        p_out[:], v_out[:], a_out[:] = pva[0]
+        return bool(past_end[0])
+
+    def sample_many(self, t_s):
+        """The desired states at the times ``t_s`` (K,) from the start: ``(pva (K, 3, n), past_end (K,) bool)``,
+        where ``pva[k]`` is [position; velocity; acceleration]. Vectorised, so the controller can sample a block of
+        cycles ahead in one call (the desired state does not depend on the measured one)."""
         times = self._t
-        if t_s >= times[-1]:
-            p_out[:] = self._end[0]
-            v_out[:] = 0.0
-            a_out[:] = 0.0
-            return True
-        k = self._cursor
-        if not (times[k] <= t_s < times[k + 1]):
-            k = max(0, min(int(np.searchsorted(times, t_s, side="right")) - 1, len(times) - 2))
-            self._cursor = k
-        s = max(0.0, t_s - times[k])
-        c = self._c[k]
-        s2, s3 = s * s, s * s * s
-        p_out[:] = c[0] + s * c[1] + s2 * c[2] + s3 * c[3] + s2 * s2 * c[4] + s3 * s2 * c[5]
-        v_out[:] = c[1] + 2.0 * s * c[2] + 3.0 * s2 * c[3] + 4.0 * s3 * c[4] + 5.0 * s2 * s2 * c[5]
-        a_out[:] = 2.0 * c[2] + 6.0 * s * c[3] + 12.0 * s2 * c[4] + 20.0 * s3 * c[5]
-        return False
+        t = np.asarray(t_s, dtype=float)
+        past_end = t >= times[-1]
+        k = np.clip(np.searchsorted(times, t, side="right") - 1, 0, max(len(times) - 2, 0))
+        s = np.maximum(t - times[k], 0.0)
+        one, zero = np.ones_like(s), np.zeros_like(s)
+        s2 = s * s
+        s3 = s2 * s
+        # [p; v; a] = B(s) c with B the rows of the monomials s^0..s^5 and their first two derivatives
+        basis = np.stack([np.stack([one, s, s2, s3, s2 * s2, s3 * s2], axis=-1),
+                          np.stack([zero, one, 2.0 * s, 3.0 * s2, 4.0 * s3, 5.0 * s2 * s2], axis=-1),
+                          np.stack([zero, zero, 2.0 * one, 6.0 * s, 12.0 * s2, 20.0 * s3], axis=-1)], axis=1)
+        if len(self._c):
+            pva = np.matmul(basis, self._c[k])
+        else:
+            pva = np.zeros((len(t), 3, len(self._end[0])))
+        if past_end.any():
+            pva[past_end, 0] = self._end[0]
+            pva[past_end, 1:] = 0.0
+        return pva, past_end
 
 
 def trajectory_from_points(joint_names, times_s, positions, velocities, accelerations, expected_names,
@@ -196,9 +206,17 @@ class TrajectoryGoal:
         self.done = threading.Event()
         self.error_code = None
         self.error_string = ""
-        self.max_error = 0.0
+        self.max_error_per_joint = np.zeros(len(self.path_tolerance))   # max |qd - q| so far [rad]
         self.feedback = None
         self._cancel = False
+        # the path check in the loop compares against +inf where a tolerance is disabled (<= 0)
+        self.checks_path = bool(np.any(self.path_tolerance > 0))
+        self.path_limit = np.where(self.path_tolerance > 0, self.path_tolerance, np.inf)
+
+    @property
+    def max_error(self):
+        """The largest tracking error |qd - q| over all joints so far [rad]."""
+        return float(self.max_error_per_joint.max()) if len(self.max_error_per_joint) else 0.0
 
     def cancel(self):
         self._cancel = True

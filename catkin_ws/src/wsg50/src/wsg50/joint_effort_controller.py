@@ -54,7 +54,8 @@ class JointEffortController(Controller):
         self._cmd = CommandBuffer(cfg.initial_effort_n)
         self._target = cfg.initial_effort_n
         self.applied_effort_n = cfg.initial_effort_n
-        self._tau = np.zeros(2)
+        self._k_sym = float(cfg.symmetry_stiffness_n_per_m)
+        self._d_sym = float(cfg.symmetry_damping_n_s_per_m)
         return True, ""
 
     def command(self, effort_n):
@@ -89,10 +90,7 @@ class JointEffortController(Controller):
         step = self.config.effort_rate_max_n_per_s * dt_s
         u = self.applied_effort_n + max(-step, min(step, self._target - self.applied_effort_n))
         self.applied_effort_n = u
-        q, qd = self._g.position, self._g.velocity
-        coupling = (self.config.symmetry_stiffness_n_per_m * (q[0] - q[1])
-                    + self.config.symmetry_damping_n_s_per_m * (qd[0] - qd[1]))
-        tau = self._tau
-        tau[0] = u - coupling
-        tau[1] = u + coupling
-        self._g.set_command(tau)
+        q0, q1 = self._g.position.tolist()        # Python floats: cheaper than numpy scalars in this loop
+        qd0, qd1 = self._g.velocity.tolist()
+        coupling = self._k_sym * (q0 - q1) + self._d_sym * (qd0 - qd1)
+        self._g.set_command((u - coupling, u + coupling))

@@ -5,8 +5,9 @@ frame (REP 103) has z forward, x right, y down, so ``link_T_optical = LINK_T_OPT
 (u, v) = (0, 0) is the centre of the top-left pixel, so the image centre is ((w - 1) / 2, (h - 1) / 2).
 
 pybullet's TinyRenderer samples pixel column i at NDC x = -1 + 2 i / w and image row v at NDC y = 1 - 2 (v + 1) / h
-(measured; see the depth tests). ``projection_matrix_gl`` compensates, so a rendered image has exactly the
-intrinsics ``K`` reported in its camera_info.
+(measured; see the depth tests); OpenGL (the EGL plugin) samples pixel centres, half a pixel off in u and v.
+``projection_matrix_gl(renderer)`` compensates, so a rendered image has exactly the intrinsics ``K`` reported in
+its camera_info with either renderer.
 """
 
 import math
@@ -101,19 +102,28 @@ class PinholeCamera:
         gl_T_world = _GL_T_OPTICAL @ np.linalg.inv(self.world_T_optical)
         return gl_T_world.T.reshape(-1).tolist()
 
-    def projection_matrix_gl(self) -> list:
-        """OpenGL projection matrix, column-major, reproducing K exactly in pybullet's TinyRenderer.
+    # Where each renderer samples pixel (u, v), in pixels from the ROS convention (pixel centres at integers),
+    # measured with the depth tests: TinyRenderer samples 0 px off in u and 1 px in v; OpenGL (the EGL plugin)
+    # samples pixel centres, half a pixel off in both.
+    SAMPLING_OFFSET_PX = {"tiny": (0.0, 1.0), "egl": (0.5, 0.5)}
+
+    def projection_matrix_gl(self, renderer: str = "tiny") -> list:
+        """OpenGL projection matrix, column-major, reproducing K exactly in ``renderer`` ("tiny" or "egl").
 
         For the centred principal point this is the symmetric frustum of vfov = 2 atan((h / 2) / fy), shifted by the
-        renderer's measured sampling offsets (0 px in u, 1 px in v) plus the half-pixel ROS centre convention.
+        renderer's sampling offsets (SAMPLING_OFFSET_PX).
         """
+        try:
+            du, dv = self.SAMPLING_OFFSET_PX[renderer]
+        except KeyError:
+            raise SensorError(f"unknown renderer {renderer!r} (known: {sorted(self.SAMPLING_OFFSET_PX)})") from None
         k = self.intrinsics
         n, f = self.near_m, self.far_m
         P = np.zeros((4, 4))
         P[0, 0] = 2.0 * k.fx / k.width
         P[1, 1] = 2.0 * k.fy / k.height
-        P[0, 2] = 1.0 - 2.0 * k.cx / k.width
-        P[1, 2] = 2.0 * (k.cy + 1.0) / k.height - 1.0
+        P[0, 2] = 1.0 - 2.0 * (k.cx + du) / k.width
+        P[1, 2] = 2.0 * (k.cy + dv) / k.height - 1.0
         P[2, 2] = -(f + n) / (f - n)
         P[2, 3] = -2.0 * f * n / (f - n)
         P[3, 2] = -1.0

@@ -1,7 +1,13 @@
-"""Rendering with pybullet's TinyRenderer (headless, DIRECT) and the depth/point-cloud conversions.
+"""Rendering (headless, DIRECT) and the depth/point-cloud conversions.
 
-All functions take the physics client id explicitly; none steps physics.
+Two renderers: pybullet's TinyRenderer (always there, single-threaded) and its EGL plugin (OpenGL through Mesa,
+software llvmpipe without a GPU, multi-threaded, ~2.5x faster at 640x480). ``load_egl_renderer(client)`` switches
+a client to EGL; it must run before the client loads any model, as the plugin only draws visual shapes created
+after it. All functions take the physics client id explicitly; none steps physics.
 """
+import contextlib
+import logging
+import os
 
 from dataclasses import dataclass
 from typing import Optional
@@ -11,6 +17,56 @@ import pybullet
 
 from bullet_sim.sensors.camera import Intrinsics, PinholeCamera
 from bullet_sim.sensors.errors import SensorError
+
+_log = logging.getLogger("bullet_sim")
+_egl_clients = set()      # client ids whose getCameraImage goes through the EGL plugin
+
+
+@contextlib.contextmanager
+def _c_output_silenced():
+    """Silence C-level stdout and stderr (the EGL plugin prints its OpenGL vendor strings there)."""
+    import sys
+    sys.stdout.flush()
+    sys.stderr.flush()
+    saved = [os.dup(1), os.dup(2)]
+    try:
+        with open(os.devnull, "w") as null:
+            os.dup2(null.fileno(), 1)
+            os.dup2(null.fileno(), 2)
+        yield
+    finally:
+        for fd, copy in zip((1, 2), saved):
+            os.dup2(copy, fd)
+            os.close(copy)
+
+
+def load_egl_renderer(client_id: int) -> str:
+    """Load pybullet's EGL renderer plugin into a DIRECT client; return "egl", or "tiny" when EGL is not available
+    (no libEGL / Mesa), in which case the client keeps TinyRenderer. With the plugin every getCameraImage of the
+    client renders through it."""
+    import pkgutil
+    if client_id in _egl_clients:
+        return "egl"
+    loader = pkgutil.get_loader("eglRenderer")
+    plugin = -1
+    if loader is not None:
+        with _c_output_silenced():
+            plugin = pybullet.loadPlugin(loader.get_filename(), "_eglRendererPlugin", physicsClientId=client_id)
+    if plugin < 0:
+        _log.warning("bullet_sim: the EGL renderer is not available; cameras use TinyRenderer (slower)")
+        return "tiny"
+    _egl_clients.add(client_id)
+    return "egl"
+
+
+def renderer_of(client_id: int) -> str:
+    """"egl" if ``load_egl_renderer`` switched the client to EGL, else "tiny"."""
+    return "egl" if client_id in _egl_clients else "tiny"
+
+
+def forget_client(client_id: int) -> None:
+    """Call when a client disconnects (pybullet reuses client ids)."""
+    _egl_clients.discard(client_id)
 
 
 @dataclass
@@ -37,12 +93,12 @@ def linearize_depth(zbuffer: np.ndarray, near_m: float, far_m: float) -> np.ndar
 
 def render(client_id: int, camera: PinholeCamera, with_depth: bool = True,
            light_direction=(0.3, 0.2, 1.0)) -> Frame:
-    """Render ``camera``'s view of client ``client_id`` with ER_TINY_RENDERER (no segmentation mask)."""
+    """Render ``camera``'s view of client ``client_id`` (no segmentation mask) with its renderer (``renderer_of``)."""
     if not isinstance(client_id, (int, np.integer)) or client_id < 0:
         raise SensorError(f"render: need a pybullet client id (int >= 0), got {client_id!r}")
     k = camera.intrinsics
     _, _, rgba, zbuffer, _ = pybullet.getCameraImage(
-        k.width, k.height, viewMatrix=camera.view_matrix_gl(), projectionMatrix=camera.projection_matrix_gl(),
+        k.width, k.height, viewMatrix=camera.view_matrix_gl(), projectionMatrix=camera.projection_matrix_gl(renderer_of(int(client_id))),
         lightDirection=list(light_direction), shadow=0, renderer=pybullet.ER_TINY_RENDERER,
         flags=pybullet.ER_NO_SEGMENTATION_MASK, physicsClientId=int(client_id))
     rgba = np.asarray(rgba, dtype=np.uint8).reshape(k.height, k.width, 4)

@@ -10,8 +10,12 @@ records, per pick location, start pose and method:
     velocity against the UR5's limit (needs ur5_dynamics);
 and writes CSV files, summary.json and plots to the output folder.
 
-Executing the trajectories in the simulator (tracking error) is not part of this module yet: summary.json says so in
-its "sim_execution" entry. It belongs in run(), after the joint conversion, on the joint trajectories computed there.
+With ``execute`` (default on; --no-execute turns it off) every joint trajectory from the home start runs in
+bullet_sim (in-process, planning_sampling.SimExecutor) on the joint position controller, in two scenes (table and
+a static bottle at the pick location, with and without the world's obstacles: the spec's via points pass through
+the crate): the controller's tracking error, the effort ratio (saturation) and the robot contacts with each model
+(pybullet.getContactPoints after every physics step). The "original" starts are not executed: their first joint
+state is not the home joints the sim starts from.
 """
 from __future__ import annotations
 
@@ -23,7 +27,7 @@ import json
 import sys
 import time
 from pathlib import Path
-from typing import List, Tuple
+from typing import Dict, List, Tuple
 
 import numpy as np
 
@@ -72,6 +76,12 @@ class PlanningInterpolationConfig:
     starts: List[str]
     original_start_base_T_ee: List[StartPose]
     reference: Reference
+    execute: bool = True                  # run the home-start joint trajectories in bullet_sim
+    # Sim scenes, each with the table and a static object at the pick location: "workcell" has the world's obstacles
+    # (the original's test workcell); "no_obstacles" runs the whole trajectory even where it meets an obstacle.
+    sim_scenes: Dict[str, List[str]] = dataclasses.field(default_factory=lambda: {
+        "workcell": ["coffecan1", "mug1", "crate1"], "no_obstacles": []})
+    sim_object_model: str = "bottle"
 
     def validate(self):
         if self.repetitions < 1:
@@ -212,6 +222,11 @@ def run(config: PlanningInterpolationConfig, out_dir, seed: int, *, with_plots: 
 
     waypoint_rows, sample_rows, joint_rows, results = [], [], [], []
     trajectories, joint_results = {}, {}
+    executors = {}
+    if config.execute and kinematics is not None and "home" in config.starts:
+        from rovi_system.experiments.planning_sampling import SimExecutor
+        executors = {name: SimExecutor(obstacles, config.sim_object_model, make_transform(config.pick_locations_m[0]),
+                                       config.joint_dt_s) for name, obstacles in config.sim_scenes.items()}
     ref = config.reference
     for pick, start in cases:
         W = waypoints[(pick, start)]
@@ -246,6 +261,10 @@ def run(config: PlanningInterpolationConfig, out_dir, seed: int, *, with_plots: 
             }
             entry["joint"], joint_results[(pick, start, method)] = _convert_to_joints(
                 rp, traj, config, kinematics, kin_error, joint_rows, pick, start, method)
+            entry["sim_execution"] = {name: _execute(executor, config, config.sim_scenes[name],
+                                                     joint_results[(pick, start, method)], pick, start)
+                                      for name, executor in executors.items()} or {
+                "status": "not_run", "reason": "execute is off, no home start, or no joint trajectories"}
             results.append(entry)
 
     _write_csv(out / "waypoints.csv", ["pick_index", "start", "row"] + [f"T{r}{c}" for r in range(4) for c in range(4)],
@@ -271,14 +290,49 @@ def run(config: PlanningInterpolationConfig, out_dir, seed: int, *, with_plots: 
         "first_trial": dict(zip(("pick_index", "start", "method", "planning_time_ms"),
                                 [(r[0], r[2], r[3], float(r[6])) for r in timing_rows if r[5] == 0][0])),
         "table3_reproduced": bool(reproduced) and all(r["within_tolerance"] for r in reproduced),
-        "sim_execution": {"status": "not_run", "reason": "executing the joint trajectories in bullet_sim (tracking "
-                                                         "error) is not implemented in this experiment yet"},
+        "sim_execution": {name: _execution_summary(name, config, results) for name in executors} or {
+            "status": "not_run", "reason": "execute is off, no home start, or no joint trajectories (ur5_dynamics)"},
     }
+    for executor in executors.values():
+        executor.close()
     (out / "summary.json").write_text(json.dumps(finite_or_none(summary), indent=2, allow_nan=False))
     if with_plots:
         write_plots(out, config, waypoints, trajectories, joint_results, timing_rows)
     return summary
 
+
+
+def _execute(executor, config, obstacles, joint_result, pick, start) -> dict:
+    """Run one joint trajectory in the sim (home starts only); its metrics or why it did not run."""
+    if start != "home":
+        return {"status": "not_run", "reason": "only home starts run: the sim starts at the home joints"}
+    if joint_result is None or joint_result.status.name != "OK":
+        return {"status": "not_run", "reason": "no valid joint trajectory"}
+    executor.move_object(make_transform(config.pick_locations_m[pick]))
+    metrics = executor.execute_samples(joint_result.times_s, joint_result.q_rad, joint_result.qd_rad_s)
+    out = metrics.to_dict()
+    out.update(status="run", obstacle_contacts=metrics.contacts(obstacles),
+               table_contacts=metrics.contacts(["table"]), object_contacts=metrics.contacts(["object"]))
+    return out
+
+
+def _execution_summary(scene, config, results) -> dict:
+    run_ = [r["sim_execution"][scene] for r in results if r["sim_execution"].get(scene, {}).get("status") == "run"]
+    if not run_:
+        return {"status": "not_run", "reason": "no home start with a valid joint trajectory"}
+    return {
+        "status": "run", "trajectories": len(run_), "controller_succeeded": sum(bool(e["ok"]) for e in run_),
+        "max_tracking_error_rad": max(e["max_tracking_error_rad"] for e in run_),
+        "max_effort_ratio": max(e["max_effort_ratio"] for e in run_),
+        "saturated_cycles": sum(e["saturated_cycles"] for e in run_),
+        "obstacle_contact_steps": sum(e["obstacle_contacts"] for e in run_),
+        "table_contact_steps": sum(e["table_contacts"] for e in run_),
+        "object_contact_steps": sum(e["object_contacts"] for e in run_),
+        "method": ("home-start joint trajectories (IK at every joint_dt_s sample) on ur5_joint_position_controller "
+                   "in bullet_sim with the table, obstacles [" + ", ".join(config.sim_scenes[scene]) + "] and a static "
+                   f"{config.sim_object_model} at the pick location; contacts = physics steps with a robot contact "
+                   "point (distance <= 0)"),
+    }
 
 
 def _convert_to_joints(rp, traj, config, kinematics, kin_error, joint_rows, pick, start, method):
@@ -401,6 +455,13 @@ def _print_table(summary, stream=sys.stdout):
               f"{r['table3_duration_s']:>8.2f} {100 * r['duration_rel_error']:>6.2f}% {r['path_length_kdl_m']:>7.3f} "
               f"{r['spec_path_length_m']:>6.3f} {r['planning_time_ms']['median']:>16.4f} {joint['status']:>21} {qd:>8}",
               file=stream)
+    for r in summary["results"]:
+        for scene, e in r.get("sim_execution", {}).items():
+            if isinstance(e, dict) and e.get("status") == "run":
+                print(f"sim {scene:>12} pick {r['pick_index']} {r['method']}: ok={e['ok']} ran {e['executed_s']:.2f} s, "
+                      f"tracking {e['max_tracking_error_rad']:.4g} rad, effort ratio {e['max_effort_ratio']:.3f}, "
+                      f"saturated cycles {e['saturated_cycles']}, contact steps obstacles {e['obstacle_contacts']} "
+                      f"table {e['table_contacts']} object {e['object_contacts']} {e['message']}", file=stream)
     print(f"Table 3 reproduced (original starts, ±{100 * summary['config']['reference']['duration_rel_tolerance']}%): "
           f"{summary['table3_reproduced']}", file=stream)
 
@@ -417,6 +478,9 @@ def main(argv=None) -> int:
     parser.add_argument("--starts", nargs="+", choices=STARTS, default=None,
                         help="start poses (waypoint row 0) to run (default: the config's, home and original)")
     parser.add_argument("--no-plots", action="store_true", help="skip the PNG plots")
+    parser.add_argument("--no-execute", action="store_true",
+                        help="do not run the home-start joint trajectories in bullet_sim (default: run them and "
+                             "record tracking error, effort ratio and contacts)")
     args = parser.parse_args(argv)
     try:
         config = load_config(args.config)
@@ -426,6 +490,8 @@ def main(argv=None) -> int:
             config = dataclasses.replace(config, repetitions=args.repetitions)
         if args.starts is not None:
             config = dataclasses.replace(config, starts=list(dict.fromkeys(args.starts)))
+        if args.no_execute:
+            config = dataclasses.replace(config, execute=False)
     except ConfigError as error:
         print(f"planning_interpolation: {error}", file=sys.stderr)
         return 2

@@ -5,10 +5,10 @@ plans to the side grasp (TCP 0.1 above the object base, position box 1 mm, orien
 yaw free) with a 1 s limit. Every (planner, roadmap mode, location) runs ``iterations`` queries. For each query the
 run records the status, the planning time, the joint and TCP path lengths and the duration of the time-optimal
 trajectory at each acceleration limit, checks the limits on the sampled output, re-checks it for collisions and
-computes the joint torques by inverse dynamics (ur5_dynamics). Writes trials.csv, summary.json and plots.
-
-Executing the trajectories in the simulator (contact check) is not done here yet: summary.json says so under
-"sim_execution".
+computes the joint torques by inverse dynamics (ur5_dynamics). The first ``execute_per_case`` queries of every
+case (--execute N, default 10) are run in bullet_sim on the joint position controller, with the same table,
+obstacles and object: tracking error, effort ratio (saturation) and robot contacts per model. Writes trials.csv,
+summary.json and plots.
 """
 from __future__ import annotations
 
@@ -18,7 +18,7 @@ import json
 import sys
 import time
 from pathlib import Path
-from typing import Dict, List
+from typing import Dict, List, Optional
 
 import numpy as np
 
@@ -30,9 +30,11 @@ from rovi_system.experiments.common import finite_or_none, software_version
 
 FIELDS = ["trial", "location", "planner", "reuse", "iteration", "status", "success", "planning_time_s",
           "goal_time_s", "query_time_s", "simplify_time_s", "attempts", "roadmap_reused", "roadmap_vertices", "path_length_rad", "tcp_path_length_m",
-          "goal_position_error_m"] + [f"{k}_a{i}" for i in range(2) for k in
-                                      ("duration_s", "within_limits", "collision_free", "max_torque_ratio",
-                                       "method")]
+          "goal_position_error_m", "lower_bound_s_a0", "lower_bound_s_a1"] + [
+              f"{k}_a{i}" for i in range(2) for k in
+              ("duration_s", "within_limits", "collision_free", "max_torque_ratio", "method", "postprocess_time_s",
+               "max_velocity_ratio", "max_acceleration_ratio", "executed", "exec_ok", "tracking_error_rad",
+               "effort_ratio", "saturated_cycles", "obstacle_contacts", "table_contacts", "object_contacts")]
 
 
 @dataclasses.dataclass
@@ -58,6 +60,8 @@ class PlanningSamplingConfig:
     dt_s: float
     goal_approach_m: float = 0.0
     goal_approach_states: int = 8
+    execute_per_case: int = 10           # sim execution: the first N queries of every (planner, mode, location)
+    execute_sample_dt_s: float = 0.01    # trajectory samples sent to the controller (it interpolates quintically)
     motion_check: str = "clearance"
     reference: Dict[str, Dict[str, float]] = dataclasses.field(default_factory=dict)
     targets: Dict[str, float] = dataclasses.field(default_factory=dict)
@@ -65,6 +69,8 @@ class PlanningSamplingConfig:
     def validate(self):
         if self.iterations < 1:
             raise ValueError(f"iterations must be >= 1, got {self.iterations}")
+        if self.execute_per_case < 0 or not self.execute_sample_dt_s > 0:
+            raise ValueError("execute_per_case must be >= 0 and execute_sample_dt_s > 0")
         if len(self.acceleration_limits_rad_s2) != 2:
             raise ValueError("acceleration_limits_rad_s2 must hold two values (the original's and ours)")
         import ur5_planner
@@ -112,9 +118,123 @@ def _torque_ratio(trajectory, dynamics, every: int = 10) -> float:
     return worst
 
 
+@dataclasses.dataclass
+class ExecutionMetrics:
+    """One trajectory run on bullet_sim's JointPositionController (in-process, physics stepped one step at a time)."""
+    ok: bool                          # the controller finished the goal successfully
+    error_code: int
+    message: str
+    executed_s: float                 # sim time from the command to the goal's end
+    max_tracking_error_rad: float     # max over joints and cycles of |q_desired - q| (the controller's goal.max_error)
+    max_effort_ratio: float           # max over joints and steps of |applied effort| / URDF effort limit
+    saturated_cycles: int             # controller cycles with an effort clamped to its limit (any joint)
+    contact_steps: Dict[str, int]     # per watched model: physics steps with a robot contact (distance <= 0)
+    max_penetration_m: Dict[str, float]
+
+    def contacts(self, models) -> int:
+        return int(sum(self.contact_steps.get(m, 0) for m in models))
+
+    def to_dict(self) -> dict:
+        return dataclasses.asdict(self)
+
+
+class SimExecutor:
+    """Runs joint trajectories in bullet_sim with the same static scene as the planning scene: the table and the
+    given obstacles from the world file, the object (static, so every run sees the same scene), the robot at home.
+
+    Each ``execute`` resets the world (robot at its initial joints = home, controllers restarted), sends the
+    trajectory resampled every ``sample_dt_s`` (the controller interpolates quintically between samples, as the
+    pipeline sends it) and records the tracking error, the effort ratio, effort saturation and robot contacts with
+    every watched model measured with pybullet.getContactPoints after every physics step."""
+
+    ARM_CONTROLLER = "ur5_joint_position_controller"
+
+    def __init__(self, obstacles, object_model: Optional[str] = None, world_T_obj=None, sample_dt_s: float = 0.01):
+        import pybullet
+        from bullet_sim import load_workcell
+
+        self._pb = pybullet
+        self.sim = load_workcell(physics={"obstacles": True, "objects": False})
+        self.sample_dt_s = float(sample_dt_s)
+        known = set(self.sim.config.obstacle_models)
+        missing = [o for o in obstacles if o not in self.sim.model_names()]
+        if missing:
+            raise ValueError(f"SimExecutor: obstacles {missing} are not in the sim's world (has {known})")
+        for name in known - set(obstacles):
+            if name in self.sim.model_names():
+                self.sim.delete_model(name)
+        self.watch = {name: self.sim.body_id(name) for name in ["table", *obstacles]}
+        if object_model is not None:
+            self.sim.spawn_model("object", object_model, world_T_obj if world_T_obj is not None else np.eye(4),
+                                 static=True)
+            self.watch["object"] = self.sim.body_id("object")
+        self.arm = self.sim.controller(self.ARM_CONTROLLER)
+        hw = self.sim.hardware
+        self._index = [hw.joint_names.index(n) for n in self.arm.joint_names]
+        self._effort_limit = np.array([hw.handle(n).limits.effort for n in self.arm.joint_names])
+        self._robot = self.sim.body_id(self.sim.config.robot_name)
+
+    def world_T_base(self) -> np.ndarray:
+        return self.sim.get_model_state(self.sim.config.robot_name)[0]
+
+    def move_object(self, world_T_obj) -> None:
+        self.sim.set_model_state("object", world_T_obj)
+
+    def execute(self, trajectory, timeout_margin_s: float = 3.0) -> ExecutionMetrics:
+        """Run a ur5_planner.Trajectory (t_s, q_rad, qd_rad_s, qdd_rad_s2) from home."""
+        return self.execute_samples(trajectory.t_s, trajectory.q_rad, trajectory.qd_rad_s, trajectory.qdd_rad_s2,
+                                    timeout_margin_s)
+
+    def execute_samples(self, t_s, q_rad, qd_rad_s, qdd_rad_s2=None, timeout_margin_s: float = 3.0) -> ExecutionMetrics:
+        """Run joint samples (t_s from 0, the first at the home joints) from home: the world is reset first; the
+        t = 0 sample is dropped (the controller starts from its current state), every k-th one sent so that they
+        are about ``sample_dt_s`` apart, the last one always."""
+        t = np.asarray(t_s, dtype=float)
+        Q, V = np.asarray(q_rad, dtype=float), np.asarray(qd_rad_s, dtype=float)
+        A = None if qdd_rad_s2 is None else np.asarray(qdd_rad_s2, dtype=float)
+        step = max(1, int(round(self.sample_dt_s / max(t[1] - t[0], 1e-9)))) if len(t) > 1 else 1
+        index = np.arange(step, len(t), step)
+        if len(index) == 0 or index[-1] != len(t) - 1:
+            index = np.append(index, len(t) - 1)
+        self.sim.reset_world()
+        arm = self.arm
+        saturation_before = int(np.sum(arm.saturation_count))
+        goal = arm.make_goal(arm.validate_trajectory(arm.joint_names, t[index], Q[index], V[index],
+                                                     () if A is None else A[index]))
+        t0 = self.sim.time_s
+        deadline = t0 + float(t[-1]) + arm.config.goal_time + timeout_margin_s
+        steps = {name: 0 for name in self.watch}
+        depth = {name: 0.0 for name in self.watch}
+        effort_ratio = 0.0
+        arm.command_trajectory(goal)
+        pb, c = self._pb, self.sim.client_id
+        while not goal.done.is_set():
+            if self.sim.time_s > deadline:
+                goal.cancel()
+                self.sim.step(1)
+                break
+            self.sim.step(1)
+            effort = np.abs(np.asarray(self.sim.hardware.effort)[self._index])
+            effort_ratio = max(effort_ratio, float(np.max(effort / self._effort_limit)))
+            for name, body in self.watch.items():
+                points = [p for p in pb.getContactPoints(bodyA=self._robot, bodyB=body, physicsClientId=c)
+                          if p[8] <= 0.0]
+                if points:
+                    steps[name] += 1
+                    depth[name] = max(depth[name], max(-p[8] for p in points))
+        code = int(goal.error_code) if goal.error_code is not None else -100
+        return ExecutionMetrics(code == 0, code, goal.error_string or "", self.sim.time_s - t0,
+                                float(goal.max_error), effort_ratio,
+                                int(np.sum(arm.saturation_count)) - saturation_before, steps, depth)
+
+    def close(self) -> None:
+        self.sim.close()
+
+
 def run(config: PlanningSamplingConfig, out_dir, seed: int, *, with_plots: bool = True) -> dict:
     import ur5_planner as up
     from ur5_planner.grasp import get_tcp_given_pose
+    from ur5_planner.smoothing import time_lower_bound
 
     try:
         import ur5_dynamics as dynamics
@@ -123,6 +243,10 @@ def run(config: PlanningSamplingConfig, out_dir, seed: int, *, with_plots: bool 
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     scene, planner = build(config, seed)
+    executor = None
+    if config.execute_per_case > 0:
+        executor = SimExecutor(config.obstacles, config.object_model, make_transform(config.pick_locations_m[0]),
+                               config.execute_sample_dt_s)
     log = TrialLog(out / "trials.csv", FIELDS)
     home = np.asarray(config.home_q_rad)
     rows, examples = [], {}
@@ -131,6 +255,8 @@ def run(config: PlanningSamplingConfig, out_dir, seed: int, *, with_plots: bool 
     for location, pick in enumerate(config.pick_locations_m):
         world_T_obj = make_transform(pick)
         scene.move_object("object", world_T_obj)          # a scene change: roadmaps are dropped
+        if executor is not None:
+            executor.move_object(world_T_obj)
         base_T_tcp = get_tcp_given_pose(world_T_obj, make_transform(config.grasp_offset_m), scene.world_T_base)
         goal = up.PoseGoal(base_T_tcp, config.position_tolerance_m, config.orientation_tolerance_rad)
         for name in config.planners:
@@ -146,29 +272,48 @@ def run(config: PlanningSamplingConfig, out_dir, seed: int, *, with_plots: bool 
                            "attempts": result.attempts, "roadmap_reused": result.roadmap_reused,
                            "roadmap_vertices": result.roadmap_vertices, "path_length_rad": result.path_length_rad}
                     if result.success:
-                        path = result.path_q_rad
-                        dense = np.concatenate([np.linspace(a, b, 20, endpoint=False) for a, b in
-                                                zip(path[:-1], path[1:])] + [path[-1:]])
-                        tcp = np.array([planner.base_T_tcp(q)[:3, 3] for q in dense])
-                        row["tcp_path_length_m"] = float(np.sum(np.linalg.norm(np.diff(tcp, axis=0), axis=1)))
-                        row["goal_position_error_m"] = float(np.linalg.norm(tcp[-1] - base_T_tcp[:3, 3]))
                         for i, a_max in enumerate(config.acceleration_limits_rad_s2):
                             planner.config.max_acceleration_rad_s2 = a_max
-                            planner._parameterize(result)        # pylint: disable=protected-access
+                            planner.parameterize(result, goal)
                             traj = result.trajectory
                             ok = traj is not None
+                            row[f"postprocess_time_s_a{i}"] = result.parameterization_time_s
+                            row[f"lower_bound_s_a{i}"] = time_lower_bound(
+                                home, traj.q_rad[-1] if ok else result.path_q_rad[-1], config.max_velocity_rad_s,
+                                a_max)
                             row[f"duration_s_a{i}"] = traj.duration_s if ok else float("nan")
-                            row[f"within_limits_a{i}"] = ok and traj.within_limits(config.max_velocity_rad_s, a_max)
+                            row[f"within_limits_a{i}"] = ok and traj.within_limits(config.max_velocity_rad_s, a_max) \
+                                and planner.within_joint_limits(traj.q_rad)
+                            rv, ra = traj.limit_ratios(config.max_velocity_rad_s, a_max) if ok else (np.nan, np.nan)
+                            row[f"max_velocity_ratio_a{i}"], row[f"max_acceleration_ratio_a{i}"] = rv, ra
                             row[f"collision_free_a{i}"] = ok and planner.trajectory_is_valid(traj)
                             row[f"max_torque_ratio_a{i}"] = _torque_ratio(traj, dynamics) if ok else float("nan")
                             row[f"method_a{i}"] = traj.method if ok else ""
-                            if ok and iteration == 0 and not reuse:
-                                examples[(name, location, i)] = (traj, tcp + scene.world_T_base[:3, 3])
+                            row[f"executed_a{i}"] = False
+                            if ok and executor is not None and iteration < config.execute_per_case:
+                                m = executor.execute(traj)
+                                row.update({f"executed_a{i}": True, f"exec_ok_a{i}": m.ok,
+                                            f"tracking_error_rad_a{i}": m.max_tracking_error_rad,
+                                            f"effort_ratio_a{i}": m.max_effort_ratio,
+                                            f"saturated_cycles_a{i}": m.saturated_cycles,
+                                            f"obstacle_contacts_a{i}": m.contacts(config.obstacles),
+                                            f"table_contacts_a{i}": m.contacts(["table"]),
+                                            f"object_contacts_a{i}": m.contacts(["object"])})
+                            if ok and i == 0:
+                                dense = traj.q_rad[::20]
+                                tcp = np.array([planner.base_T_tcp(q)[:3, 3] for q in np.vstack([dense,
+                                                                                               traj.q_rad[-1:]])])
+                                row["tcp_path_length_m"] = float(np.sum(np.linalg.norm(np.diff(tcp, axis=0), axis=1)))
+                                row["goal_position_error_m"] = float(np.linalg.norm(tcp[-1] - base_T_tcp[:3, 3]))
+                                if iteration == 0 and not reuse:
+                                    examples[(name, location, 0)] = (traj, tcp + scene.world_T_base[:3, 3])
                             result.trajectory = None
                             result.status = up.PlanStatus.EXACT
                     log.append(row)
                     rows.append(row)
                     trial += 1
+    if executor is not None:
+        executor.close()
     summary = summarize(config, rows, seed, time.time() - t_start, dynamics is not None)
     (out / "summary.json").write_text(json.dumps(finite_or_none(summary), indent=2, allow_nan=False))
     if with_plots:
@@ -186,8 +331,10 @@ def read_trials(path) -> list:
             for key, value in row.items():
                 if value in ("True", "False"):
                     out[key] = value == "True"
-                elif key in ("trial", "location", "iteration", "attempts", "roadmap_vertices"):
-                    out[key] = int(value)
+                elif key in ("trial", "location", "iteration", "attempts", "roadmap_vertices") or \
+                        key.split("_a")[0] in ("saturated_cycles", "obstacle_contacts", "table_contacts",
+                                               "object_contacts"):
+                    out[key] = int(float(value)) if value not in ("", None) else None
                 elif key in ("planner", "status", "method_a0", "method_a1"):
                     out[key] = value
                 else:
@@ -216,6 +363,22 @@ def _stats(rows, prefix=""):
            "tcp_path_length_m": describe(r.get("tcp_path_length_m") for r in ok)}
     for i in range(2):
         out[f"duration_s_a{i}"] = describe(r.get(f"duration_s_a{i}") for r in ok)
+        out[f"lower_bound_s_a{i}"] = describe(r.get(f"lower_bound_s_a{i}") for r in ok)
+        out[f"postprocess_time_s_a{i}"] = describe(r.get(f"postprocess_time_s_a{i}") for r in ok)
+        out[f"max_velocity_ratio_a{i}"] = describe(r.get(f"max_velocity_ratio_a{i}") for r in ok)["max"]
+        out[f"max_acceleration_ratio_a{i}"] = describe(r.get(f"max_acceleration_ratio_a{i}") for r in ok)["max"]
+        executed = [r for r in ok if r.get(f"executed_a{i}")]
+        out[f"execution_a{i}"] = {
+            "executed": len(executed),
+            "controller_succeeded": sum(bool(r.get(f"exec_ok_a{i}")) for r in executed),
+            "tracking_error_rad": describe(r.get(f"tracking_error_rad_a{i}") for r in executed),
+            "max_effort_ratio": describe(r.get(f"effort_ratio_a{i}") for r in executed)["max"],
+            "saturated_cycles": int(sum(r.get(f"saturated_cycles_a{i}") or 0 for r in executed)),
+            "obstacle_contact_steps": int(sum(r.get(f"obstacle_contacts_a{i}") or 0 for r in executed)),
+            "table_contact_steps": int(sum(r.get(f"table_contacts_a{i}") or 0 for r in executed)),
+            "object_contact_steps": int(sum(r.get(f"object_contacts_a{i}") or 0 for r in executed)),
+            "trajectories_with_obstacle_contact": sum((r.get(f"obstacle_contacts_a{i}") or 0) > 0 for r in executed),
+        }
         out[f"all_within_limits_a{i}"] = all(r.get(f"within_limits_a{i}") for r in ok)
         out[f"all_collision_free_a{i}"] = all(r.get(f"collision_free_a{i}") for r in ok)
         out[f"max_torque_ratio_a{i}"] = describe(r.get(f"max_torque_ratio_a{i}") for r in ok)["max"]
@@ -254,7 +417,12 @@ def summarize(config, rows, seed, wall_s, have_dynamics) -> dict:
             "limits_respected": s["all_within_limits_a0"] and s["all_within_limits_a1"],
             f"max_torque_ratio_at_{a1}": s["max_torque_ratio_a1"],
             "torques_within_limits": (s["max_torque_ratio_a1"] or 0.0) <= 1.0,
-            "trajectories_collision_free": s["all_collision_free_a0"] and s["all_collision_free_a1"]}
+            "trajectories_collision_free": s["all_collision_free_a0"] and s["all_collision_free_a1"],
+            "executed": s["execution_a0"]["executed"] + s["execution_a1"]["executed"],
+            "executed_obstacle_contacts": s["execution_a0"]["obstacle_contact_steps"]
+            + s["execution_a1"]["obstacle_contact_steps"],
+            "executed_without_saturation": s["execution_a0"]["saturated_cycles"] + s["execution_a1"]["saturated_cycles"]
+            == 0}
     return {
         "experiment": "planning_sampling",
         "seed": seed,
@@ -270,10 +438,19 @@ def summarize(config, rows, seed, wall_s, have_dynamics) -> dict:
         "acceleration_limits_rad_s2": {"original": a0, "ours": a1},
         "torque_check": ("max |tau| / tau_max over every 10th sample, ur5_dynamics.inverse_dynamics (with the "
                          "gripper payload)") if have_dynamics else "not done: ur5_dynamics not importable",
-        "sim_execution": "not done: executing the trajectories in bullet_sim (contact check) is a later step",
+        "sim_execution": (f"the first {config.execute_per_case} queries of every (planner, mode, location), at both "
+                          "acceleration limits, run in bullet_sim (in-process) on ur5_joint_position_controller with "
+                          "the table, the obstacles and the object (static) as in the planning scene; samples every "
+                          f"{config.execute_sample_dt_s} s; contacts = physics steps with a robot contact point "
+                          "(pybullet.getContactPoints, distance <= 0); tracking error = the controller's max "
+                          "|q_desired - q|; effort ratio = max |applied effort| / URDF limit")
+        if config.execute_per_case > 0 else "not done (execute_per_case = 0 / --no-execute)",
         "notes": "planning_time_s is the OMPL solve time (all attempts; with goal_approach_m > 0 it includes the "
                  "lazily prepared approach states); goal_time_s the IK seeds before it; query_time_s their sum. "
-                 "Simplification, time parameterisation and the re-checks are not included. Trajectories are "
+                 "Simplification (simplify_time_s) and post-processing (postprocess_time_s_a*: smooth candidates, "
+                 "TOPP-RA, limit and collision re-checks, per acceleration limit) are not included in them. "
+                 "lower_bound_s: max_j rest-to-rest time of |q_goal_j - q_home_j| for the chosen goal state. "
+                 "Trajectories are "
                  "re-checked with the certified (exact) path check on their samples. SBL is not a roadmap planner, "
                  "so it runs without reuse.",
     }
@@ -340,6 +517,11 @@ def main(argv=None) -> int:
     parser.add_argument("--iterations", type=int, default=None, help="queries per case (default: config, 50)")
     parser.add_argument("--planners", nargs="+", default=None, help="planner names (default: config, PRM SBL)")
     parser.add_argument("--no-plots", action="store_true", help="skip the PNG plots")
+    parser.add_argument("--execute", type=int, default=None, metavar="N",
+                        help="run the first N queries of every (planner, mode, location) in bullet_sim at both "
+                             "acceleration limits and record tracking error, effort ratio and contacts (default: "
+                             "config execute_per_case, 10; 0 = off)")
+    parser.add_argument("--no-execute", action="store_true", help="same as --execute 0")
     parser.add_argument("--summarize-only", action="store_true",
                         help="recompute summary.json and plots from an existing OUT/trials.csv (e.g. a stopped run)")
     args = parser.parse_args(argv)
@@ -349,6 +531,8 @@ def main(argv=None) -> int:
             config = dataclasses.replace(config, iterations=args.iterations)
         if args.planners is not None:
             config = dataclasses.replace(config, planners=list(args.planners))
+        if args.execute is not None or args.no_execute:
+            config = dataclasses.replace(config, execute_per_case=0 if args.no_execute else args.execute)
         config.validate()
     except (ConfigError, ValueError) as error:
         print(f"planning_sampling: {error}", file=sys.stderr)

@@ -1,0 +1,58 @@
+"""planning_sampling / planning_interpolation: sim execution of trajectories (tracking, efforts, contacts) and a
+tiny seeded planning_sampling run whose trajectories meet the limits and run without obstacle contact."""
+import dataclasses
+import json
+
+import numpy as np
+import pytest
+from ros_utils.transforms import make_transform
+
+from rovi_system.experiments import planning_sampling as ps
+
+HOME = np.array([1.57, -1.57, 1.57, 1.57, 1.57, 0.0])
+
+
+@pytest.fixture(scope="module")
+def executor():
+    ex = ps.SimExecutor(["coffecan1", "mug1", "crate1"], "bottle", make_transform((0.40, 1.05, 0.75)))
+    yield ex
+    ex.close()
+
+
+def _trajectory(goal, duration_s=1.5, dt=0.001):
+    import ur5_planner as up
+    return up.linear_trajectory(np.array([HOME, goal]), np.pi, 1.0, dt)
+
+
+def test_free_motion_tracks_without_contacts(executor):
+    traj = _trajectory(HOME + np.array([0.3, 0.0, 0.0, 0.0, 0.0, 0.5]))
+    m = executor.execute(traj)
+    assert m.ok, m.message
+    assert m.max_tracking_error_rad < 0.01
+    assert 0.0 < m.max_effort_ratio < 1.0 and m.saturated_cycles == 0
+    assert m.contacts(["table", "coffecan1", "mug1", "crate1", "object"]) == 0
+    assert m.executed_s >= traj.duration_s - 1e-9
+
+
+def test_motion_into_the_table_is_seen_as_contacts(executor):
+    # shoulder lift down: the forearm and wrist sweep down onto the bottle and the table in front of the base
+    m = executor.execute(_trajectory(HOME + np.array([0.0, 1.4, 0.0, 0.0, 0.0, 0.0])))
+    assert m.contacts(["table", "crate1", "coffecan1", "mug1", "object"]) > 0
+    assert max(m.max_penetration_m.values()) > 0.0
+    assert not m.ok and m.max_tracking_error_rad > 0.1     # blocked: the path tolerance aborts the goal
+
+
+def test_tiny_planning_sampling_run(tmp_path):
+    config = dataclasses.replace(ps.load_config(), iterations=1, planners=["RRTConnect"], execute_per_case=1)
+    summary = ps.run(config, tmp_path, seed=0, with_plots=False)
+    check = summary["targets"]["RRTConnect"]
+    assert check["success_100_percent"] and check["limits_respected"] and check["trajectories_collision_free"]
+    assert check["executed"] == 6 and check["executed_obstacle_contacts"] == 0
+    stats = summary["groups"]["RRTConnect"]["all"]
+    assert stats["max_velocity_ratio_a0"] <= 1.0 + 1e-9 and stats["max_acceleration_ratio_a1"] <= 1.0 + 1e-9
+    for i in range(2):
+        assert stats[f"duration_s_a{i}"]["min"] >= stats[f"lower_bound_s_a{i}"]["min"] - 1e-9
+        assert stats[f"execution_a{i}"]["controller_succeeded"] == 3
+    rows = ps.read_trials(tmp_path / "trials.csv")
+    assert len(rows) == 3 and all(r["executed_a1"] for r in rows)
+    json.loads((tmp_path / "summary.json").read_text())

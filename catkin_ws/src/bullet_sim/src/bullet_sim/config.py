@@ -67,10 +67,10 @@ class SimConfig:
     solver_iterations: int = 150
     contact_breaking_threshold_m: float = 0.02   # pairs closer than this keep contact points (pybullet default)
     allow_sleeping: bool = True      # dynamic models at rest sleep (no collision/solver cost) until touched
-    # Merge the robot's fixed-joint links into their parents (pybullet URDF_MERGE_FIXED_LINKS): 16 -> 8 bodies in
-    # the articulated-body solver, ~40 % off the robot's step cost. Frames such as tcp stay available through
-    # get_link_state; merged links share their carrier's contact material.
-    merge_fixed_links: bool = False
+    # Fold the robot's fixed-joint links into their parents (bullet_sim.urdf_merge, exact inertias): 16 -> 8 links
+    # in the articulated-body solver. Frames such as tcp stay available through get_link_state; merged links
+    # share their carrier's contact material.
+    merge_fixed_links: bool = True
     # Camera rendering: "egl" loads pybullet's EGL plugin (OpenGL through Mesa; software llvmpipe on a machine
     # without a GPU, multi-threaded: a 640x480 Kinect frame in ~60 ms instead of ~150 ms) and falls back to
     # "tiny" (pybullet's single-threaded TinyRenderer) when EGL cannot be loaded. Ignored with gui.

@@ -23,6 +23,7 @@ from .controller_manager import ControllerManager
 from .exceptions import BulletSimError, ModelError
 from .hardware import RobotHardware
 from .sensors.render import forget_client, load_egl_renderer
+from .urdf_merge import merge_fixed_links
 
 _NAME_RE = re.compile(r"^[A-Za-z_][A-Za-z0-9_\-]*$")
 
@@ -159,12 +160,10 @@ class Simulator:
             raise ModelError(f"robot name '{name}' is already used by a world model")
         xml = resolve_package_uris(urdf_xml)
         with tempfile.NamedTemporaryFile("w", suffix=".urdf", delete=False) as f:
-            f.write(xml)
+            f.write(merge_fixed_links(xml) if self.config.merge_fixed_links else xml)
             path = f.name
         try:
             flags = pybullet.URDF_USE_INERTIA_FROM_FILE | pybullet.URDF_MAINTAIN_LINK_ORDER
-            if self.config.merge_fixed_links:
-                flags |= pybullet.URDF_MERGE_FIXED_LINKS
             body = pybullet.loadURDF(path, useFixedBase=True, flags=flags, physicsClientId=self._client)
         except pybullet.error as e:
             raise BulletSimError(f"pybullet cannot load robot_description: {e}") from e

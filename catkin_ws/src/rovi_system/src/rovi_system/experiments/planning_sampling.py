@@ -34,7 +34,8 @@ FIELDS = ["trial", "location", "planner", "reuse", "iteration", "status", "succe
               f"{k}_a{i}" for i in range(2) for k in
               ("duration_s", "within_limits", "collision_free", "max_torque_ratio", "method", "postprocess_time_s",
                "max_velocity_ratio", "max_acceleration_ratio", "executed", "exec_ok", "tracking_error_rad",
-               "effort_ratio", "saturated_cycles", "obstacle_contacts", "table_contacts", "object_contacts")]
+               "effort_ratio", "saturated_cycles", "obstacle_contacts", "table_contacts", "object_contacts",
+               "contact_links")]
 
 
 @dataclasses.dataclass
@@ -130,6 +131,7 @@ class ExecutionMetrics:
     saturated_cycles: int             # controller cycles with an effort clamped to its limit (any joint)
     contact_steps: Dict[str, int]     # per watched model: physics steps with a robot contact (distance <= 0)
     max_penetration_m: Dict[str, float]
+    contact_links: Dict[str, List[str]] = dataclasses.field(default_factory=dict)   # robot links, per model
 
     def contacts(self, models) -> int:
         return int(sum(self.contact_steps.get(m, 0) for m in models))
@@ -173,6 +175,7 @@ class SimExecutor:
         self._index = [hw.joint_names.index(n) for n in self.arm.joint_names]
         self._effort_limit = np.array([hw.handle(n).limits.effort for n in self.arm.joint_names])
         self._robot = self.sim.body_id(self.sim.config.robot_name)
+        self._link_names = {index: name for name, index in self.sim.robot.links.items()}
 
     def world_T_base(self) -> np.ndarray:
         return self.sim.get_model_state(self.sim.config.robot_name)[0]
@@ -206,6 +209,7 @@ class SimExecutor:
         steps = {name: 0 for name in self.watch}
         depth = {name: 0.0 for name in self.watch}
         effort_ratio = 0.0
+        links: Dict[str, set] = {}
         arm.command_trajectory(goal)
         pb, c = self._pb, self.sim.client_id
         while not goal.done.is_set():
@@ -222,10 +226,12 @@ class SimExecutor:
                 if points:
                     steps[name] += 1
                     depth[name] = max(depth[name], max(-p[8] for p in points))
+                    links.setdefault(name, set()).update(self._link_names.get(p[3], str(p[3])) for p in points)
         code = int(goal.error_code) if goal.error_code is not None else -100
         return ExecutionMetrics(code == 0, code, goal.error_string or "", self.sim.time_s - t0,
                                 float(goal.max_error), effort_ratio,
-                                int(np.sum(arm.saturation_count)) - saturation_before, steps, depth)
+                                int(np.sum(arm.saturation_count)) - saturation_before, steps, depth,
+                                {name: sorted(v) for name, v in links.items()})
 
     def close(self) -> None:
         self.sim.close()
@@ -298,7 +304,9 @@ def run(config: PlanningSamplingConfig, out_dir, seed: int, *, with_plots: bool 
                                             f"saturated_cycles_a{i}": m.saturated_cycles,
                                             f"obstacle_contacts_a{i}": m.contacts(config.obstacles),
                                             f"table_contacts_a{i}": m.contacts(["table"]),
-                                            f"object_contacts_a{i}": m.contacts(["object"])})
+                                            f"object_contacts_a{i}": m.contacts(["object"]),
+                                            f"contact_links_a{i}": ";".join(f"{k}:{'+'.join(v)}" for k, v in
+                                                                            m.contact_links.items())})
                             if ok and i == 0:
                                 dense = traj.q_rad[::20]
                                 tcp = np.array([planner.base_T_tcp(q)[:3, 3] for q in np.vstack([dense,
@@ -335,7 +343,7 @@ def read_trials(path) -> list:
                         key.split("_a")[0] in ("saturated_cycles", "obstacle_contacts", "table_contacts",
                                                "object_contacts"):
                     out[key] = int(float(value)) if value not in ("", None) else None
-                elif key in ("planner", "status", "method_a0", "method_a1"):
+                elif key in ("planner", "status", "method_a0", "method_a1", "contact_links_a0", "contact_links_a1"):
                     out[key] = value
                 else:
                     out[key] = float(value) if value not in ("", None) else None

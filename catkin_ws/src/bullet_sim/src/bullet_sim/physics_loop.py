@@ -29,14 +29,17 @@ class PhysicsLoop:
         real_time_factor: sim seconds per wall second (1.0 real time; 0 as fast as possible).
         on_step: called after each step with the simulator (publish clock, sensors, ...); keep it cheap.
         paused: start paused.
+        on_pause: called with the simulator when the loop pauses and after each ``step(n)`` request (e.g. to
+            publish the final clock that a rate-limited on_step skipped).
     """
 
-    def __init__(self, sim, real_time_factor=1.0, on_step=None, paused=False):
+    def __init__(self, sim, real_time_factor=1.0, on_step=None, paused=False, on_pause=None):
         if not real_time_factor >= 0.0:
             raise ValueError(f"real_time_factor must be >= 0, got {real_time_factor}")
         self.sim = sim
         self.real_time_factor = float(real_time_factor)
         self.on_step = on_step
+        self.on_pause = on_pause
         self._paused = bool(paused)
         self._queue = collections.deque()
         self._wake = threading.Condition()
@@ -76,6 +79,8 @@ class PhysicsLoop:
                 raise BulletSimError("step needs a paused simulation (call pause_physics first)")
             for _ in range(int(n)):
                 self._step_once()
+            if self.on_pause is not None:
+                self.on_pause(self.sim)
             return self.sim.time_s
         return self.call(run, timeout_s=max(10.0, 1e-3 * n))
 
@@ -88,6 +93,8 @@ class PhysicsLoop:
     def _set_paused(self, paused):
         self._paused = paused
         self._pace_ref = None
+        if paused and self.on_pause is not None:
+            self.on_pause(self.sim)
 
     def _drain(self):
         while self._queue:

@@ -3,6 +3,8 @@
 Every callback converts the message, delegates to the Simulator through ``PhysicsLoop.call`` (so it runs in the
 physics thread between two steps) and converts the result back. Failures become ``success=false`` with a message.
 """
+import time
+
 import actionlib
 import numpy as np
 import rospy
@@ -39,24 +41,45 @@ def _point(q, qd=None, qdd=None, effort=None, t_s=0.0):
 class OnStep:
     """The per-step hook: /clock at ``clock_rate_hz``, ~model_states at ``model_states_rate_hz`` and the sensor rig.
 
-    Rates are in sim time; a publisher with no subscriber costs one connection check.
+    Rates are in sim time; a publisher with no subscriber costs one connection check. /clock is also capped at
+    ``clock_max_wall_rate_hz`` in wall time (0: no cap), so running many times faster than real time does not
+    multiply its cost; the last step's time is always published when the loop pauses or a step request ends.
     """
 
-    def __init__(self, sim, clock_rate_hz, model_states_rate_hz, rig=None):
+    def __init__(self, sim, clock_rate_hz, model_states_rate_hz, rig=None, clock_max_wall_rate_hz=0.0):
         self._clock = rospy.Publisher("/clock", Clock, queue_size=10)
+        self._own_clock = _stop_listening_to_own_clock()
+        self._clock_min_wall_period_s = 1.0 / clock_max_wall_rate_hz if clock_max_wall_rate_hz > 0 else 0.0
+        self._clock_next_wall_s = 0.0
+        self._clock_published_s = None
         self._states = rospy.Publisher("~model_states", rm.ModelStates, queue_size=1)
         self._clock_every = max(1, int(round(1.0 / (clock_rate_hz * sim.dt_s))))
         self._states_every = max(1, int(round(1.0 / (model_states_rate_hz * sim.dt_s))))
         self._rig = rig
         self.publish_clock(sim)
 
+    def flush(self, sim):
+        """Publish the current time if the wall-time cap held it back (the loop calls this when it pauses)."""
+        if self._clock_published_s != sim.time_s:
+            self.publish_clock(sim)
+
     def publish_clock(self, sim):
-        self._clock.publish(Clock(clock=rospy.Time.from_sec(sim.time_s)))
+        self._clock_published_s = sim.time_s
+        now = rospy.Time.from_sec(sim.time_s)
+        if self._own_clock:
+            _set_rostime(now)
+        self._clock.publish(Clock(clock=now))
 
     def __call__(self, sim):
         n = sim.step_count
         if n % self._clock_every == 0:
-            self.publish_clock(sim)
+            if self._clock_min_wall_period_s:
+                now_s = time.monotonic()
+                if now_s >= self._clock_next_wall_s:
+                    self._clock_next_wall_s = now_s + self._clock_min_wall_period_s
+                    self.publish_clock(sim)
+            else:
+                self.publish_clock(sim)
         if n % self._states_every == 0 and self._states.get_num_connections() > 0:
             names, Ts, tws = sim.model_states()
             msg = rm.ModelStates(name=names, pose=[tf.to_pose_msg(T) for T in Ts], twist=[_twist_msg(t) for t in tws])
@@ -65,6 +88,25 @@ class OnStep:
             self._states.publish(msg)
         if self._rig is not None:
             self._rig.update(sim.time_s)
+
+
+def _stop_listening_to_own_clock():
+    """With use_sim_time, rospy subscribes every node to /clock, this one included: each clock message would
+    travel through a loopback socket back into the process that made it (the costliest part of publishing it at
+    a high real-time factor). The clock's owner instead sets rospy's time directly, as the subscriber's callback
+    would (rospy has no public API for this). Returns True if it did."""
+    from rospy.impl import simtime
+    sub = getattr(simtime, "_clock_sub", None)
+    if sub is None:
+        return False
+    sub.unregister()
+    simtime._clock_sub = None
+    return True
+
+
+def _set_rostime(t):
+    from rospy.rostime import _set_rostime as set_rostime
+    set_rostime(t)
 
 
 class SimServices:

@@ -13,6 +13,7 @@ The desired state comes from a set-point (``command_setpoint``) or a trajectory 
 a double buffer read once per cycle; trajectories are interpolated in the loop (see ``ur5_controllers.trajectory``).
 """
 import importlib
+import operator
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -22,8 +23,6 @@ from bullet_sim.controller_interface import CommandBuffer, Controller
 from bullet_sim.hardware import JointGroup
 
 from . import trajectory as tj
-
-_umax = np.maximum.reduce     # ndarray.max() without its Python wrapper: this runs every cycle
 
 class _SamplesAhead:
     """The trajectory's desired states for the next ``BLOCK`` cycles, sampled in one vectorised call.
@@ -257,7 +256,8 @@ class JointPositionController(Controller):
         np.abs(err, out=err)
         np.maximum(goal.max_error_per_joint, err, out=goal.max_error_per_joint)
         if not past_end:
-            if goal.checks_path and _umax(np.subtract(err, goal.path_limit, out=self._tmp)) > 0.0:
+            # in Python floats: for 6 joints this is several times cheaper than a numpy reduction
+            if goal.checks_path and max(map(operator.sub, err.tolist(), goal.path_limit_list)) > 0.0:
                 j = int(np.argmax(err > goal.path_limit))
                 self._finish_goal(tj.PATH_TOLERANCE_VIOLATED,
                                   f"{self.joint_names[j]}: error {err[j]:.4g} rad > path tolerance "

@@ -212,6 +212,7 @@ class TrajectoryGoal:
         # the path check in the loop compares against +inf where a tolerance is disabled (<= 0)
         self.checks_path = bool(np.any(self.path_tolerance > 0))
         self.path_limit = np.where(self.path_tolerance > 0, self.path_tolerance, np.inf)
+        self.path_limit_list = self.path_limit.tolist()
 
     @property
     def max_error(self):

@@ -233,18 +233,21 @@ class Simulator:
         return self._client
 
     def step(self, n=1):
-        """Advance ``n`` physics steps; each reads the joints, updates the controllers and writes the efforts."""
+        """Advance ``n`` physics steps; each updates the controllers, writes the efforts, steps the physics and
+        reads the joints (so the hardware state is always that of the current time, and is read once per step)."""
         c, dt = self._client, self.dt_s
         hw, cm = self.hardware, self.controller_manager
         step_simulation = pybullet.stepSimulation
+        if hw is None:
+            for _ in range(int(n)):
+                step_simulation(physicsClientId=c)
+                self._steps += 1
+            return
         for _ in range(int(n)):
-            if hw is not None:
-                hw.read()
-                cm.update(self._steps * dt, dt)
-                hw.write()
+            cm.update(self._steps * dt, dt)
+            hw.write()
             step_simulation(physicsClientId=c)
             self._steps += 1
-        if hw is not None and n:
             hw.read()
 
     # --- models -----------------------------------------------------------------------------------------------

@@ -7,6 +7,7 @@ import numpy as np
 
 from bullet_sim.sensors.config import SensorRigConfig
 from bullet_sim.sensors.errors import SensorError
+from bullet_sim.sensors.render import renderer_of
 from bullet_sim.sensors.suite import SensorSuite
 
 
@@ -48,6 +49,7 @@ def benchmark_sensors(client_id: int, config: Optional[SensorRigConfig] = None, 
     suite.set_projector(False)
     k, c, s = suite.kinect.intrinsics, suite.camera.intrinsics, suite.stereo_left.intrinsics
     result = {
+        "renderer": renderer_of(int(client_id)),
         "resolution": {"kinect": [k.width, k.height], "camera": [c.width, c.height], "stereo": [s.width, s.height]},
         "repeats": repeats,
         "kinect_rgbd_cloud_ms": _time(lambda: suite.render_kinect(with_cloud=True), repeats, warmup),

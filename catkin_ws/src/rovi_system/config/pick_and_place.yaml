@@ -25,6 +25,7 @@ grasps:                      # the lookup table: one side grasp per graspable ob
     position_tolerance_m: [0.001, 0.001, 0.001]
     orientation_tolerance_rad: [0.005, 0.005, 0.005]
     pre_pick_distance_m: 0.12
+    pre_pick_alternatives_m: [0.08]   # a shorter slide-in where the 0.12 m one is infeasible (fingertips still clear the carton)
   bottle:                    # 80 mm cylinder: any approach yaw
     tcp_offset_m: [0.0, 0.0, 0.09]
     symmetry_order: 0
@@ -45,11 +46,14 @@ motion:
   cartesian_dt_s: 0.01
   trajectory_dt_s: 0.01
   lift_m: 0.10
-  place_height_m: 0.003       # object bottom above the pad at the release (the arm sags ~3 mm under the load)
+  lift_alternatives_m: [0.20]      # higher lifts tried when no grasp has an upright carry from lift_m (the crate's top is 0.19 m above the pads)
+  place_height_m: 0.001       # object bottom 1 mm above the pad at the end of the (sag-compensated, level) descent; pressed 2 mm
+                              # onto it, the jaws jammed (pad forces 130-220 N) and the carton was dragged 13 mm
   pre_place_height_m: 0.10
   retreat_distance_m: 0.10
   grasp_effort_n: -20.0       # the original used -10 N; at -10 N the carton sometimes rotated in the jaws during the carry and fell at the release
-  release_effort_n: 10.0
+  release_effort_n: 3.0        # opening gently: at +10 N (the original's) a receding jaw often dragged the carton along
+                               # at the release (kicked 13 mm and turned 17 deg, then caught by a finger in the retreat)
   grasp_settle_s: 0.6
   release_settle_s: 0.5              # re-opening between grasp attempts
   release_open_gap_m: 0.090          # the release waits for this jaw gap (carton 71 mm) before the retreat
@@ -62,7 +66,17 @@ motion:
   holding_goal_tolerance_rad: 0.04   # the controller does not model the 1 kg payload
   holding_max_velocity_rad_s: 1.2    # the carry: slow enough that the held carton does not slip
   holding_max_acceleration_rad_s2: 1.5
-  place_sag_compensation: false     # measured: 17 of 62 cartons toppled with it, 3 of 39 without
+  # The arm sags under the payload the controller does not model (~3 mm and 0.8 deg at the pre-place, mostly in the
+  # wrist): uncompensated, the carton came down on one bottom edge, still hanging 1 mm above the pad, slapped flat
+  # at the release and rocked for seconds. The descent now adds the measured steady-state joint error (commanded
+  # minus measured at rest), phased in over its first half, and sets it down level on the pad. (The earlier Cartesian-only compensation, with the
+  # carton released 3 mm above the pad, dropped it: 17 of 62 toppled.)
+  place_sag_compensation: true
+  place_sag_settle_s: 0.1
+  place_sag_ramp_fraction: 0.5
+  place_sag_max_rad: 0.08
+  release_dwell_s: 0.2               # the carton settles before the fingers slide back past it
+  retreat_goal_tolerance_rad: 0.04   # the retreat only clears the object; home re-plans from where it ends
   direct_first: true                # pick approach and home: the straight joint-space line when free, else OMPL
   # The carry (MotionGenerator.upright_carry). Diagnosed on the failed trials of the first campaign: the PRM
   # carry turned the carton over (up to 180 deg of tilt) and swung the gripper about its jaw axis, the one rotation
@@ -76,9 +90,18 @@ motion:
   carry_family_tolerance_rad: 0.1
   carry_via_offsets_rad: [[-0.4, 0.0], [-0.8, 0.0], [-0.4, -0.4], [-0.8, -0.8], [0.0, -0.6], [-1.2, 0.0]]
   carry_allow_roll_over: true       # last resort: a full roll about the approach axis (the pads' normal forces hold it)
+  # Which face of the box to grasp (of the reachable ones): the first with an upright carry from its lift. Measured
+  # on the failed random-pose trials: roll-over carries let the carton slip and turn in the jaws (up to 31 deg at
+  # the place; pad forces up to 600 N where it jammed), and it fell at the release or stayed wedged; OMPL carries
+  # were refused for turning it 267-323 deg about the jaw axis, where another face had an upright carry.
+  grasp_by_upright_carry: true
   carry_fallback_max_jaw_rotation_rad: 0.2   # an OMPL carry is used only when it turns the carton less than this
-  line_limit_margin_rad: 0.01
-  place_roll_margin_rad: 0.015      # the over-the-shoulder place puts q6 on its limit (pi): roll 0.9 deg off it
+  # The over-the-shoulder place puts q6 on its limit (pi); a small roll about the approach axis moves it off, but
+  # it tilts the carton by as much: at 0.015 rad (0.9 deg) the carton came down on one edge (pad forces to 180 N).
+  # The place and retreat lines now start from the commanded states, not the sagging measured ones, so they need
+  # only a small margin from the limits.
+  line_limit_margin_rad: 0.002
+  place_roll_margin_rad: 0.003      # 0.17 deg: 0.2 mm across the carton's 71 mm base
 success:
   xy_tolerance_m: 0.05
   max_tilt_rad: 0.175

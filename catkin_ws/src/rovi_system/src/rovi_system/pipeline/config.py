@@ -32,13 +32,15 @@ class GraspSpec:
     position_tolerance_m: Tuple[float, float, float] = (0.001, 0.001, 0.001)
     orientation_tolerance_rad: Tuple[float, float, float] = (0.005, 0.005, 0.005)
     pre_pick_distance_m: float = 0.12
+    pre_pick_alternatives_m: List[float] = dataclasses.field(default_factory=list)   # shorter slide-ins tried next
 
     def validate(self):
         if self.symmetry_order < 0:
             raise ValueError(f"symmetry_order must be >= 0 (0: any yaw), got {self.symmetry_order}")
         if not 0.0 < self.width_m < 0.102:
             raise ValueError(f"width_m must be within the WSG50's 0..0.102 m stroke, got {self.width_m}")
-        if self.width_tolerance_m <= 0 or self.pre_pick_distance_m <= 0:
+        if self.width_tolerance_m <= 0 or self.pre_pick_distance_m <= 0 or any(
+                d <= 0 for d in self.pre_pick_alternatives_m):
             raise ValueError("width_tolerance_m and pre_pick_distance_m must be > 0")
         for name in ("position_tolerance_m", "orientation_tolerance_rad"):
             if any(v < 0 for v in getattr(self, name)):
@@ -68,7 +70,9 @@ class MotionConfig:
     cartesian_dt_s: float = 0.01
     trajectory_dt_s: float = 0.01        # resampling of the planner's 1 kHz trajectories before execution
     lift_m: float = 0.10
-    place_height_m: float = 0.003        # object bottom above the place pad when it is released
+    lift_alternatives_m: List[float] = dataclasses.field(default_factory=lambda: [0.20])   # when lift_m has no
+    #                                    upright carry (a held object below the crate's top cannot pass over it)
+    place_height_m: float = 0.001        # object bottom above the place pad when it is released
     pre_place_height_m: float = 0.10     # above the place pose, where the placing plan ends
     retreat_distance_m: float = 0.10     # back along the approach axis after the release
     grasp_effort_n: float = -20.0
@@ -81,16 +85,22 @@ class MotionConfig:
     holding_goal_tolerance_rad: float = 0.04   # goal tolerance while holding the object (an unmodelled payload)
     holding_max_velocity_rad_s: float = 1.2    # joint limits of the carry, so the held object does not slip
     holding_max_acceleration_rad_s2: float = 1.5
-    place_sag_compensation: bool = False       # aim the descent off by the measured payload sag
+    place_sag_compensation: bool = True        # add the measured steady-state joint error to the descent
+    place_sag_settle_s: float = 0.1            # wait at the pre-place before measuring it
+    place_sag_ramp_fraction: float = 0.5       # phased in over this share of the descent
+    place_sag_max_rad: float = 0.08            # larger errors are not a payload sag: no compensation
+    release_dwell_s: float = 0.2               # after the jaws are open, before the retreat (the object settles)
+    retreat_goal_tolerance_rad: float = 0.04   # the retreat only has to clear the object
     direct_first: bool = True                  # try the straight joint-space line before OMPL (nothing held)
     carry_max_velocity_rad_s: float = 2.0      # joint limits of the carry (it never turns the object about
     carry_max_acceleration_rad_s2: float = 3.0 # the jaw axis, the one rotation only friction resists)
     upright_carry: bool = True                 # carry the object upright (MotionGenerator.upright_carry)
     carry_max_jaw_rotation_rad: float = 0.05   # the carry's total turn of the TCP about its jaw axis
     carry_max_tilt_rad: float = 0.05           # an upright carry's largest tilt of the TCP from upright
-    line_limit_margin_rad: float = 0.01        # a carry's place and retreat lines keep this far from the limits
-    place_roll_margin_rad: float = 0.015       # place rolls tried besides 0 (moves q6 off its limit at pi)
+    line_limit_margin_rad: float = 0.002       # a carry's place and retreat lines keep this far from the limits
+    place_roll_margin_rad: float = 0.003       # place rolls tried besides 0 (moves q6 off its limit at pi)
     carry_allow_roll_over: bool = True         # when nothing upright exists: roll the object over (a full turn)
+    grasp_by_upright_carry: bool = True        # of the reachable grasps, take one with an upright carry
     carry_family_tolerance_rad: float = 0.1    # q2 + q3 + q4 and q6 of the carry's goal vs its start
     carry_via_offsets_rad: List[Tuple[float, float]] = dataclasses.field(default_factory=lambda: [
         (-0.4, 0.0), (-0.8, 0.0), (-0.4, -0.4), (-0.8, -0.8), (0.0, -0.6), (-1.2, 0.0)])   # (dq2, dq3) of via states
@@ -110,6 +120,11 @@ class MotionConfig:
                      "release_open_gap_m", "release_timeout_s", "release_poll_s", "release_unstick_m"):
             if not getattr(self, name) > 0:
                 raise ValueError(f"motion/{name} must be > 0, got {getattr(self, name)}")
+        if not 0.0 < self.place_sag_ramp_fraction <= 1.0:
+            raise ValueError(f"motion/place_sag_ramp_fraction must be within (0, 1], got {self.place_sag_ramp_fraction}")
+        for name in ("place_sag_settle_s", "place_sag_max_rad", "release_dwell_s", "retreat_goal_tolerance_rad"):
+            if getattr(self, name) < 0:
+                raise ValueError(f"motion/{name} must be >= 0, got {getattr(self, name)}")
         if not 0.0 <= self.place_roll_margin_rad <= 0.1:
             raise ValueError(f"motion/place_roll_margin_rad must be within 0..0.1 rad, got {self.place_roll_margin_rad}")
         if self.grasp_effort_n >= 0 or self.release_effort_n <= 0:

@@ -174,6 +174,24 @@ class MotionGenerator:
         samples = JointTrajectorySamples(t[keep], Q[keep], qd[keep])
         return MotionResult(True, joints.message, samples, time.perf_counter() - t0, "line")
 
+    @staticmethod
+    def offset_trajectory(trajectory: JointTrajectorySamples, offset_rad, ramp_fraction: float
+                          ) -> JointTrajectorySamples:
+        """``trajectory`` with ``offset_rad`` (6,) added, phased in by a smoothstep over the first
+        ``ramp_fraction`` of its duration (velocities and accelerations include the ramp's)."""
+        offset = np.asarray(offset_rad, dtype=float).reshape(6)
+        if not np.any(offset):
+            return trajectory
+        t = np.asarray(trajectory.t_s, dtype=float)
+        T = max(ramp_fraction * float(t[-1]), 1e-9)
+        u = np.clip(t / T, 0.0, 1.0)
+        s = u * u * (3.0 - 2.0 * u)
+        ds = np.where(u < 1.0, 6.0 * u * (1.0 - u) / T, 0.0)
+        dds = np.where(u < 1.0, (6.0 - 12.0 * u) / T ** 2, 0.0)
+        qdd = None if trajectory.qdd_rad_s2 is None else np.asarray(trajectory.qdd_rad_s2) + dds[:, None] * offset
+        return JointTrajectorySamples(t, np.asarray(trajectory.q_rad) + s[:, None] * offset,
+                                      np.asarray(trajectory.qd_rad_s) + ds[:, None] * offset, qdd)
+
     # --- the carry -----------------------------------------------------------------------------------------------
     # Two pads hold a box firmly against every rotation but one: about the jaw axis (TCP x) only the pads' friction
     # resists, at the few contact points the simulator keeps, and an unconstrained joint-space plan that swings
@@ -343,15 +361,18 @@ class MotionGenerator:
         z = (world_T_base[:3, :3] @ np.asarray(self._kin.fwd_kin_batch(Q))[:, :3, :3] @ ee_T_tcp[:3, :3])[:, :, 2]
         return float(np.arccos(np.clip(-z[:, 2], -1.0, 1.0)).max())
 
-    def select_carry(self, candidates, q_start) -> tuple:
+    def select_carry(self, candidates, q_start, allow_roll_over: Optional[bool] = None) -> tuple:
         """The first candidate reached by an upright carry from ``q_start`` from whose end every straight line
         of the candidate is feasible.
 
-        ``candidates``: as for ``select_start``. Returns ``(index, carry MotionResult, tried)``, index None when
-        no candidate has one; the carry's last state is where the lines start.
+        ``candidates``: as for ``select_start``. Carries that keep the object upright are tried at every candidate
+        first, then (``allow_roll_over``, default ``carry_allow_roll_over``) roll-overs. Returns
+        ``(index, carry MotionResult, tried)``, index None when no candidate has one; the carry's last state is
+        where the lines start.
         """
         tried = []
-        passes = (False, True) if self.motion.carry_allow_roll_over else (False,)
+        allow_roll_over = self.motion.carry_allow_roll_over if allow_roll_over is None else allow_roll_over
+        passes = (False, True) if allow_roll_over else (False,)
         for roll_over in passes:               # a carry that keeps the object upright at any candidate first
             for index, (start, goals) in enumerate(candidates):
                 result = self.upright_carry(q_start, start, accept_end=lambda q, goals=goals: self._lines_from(q, goals),

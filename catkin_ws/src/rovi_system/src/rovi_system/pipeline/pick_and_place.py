@@ -102,9 +102,11 @@ class PickAndPlace:
                 p.message = f"failed, re-planning: {outcome.message}"
 
     def _line(self, clock: PhaseClock, phase: str, goal_world_T_tcp, watch, stats, check=True,
-              goal_tolerance_rad: Optional[float] = None) -> None:
+              goal_tolerance_rad: Optional[float] = None, q_from=None) -> None:
+        """A straight TCP line from the arm's joints (or ``q_from``, e.g. the last commanded state) to the goal."""
         with clock.phase(phase) as p:
-            result = self.motion.line(self.workcell.joint_positions(), goal_world_T_tcp, check_collisions=check)
+            q_from = self.workcell.joint_positions() if q_from is None else np.asarray(q_from, dtype=float)
+            result = self.motion.line(q_from, goal_world_T_tcp, check_collisions=check)
             stats["planning_wall_s"] += result.planning_time_s
             if not result.success:
                 p.fail(result.message)
@@ -113,6 +115,43 @@ class PickAndPlace:
             self._account(outcome, stats)
             if not outcome.success:
                 p.fail(f"code {outcome.error_code}: {outcome.message}")
+
+    def _place(self, clock: PhaseClock, world_T_tcp_place: np.ndarray, watch, stats, goal_tolerance_rad) -> None:
+        """The straight descent that sets the held object down.
+
+        The arm sags under the payload the controller does not model (measured at the pre-place: ~3 mm and
+        0.8 deg of tilt, mostly in the wrist), so an uncompensated descent sets the box down on one bottom edge,
+        still hanging in the jaws, and it slaps flat and rocks at the release. With ``place_sag_compensation`` the
+        steady-state joint error at rest (commanded minus measured, held object and all) is added to the descent,
+        phased in over its first ``place_sag_ramp_fraction``: the box comes down level, and ``place_height_m`` < 0
+        presses it onto the pad so that the pad takes its weight before the jaws open.
+        """
+        m = self.config.motion
+        wc = self.workcell
+        with clock.phase("place") as p:
+            q_from = wc.joint_positions()
+            offset = np.zeros(6)
+            if m.place_sag_compensation and "last_command_q" in stats:
+                wc.wait(m.place_sag_settle_s)
+                q_from = np.asarray(stats["last_command_q"], dtype=float)
+                offset = q_from - wc.joint_positions()
+                if np.abs(offset).max() > m.place_sag_max_rad:
+                    offset = np.zeros(6)          # not a payload sag: do not amplify whatever it is
+                    q_from = wc.joint_positions()
+            result = self.motion.line(q_from, world_T_tcp_place)
+            stats["planning_wall_s"] += result.planning_time_s
+            if not result.success:
+                p.fail(result.message)
+            trajectory = self.motion.offset_trajectory(result.trajectory, offset, m.place_sag_ramp_fraction)
+            margin = m.line_limit_margin_rad / 2.0      # the arm lags the command: keep it within the limits
+            trajectory.q_rad = np.clip(trajectory.q_rad, self.motion.planner.q_min_rad + margin,
+                                       self.motion.planner.q_max_rad - margin)
+            stats["last_command_q"] = trajectory.q_rad[-1]
+            outcome = wc.execute(trajectory, watch, goal_tolerance_rad)
+            self._account(outcome, stats)
+            if not outcome.success:
+                p.fail(f"code {outcome.error_code}: {outcome.message}")
+            p.message = f"sag compensation {np.degrees(np.abs(offset).max()):.2f} deg (largest joint)"
 
     @staticmethod
     def _account(outcome, stats) -> None:
@@ -155,12 +194,13 @@ class PickAndPlace:
                 upright = tf.make_transform(estimate.world_T_obj[:3, 3]) @ tf.rot_z(tf.yaw_of(estimate.world_T_obj))
                 self.motion.add_object(scene.object_name, scene.object_model, upright)
                 grasps = grasp_candidates(estimate.world_T_obj, spec, cfg.motion, wc.world_T_base())
-                index, q_pre_pick, tried = self.motion.select_start(
-                    [(g.pre_pick, [g.grasp]) for g in grasps], wc.joint_positions())
+                index, q_pre_pick, tried, carried = self._choose_grasp(grasps, scene)
                 if index is None:
                     p.fail(f"no reachable collision-free grasp of {len(grasps)}: {'; '.join(tried)}")
                 grasp: GraspPlan = grasps[index]
-                p.message = f"grasp {index + 1} of {len(grasps)}, approach yaw {math.degrees(grasp.approach_yaw_rad):.1f} deg"
+                p.message = (f"grasp {index + 1} of {len(grasps)}, approach yaw "
+                             f"{math.degrees(grasp.approach_yaw_rad):.1f} deg"
+                             + ("" if carried is None else f", {carried}"))
             self._plan_and_execute(clock, "plan_pick", "execute_pick",
                                    lambda q: self.motion.plan_to_joints(q, q_pre_pick), watch, stats)
             self._line(clock, "approach", grasp.grasp, watch, stats)
@@ -182,9 +222,7 @@ class PickAndPlace:
             holding = cfg.motion.holding_goal_tolerance_rad
             self._line(clock, "lift", grasp.lift, watch, stats, goal_tolerance_rad=holding)
             with clock.phase("compute_place") as p:
-                r = cfg.motion.place_roll_margin_rad
-                places = place_candidates(scene.place_xy, tf.invert(grasp.obj_T_tcp), cfg.motion, wc.world_T_base(),
-                                          rolls_rad=(0.0, r, -r) if r > 0 else (0.0,))
+                places = self._place_candidates(scene, grasp)
                 candidates = [(pl.pre_place, [pl.place, pl.retreat]) for pl in places]
                 index, carry, tried = None, None, []
                 if cfg.motion.upright_carry:
@@ -206,14 +244,7 @@ class PickAndPlace:
                 clock, "plan_place", "execute_place",
                 lambda q: carry if carry is not None and np.allclose(q, q_carry_start) else
                 self._carry(q, place.pre_place, q_pre_place), watch, stats, holding)
-            # The arm sags under the unmodelled payload (~3 mm here). With place_sag_compensation the descent is aimed
-            # as far off as the TCP now is from where it was commanded; measured worse (the carton then drops and
-            # topples more often), so the default lets the sag set the carton down on the pad.
-            place_target = place.place.copy()
-            if cfg.motion.place_sag_compensation:
-                place_target[:3, 3] += (self._tcp(stats["last_command_q"])[:3, 3]
-                                        - self._tcp(wc.joint_positions())[:3, 3])
-            self._line(clock, "place", place_target, watch, stats, goal_tolerance_rad=holding)
+            self._place(clock, place.place, watch, stats, holding)
             with clock.phase("release") as p:
                 gap = self._open_jaws(cfg.motion.release_open_gap_m, cfg.motion.release_timeout_s)
                 # Measured (location 2, 3 of 50): the carton can stay wedged between the opening jaws, pressed on
@@ -234,12 +265,109 @@ class PickAndPlace:
                            f"mm, within {cfg.motion.release_timeout_s:.1f} s (the object is stuck between them)")
                 p.message = f"jaw gap {1e3 * gap:.1f} mm"
                 self.motion.detach(scene.object_name, wc.joint_positions())
-            self._line(clock, "retreat", place.retreat, watch, stats)
+                wc.wait(cfg.motion.release_dwell_s)
+            # The retreat only has to clear the object (home re-plans from wherever it ends): its goal tolerance is
+            # the holding one, because the controller, with no integral action, keeps a steady-state error that
+            # after the release can exceed its default 0.01 rad (measured 0.011 rad on joints 3 and 4).
+            self._line(clock, "retreat", place.retreat, watch, stats,
+                       goal_tolerance_rad=cfg.motion.retreat_goal_tolerance_rad,
+                       q_from=stats["last_command_q"] if cfg.motion.place_sag_compensation else None)
             self._go_home(clock, home, watch, stats)
         except PhaseFailure as failure:
             failed, message = failure.phase, failure.message
         return self._result(trial, scene, clock, stats, estimate, true_pick, grasp_width, failed, message,
                             t0, s0 if s0 is not None else wc.sim_time_s())
+
+    def _place_candidates(self, scene: SceneSetup, grasp: GraspPlan) -> list:
+        """The place poses for the object held as ``grasp`` holds it (see grasp.place_candidates)."""
+        m = self.config.motion
+        r = m.place_roll_margin_rad
+        return place_candidates(scene.place_xy, tf.invert(grasp.obj_T_tcp), m, self.workcell.world_T_base(),
+                                rolls_rad=(0.0, r, -r) if r > 0 else (0.0,))
+
+    def _choose_grasp(self, grasps: List[GraspPlan], scene: SceneSetup) -> tuple:
+        """The grasp to use: of the reachable ones (a collision-free pre-pick from which the slide-in is
+        feasible), the first from whose lift an upright carry (no roll-over) reaches a place, else the first.
+
+        A square box can be taken by any of its faces, and which face decides the carry: a grasp whose only carry
+        rolls the object over (or is an OMPL plan) measured worse at the place (the box slips and turns in the
+        jaws, then jams between them or falls). Returns ``(index, q_pre_pick, tried, note)``; ``index`` None when
+        no grasp is reachable; ``note`` says how the choice was made (None: the first reachable one, unchecked).
+        """
+        m = self.config.motion
+        q_now = self.workcell.joint_positions()
+        reachable, tried = [], []
+        for i, g in enumerate(grasps):
+            g, q_pre_pick, why = self.reachable_grasp(g, scene.object_model, q_now)
+            if q_pre_pick is None:
+                tried.append(f"#{i}: {why}")
+            else:
+                grasps[i] = g
+                reachable.append((i, q_pre_pick))
+        if not reachable:
+            return None, None, tried, None
+        if not (m.upright_carry and m.grasp_by_upright_carry):
+            return reachable[0][0], reachable[0][1], tried, None
+        for lift_m in [m.lift_m] + [h for h in m.lift_alternatives_m if h > m.lift_m]:
+            for i, q_pre_pick in reachable:
+                grasp = grasps[i]
+                if lift_m != m.lift_m:
+                    lift = grasp.lift.copy()
+                    lift[2, 3] = grasp.grasp[2, 3] + lift_m
+                    grasps[i] = grasp = dataclasses.replace(grasp, lift=lift)
+                reason = self._upright_carry_after(grasp, q_pre_pick, scene)
+                if not reason:
+                    return i, q_pre_pick, tried, f"lift {lift_m:.2f} m, then an upright carry"
+                tried.append(f"#{i}, lift {lift_m:.2f} m: {reason}")
+        for i, _ in reachable:          # none has one: the usual lift, the first reachable grasp
+            lift = grasps[i].lift.copy()
+            lift[2, 3] = grasps[i].grasp[2, 3] + m.lift_m
+            grasps[i] = dataclasses.replace(grasps[i], lift=lift)
+        return reachable[0][0], reachable[0][1], tried, "no grasp has an upright carry: the first reachable one"
+
+    def reachable_grasp(self, grasp: GraspPlan, model: str, q_now) -> tuple:
+        """``(grasp, q_pre_pick, reason)``: ``grasp`` with the first pre-pick distance of the lookup table
+        (``pre_pick_distance_m``, then ``pre_pick_alternatives_m``) whose pre-pick pose has a collision-free IK
+        solution from which the straight slide-in is feasible; ``q_pre_pick`` None (and why) when none has.
+        A shorter slide-in avoids the wrist singularities some longer ones pass (the line's IK then jumps branch:
+        "joint 2 moves at 15-22 rad/s"), found for the face across the base direction."""
+        spec = self.config.grasp(model)
+        reasons = []
+        for distance in [spec.pre_pick_distance_m] + [d for d in spec.pre_pick_alternatives_m
+                                                      if d != spec.pre_pick_distance_m]:
+            g = grasp
+            if distance != spec.pre_pick_distance_m:
+                pre_pick = grasp.grasp.copy()
+                pre_pick[:3, 3] -= distance * grasp.grasp[:3, 1]
+                g = dataclasses.replace(grasp, pre_pick=pre_pick)
+            index, q_pre_pick, why = self.motion.select_start([(g.pre_pick, [g.grasp])], q_now)
+            if index is not None:
+                return g, q_pre_pick, ""
+            reasons.append(f"pre-pick {distance:.2f} m: {why[0][4:] if why else 'unreachable'}")
+        return grasp, None, "; ".join(reasons)
+
+    def _upright_carry_after(self, grasp: GraspPlan, q_pre_pick, scene: SceneSetup) -> str:
+        """"" if, holding the object as ``grasp`` would, the arm has an upright carry (no roll-over) from the
+        lift to a place of ``_place_candidates``; else why not. The planning scene is left as it was."""
+        name = scene.object_name
+        scene_ = self.motion.scene
+        world_T_obj = scene_.object_pose(name)
+        approach = self.motion.line(q_pre_pick, grasp.grasp, check_collisions=False)
+        if not approach.success:
+            return f"slide-in: {approach.message}"
+        q_grasp = approach.trajectory.q_rad[-1]
+        self.motion.attach(name, q_grasp)
+        try:
+            lift = self.motion.line(q_grasp, grasp.lift)
+            if not lift.success:
+                return f"lift: {lift.message}"
+            places = self._place_candidates(scene, grasp)
+            index, _, _ = self.motion.select_carry([(pl.pre_place, [pl.place, pl.retreat]) for pl in places],
+                                                   lift.trajectory.q_rad[-1], allow_roll_over=False)
+            return "" if index is not None else "no upright carry from its lift"
+        finally:
+            self.motion.detach(name, q_grasp)
+            scene_.move_object(name, world_T_obj)
 
     def _carry(self, q_rad, world_T_tcp_pre_place: np.ndarray, q_pre_place: np.ndarray) -> MotionResult:
         """The carry to the pre-place pose: MotionGenerator.upright_carry when it can be, else an OMPL plan
@@ -279,7 +407,10 @@ class PickAndPlace:
         with clock.phase("home") as p:
             for _ in range(b.execute_attempts):
                 while True:
-                    result = self.motion.plan_to_joints(self.workcell.joint_positions(), home)
+                    # a joint on its limit (q6 = pi after the over-the-shoulder place) may read a hair beyond it
+                    q_now = np.clip(self.workcell.joint_positions(), self.motion.planner.q_min_rad,
+                                    self.motion.planner.q_max_rad)
+                    result = self.motion.plan_to_joints(q_now, home)
                     stats["planning_wall_s"] += result.planning_time_s
                     if result.success:
                         break

@@ -68,7 +68,7 @@ class ExperimentConfig:
     reference: Reference
     trials: int = 30
     scenarios: List[str] = dataclasses.field(default_factory=list)
-    random_pick_area_m: Tuple[float, float, float, float] = (0.10, 0.70, 0.96, 1.14)
+    random_pick_area_m: Tuple[float, float, float, float] = (0.10, 0.525, 0.96, 1.14)   # see pick_area
     random_pick_margin_m: float = 0.0
     targets: Targets = dataclasses.field(default_factory=Targets)
 

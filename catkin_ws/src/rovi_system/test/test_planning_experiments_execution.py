@@ -42,6 +42,14 @@ def test_motion_into_the_table_is_seen_as_contacts(executor):
     assert not m.ok and m.max_tracking_error_rad > 0.1     # blocked: the path tolerance aborts the goal
 
 
+def test_the_object_stays_where_it_was_moved(executor):
+    world_T_obj = make_transform((0.65, 1.05, 0.75))
+    executor.move_object(world_T_obj)
+    executor.execute(_trajectory(HOME + np.array([0.1, 0.0, 0.0, 0.0, 0.0, 0.0])))
+    np.testing.assert_allclose(executor.object_pose()[:3, 3], world_T_obj[:3, 3], atol=1e-6)
+    executor.move_object(make_transform((0.40, 1.05, 0.75)))
+
+
 def test_tiny_planning_sampling_run(tmp_path):
     config = dataclasses.replace(ps.load_config(), iterations=1, planners=["RRTConnect"], execute_per_case=1)
     summary = ps.run(config, tmp_path, seed=0, with_plots=False)

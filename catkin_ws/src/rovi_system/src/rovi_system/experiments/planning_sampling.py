@@ -166,9 +166,10 @@ class SimExecutor:
             if name in self.sim.model_names():
                 self.sim.delete_model(name)
         self.watch = {name: self.sim.body_id(name) for name in ["table", *obstacles]}
+        self._world_T_obj = None
         if object_model is not None:
-            self.sim.spawn_model("object", object_model, world_T_obj if world_T_obj is not None else np.eye(4),
-                                 static=True)
+            self._world_T_obj = np.asarray(world_T_obj if world_T_obj is not None else np.eye(4), dtype=float).copy()
+            self.sim.spawn_model("object", object_model, self._world_T_obj, static=True)
             self.watch["object"] = self.sim.body_id("object")
         self.arm = self.sim.controller(self.ARM_CONTROLLER)
         hw = self.sim.hardware
@@ -181,7 +182,13 @@ class SimExecutor:
         return self.sim.get_model_state(self.sim.config.robot_name)[0]
 
     def move_object(self, world_T_obj) -> None:
-        self.sim.set_model_state("object", world_T_obj)
+        """Put the object at world_T_obj for the next executions (reset_world would return it to its spawn pose)."""
+        self._world_T_obj = np.asarray(world_T_obj, dtype=float).copy()
+        self.sim.set_model_state("object", self._world_T_obj)
+
+    def object_pose(self) -> Optional[np.ndarray]:
+        """The object's pose in the sim now (None without an object)."""
+        return self.sim.get_model_state("object")[0] if "object" in self.watch else None
 
     def execute(self, trajectory, timeout_margin_s: float = 3.0) -> ExecutionMetrics:
         """Run a ur5_planner.Trajectory (t_s, q_rad, qd_rad_s, qdd_rad_s2) from home."""
@@ -199,7 +206,9 @@ class SimExecutor:
         index = np.arange(step, len(t), step)
         if len(index) == 0 or index[-1] != len(t) - 1:
             index = np.append(index, len(t) - 1)
-        self.sim.reset_world()
+        self.sim.reset_world()                     # robot home, controllers restarted, models at their spawn poses
+        if self._world_T_obj is not None:
+            self.sim.set_model_state("object", self._world_T_obj)     # ... the object where move_object put it
         arm = self.arm
         saturation_before = int(np.sum(arm.saturation_count))
         goal = arm.make_goal(arm.validate_trajectory(arm.joint_names, t[index], Q[index], V[index],

@@ -76,6 +76,7 @@ class MotionConfig:
     pre_place_height_m: float = 0.10     # above the place pose, where the placing plan ends
     retreat_distance_m: float = 0.10     # back along the approach axis after the release
     grasp_effort_n: float = -20.0
+    grasp_effort_roll_over_n: float = -35.0    # when no grasp has an upright carry (the carry rolls it over)
     release_effort_n: float = 10.0
     grasp_settle_s: float = 0.6          # 0.4 s effort ramp plus settling
     release_settle_s: float = 0.5
@@ -127,7 +128,7 @@ class MotionConfig:
                 raise ValueError(f"motion/{name} must be >= 0, got {getattr(self, name)}")
         if not 0.0 <= self.place_roll_margin_rad <= 0.1:
             raise ValueError(f"motion/place_roll_margin_rad must be within 0..0.1 rad, got {self.place_roll_margin_rad}")
-        if self.grasp_effort_n >= 0 or self.release_effort_n <= 0:
+        if self.grasp_effort_n >= 0 or self.grasp_effort_roll_over_n >= 0 or self.release_effort_n <= 0:
             raise ValueError("motion: grasp_effort_n must be < 0 (closing) and release_effort_n > 0 (opening)")
 
 

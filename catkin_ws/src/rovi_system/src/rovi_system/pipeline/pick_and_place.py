@@ -204,16 +204,19 @@ class PickAndPlace:
             self._plan_and_execute(clock, "plan_pick", "execute_pick",
                                    lambda q: self.motion.plan_to_joints(q, q_pre_pick), watch, stats)
             self._line(clock, "approach", grasp.grasp, watch, stats)
+            # no upright carry from this grasp: the carry will roll the object over, held by the pads alone
+            effort = cfg.motion.grasp_effort_n if carried is None or not carried.startswith("no grasp") \
+                else cfg.motion.grasp_effort_roll_over_n
             with clock.phase("grasp") as p:
                 for attempt in range(cfg.budget.grasp_attempts):
-                    wc.set_gripper_effort(cfg.motion.grasp_effort_n, cfg.motion.grasp_settle_s)
+                    wc.set_gripper_effort(effort, cfg.motion.grasp_settle_s)
                     grasp_width = wc.finger_width_m()
                     if abs(grasp_width - spec.width_m) <= spec.width_tolerance_m:
                         break
                     if attempt + 1 < cfg.budget.grasp_attempts:
                         p.retry(f"jaw gap {1e3 * grasp_width:.1f} mm; re-opening and closing again")
                         wc.set_gripper_effort(cfg.motion.release_effort_n, cfg.motion.release_settle_s)
-                p.message = f"jaw gap {1e3 * grasp_width:.1f} mm"
+                p.message = f"jaw gap {1e3 * grasp_width:.1f} mm at {effort:.0f} N"
             with clock.phase("verify_grasp") as p:
                 if abs(grasp_width - spec.width_m) > spec.width_tolerance_m:
                     p.fail(f"jaw gap {1e3 * grasp_width:.1f} mm, expected {1e3 * spec.width_m:.1f} ± "
@@ -308,6 +311,7 @@ class PickAndPlace:
             return None, None, tried, None
         if not (m.upright_carry and m.grasp_by_upright_carry):
             return reachable[0][0], reachable[0][1], tried, None
+        blocked = set()                 # grasps whose slide-in or lift (object attached) is infeasible
         for lift_m in [m.lift_m] + [h for h in m.lift_alternatives_m if h > m.lift_m]:
             for i, q_pre_pick in reachable:
                 grasp = grasps[i]
@@ -318,12 +322,15 @@ class PickAndPlace:
                 reason = self._upright_carry_after(grasp, q_pre_pick, scene)
                 if not reason:
                     return i, q_pre_pick, tried, f"lift {lift_m:.2f} m, then an upright carry"
+                if lift_m == m.lift_m and reason.startswith(("slide-in:", "lift:")):
+                    blocked.add(i)
                 tried.append(f"#{i}, lift {lift_m:.2f} m: {reason}")
-        for i, _ in reachable:          # none has one: the usual lift, the first reachable grasp
+        for i, _ in reachable:          # none has one: the usual lift, the first reachable grasp that can lift
             lift = grasps[i].lift.copy()
             lift[2, 3] = grasps[i].grasp[2, 3] + m.lift_m
             grasps[i] = dataclasses.replace(grasps[i], lift=lift)
-        return reachable[0][0], reachable[0][1], tried, "no grasp has an upright carry: the first reachable one"
+        i, q_pre_pick = next(((i, q) for i, q in reachable if i not in blocked), reachable[0])
+        return i, q_pre_pick, tried, "no grasp has an upright carry: the first reachable one that can lift"
 
     def reachable_grasp(self, grasp: GraspPlan, model: str, q_now) -> tuple:
         """``(grasp, q_pre_pick, reason)``: ``grasp`` with the first pre-pick distance of the lookup table

@@ -498,7 +498,7 @@ def write_plots(out: Path, config, rows, examples) -> None:
         axes[1].set_ylabel("planning time (goal + solve) [ms]")
         axes[1].set_title(f"{name}{' (roadmap reuse)' if reuse else ''}: planning time")
         for i, a in enumerate(config.acceleration_limits_rad_s2):
-            axes[2].boxplot([[r[f"duration_s_a{i}"] for r in _group(subset, location=k) if r["success"]]
+            axes[2].boxplot([[r[f"duration_s_a{i}"] for r in _group(subset, location=k) if _timed(r, i)]
                              for k in range(3)], positions=np.arange(3) * 3 + i + 1, widths=0.8,
                             tick_labels=[f"{lab}\na={a:g}" for lab in labels])
         axes[2].set_ylabel("trajectory duration [s]")
@@ -507,7 +507,22 @@ def write_plots(out: Path, config, rows, examples) -> None:
         fig.tight_layout()
         fig.savefig(out / f"fig_{name}{'_reuse' if reuse else ''}.png", dpi=120)
         plt.close(fig)
-    # Fig. 16: accumulated over the locations
+    write_comparison_plot(out, config, rows)
+
+
+def _timed(row, i) -> bool:
+    """The query succeeded and has a finite duration at acceleration limit i."""
+    value = row.get(f"duration_s_a{i}")
+    return bool(row["success"]) and value is not None and bool(np.isfinite(value))
+
+
+def write_comparison_plot(out: Path, config, rows) -> None:
+    """Fig. 16: planning time and durations of every planner, accumulated over the locations."""
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    keys = sorted({(r["planner"], r["reuse"]) for r in rows})
     fig, axes = plt.subplots(1, 3, figsize=(15, 4.2))
     names = [f"{n}{' reuse' if r else ''}" for n, r in keys]
     axes[0].boxplot([[1000 * (x.get("query_time_s") or x["planning_time_s"]) for x in _group(rows, planner=n, reuse=r)]
@@ -515,7 +530,7 @@ def write_plots(out: Path, config, rows, examples) -> None:
     axes[0].set_yscale("log")
     axes[0].set_ylabel("planning time (goal + solve) [ms]")
     for i, a in enumerate(config.acceleration_limits_rad_s2):
-        axes[1 + i].boxplot([[x[f"duration_s_a{i}"] for x in _group(rows, planner=n, reuse=r) if x["success"]]
+        axes[1 + i].boxplot([[x[f"duration_s_a{i}"] for x in _group(rows, planner=n, reuse=r) if _timed(x, i)]
                              for n, r in keys], tick_labels=names)
         axes[1 + i].set_ylabel(f"duration [s] at a = {a:g} rad/s²")
     for ax in axes:

@@ -261,6 +261,7 @@ class PickAndPlace:
                     nudge[:3, 3] -= cfg.motion.release_unstick_m * wc_pose[:3, 1]
                     result = self.motion.line(wc.joint_positions(), nudge, check_collisions=False)
                     if result.success:
+                        stats["last_command_q"] = result.trajectory.q_rad[-1]    # where the retreat starts
                         self._account(wc.execute(result.trajectory, watch), stats)
                     gap = self._open_jaws(cfg.motion.release_open_gap_m, cfg.motion.release_timeout_s)
                 if gap < cfg.motion.release_open_gap_m:

@@ -29,7 +29,8 @@ from rovi_system.trial_log import TrialLog
 from rovi_system.experiments.common import finite_or_none, software_version
 
 FIELDS = ["trial", "location", "planner", "reuse", "iteration", "status", "success", "planning_time_s",
-          "goal_time_s", "query_time_s", "simplify_time_s", "attempts", "roadmap_reused", "roadmap_vertices", "path_length_rad", "tcp_path_length_m",
+          "goal_time_s", "query_time_s", "simplify_time_s", "attempts", "roadmap_reused", "roadmap_vertices",
+          "path_length_rad", "replanned", "tcp_path_length_m",
           "goal_position_error_m", "lower_bound_s_a0", "lower_bound_s_a1"] + [
               f"{k}_a{i}" for i in range(2) for k in
               ("duration_s", "within_limits", "collision_free", "max_torque_ratio", "method", "postprocess_time_s",
@@ -246,6 +247,39 @@ class SimExecutor:
         self.sim.close()
 
 
+
+def _plan_and_parameterize(planner, home, goal, name, reuse, acceleration_limits_rad_s2):
+    """Plan, then time-parameterise the path at every acceleration limit: ``(result, [(trajectory or None,
+    post-processing time [s])] per limit, replanned)``.
+
+    As ``MotionPlanner.plan`` does for its own parameterisation, a path whose trajectory fails the certified
+    re-check at some limit is planned once more in the time left (the planner's path passed its motion checks,
+    but single-precision GJK can call a state 0.1 mm from an obstacle touching); the planning time then counts both
+    plans."""
+    result = planner.plan(home, goal, planner=name, reuse_roadmap=reuse)
+
+    def parameterize_all(res):
+        out = []
+        for a_max in acceleration_limits_rad_s2:
+            planner.config.max_acceleration_rad_s2 = a_max
+            planner.parameterize(res, goal)
+            out.append((res.trajectory, res.parameterization_time_s))
+            res.trajectory = None
+            res.status = type(res.status).EXACT      # parameterize marks a failed one INVALID_TRAJECTORY
+        return out
+
+    if not result.success:
+        return result, [], False
+    trajectories = parameterize_all(result)
+    time_left_s = planner.config.max_planning_time_s - result.planning_time_s
+    if any(t is None for t, _ in trajectories) and time_left_s > 0.0:
+        retry = planner.plan(home, goal, planner=name, reuse_roadmap=reuse, max_planning_time_s=time_left_s)
+        retry.planning_time_s += result.planning_time_s
+        if not retry.success:
+            return retry, [], True
+        return retry, parameterize_all(retry), True
+    return result, trajectories, False
+
 def run(config: PlanningSamplingConfig, out_dir, seed: int, *, with_plots: bool = True) -> dict:
     import ur5_planner as up
     from ur5_planner.grasp import get_tcp_given_pose
@@ -279,20 +313,20 @@ def run(config: PlanningSamplingConfig, out_dir, seed: int, *, with_plots: bool 
             for reuse in modes:
                 planner.clear_roadmaps()
                 for iteration in range(config.iterations):
-                    result = planner.plan(home, goal, planner=name, reuse_roadmap=reuse)
+                    result, trajectories, replanned = _plan_and_parameterize(
+                        planner, home, goal, name, reuse, config.acceleration_limits_rad_s2)
                     row = {"trial": trial, "location": location, "planner": name, "reuse": reuse,
                            "iteration": iteration, "status": result.status.name, "success": result.success,
                            "planning_time_s": result.planning_time_s, "goal_time_s": result.goal_time_s,
                            "query_time_s": result.query_time_s, "simplify_time_s": result.simplify_time_s,
                            "attempts": result.attempts, "roadmap_reused": result.roadmap_reused,
-                           "roadmap_vertices": result.roadmap_vertices, "path_length_rad": result.path_length_rad}
+                           "roadmap_vertices": result.roadmap_vertices, "path_length_rad": result.path_length_rad,
+                           "replanned": replanned}
                     if result.success:
                         for i, a_max in enumerate(config.acceleration_limits_rad_s2):
-                            planner.config.max_acceleration_rad_s2 = a_max
-                            planner.parameterize(result, goal)
-                            traj = result.trajectory
+                            traj, postprocess_time_s = trajectories[i]
                             ok = traj is not None
-                            row[f"postprocess_time_s_a{i}"] = result.parameterization_time_s
+                            row[f"postprocess_time_s_a{i}"] = postprocess_time_s
                             row[f"lower_bound_s_a{i}"] = time_lower_bound(
                                 home, traj.q_rad[-1] if ok else result.path_q_rad[-1], config.max_velocity_rad_s,
                                 a_max)
@@ -324,8 +358,6 @@ def run(config: PlanningSamplingConfig, out_dir, seed: int, *, with_plots: bool 
                                 row["goal_position_error_m"] = float(np.linalg.norm(tcp[-1] - base_T_tcp[:3, 3]))
                                 if iteration == 0 and not reuse:
                                     examples[(name, location, 0)] = (traj, tcp + scene.world_T_base[:3, 3])
-                            result.trajectory = None
-                            result.status = up.PlanStatus.EXACT
                     log.append(row)
                     rows.append(row)
                     trial += 1

@@ -11,11 +11,19 @@ records, per pick location, start pose and method:
 and writes CSV files, summary.json and plots to the output folder.
 
 With ``execute`` (default on; --no-execute turns it off) every joint trajectory from the home start runs in
-bullet_sim (in-process, planning_sampling.SimExecutor) on the joint position controller, in two scenes (table and
-a static bottle at the pick location, with and without the world's obstacles: the spec's via points pass through
-the crate): the controller's tracking error, the effort ratio (saturation) and the robot contacts with each model
-(pybullet.getContactPoints after every physics step). The "original" starts are not executed: their first joint
+bullet_sim (in-process, planning_sampling.SimExecutor) on the joint position controller, in two scenes, each with
+the table and a static bottle at the pick location: "original_no_obstacles", the original's own scene for this test
+(its launch file spawns no obstacles), and "with_obstacles" (coffee can, mug, crate), which the original's test never
+had: the spec's pre-fork and fork via points put the flange and the TCP inside the crate. It records the controller's
+tracking error, the effort ratio (saturation) and the robot contacts with each model (pybullet.getContactPoints after
+every physics step) in execution.csv and summary.json. The "original" starts are not executed: their first joint
 state is not the home joints the sim starts from.
+
+With ``feasibility_check`` (default on) a kinematic study (no dynamics) tells whether any joint trajectory through
+the spec's waypoints could be executed: every IK solution of the start pose as q0 of the nearest-solution rule, each
+conversion's status and its contacts with the table and each obstacle (feasibility.csv), the wrist centre's distance
+from the base axis against d4 (the shoulder singularity, where the IK has no solution) and the waypoints inside an
+obstacle (summary.json "feasibility").
 """
 from __future__ import annotations
 
@@ -77,13 +85,23 @@ class PlanningInterpolationConfig:
     original_start_base_T_ee: List[StartPose]
     reference: Reference
     execute: bool = True                  # run the home-start joint trajectories in bullet_sim
-    # Sim scenes, each with the table and a static object at the pick location: "workcell" has the world's obstacles
-    # (the original's test workcell); "no_obstacles" runs the whole trajectory even where it meets an obstacle.
+    # Sim scenes, each with the table and a static object at the pick location. "original_no_obstacles" is the
+    # original's own scene for this test (test_planning_interpolation.launch: workcell.launch with obstacles false,
+    # spec §7; spawn_obstacles() is used only by planning_moveit and pick_and_place, spec §1.4); "with_obstacles" adds
+    # the world's obstacles, which the original's interpolation test never had (its via points lie in the crate).
     sim_scenes: Dict[str, List[str]] = dataclasses.field(default_factory=lambda: {
-        "workcell": ["coffecan1", "mug1", "crate1"], "no_obstacles": []})
+        "original_no_obstacles": [], "with_obstacles": ["coffecan1", "mug1", "crate1"]})
     sim_object_model: str = "bottle"
+    # Kinematic feasibility (no dynamics): every IK branch of the start pose as q0 of the nearest-solution rule,
+    # each joint trajectory swept through the sim's collision scene (pybullet.getClosestPoints) every
+    # feasibility_stride-th sample; the robot base link (fixed on the table top) is not counted.
+    feasibility_check: bool = True
+    feasibility_stride: int = 5
+    feasibility_obstacles: List[str] = dataclasses.field(default_factory=lambda: ["coffecan1", "mug1", "crate1"])
 
     def validate(self):
+        if self.feasibility_stride < 1:
+            raise ValueError(f"'feasibility_stride' must be >= 1, got {self.feasibility_stride}")
         if self.repetitions < 1:
             raise ValueError(f"'repetitions' must be >= 1, got {self.repetitions}")
         for name in ("v_max_m_s", "a_max_m_s2", "corner_radius_m", "eq_radius_m", "export_dt_s", "joint_dt_s"):
@@ -152,6 +170,170 @@ def start_pose(config, start: str, pick_index: int, home_T) -> np.ndarray:
         return home_T
     pose = config.original_start_base_T_ee[pick_index]
     return make_transform(pose.xyz, R=pose.R)
+
+
+# --- kinematic feasibility (no dynamics) -----------------------------------------------------------------------------
+
+class KinematicScene:
+    """The sim's collision scene (table and the given world obstacles) for kinematic sweeps: the arm joints are set,
+    physics is never stepped. Distances are pybullet.getClosestPoints between the robot and each model; the robot
+    base link is skipped (it stands on the table top, a static pair that the physics never reports either)."""
+
+    ARM_CONTROLLER = "ur5_joint_position_controller"
+
+    def __init__(self, obstacles, max_distance_m: float = 0.10):
+        import pybullet
+        from bullet_sim import load_workcell
+
+        self._pb = pybullet
+        self.sim = load_workcell(physics={"obstacles": True, "objects": False})
+        missing = [o for o in obstacles if o not in self.sim.model_names()]
+        if missing:
+            self.sim.close()
+            raise ValueError(f"KinematicScene: obstacles {missing} are not in the sim's world "
+                             f"(has {sorted(self.sim.model_names())})")
+        self.models = ["table", *obstacles]
+        self.max_distance_m = float(max_distance_m)
+        self._robot = self.sim.body_id(self.sim.config.robot_name)
+        self._arm = list(self.sim.controller(self.ARM_CONTROLLER).joint_names)
+        self._links = {index: name for name, index in self.sim.robot.links.items()}
+
+    def aabb(self, model: str):
+        """World AABB (lo, hi) of a model as pybullet sees it (includes its small collision margin)."""
+        lo, hi = self._pb.getAABB(self.sim.body_id(model), -1, physicsClientId=self.sim.client_id)
+        return np.asarray(lo), np.asarray(hi)
+
+    def sweep(self, times_s, q_rad, stride: int = 1) -> Dict[str, dict]:
+        """Per model: the smallest robot-model distance over the samples (None when all are farther than
+        max_distance_m), its time and robot link, the samples in contact (distance <= 0), the first contact time and
+        the robot links in contact. Samples with NaN joints (unreachable) are skipped."""
+        pb, c = self._pb, self.sim.client_id
+        out = {m: {"min_distance_m": None, "min_at_s": None, "min_link": None, "contact_samples": 0,
+                   "first_contact_s": None, "contact_links": set()} for m in self.models}
+        bodies = {m: self.sim.body_id(m) for m in self.models}
+        checked = 0
+        for k in range(0, len(times_s), stride):
+            q = q_rad[k]
+            if not np.all(np.isfinite(q)):
+                continue
+            checked += 1
+            self.sim.hardware.reset(dict(zip(self._arm, (float(v) for v in q))))
+            for m, body in bodies.items():
+                points = [p for p in pb.getClosestPoints(self._robot, body, self.max_distance_m, physicsClientId=c)
+                          if p[3] >= 0]
+                if not points:
+                    continue
+                entry = out[m]
+                nearest = min(points, key=lambda p: p[8])
+                if entry["min_distance_m"] is None or nearest[8] < entry["min_distance_m"]:
+                    entry.update(min_distance_m=float(nearest[8]), min_at_s=float(times_s[k]),
+                                 min_link=self._links.get(nearest[3], str(nearest[3])))
+                touching = [p for p in points if p[8] <= 0.0]
+                if touching:
+                    entry["contact_samples"] += 1
+                    if entry["first_contact_s"] is None:
+                        entry["first_contact_s"] = float(times_s[k])
+                    entry["contact_links"].update(self._links.get(p[3], str(p[3])) for p in touching)
+        for entry in out.values():
+            entry["contact_links"] = sorted(entry["contact_links"])
+            entry["checked_samples"] = checked
+        return out
+
+    def close(self) -> None:
+        self.sim.close()
+
+
+def wrist_centre_radius_m(poses_base_T_ee, d6_m: float) -> np.ndarray:
+    """Distance of the wrist centre (flange minus d6 along the flange +y approach axis, the joint-6 axis) from the
+    base z axis, per pose. The UR5's analytic IK has no solution where it is below d4 (shoulder singularity)."""
+    P = np.asarray(poses_base_T_ee, dtype=float)
+    wc = P[:, :3, 3] - d6_m * P[:, :3, 1]
+    return np.hypot(wc[:, 0], wc[:, 1])
+
+
+def waypoint_obstacle_report(config, waypoints, scene) -> List[dict]:
+    """Which waypoints put the flange or the TCP inside an obstacle's AABB (world frame, from the sim)."""
+    world_T_base = make_transform(config.robot_base_xyz_m) @ rot_z(config.robot_base_yaw_rad)
+    ee_T_tcp = make_transform(config.ee_T_tcp_xyz_m)
+    boxes = {m: scene.aabb(m) for m in scene.models if m != "table"}
+    rows = []
+    for row, base_T_ee in enumerate(waypoints):
+        world_T_ee = world_T_base @ base_T_ee
+        points = {"flange": world_T_ee[:3, 3], "tcp": (world_T_ee @ ee_T_tcp)[:3, 3]}
+        for model, (lo, hi) in boxes.items():
+            for name, p in points.items():
+                if np.all(p >= lo) and np.all(p <= hi):
+                    rows.append({"row": row, "frame": name, "world_xyz_m": [round(float(v), 4) for v in p],
+                                 "inside": model, "below_top_m": round(float(hi[2] - p[2]), 4),
+                                 "aabb_lo_m": [round(float(v), 4) for v in lo],
+                                 "aabb_hi_m": [round(float(v), 4) for v in hi]})
+    return rows
+
+
+def feasibility_study(rp, config, kinematics, waypoints, trajectories, pick_indices) -> Tuple[dict, List[list]]:
+    """For every home-start trajectory: the IK branches of the start pose as q0 of the nearest rule, each one's
+    conversion status, joint-velocity ratio and kinematic contacts with the table and each obstacle; the shoulder
+    singularity along the Cartesian path; the waypoints inside obstacles. Returns (summary, CSV rows)."""
+    scene = KinematicScene(config.feasibility_obstacles)
+    d4, d6 = float(kinematics.DH["d4"]), float(kinematics.DH["d6"])
+    home_q = np.asarray(config.home_q_rad, dtype=float)
+    rows, per_trajectory, in_obstacles = [], [], {}
+    try:
+        for pick in pick_indices:
+            W = waypoints[(pick, "home")]
+            in_obstacles[pick] = waypoint_obstacle_report(config, W, scene)
+            solutions, counts = kinematics.inv_kin_batch(W[:1])
+            starts = np.asarray(solutions)[0][: int(np.asarray(counts)[0])]
+            for method in METHODS:
+                traj = trajectories[(pick, "home", method)]
+                _, poses = traj.sample(config.joint_dt_s)
+                radius = wrist_centre_radius_m(poses, d6)
+                branches = []
+                for b, q0 in enumerate(starts):
+                    result = rp.to_joint_trajectory(traj, config.joint_dt_s, q0, kinematics=kinematics)
+                    hits = scene.sweep(result.times_s, result.q_rad, config.feasibility_stride)
+                    table_free = hits["table"]["contact_samples"] == 0
+                    obstacles_free = all(hits[m]["contact_samples"] == 0 for m in config.feasibility_obstacles)
+                    entry = {
+                        "branch": b, "q0_rad": [round(float(v), 4) for v in q0],
+                        "is_home_joints": bool(np.allclose(q0, home_q, atol=1e-3)),
+                        "status": result.status.name, "unreachable_samples": int(len(result.unreachable_indices)),
+                        "max_qd_ratio": float(np.nanmax(result.max_abs_qd_rad_s / result.qd_limit_rad_s)),
+                        "end_q_rad": [round(float(v), 4) for v in result.q_rad[-1]],
+                        "contacts": hits,
+                        "feasible_original_scene": bool(result.ok and table_free),
+                        "feasible_with_obstacles": bool(result.ok and table_free and obstacles_free),
+                    }
+                    branches.append(entry)
+                    for m, h in hits.items():
+                        rows.append([pick, method, b, int(entry["is_home_joints"]), entry["status"],
+                                     entry["unreachable_samples"], f"{entry['max_qd_ratio']:.4g}", m,
+                                     h["contact_samples"], h["checked_samples"],
+                                     "" if h["first_contact_s"] is None else f"{h['first_contact_s']:.2f}",
+                                     "" if h["min_distance_m"] is None else f"{h['min_distance_m']:.4f}",
+                                     h["min_link"] or "", " ".join(h["contact_links"])])
+                singular = radius < d4
+                per_trajectory.append({
+                    "pick_index": pick, "method": method,
+                    "min_wrist_centre_radius_m": float(radius.min()),
+                    "min_wrist_centre_radius_at_s": float(config.joint_dt_s * int(np.argmin(radius))),
+                    "d4_m": d4, "samples_inside_shoulder_singularity": int(singular.sum()),
+                    "branches": branches,
+                    "any_branch_feasible_original_scene": any(e["feasible_original_scene"] for e in branches),
+                    "any_branch_feasible_with_obstacles": any(e["feasible_with_obstacles"] for e in branches),
+                })
+    finally:
+        scene.close()
+    summary = {
+        "method": ("kinematic (no dynamics): each IK solution of the start pose as q0 of the nearest-solution rule, "
+                   f"joints set in the sim every {config.feasibility_stride} samples ({config.joint_dt_s} s grid), "
+                   "pybullet.getClosestPoints robot-model (robot base link skipped); contact = distance <= 0"),
+        "waypoints_inside_obstacles": {str(k): v for k, v in in_obstacles.items()},
+        "trajectories": per_trajectory,
+        "any_trajectory_feasible_original_scene": any(t["any_branch_feasible_original_scene"] for t in per_trajectory),
+        "any_trajectory_feasible_with_obstacles": any(t["any_branch_feasible_with_obstacles"] for t in per_trajectory),
+    }
+    return summary, rows
 
 
 # --- planning --------------------------------------------------------------------------------------------------------
@@ -275,6 +457,32 @@ def run(config: PlanningInterpolationConfig, out_dir, seed: int, *, with_plots: 
         _write_csv(out / "joints.csv", ["pick_index", "start", "method", "t_s"] + [f"q{j}_rad" for j in range(1, 7)]
                    + [f"qd{j}_rad_s" for j in range(1, 7)], joint_rows)
 
+    feasibility = {"status": "not_run", "reason": "feasibility_check is off, no home start, or no ur5_dynamics"}
+    if config.feasibility_check and kinematics is not None and "home" in config.starts:
+        feasibility, feasibility_rows = feasibility_study(rp, config, kinematics, waypoints, trajectories,
+                                                          range(len(config.pick_locations_m)))
+        _write_csv(out / "feasibility.csv", ["pick_index", "method", "branch", "is_home_joints", "status",
+                                             "unreachable_samples", "max_qd_ratio", "model", "contact_samples",
+                                             "checked_samples", "first_contact_s", "min_distance_m", "min_link",
+                                             "contact_links"], feasibility_rows)
+    execution_rows = []
+    for r in results:
+        for scene, e in (r["sim_execution"].items() if "status" not in r["sim_execution"] else ()):
+            run_ = e.get("status") == "run"
+            execution_rows.append([
+                r["pick_index"], r["start"], r["method"], scene, " ".join(config.sim_scenes[scene]) or "-",
+                "yes" if run_ else "no", e.get("reason", "") if not run_ else e["message"],
+                int(bool(e.get("ok"))) if run_ else "", f"{e['executed_s']:.3f}" if run_ else "",
+                f"{e['max_tracking_error_rad']:.6g}" if run_ else "",
+                *([e["contact_steps"].get(m, 0) for m in ["table", "object", *config.feasibility_obstacles]]
+                  if run_ else [""] * (2 + len(config.feasibility_obstacles))),
+                " ".join(f"{m}:{'/'.join(v)}" for m, v in e.get("contact_links", {}).items()) if run_ else ""])
+    _write_csv(out / "execution.csv", ["pick_index", "start", "method", "scene", "scene_obstacles", "executed",
+                                       "reason_or_message", "controller_ok", "executed_s", "max_tracking_error_rad",
+                                       "contact_steps_table", "contact_steps_object",
+                                       *[f"contact_steps_{m}" for m in config.feasibility_obstacles],
+                                       "contact_links"], execution_rows)
+
     all_times = {m: [float(r[6]) for r in timing_rows if r[3] == m] for m in METHODS}
     reproduced = [r for r in results if r["start"] == "original"]
     summary = {
@@ -290,6 +498,7 @@ def run(config: PlanningInterpolationConfig, out_dir, seed: int, *, with_plots: 
         "first_trial": dict(zip(("pick_index", "start", "method", "planning_time_ms"),
                                 [(r[0], r[2], r[3], float(r[6])) for r in timing_rows if r[5] == 0][0])),
         "table3_reproduced": bool(reproduced) and all(r["within_tolerance"] for r in reproduced),
+        "feasibility": feasibility,
         "sim_execution": {name: _execution_summary(name, config, results) for name in executors} or {
             "status": "not_run", "reason": "execute is off, no home start, or no joint trajectories (ur5_dynamics)"},
     }
@@ -462,6 +671,20 @@ def _print_table(summary, stream=sys.stdout):
                       f"tracking {e['max_tracking_error_rad']:.4g} rad, effort ratio {e['max_effort_ratio']:.3f}, "
                       f"saturated cycles {e['saturated_cycles']}, contact steps obstacles {e['obstacle_contacts']} "
                       f"table {e['table_contacts']} object {e['object_contacts']} {e['message']}", file=stream)
+    feas = summary.get("feasibility", {})
+    for t in feas.get("trajectories", []):
+        home = next((b for b in t["branches"] if b["is_home_joints"]), None)
+        print(f"feasibility pick {t['pick_index']} {t['method']}: {len(t['branches'])} start branches, feasible in the "
+              f"original scene {sum(b['feasible_original_scene'] for b in t['branches'])}, with obstacles "
+              f"{sum(b['feasible_with_obstacles'] for b in t['branches'])}; min wrist-centre radius "
+              f"{t['min_wrist_centre_radius_m']:.4f} m (d4 {t['d4_m']:.4f}); home branch: "
+              + ("-" if home is None else f"{home['status']}, table contact from "
+                 f"{home['contacts']['table']['first_contact_s']} s ({' '.join(home['contacts']['table']['contact_links'])})"),
+              file=stream)
+    for pick, rows in feas.get("waypoints_inside_obstacles", {}).items():
+        for w in rows:
+            print(f"waypoint pick {pick} row {w['row']}: {w['frame']} at {w['world_xyz_m']} inside {w['inside']} "
+                  f"({w['below_top_m']:.3f} m below its top)", file=stream)
     print(f"Table 3 reproduced (original starts, ±{100 * summary['config']['reference']['duration_rel_tolerance']}%): "
           f"{summary['table3_reproduced']}", file=stream)
 

@@ -249,3 +249,41 @@ def test_nearest_rule_on_synthetic_solution_sets():
         _nearest_solutions(solutions, np.array([4, 0, 2, 3]), np.zeros(6))
     with pytest.raises(ValueError, match="expected"):
         _nearest_solutions(solutions[:, :, :5], counts, np.zeros(6))
+
+
+def test_nearest_rule_treats_a_joint_at_pi_and_minus_pi_as_one_angle():
+    """The IK's [-pi, pi] normalisation gives +pi in one sample and -pi in the next for a joint that does not move:
+    the rule must not take that for a 2 pi jump and leave the branch (a candidate near, not at, pi stays as is)."""
+    from rovi_planner.joint_trajectory import _nearest_solutions
+
+    stay = np.array([0.1, -1.9, 2.8, -0.86, 0.0, -np.pi])
+    other = np.array([0.1, -0.4, 2.8, 0.72, 0.0, 0.0])          # the other wrist branch, 2.2 rad away
+    flipped = stay.copy()
+    flipped[5] = np.pi                                          # the same joints, normalised to +pi
+    solutions = np.array([[other, flipped], [other, stay]])
+    q, unreachable = _nearest_solutions(solutions, np.array([2, 2]), q0=stay)
+    assert unreachable.size == 0
+    np.testing.assert_array_equal(q[0], stay)                  # +pi offered as -pi: no jump
+    np.testing.assert_array_equal(q[1], stay)
+    near = stay.copy()
+    near[5] = np.pi - 0.01                                      # 2 pi - 0.01 away: a real jump, not wrapped
+    q, _ = _nearest_solutions(np.array([[other, near]]), np.array([2]), q0=stay)
+    np.testing.assert_array_equal(q[0], other)
+
+
+def test_ur5_dynamics_wrist_up_branch_crosses_the_wrist_singularity():
+    """Spec §4.3 rows 1-6 of pick 1 from the wrist-up elbow-up solution at the orient via point: the fork ->
+    pre-pick line crosses q1 = q5 = 0, where q6 sits at +-pi; the branch must be kept (it was left with a 2 pi
+    'jump' of q6 before the wrap-aware rule), within the joint velocity limits."""
+    ur5 = _ur5_dynamics()
+    W = _experiment_waypoints(ur5, 0.0)[1:]
+    solutions, counts = ur5.inv_kin_batch(W[:1])
+    wrist_up = [q for q in solutions[0][: counts[0]] if q[2] > 0 and q[4] < 0 and abs(abs(q[5]) - np.pi) < 1e-6]
+    assert len(wrist_up) == 1
+    for traj in (rp.traj_lin(W, 0.1, 0.1), rp.traj_par(W, 0.1, 0.1, 0.05)):
+        result = rp.to_joint_trajectory(traj, 0.01, wrist_up[0])
+        assert result.ok, result.message
+        assert result.max_qd_ratio < 0.5
+        np.testing.assert_allclose(np.abs(result.q_rad[:, 5]), np.pi, atol=1e-6)   # q6 stays at pi throughout
+        assert np.min(result.q_rad[:, 0]) < 0.0 < np.max(result.q_rad[:, 0])        # q1 crosses 0
+        assert np.all(result.q_rad[:, 2] > 0.0)                                       # elbow up throughout

@@ -2,7 +2,9 @@
 
 Every sample of the Cartesian trajectory is solved with the analytic IK (all solutions within the joint limits, from
 ``ur5_dynamics.inv_kin_batch``) and the solution nearest (L2) to the previous sample's joints is kept, starting from
-the robot's current joints q0: the nearest-solution rule of the original (spec §3.1). Joint velocities come from
+the robot's current joints q0: the nearest-solution rule of the original (spec §3.1). A joint at +-pi (the end of
+the IK's [-pi, pi] range) is also offered as its 2 pi equivalent, so a joint that stays at pi does not look like a
+2 pi jump (the original compared the normalised angles, which makes the rule leave the branch there). Joint velocities come from
 second-order finite differences of the joint samples and are checked against the joint velocity limits (pi rad/s for
 the UR5). A failure is a status of the result, not an exception; call raise_for_status() to turn it into one.
 """
@@ -102,13 +104,53 @@ def _check_rigid(name, T):
     return T
 
 
-def _nearest_solutions(solutions, counts, q0):
-    """Keep, sample by sample, the IK solution nearest to the previous joints (in C++). Returns (q, unreachable)."""
+# A joint angle this close to +-pi is also offered as its 2 pi equivalent (the other end of the [-pi, pi] range).
+WRAP_TOLERANCE_RAD = 1e-6
+
+
+def _with_wrapped_equivalents(solutions, counts, q_min, q_max, tol=WRAP_TOLERANCE_RAD):
+    """Add, for every candidate, the equivalents with each joint that sits at an end of its range moved by 2 pi to
+    the other end (still within [q_min - tol, q_max + tol]).
+
+    The analytic IK normalises angles to [-pi, pi], so a joint that stays at pi (e.g. q6 of the side grasp's
+    wrist-up branch) comes out as -pi in one sample and +pi in the next: a 2 pi gap that makes the nearest rule
+    jump to another branch although the robot would not move that joint at all.
+    """
+    n, k, dof = solutions.shape
+    valid = np.arange(k)[None, :] < counts[:, None]
+    at_end = valid[..., None] & np.isfinite(solutions) & (np.abs(np.abs(solutions) - np.pi) <= tol)
+    if not at_end.any():
+        return solutions, counts
+    rows = []
+    for i in range(n):
+        cands = []
+        for c in solutions[i, : counts[i]]:
+            variants = [c]
+            for j in np.flatnonzero(np.isfinite(c) & (np.abs(np.abs(c) - np.pi) <= tol)):
+                alt = c[j] - 2.0 * np.pi * np.sign(c[j])
+                if q_min[j] - tol <= alt <= q_max[j] + tol:
+                    variants += [np.where(np.arange(dof) == j, alt, v) for v in variants]
+            cands.extend(variants)
+        rows.append(cands)
+    width = max(len(r) for r in rows)
+    out = np.full((n, width, dof), np.nan)
+    for i, r in enumerate(rows):
+        if r:
+            out[i, : len(r)] = r
+    return out, np.array([len(r) for r in rows], dtype=np.int64)
+
+
+def _nearest_solutions(solutions, counts, q0, q_min=None, q_max=None):
+    """Keep, sample by sample, the IK solution nearest to the previous joints (in C++), candidates at +-pi also as
+    their 2 pi equivalents within [q_min, q_max] (default [-pi, pi]). Returns (q, unreachable)."""
     solutions = np.asarray(solutions, dtype=np.float64)
     counts = np.asarray(counts, dtype=np.int64).reshape(-1)
     if solutions.ndim != 3 or solutions.shape[0] != counts.shape[0] or solutions.shape[2] != NUM_JOINTS:
         raise ValueError(f"inv_kin_batch returned solutions {solutions.shape} and counts {counts.shape}; expected "
                          f"(N, K, {NUM_JOINTS}) and (N,)")
+    q_min = np.full(NUM_JOINTS, -np.pi) if q_min is None else np.broadcast_to(np.asarray(q_min, float), (NUM_JOINTS,))
+    q_max = np.full(NUM_JOINTS, np.pi) if q_max is None else np.broadcast_to(np.asarray(q_max, float), (NUM_JOINTS,))
+    solutions, counts = _with_wrapped_equivalents(solutions, counts, q_min, q_max)
     q, unreachable = _core.select_nearest(solutions, counts, q0)
     return q, np.asarray(unreachable, dtype=np.int64)
 
@@ -146,7 +188,8 @@ def to_joint_trajectory(traj, dt, q0, ee_T_tcp=None, *, qd_limit_rad_s=None, kin
     if ee_T_tcp is not None:
         poses = poses @ np.linalg.inv(_check_rigid("ee_T_tcp", ee_T_tcp))  # base_T_tcp @ tcp_T_ee = base_T_ee
     solutions, counts = kin.inv_kin_batch(poses)
-    q, unreachable = _nearest_solutions(np.asarray(solutions), np.asarray(counts), q0)
+    q, unreachable = _nearest_solutions(np.asarray(solutions), np.asarray(counts), q0,
+                                        getattr(kin, "Q_MIN", None), getattr(kin, "Q_MAX", None))
 
     if len(times) > 1:
         qd = np.gradient(q, times, axis=0)

@@ -45,6 +45,7 @@ from rovi_system.stats import describe
 from rovi_system.experiments.common import finite_or_none, software_version
 
 METHODS = ("lin", "par")
+VARIANT_LABEL = "joint_move_to_orient"
 STARTS = ("home", "original")
 NUM_WAYPOINTS = 7
 
@@ -98,6 +99,15 @@ class PlanningInterpolationConfig:
     feasibility_check: bool = True
     feasibility_stride: int = 5
     feasibility_obstacles: List[str] = dataclasses.field(default_factory=lambda: ["coffecan1", "mug1", "crate1"])
+    # Variant "joint_move_to_orient" (labelled as such everywhere, never mixed with the spec's trajectories): a
+    # joint-space rest-to-rest move from the home joints to an IK solution of waypoint `variant_from_row` (the orient
+    # via point), then the spec's Cartesian trajectory from that waypoint on. Among the solutions (joints at +-pi in
+    # both representations) it takes the one whose whole motion has no kinematic table contact, nearest the home
+    # joints. The spec's home -> orient line cannot be followed on the wrist-up branch within the +-pi joint limits.
+    variant: bool = True
+    variant_from_row: int = 1
+    variant_qd_max_rad_s: float = 1.0
+    variant_qdd_max_rad_s2: float = 1.0
 
     def validate(self):
         if self.feasibility_stride < 1:
@@ -270,22 +280,22 @@ def waypoint_obstacle_report(config, waypoints, scene) -> List[dict]:
     return rows
 
 
-def feasibility_study(rp, config, kinematics, waypoints, trajectories, pick_indices) -> Tuple[dict, List[list]]:
+def feasibility_study(rp, config, kinematics, waypoints, pick_indices) -> Tuple[dict, List[list], dict]:
     """For every home-start trajectory: the IK branches of the start pose as q0 of the nearest rule, each one's
     conversion status, joint-velocity ratio and kinematic contacts with the table and each obstacle; the shoulder
-    singularity along the Cartesian path; the waypoints inside obstacles. Returns (summary, CSV rows)."""
+    singularity along the Cartesian path; the waypoints inside obstacles; with ``variant`` the joint_move_to_orient
+    variant. Returns (summary, CSV rows, {(pick, method): variant joint samples (t, q, qd)})."""
     scene = KinematicScene(config.feasibility_obstacles)
     d4, d6 = float(kinematics.DH["d4"]), float(kinematics.DH["d6"])
     home_q = np.asarray(config.home_q_rad, dtype=float)
-    rows, per_trajectory, in_obstacles = [], [], {}
+    rows, per_trajectory, in_obstacles, variant_samples = [], [], {}, {}
     try:
         for pick in pick_indices:
             W = waypoints[(pick, "home")]
             in_obstacles[pick] = waypoint_obstacle_report(config, W, scene)
-            solutions, counts = kinematics.inv_kin_batch(W[:1])
-            starts = np.asarray(solutions)[0][: int(np.asarray(counts)[0])]
+            starts = _start_candidates(kinematics, W[0])
             for method in METHODS:
-                traj = trajectories[(pick, "home", method)]
+                traj = plan(rp, method, W, config)
                 _, poses = traj.sample(config.joint_dt_s)
                 radius = wrist_centre_radius_m(poses, d6)
                 branches = []
@@ -322,10 +332,16 @@ def feasibility_study(rp, config, kinematics, waypoints, trajectories, pick_indi
                     "any_branch_feasible_original_scene": any(e["feasible_original_scene"] for e in branches),
                     "any_branch_feasible_with_obstacles": any(e["feasible_with_obstacles"] for e in branches),
                 })
+                if config.variant:
+                    per_trajectory[-1]["variant"], samples = joint_move_variant(rp, config, kinematics, scene, W,
+                                                                                method)
+                    if samples is not None:
+                        variant_samples[(pick, method)] = samples
     finally:
         scene.close()
     summary = {
-        "method": ("kinematic (no dynamics): each IK solution of the start pose as q0 of the nearest-solution rule, "
+        "method": ("kinematic (no dynamics): each IK solution of the start pose (joints at +-pi in both "
+                   "representations) as q0 of the nearest-solution rule, "
                    f"joints set in the sim every {config.feasibility_stride} samples ({config.joint_dt_s} s grid), "
                    "pybullet.getClosestPoints robot-model (robot base link skipped); contact = distance <= 0"),
         "waypoints_inside_obstacles": {str(k): v for k, v in in_obstacles.items()},
@@ -333,7 +349,65 @@ def feasibility_study(rp, config, kinematics, waypoints, trajectories, pick_indi
         "any_trajectory_feasible_original_scene": any(t["any_branch_feasible_original_scene"] for t in per_trajectory),
         "any_trajectory_feasible_with_obstacles": any(t["any_branch_feasible_with_obstacles"] for t in per_trajectory),
     }
-    return summary, rows
+    return summary, rows, variant_samples
+
+
+def _start_candidates(kinematics, base_T_ee) -> np.ndarray:
+    """Every IK solution of a pose, each joint at +-pi also in its other representation (within [-pi, pi])."""
+    solutions, counts = kinematics.inv_kin_batch(np.asarray(base_T_ee, dtype=float)[None])
+    out = []
+    for q in np.asarray(solutions)[0][: int(np.asarray(counts)[0])]:
+        variants = [np.array(q, dtype=float)]
+        for j in np.flatnonzero(np.abs(np.abs(q) - np.pi) <= 1e-6):
+            variants += [np.where(np.arange(6) == j, -v[j], v) for v in variants]
+        out.extend(variants)
+    return np.array(out)
+
+
+def joint_move_variant(rp, config, kinematics, scene, W, method) -> Tuple[dict, object]:
+    """The "joint_move_to_orient" variant for one pick/method: (summary entry, samples (t, q, qd) or None).
+
+    Every start candidate at waypoint variant_from_row is converted with the nearest rule; the joint move from home
+    and the converted Cartesian part are swept through the kinematic scene; the chosen candidate is the one with an
+    OK conversion, no table contact over the whole motion and the smallest joint distance from home."""
+    import ur5_planner as up
+
+    row = config.variant_from_row
+    traj = plan(rp, method, W[row:], config)
+    home = np.asarray(config.home_q_rad, dtype=float)
+    candidates, chosen = [], None
+    for q_s in _start_candidates(kinematics, W[row]):
+        conv = rp.to_joint_trajectory(traj, config.joint_dt_s, q_s, kinematics=kinematics)
+        move = up.linear_trajectory(np.array([home, q_s]), config.variant_qd_max_rad_s,
+                                    config.variant_qdd_max_rad_s2, config.joint_dt_s)
+        t = np.concatenate([move.t_s, move.duration_s + conv.times_s[1:]])
+        q = np.concatenate([move.q_rad, conv.q_rad[1:]])
+        qd = np.concatenate([move.qd_rad_s, conv.qd_rad_s[1:]])
+        hits = scene.sweep(t, q, config.feasibility_stride) if conv.ok else None
+        entry = {"q_start_rad": [round(float(v), 4) for v in q_s], "status": conv.status.name,
+                 "max_qd_ratio": float(np.nanmax(conv.max_abs_qd_rad_s / conv.qd_limit_rad_s)),
+                 "joint_move_s": float(move.duration_s), "distance_from_home_rad": float(np.linalg.norm(q_s - home)),
+                 "contacts": hits,
+                 "table_free": bool(hits is not None and hits["table"]["contact_samples"] == 0),
+                 "obstacles_free": bool(hits is not None and all(hits[m]["contact_samples"] == 0
+                                                                 for m in config.feasibility_obstacles))}
+        candidates.append(entry)
+        if entry["table_free"] and (chosen is None or entry["distance_from_home_rad"]
+                                    < chosen[0]["distance_from_home_rad"]):
+            chosen = (entry, (t, q, qd), conv)
+    summary = {
+        "label": "variant joint_move_to_orient: NOT the spec's trajectory (home -> orient is a joint move)",
+        "from_row": row, "cartesian_duration_s": float(traj.duration_s), "candidates": candidates,
+        "chosen": None if chosen is None else candidates.index(chosen[0]),
+    }
+    if chosen is None:
+        summary["reason"] = "no start candidate gives an OK conversion without kinematic table contact"
+        return summary, None
+    entry, samples, conv = chosen
+    summary.update(total_duration_s=float(samples[0][-1]), q_start_rad=entry["q_start_rad"],
+                   joint_move_s=entry["joint_move_s"], obstacles_free=entry["obstacles_free"],
+                   max_qd_ratio=entry["max_qd_ratio"])
+    return summary, samples
 
 
 # --- planning --------------------------------------------------------------------------------------------------------
@@ -402,6 +476,15 @@ def run(config: PlanningInterpolationConfig, out_dir, seed: int, *, with_plots: 
     _write_csv(out / "plan.csv", ["pick_index", "pick_x_m", "start", "method", "repetition", "run_position",
                                   "planning_time_ms", "core_time_ms", "duration_s"], timing_rows)
 
+    feasibility, variant_samples = {
+        "status": "not_run", "reason": "feasibility_check is off, no home start, or no ur5_dynamics"}, {}
+    if config.feasibility_check and kinematics is not None and "home" in config.starts:
+        feasibility, feasibility_rows, variant_samples = feasibility_study(
+            rp, config, kinematics, waypoints, range(len(config.pick_locations_m)))
+        _write_csv(out / "feasibility.csv", ["pick_index", "method", "branch", "is_home_joints", "status",
+                                             "unreachable_samples", "max_qd_ratio", "model", "contact_samples",
+                                             "checked_samples", "first_contact_s", "min_distance_m", "min_link",
+                                             "contact_links"], feasibility_rows)
     waypoint_rows, sample_rows, joint_rows, results = [], [], [], []
     trajectories, joint_results = {}, {}
     executors = {}
@@ -457,26 +540,28 @@ def run(config: PlanningInterpolationConfig, out_dir, seed: int, *, with_plots: 
         _write_csv(out / "joints.csv", ["pick_index", "start", "method", "t_s"] + [f"q{j}_rad" for j in range(1, 7)]
                    + [f"qd{j}_rad_s" for j in range(1, 7)], joint_rows)
 
-    feasibility = {"status": "not_run", "reason": "feasibility_check is off, no home start, or no ur5_dynamics"}
-    if config.feasibility_check and kinematics is not None and "home" in config.starts:
-        feasibility, feasibility_rows = feasibility_study(rp, config, kinematics, waypoints, trajectories,
-                                                          range(len(config.pick_locations_m)))
-        _write_csv(out / "feasibility.csv", ["pick_index", "method", "branch", "is_home_joints", "status",
-                                             "unreachable_samples", "max_qd_ratio", "model", "contact_samples",
-                                             "checked_samples", "first_contact_s", "min_distance_m", "min_link",
-                                             "contact_links"], feasibility_rows)
+    variant_runs = []
+    for (pick, method), (t, q, qd) in sorted(variant_samples.items()):
+        for name, executor in executors.items():
+            executor.move_object(make_transform(config.pick_locations_m[pick]))
+            metrics = executor.execute_samples(t, q, qd)
+            e = metrics.to_dict()
+            e.update(status="run", pick_index=pick, method=method, scene=name, start="home", label=VARIANT_LABEL)
+            variant_runs.append(e)
     execution_rows = []
-    for r in results:
-        for scene, e in (r["sim_execution"].items() if "status" not in r["sim_execution"] else ()):
-            run_ = e.get("status") == "run"
-            execution_rows.append([
-                r["pick_index"], r["start"], r["method"], scene, " ".join(config.sim_scenes[scene]) or "-",
-                "yes" if run_ else "no", e.get("reason", "") if not run_ else e["message"],
-                int(bool(e.get("ok"))) if run_ else "", f"{e['executed_s']:.3f}" if run_ else "",
-                f"{e['max_tracking_error_rad']:.6g}" if run_ else "",
-                *([e["contact_steps"].get(m, 0) for m in ["table", "object", *config.feasibility_obstacles]]
-                  if run_ else [""] * (2 + len(config.feasibility_obstacles))),
-                " ".join(f"{m}:{'/'.join(v)}" for m, v in e.get("contact_links", {}).items()) if run_ else ""])
+    runs = [(r, scene, e) for r in results for scene, e in
+            (r["sim_execution"].items() if "status" not in r["sim_execution"] else ())]
+    runs += [(dict(e, start=f"home/{VARIANT_LABEL}"), e["scene"], e) for e in variant_runs]
+    for r, scene, e in runs:
+        run_ = e.get("status") == "run"
+        execution_rows.append([
+            r["pick_index"], r["start"], r["method"], scene, " ".join(config.sim_scenes[scene]) or "-",
+            "yes" if run_ else "no", e.get("reason", "") if not run_ else e["message"],
+            int(bool(e.get("ok"))) if run_ else "", f"{e['executed_s']:.3f}" if run_ else "",
+            f"{e['max_tracking_error_rad']:.6g}" if run_ else "",
+            *([e["contact_steps"].get(m, 0) for m in ["table", "object", *config.feasibility_obstacles]]
+              if run_ else [""] * (2 + len(config.feasibility_obstacles))),
+            " ".join(f"{m}:{'/'.join(v)}" for m, v in e.get("contact_links", {}).items()) if run_ else ""])
     _write_csv(out / "execution.csv", ["pick_index", "start", "method", "scene", "scene_obstacles", "executed",
                                        "reason_or_message", "controller_ok", "executed_s", "max_tracking_error_rad",
                                        "contact_steps_table", "contact_steps_object",
@@ -499,6 +584,10 @@ def run(config: PlanningInterpolationConfig, out_dir, seed: int, *, with_plots: 
                                 [(r[0], r[2], r[3], float(r[6])) for r in timing_rows if r[5] == 0][0])),
         "table3_reproduced": bool(reproduced) and all(r["within_tolerance"] for r in reproduced),
         "feasibility": feasibility,
+        "variant_execution": {"label": VARIANT_LABEL, "note": (
+            "NOT the spec's trajectory: a joint-space move from the home joints to the wrist-up elbow-up IK solution "
+            "of the orient via point, then the spec's Cartesian trajectory from the orient via point on"),
+            "runs": variant_runs},
         "sim_execution": {name: _execution_summary(name, config, results) for name in executors} or {
             "status": "not_run", "reason": "execute is off, no home start, or no joint trajectories (ur5_dynamics)"},
     }
@@ -681,6 +770,18 @@ def _print_table(summary, stream=sys.stdout):
               + ("-" if home is None else f"{home['status']}, table contact from "
                  f"{home['contacts']['table']['first_contact_s']} s ({' '.join(home['contacts']['table']['contact_links'])})"),
               file=stream)
+    for t in feas.get("trajectories", []):
+        v = t.get("variant")
+        if v is not None:
+            print(f"variant {VARIANT_LABEL} pick {t['pick_index']} {t['method']}: "
+                  + (v.get("reason", "") if v["chosen"] is None else
+                     f"start {v['q_start_rad']}, joint move {v['joint_move_s']:.2f} s + Cartesian "
+                     f"{v['cartesian_duration_s']:.2f} s, kinematically table-free, obstacle-free "
+                     f"{v['obstacles_free']}, max qd ratio {v['max_qd_ratio']:.3f}"), file=stream)
+    for e in summary.get("variant_execution", {}).get("runs", []):
+        print(f"sim {e['scene']:>21} pick {e['pick_index']} {e['method']} [{VARIANT_LABEL}]: ok={e['ok']} ran "
+              f"{e['executed_s']:.2f} s, tracking {e['max_tracking_error_rad']:.4g} rad, effort ratio "
+              f"{e['max_effort_ratio']:.3f}, contact steps {e['contact_steps']} {e['message']}", file=stream)
     for pick, rows in feas.get("waypoints_inside_obstacles", {}).items():
         for w in rows:
             print(f"waypoint pick {pick} row {w['row']}: {w['frame']} at {w['world_xyz_m']} inside {w['inside']} "

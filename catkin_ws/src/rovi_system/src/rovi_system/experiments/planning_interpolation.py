@@ -584,6 +584,7 @@ def run(config: PlanningInterpolationConfig, out_dir, seed: int, *, with_plots: 
                                 [(r[0], r[2], r[3], float(r[6])) for r in timing_rows if r[5] == 0][0])),
         "table3_reproduced": bool(reproduced) and all(r["within_tolerance"] for r in reproduced),
         "feasibility": feasibility,
+        "collision_free_target": _collision_target(results, variant_runs, feasibility),
         "variant_execution": {"label": VARIANT_LABEL, "note": (
             "NOT the spec's trajectory: a joint-space move from the home joints to the wrist-up elbow-up IK solution "
             "of the orient via point, then the spec's Cartesian trajectory from the orient via point on"),
@@ -598,6 +599,32 @@ def run(config: PlanningInterpolationConfig, out_dir, seed: int, *, with_plots: 
         write_plots(out, config, waypoints, trajectories, joint_results, timing_rows)
     return summary
 
+
+
+def _collision_target(results, variant_runs, feasibility) -> dict:
+    """The planning target "every executed trajectory collision-free in the sim", per trajectory kind and scene:
+    runs, runs without any robot contact (table, object, obstacles) and runs the controller finished."""
+    def tally(runs):
+        out = {}
+        for scene, e in runs:
+            t = out.setdefault(scene, {"executed": 0, "contact_free": 0, "controller_ok": 0})
+            t["executed"] += 1
+            t["contact_free"] += int(sum(e["contact_steps"].values()) == 0)
+            t["controller_ok"] += int(bool(e["ok"]))
+        return out
+
+    spec = [(scene, e) for r in results if "status" not in r["sim_execution"]
+            for scene, e in r["sim_execution"].items() if e.get("status") == "run"]
+    not_run = [(r["pick_index"], r["method"]) for r in results if r["start"] == "home"
+               and any(e.get("status") != "run" for e in r["sim_execution"].values() if isinstance(e, dict))]
+    return {
+        "spec_trajectories": tally(spec), "spec_trajectories_not_executed": not_run,
+        VARIANT_LABEL: tally([(e["scene"], e) for e in variant_runs]),
+        "spec_waypoints_kinematically_feasible_original_scene": feasibility.get(
+            "any_trajectory_feasible_original_scene"),
+        "spec_waypoints_kinematically_feasible_with_obstacles": feasibility.get(
+            "any_trajectory_feasible_with_obstacles"),
+    }
 
 
 def _execute(executor, config, obstacles, joint_result, pick, start) -> dict:
@@ -786,6 +813,7 @@ def _print_table(summary, stream=sys.stdout):
         for w in rows:
             print(f"waypoint pick {pick} row {w['row']}: {w['frame']} at {w['world_xyz_m']} inside {w['inside']} "
                   f"({w['below_top_m']:.3f} m below its top)", file=stream)
+    print(f"collision-free target: {json.dumps(summary.get('collision_free_target'))}", file=stream)
     print(f"Table 3 reproduced (original starts, ±{100 * summary['config']['reference']['duration_rel_tolerance']}%): "
           f"{summary['table3_reproduced']}", file=stream)
 

@@ -69,3 +69,25 @@ def test_joint_move_variant_is_table_free_for_pick1_but_not_obstacle_free(scene,
     traj = pi.plan(rp, "lin", W, config)
     result = rp.to_joint_trajectory(traj, config.joint_dt_s, config.home_q_rad, kinematics=ur5)
     assert scene.sweep(result.times_s, result.q_rad, 10)["table"]["contact_samples"] > 0
+
+
+def test_pre_execution_check_rejects_a_trajectory_that_touches_anything():
+    """A trajectory the collision model says touches an obstacle is not sent to the controller."""
+    import types
+    from rovi_system.experiments.planning_interpolation import _pre_execution_check
+
+    class FakeChecker:
+        def __init__(self, hits):
+            self.hits = hits
+
+        def sweep(self, times_s, q_rad, stride=1):
+            return self.hits
+
+    free = {"table": {"contact_samples": 0, "first_contact_s": None, "contact_links": []}}
+    touching = {"table": {"contact_samples": 0, "first_contact_s": None, "contact_links": []},
+                "crate1": {"contact_samples": 3, "first_contact_s": 2.95, "contact_links": ["link2"]}}
+    config = types.SimpleNamespace(feasibility_stride=5)
+    assert _pre_execution_check(FakeChecker(free), config, [0.0], [[0.0] * 6]) is None
+    rejected = _pre_execution_check(FakeChecker(touching), config, [0.0], [[0.0] * 6])
+    assert rejected["status"] == "rejected"
+    assert "link2 touches crate1 from t = 2.95 s" in rejected["reason"]

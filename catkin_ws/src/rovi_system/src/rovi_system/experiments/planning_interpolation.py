@@ -35,7 +35,7 @@ import json
 import sys
 import time
 from pathlib import Path
-from typing import Dict, List, Tuple
+from typing import Dict, List, Optional, Tuple
 
 import numpy as np
 
@@ -86,6 +86,10 @@ class PlanningInterpolationConfig:
     original_start_base_T_ee: List[StartPose]
     reference: Reference
     execute: bool = True                  # run the home-start joint trajectories in bullet_sim
+    # Before a trajectory is sent to the controller it is swept through the scene's collision model (table and
+    # obstacles, KinematicScene); one that touches anything is not executed, as on a real cell. execute_colliding
+    # runs them anyway, to show that the simulator agrees (diagnosis; such runs are labelled).
+    execute_colliding: bool = False
     # Sim scenes, each with the table and a static object at the pick location. "original_no_obstacles" is the
     # original's own scene for this test (test_planning_interpolation.launch: workcell.launch with obstacles false,
     # spec §7; spawn_obstacles() is used only by planning_moveit and pick_and_place, spec §1.4); "with_obstacles" adds
@@ -487,11 +491,12 @@ def run(config: PlanningInterpolationConfig, out_dir, seed: int, *, with_plots: 
                                              "contact_links"], feasibility_rows)
     waypoint_rows, sample_rows, joint_rows, results = [], [], [], []
     trajectories, joint_results = {}, {}
-    executors = {}
+    executors, checkers = {}, {}
     if config.execute and kinematics is not None and "home" in config.starts:
         from rovi_system.experiments.planning_sampling import SimExecutor
         executors = {name: SimExecutor(obstacles, config.sim_object_model, make_transform(config.pick_locations_m[0]),
                                        config.joint_dt_s) for name, obstacles in config.sim_scenes.items()}
+        checkers = {name: KinematicScene(obstacles) for name, obstacles in config.sim_scenes.items()}
     ref = config.reference
     for pick, start in cases:
         W = waypoints[(pick, start)]
@@ -526,7 +531,7 @@ def run(config: PlanningInterpolationConfig, out_dir, seed: int, *, with_plots: 
             }
             entry["joint"], joint_results[(pick, start, method)] = _convert_to_joints(
                 rp, traj, config, kinematics, kin_error, joint_rows, pick, start, method)
-            entry["sim_execution"] = {name: _execute(executor, config, config.sim_scenes[name],
+            entry["sim_execution"] = {name: _execute(executor, checkers[name], config, config.sim_scenes[name],
                                                      joint_results[(pick, start, method)], pick, start)
                                       for name, executor in executors.items()} or {
                 "status": "not_run", "reason": "execute is off, no home start, or no joint trajectories"}
@@ -543,11 +548,15 @@ def run(config: PlanningInterpolationConfig, out_dir, seed: int, *, with_plots: 
     variant_runs = []
     for (pick, method), (t, q, qd) in sorted(variant_samples.items()):
         for name, executor in executors.items():
-            executor.move_object(make_transform(config.pick_locations_m[pick]))
-            metrics = executor.execute_samples(t, q, qd)
-            e = metrics.to_dict()
-            e.update(status="run", pick_index=pick, method=method, scene=name, start="home", label=VARIANT_LABEL)
+            e = _pre_execution_check(checkers[name], config, t, q)
+            if e is None or config.execute_colliding:
+                executor.move_object(make_transform(config.pick_locations_m[pick]))
+                metrics = executor.execute_samples(t, q, qd)
+                e = dict(metrics.to_dict(), status="run", executed_despite_check=e is not None)
+            e.update(pick_index=pick, method=method, scene=name, start="home", label=VARIANT_LABEL)
             variant_runs.append(e)
+    for checker in checkers.values():
+        checker.close()
     execution_rows = []
     runs = [(r, scene, e) for r in results for scene, e in
             (r["sim_execution"].items() if "status" not in r["sim_execution"] else ())]
@@ -615,11 +624,15 @@ def _collision_target(results, variant_runs, feasibility) -> dict:
 
     spec = [(scene, e) for r in results if "status" not in r["sim_execution"]
             for scene, e in r["sim_execution"].items() if e.get("status") == "run"]
-    not_run = [(r["pick_index"], r["method"]) for r in results if r["start"] == "home"
-               and any(e.get("status") != "run" for e in r["sim_execution"].values() if isinstance(e, dict))]
+    not_run = [(r["pick_index"], r["method"], scene, e.get("reason", "")) for r in results if r["start"] == "home"
+               for scene, e in r["sim_execution"].items() if isinstance(e, dict) and e.get("status") != "run"]
     return {
         "spec_trajectories": tally(spec), "spec_trajectories_not_executed": not_run,
-        VARIANT_LABEL: tally([(e["scene"], e) for e in variant_runs]),
+        VARIANT_LABEL: tally([(e["scene"], e) for e in variant_runs if e.get("status") == "run"]),
+        f"{VARIANT_LABEL}_not_executed": [(e["pick_index"], e["method"], e["scene"], e["reason"])
+                                          for e in variant_runs if e.get("status") != "run"],
+        "executed_despite_the_check": sum(bool(e.get("executed_despite_check")) for _, e in spec)
+        + sum(bool(e.get("executed_despite_check")) for e in variant_runs),
         "spec_waypoints_kinematically_feasible_original_scene": feasibility.get(
             "any_trajectory_feasible_original_scene"),
         "spec_waypoints_kinematically_feasible_with_obstacles": feasibility.get(
@@ -627,26 +640,47 @@ def _collision_target(results, variant_runs, feasibility) -> dict:
     }
 
 
-def _execute(executor, config, obstacles, joint_result, pick, start) -> dict:
-    """Run one joint trajectory in the sim (home starts only); its metrics or why it did not run."""
+def _pre_execution_check(checker, config, times_s, q_rad) -> Optional[dict]:
+    """None if the joint trajectory touches nothing in the checker's scene, else why it must not run."""
+    hits = checker.sweep(times_s, q_rad, config.feasibility_stride)
+    touched = {m: h for m, h in hits.items() if h["contact_samples"] > 0}
+    if not touched:
+        return None
+    first = min(touched, key=lambda m: touched[m]["first_contact_s"])
+    return {"status": "rejected", "reason": (
+        f"pre-execution collision check: {'+'.join(touched[first]['contact_links'])} touches {first} from "
+        f"t = {touched[first]['first_contact_s']:.2f} s" + (f" (also {', '.join(m for m in touched if m != first)})"
+                                                            if len(touched) > 1 else ""))}
+
+
+def _execute(executor, checker, config, obstacles, joint_result, pick, start) -> dict:
+    """Run one joint trajectory in the sim (home starts only) after the pre-execution collision check; its metrics,
+    or why it did not run."""
     if start != "home":
         return {"status": "not_run", "reason": "only home starts run: the sim starts at the home joints"}
     if joint_result is None or joint_result.status.name != "OK":
         return {"status": "not_run", "reason": "no valid joint trajectory"}
+    rejected = _pre_execution_check(checker, config, joint_result.times_s, joint_result.q_rad)
+    if rejected is not None and not config.execute_colliding:
+        return rejected
     executor.move_object(make_transform(config.pick_locations_m[pick]))
     metrics = executor.execute_samples(joint_result.times_s, joint_result.q_rad, joint_result.qd_rad_s)
     out = metrics.to_dict()
-    out.update(status="run", obstacle_contacts=metrics.contacts(obstacles),
+    out.update(status="run", obstacle_contacts=metrics.contacts(obstacles), executed_despite_check=rejected is not None,
                table_contacts=metrics.contacts(["table"]), object_contacts=metrics.contacts(["object"]))
     return out
 
 
 def _execution_summary(scene, config, results) -> dict:
     run_ = [r["sim_execution"][scene] for r in results if r["sim_execution"].get(scene, {}).get("status") == "run"]
+    rejected = [f"pick {r['pick_index']} {r['method']}: {r['sim_execution'][scene]['reason']}" for r in results
+                if r["sim_execution"].get(scene, {}).get("status") == "rejected"]
     if not run_:
-        return {"status": "not_run", "reason": "no home start with a valid joint trajectory"}
+        return {"status": "not_run", "reason": "no home start with a valid, collision-free joint trajectory",
+                "rejected_by_pre_execution_check": rejected}
     return {
         "status": "run", "trajectories": len(run_), "controller_succeeded": sum(bool(e["ok"]) for e in run_),
+        "rejected_by_pre_execution_check": rejected,
         "max_tracking_error_rad": max(e["max_tracking_error_rad"] for e in run_),
         "max_effort_ratio": max(e["max_effort_ratio"] for e in run_),
         "saturated_cycles": sum(e["saturated_cycles"] for e in run_),
@@ -782,6 +816,8 @@ def _print_table(summary, stream=sys.stdout):
               file=stream)
     for r in summary["results"]:
         for scene, e in r.get("sim_execution", {}).items():
+            if isinstance(e, dict) and e.get("status") == "rejected":
+                print(f"sim {scene:>12} pick {r['pick_index']} {r['method']}: not executed, {e['reason']}", file=stream)
             if isinstance(e, dict) and e.get("status") == "run":
                 print(f"sim {scene:>12} pick {r['pick_index']} {r['method']}: ok={e['ok']} ran {e['executed_s']:.2f} s, "
                       f"tracking {e['max_tracking_error_rad']:.4g} rad, effort ratio {e['max_effort_ratio']:.3f}, "
@@ -806,6 +842,10 @@ def _print_table(summary, stream=sys.stdout):
                      f"{v['cartesian_duration_s']:.2f} s, kinematically table-free, obstacle-free "
                      f"{v['obstacles_free']}, max qd ratio {v['max_qd_ratio']:.3f}"), file=stream)
     for e in summary.get("variant_execution", {}).get("runs", []):
+        if e.get("status") != "run":
+            print(f"sim {e['scene']:>21} pick {e['pick_index']} {e['method']} [{VARIANT_LABEL}]: not executed, "
+                  f"{e['reason']}", file=stream)
+            continue
         print(f"sim {e['scene']:>21} pick {e['pick_index']} {e['method']} [{VARIANT_LABEL}]: ok={e['ok']} ran "
               f"{e['executed_s']:.2f} s, tracking {e['max_tracking_error_rad']:.4g} rad, effort ratio "
               f"{e['max_effort_ratio']:.3f}, contact steps {e['contact_steps']} {e['message']}", file=stream)
@@ -830,6 +870,9 @@ def main(argv=None) -> int:
     parser.add_argument("--starts", nargs="+", choices=STARTS, default=None,
                         help="start poses (waypoint row 0) to run (default: the config's, home and original)")
     parser.add_argument("--no-plots", action="store_true", help="skip the PNG plots")
+    parser.add_argument("--execute-colliding", action="store_true",
+                        help="also run the trajectories that the pre-execution collision check rejects (diagnosis: "
+                             "shows that the simulator agrees with the check; such runs are labelled)")
     parser.add_argument("--no-execute", action="store_true",
                         help="do not run the home-start joint trajectories in bullet_sim (default: run them and "
                              "record tracking error, effort ratio and contacts)")
@@ -844,6 +887,8 @@ def main(argv=None) -> int:
             config = dataclasses.replace(config, starts=list(dict.fromkeys(args.starts)))
         if args.no_execute:
             config = dataclasses.replace(config, execute=False)
+        if args.execute_colliding:
+            config = dataclasses.replace(config, execute_colliding=True)
     except ConfigError as error:
         print(f"planning_interpolation: {error}", file=sys.stderr)
         return 2

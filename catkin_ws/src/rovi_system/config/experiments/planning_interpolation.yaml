@@ -1,6 +1,7 @@
 # planning_interpolation: KDL interpolation-based trajectories through the 7 waypoints of each pick location.
 # Sources: workcell-spec §4.1 (locations), §4.3 (waypoints, parameters), §6.2 (the original's results);
-# report §3.2 and Table 3. All poses are world frame unless the key says otherwise; SI units.
+# report §3.2 and Table 3. Poses are world frame unless the key says otherwise (original_start_base_T_ee: base
+# frame flange poses); SI units.
 repetitions: 50                 # planning-time repetitions per (pick, start, method)
 v_max_m_s: 0.1                  # the test's real parameters (info.txt), not the report's 0.2 / 0.05 / 0.2
 a_max_m_s2: 0.1
@@ -45,3 +46,22 @@ reference:
   path_length_lin_m: [1.685, 1.435, 1.297]
   path_length_par_m: [1.633, 1.393, 1.266]
   duration_rel_tolerance: 0.005
+
+# Execution in bullet_sim (home starts). Every trajectory is swept through the scene's collision model first and
+# not executed if it touches anything; execute_colliding runs those too (diagnosis, labelled). The original ran this
+# test without obstacles ("original_no_obstacles"); its via points lie inside the crate ("with_obstacles").
+execute: true
+execute_colliding: false
+sim_scenes:
+  original_no_obstacles: []
+  with_obstacles: [coffecan1, mug1, crate1]
+sim_object_model: bottle
+feasibility_check: true          # every IK branch of the start swept kinematically (feasibility.csv)
+feasibility_stride: 5
+feasibility_obstacles: [coffecan1, mug1, crate1]
+# The labelled variant "joint_move_to_orient" (NOT the spec's trajectory): a joint move from home to the wrist-up,
+# elbow-up IK solution of waypoint row variant_from_row, then the spec's Cartesian trajectory from there.
+variant: true
+variant_from_row: 1
+variant_qd_max_rad_s: 1.0
+variant_qdd_max_rad_s2: 1.0

@@ -66,7 +66,7 @@ class SimConfig:
     initial_joint_positions: dict = field(default_factory=lambda: {**HOME_Q, **GRIPPER_OPEN_Q})
     solver_iterations: int = 150
     contact_breaking_threshold_m: float = 0.02   # pairs closer than this keep contact points (pybullet default)
-    allow_sleeping: bool = True      # dynamic models at rest sleep (no collision/solver cost) until touched
+    allow_sleeping: bool = True      # models at rest sleep (no collision/solver cost) until touched; static too
     # Fold the robot's fixed-joint links into their parents (bullet_sim.urdf_merge, exact inertias): 16 -> 8 links
     # in the articulated-body solver. Frames such as tcp stay available through get_link_state; merged links
     # share their carrier's contact material.

@@ -143,6 +143,9 @@ class Simulator:
             shape = pybullet.createCollisionShape(pybullet.GEOM_BOX, halfExtents=[5.0, 5.0, 0.05],
                                                   collisionFramePosition=[0.0, 0.0, -0.05], physicsClientId=c)
             body = pybullet.createMultiBody(0.0, shape, physicsClientId=c)
+            if self.config.allow_sleeping:
+                pybullet.changeDynamics(body, -1, activationState=pybullet.ACTIVATION_STATE_ENABLE_SLEEPING,
+                                        physicsClientId=c)
             self._register("ground_plane", "ground_plane", body, static=True, initial=np.eye(4))
         for m in world.models:
             if m.name in self.config.obstacle_models and not self.config.obstacles:
@@ -285,10 +288,13 @@ class Simulator:
         if contact is not None:
             for link in range(-1, pybullet.getNumJoints(body, physicsClientId=self._client)):
                 self._apply_contact(body, link, contact)
-        mass = pybullet.getDynamicsInfo(body, -1, physicsClientId=self._client)[0]
-        if self.config.allow_sleeping and not static and mass > 0.0:
+        if self.config.allow_sleeping:
+            # Static models too: pybullet keeps a fixed-base body awake unless it may sleep, and Bullet skips the
+            # contact of two bodies only when both sleep, so a resting object on an awake table costs a
+            # narrow-phase test every step (~5 us each, a fifth of the step with the four objects).
             pybullet.changeDynamics(body, -1, activationState=pybullet.ACTIVATION_STATE_ENABLE_SLEEPING,
                                     physicsClientId=self._client)
+        mass = pybullet.getDynamicsInfo(body, -1, physicsClientId=self._client)[0]
         self._register(name, model_type, body, static=bool(static) or mass == 0.0, initial=T)
         return name
 

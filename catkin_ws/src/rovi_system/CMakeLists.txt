@@ -11,6 +11,7 @@ set(ROVI_SYSTEM_SCRIPTS
   scripts/demo_pick_and_place
   scripts/pick_and_place
   scripts/pick_and_place_node
+  scripts/pick_area
   scripts/planning_interpolation
   scripts/planning_sampling
   scripts/pose_estimation

@@ -12,7 +12,7 @@ is what it is based on.
 Writes grid.csv (x, y, yaw, reachable grasps, the reasons of the unreachable ones) and summary.json (per x: the
 share of (y, yaw) with a reachable grasp; the largest x up to which every grid point is reachable).
 
-    python -m rovi_system.experiments.pick_area --out results/pick_area
+    rosrun rovi_system pick_area --out results/pick_area
 """
 from __future__ import annotations
 

@@ -56,7 +56,10 @@ motion:
                                     # (random trial 22) at -20 N it slipped 6.6 deg and 10 mm in the jaws, or the wrist
                                     # left its path tolerance and it fell; at -35 N it was set down within 2.7 mm
   release_effort_n: 3.0        # opening gently: at +10 N (the original's) a receding jaw often dragged the carton along
-                               # at the release (kicked 13 mm and turned 17 deg, then caught by a finger in the retreat)
+                               # at the release (kicked 13 mm and turned 17 deg, then caught by a finger in the retreat);
+                               # the simulated workcell also turns the jaws' and the object's friction anchors off while
+                               # the gripper is open (SimWorkcellConfig.release_anchors_off: a stale anchored contact
+                               # point carried the carton along with the opening jaw)
   grasp_settle_s: 0.6
   release_settle_s: 0.5              # re-opening between grasp attempts
   release_open_gap_m: 0.090          # the release waits for this jaw gap (carton 71 mm) before the retreat

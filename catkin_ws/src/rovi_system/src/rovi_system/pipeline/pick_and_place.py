@@ -209,12 +209,14 @@ class PickAndPlace:
                 else cfg.motion.grasp_effort_roll_over_n
             with clock.phase("grasp") as p:
                 for attempt in range(cfg.budget.grasp_attempts):
+                    wc.set_release_contact(False)
                     wc.set_gripper_effort(effort, cfg.motion.grasp_settle_s)
                     grasp_width = wc.finger_width_m()
                     if abs(grasp_width - spec.width_m) <= spec.width_tolerance_m:
                         break
                     if attempt + 1 < cfg.budget.grasp_attempts:
                         p.retry(f"jaw gap {1e3 * grasp_width:.1f} mm; re-opening and closing again")
+                        wc.set_release_contact(True)
                         wc.set_gripper_effort(cfg.motion.release_effort_n, cfg.motion.release_settle_s)
                 p.message = f"jaw gap {1e3 * grasp_width:.1f} mm at {effort:.0f} N"
             with clock.phase("verify_grasp") as p:
@@ -402,6 +404,7 @@ class PickAndPlace:
         """Command the release effort and wait until the jaw gap reaches ``gap_m`` (or ``timeout_s`` passes);
         returns the gap [m]."""
         wc, m = self.workcell, self.config.motion
+        wc.set_release_contact(True)
         wc.set_gripper_effort(m.release_effort_n, 0.0)
         t_end = wc.sim_time_s() + timeout_s
         gap = wc.finger_width_m()

@@ -25,6 +25,15 @@ class SimWorkcellConfig:
     step_chunk: int = 10                  # physics steps between checks of the trajectory goal and the contacts
     reset_settle_s: float = 0.3           # after placing the object, before the first cloud
     execute_timeout_margin_s: float = 5.0
+    # The release turns the friction anchors of the jaw links and the object off (set_release_contact); the next
+    # grasp turns them back on (the ~physics settings, which the carry needs). With an anchor Bullet keeps a
+    # manifold point, normal included, for as long as its friction impulse lies inside the Coulomb cone, which a
+    # point carrying no load always does, until it drifts beyond the contact breaking threshold (see bullet_sim's
+    # config/physics.yaml). Measured at 0.02 m (random trial 6, carton held 3.8 deg tilted): a zero-force point with a vertical normal at a pad
+    # corner survived the whole carry; as the squeeze ended the carton settled onto it, it took 7.5 N (three
+    # quarters of the carton's weight) and its friction (pad 1.5) carried the carton 14 mm outwards with the
+    # opening jaw, where it leant on the open jaw and the retreat dragged it 45 mm (contact 34 N).
+    release_anchors_off: bool = True
 
 
 class SimWorkcell(Workcell):
@@ -84,6 +93,8 @@ class SimWorkcell(Workcell):
                 self._scene_models[scene.object_name] = scene.object_model
             self.sim.set_model_state(scene.object_name, scene.world_T_obj)
         self._gripper.command(abs(self._gripper.config.release_effort_n))
+        self._scene = scene
+        self.set_release_contact(True)             # the gripper opens; the next grasp sets the holding contacts
         noise = self.sensors.kinect_noise
         noise.config = dataclasses.replace(noise.config, enabled=scene.kinect_depth_sigma_m > 0,
                                            depth_sigma_m=scene.kinect_depth_sigma_m)
@@ -167,6 +178,29 @@ class SimWorkcell(Workcell):
     def set_gripper_effort(self, effort_n: float, settle_s: float) -> None:
         self._gripper.command(effort_n)
         self._step_for(settle_s)
+
+    def set_release_contact(self, releasing: bool) -> None:
+        """Friction anchors off on the jaw links and the scene object while ``releasing`` (if
+        ``config.release_anchors_off``); back to the configured ~physics contact settings otherwise."""
+        if not self.config.release_anchors_off:
+            return
+        c, sim = self.sim.client_id, self.sim
+        targets = []        # (body, link, configured friction_anchor)
+        for link, contact in sim.config.robot_links.items():
+            if contact.friction_anchor is not None:
+                targets.append((self._robot_body, sim.robot.frames[link][0], bool(contact.friction_anchor)))
+        for name, model in self._scene_models.items():
+            contact = sim.config.model_contacts.get(model)
+            if contact is None or contact.friction_anchor is None or name in self._static_names():
+                continue
+            body = sim.body_id(name)
+            for link in range(-1, pybullet.getNumJoints(body, physicsClientId=c)):
+                targets.append((body, link, bool(contact.friction_anchor)))
+        for body, link, anchor in targets:
+            pybullet.changeDynamics(body, link, frictionAnchor=int(anchor and not releasing), physicsClientId=c)
+
+    def _static_names(self) -> set:
+        return {o.name for o in self._scene.obstacles} if self._scene is not None else set()
 
     def finger_width_m(self) -> float:
         return JAW_GAP_AT_ZERO_M + float(np.sum(self.finger_positions()))

@@ -91,6 +91,10 @@ class Workcell(abc.ABC):
     def set_gripper_effort(self, effort_n: float, settle_s: float) -> None:
         """Command the jaw effort [N] (negative closes) and let ``settle_s`` of sim time pass."""
 
+    def set_release_contact(self, releasing: bool) -> None:
+        """Simulation backends: switch the jaw-object contacts to their release settings (``releasing``) or back to
+        the holding ones before a grasp. A real workcell has nothing to switch (the default does nothing)."""
+
     @abc.abstractmethod
     def finger_width_m(self) -> float:
         """The jaw gap [m] (0.002 + q_r + q_l)."""

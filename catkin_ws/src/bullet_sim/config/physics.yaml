@@ -17,6 +17,18 @@
 #     1.5 mm under the sideways inertial load; 20000 N/m keeps it at 0.2 mm.
 time_step_s: 0.001
 solver_iterations: 150
+# Contact breaking threshold: pybullet's 0.02 m is also the radius within which a new contact point is taken for
+# an existing one of the manifold (btPersistentManifold::getCacheEntry). With friction anchors an existing point is
+# kept, normal and all, while its friction impulse lies inside the Coulomb cone (replaceContactPoint), which a point
+# carrying no load always does (0 > 0 is false); it goes only when it drifts beyond the threshold. Measured in the
+# pick-and-place at 0.02 m: zero-load points 0.15-0.3 mm apart (some with vertical normals, made where a pad edge
+# met the carton) stayed on the pads through the carry, one pad held the carton by a single loaded point and it
+# turned 15-48 deg about the jaw axis (it fell at the release); at the release a stale vertical-normal point took
+# 7.5 N (dragged the carton 14 mm with the opening jaw) or 420 N (jaws jammed at 71 mm). Campaigns (seed 0): at
+# 0.02 m 87/90 fixed locations, 90/100 random poses; at 0.002 m (with the anchors off while the gripper is open,
+# rovi_system SimWorkcellConfig.release_anchors_off) 90/90 and 99/100 (the one failure a planning one).
+# test_grasp slip at 0.002 m: 0.26 mm (0.005 m: 0.21 mm).
+contact_breaking_threshold_m: 0.002
 # With merge_fixed_links (the default) each finger, its slider and its pad are one simulated link, so the whole jaw
 # has the pad's material; only the pads touch a grasped object.
 robot_links:

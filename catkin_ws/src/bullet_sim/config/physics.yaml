@@ -24,7 +24,8 @@ solver_iterations: 150
 # pick-and-place at 0.02 m: zero-load points 0.15-0.3 mm apart (some with vertical normals, made where a pad edge
 # met the carton) stayed on the pads through the carry, one pad held the carton by a single loaded point and it
 # turned 15-48 deg about the jaw axis (it fell at the release); at the release a stale vertical-normal point took
-# 7.5 N (dragged the carton 14 mm with the opening jaw) or 420 N (jaws jammed at 71 mm). Campaigns (seed 0): at
+# 7.5 N (dragged the carton 14 mm with the opening jaw), or stale points with tilted normals held 110-780 N
+# whatever the drive did (jaws jammed at 71 mm, -35 N to +3 N). Campaigns (seed 0): at
 # 0.02 m 87/90 fixed locations, 90/100 random poses; at 0.002 m (with the anchors off while the gripper is open,
 # rovi_system SimWorkcellConfig.release_anchors_off) 90/90 and 99/100 (the one failure a planning one).
 # test_grasp slip at 0.002 m: 0.26 mm (0.005 m: 0.21 mm).

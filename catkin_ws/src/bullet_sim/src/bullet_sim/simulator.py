@@ -22,7 +22,7 @@ from .config import SimConfig
 from .controller_manager import ControllerManager
 from .exceptions import BulletSimError, ModelError
 from .hardware import RobotHardware
-from .sensors.render import forget_client, load_egl_renderer
+from .sensors.render import c_output_silenced, forget_client, load_egl_renderer
 from .urdf_merge import merge_fixed_links
 
 _NAME_RE = re.compile(r"^[A-Za-z_][A-Za-z0-9_\-]*$")
@@ -394,7 +394,11 @@ class Simulator:
 
     def close(self):
         if self._client is not None and self._client >= 0:
-            pybullet.disconnect(physicsClientId=self._client)
+            if self.renderer == "egl":
+                with c_output_silenced():      # the plugin says goodbye on stdout
+                    pybullet.disconnect(physicsClientId=self._client)
+            else:
+                pybullet.disconnect(physicsClientId=self._client)
             forget_client(self._client)
         self._client = None
 

@@ -23,7 +23,7 @@ _egl_clients = set()      # client ids whose getCameraImage goes through the EGL
 
 
 @contextlib.contextmanager
-def _c_output_silenced():
+def c_output_silenced():
     """Silence C-level stdout and stderr (the EGL plugin prints its OpenGL vendor strings there)."""
     import sys
     sys.stdout.flush()
@@ -50,7 +50,7 @@ def load_egl_renderer(client_id: int) -> str:
     loader = pkgutil.get_loader("eglRenderer")
     plugin = -1
     if loader is not None:
-        with _c_output_silenced():
+        with c_output_silenced():
             plugin = pybullet.loadPlugin(loader.get_filename(), "_eglRendererPlugin", physicsClientId=client_id)
     if plugin < 0:
         _log.warning("bullet_sim: the EGL renderer is not available; cameras use TinyRenderer (slower)")

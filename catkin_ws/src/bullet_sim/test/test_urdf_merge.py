@@ -58,7 +58,19 @@ def test_combined_inertia_of_two_point_masses():
     assert np.linalg.det(frame[:3, :3]) == pytest.approx(1.0)
 
 
-def test_description_without_fixed_links_is_unchanged():
-    from bullet_sim.urdf_merge import merge_fixed_links
-    xml = ur5_description.urdf_xml()
-    assert merge_fixed_links(merge_fixed_links(xml)).count("<link") == merge_fixed_links(xml).count("<link")
+def test_merging_a_merged_description_changes_nothing():
+    import xml.etree.ElementTree as ET
+    from bullet_sim.urdf_merge import carriers_of, merge_fixed_links
+
+    def summary(xml):
+        robot = ET.fromstring(xml)
+        masses = {l.get("name"): float(l.find("inertial/mass").get("value")) for l in robot.findall("link")
+                  if l.find("inertial/mass") is not None}
+        return sorted(masses), sorted(j.get("name") for j in robot.findall("joint")), sum(masses.values())
+
+    once = merge_fixed_links(ur5_description.urdf_xml())
+    twice = merge_fixed_links(once)
+    assert summary(twice)[:2] == summary(once)[:2]
+    assert summary(twice)[2] == pytest.approx(summary(once)[2], rel=1e-12)
+    # nothing is fixed any more: every link is its own carrier
+    assert all(carrier == name for name, (carrier, _) in carriers_of(ET.fromstring(once)).items())

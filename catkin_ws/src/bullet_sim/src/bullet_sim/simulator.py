@@ -23,7 +23,7 @@ from .controller_manager import ControllerManager
 from .exceptions import BulletSimError, ModelError
 from .hardware import RobotHardware
 from .sensors.render import c_output_silenced, forget_client, load_egl_renderer
-from .urdf_merge import merge_fixed_links
+from .urdf_merge import carriers_of, merge_fixed_links
 
 _NAME_RE = re.compile(r"^[A-Za-z_][A-Za-z0-9_\-]*$")
 
@@ -62,25 +62,11 @@ def resolve_package_uris(urdf_xml):
 def fixed_frames(urdf_xml, carriers):
     """Map every link of a URDF to ``(carrier index, carrier_T_link)``, where the carrier is the nearest link at or
     above it that pybullet kept (``carriers``: name -> index); only fixed joints may lie in between."""
-    root = ET.fromstring(urdf_xml)
-    parent_joint = {}
-    for joint in root.findall("joint"):
-        origin = joint.find("origin")
-        xyz = [float(v) for v in (origin.get("xyz", "0 0 0") if origin is not None else "0 0 0").split()]
-        rpy = [float(v) for v in (origin.get("rpy", "0 0 0") if origin is not None else "0 0 0").split()]
-        parent_joint[joint.find("child").get("link")] = (joint.find("parent").get("link"), joint.get("type"),
-                                                         tf.make_transform(xyz, rpy=rpy))
-    frames = {}
-    for link in root.findall("link"):
-        name = link.get("name")
-        carrier_T_link, current = np.eye(4), name
-        while current not in carriers:
-            if current not in parent_joint or parent_joint[current][1] != "fixed":
-                raise BulletSimError(f"link '{name}' is neither simulated nor fixed to a simulated link")
-            current, _, parent_T_child = parent_joint[current]
-            carrier_T_link = parent_T_child @ carrier_T_link
-        frames[name] = (carriers[current], carrier_T_link)
-    return frames
+    try:
+        frames = carriers_of(ET.fromstring(urdf_xml), kept=set(carriers))
+    except ValueError as e:
+        raise BulletSimError(f"robot_description: {e}") from None
+    return {name: (carriers[carrier], carrier_T_link) for name, (carrier, carrier_T_link) in frames.items()}
 
 
 def _twist_of_point(v_com, w, com_p_point_world):

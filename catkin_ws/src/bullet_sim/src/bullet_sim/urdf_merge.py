@@ -61,21 +61,35 @@ def combine_inertials(parts):
     return mass, frame, moments
 
 
+def carriers_of(robot, kept=None):
+    """For every link of a parsed URDF ``robot``: ``(carrier name, carrier_T_link)``, the carrier being the nearest
+    link at or above it in ``kept`` (default: the links whose parent joint is not fixed, i.e. what merging keeps);
+    only fixed joints may lie in between. Raises ValueError for a link that hangs on a moving joint outside ``kept``."""
+    links = [l.get("name") for l in robot.findall("link")]
+    parent_of = {j.find("child").get("link"): j for j in robot.findall("joint")}
+    if kept is None:
+        kept = {name for name in links if name not in parent_of or parent_of[name].get("type") != "fixed"}
+    out = {}
+    for name in links:
+        T, current = np.eye(4), name
+        while current not in kept:
+            j = parent_of.get(current)
+            if j is None or j.get("type") != "fixed":
+                raise ValueError(f"link '{name}' is neither kept nor fixed to a kept link")
+            T = _origin(j) @ T
+            current = j.find("parent").get("link")
+        out[name] = (current, T)
+    return out
+
+
 def merge_fixed_links(urdf_xml):
     """The URDF with every fixed-joint child folded into its parent (see the module docstring)."""
     robot = ET.fromstring(urdf_xml)
     links = {l.get("name"): l for l in robot.findall("link")}
     joints = robot.findall("joint")
-    parent_of = {j.find("child").get("link"): j for j in joints}
-    # carrier of each link and carrier_T_link, walking up fixed joints
-    carrier, carrier_T = {}, {}
-    for name in links:
-        T, current = np.eye(4), name
-        while current in parent_of and parent_of[current].get("type") == "fixed":
-            j = parent_of[current]
-            T = _origin(j) @ T
-            current = j.find("parent").get("link")
-        carrier[name], carrier_T[name] = current, T
+    frames = carriers_of(robot)
+    carrier = {name: c for name, (c, _) in frames.items()}
+    carrier_T = {name: T for name, (_, T) in frames.items()}
     merged = {}
     for name, link in links.items():
         merged.setdefault(carrier[name], []).append(name)

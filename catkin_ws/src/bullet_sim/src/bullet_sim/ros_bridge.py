@@ -10,6 +10,7 @@ import numpy as np
 import rospy
 from geometry_msgs.msg import Twist, Vector3
 from rosgraph_msgs.msg import Clock
+from rospy.rostime import _set_rostime   # what rospy's own /clock callback calls; no public API exists
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64
 from std_srvs.srv import Empty, EmptyResponse, SetBool, SetBoolResponse
@@ -102,11 +103,6 @@ def _stop_listening_to_own_clock():
     sub.unregister()
     simtime._clock_sub = None
     return True
-
-
-def _set_rostime(t):
-    from rospy.rostime import _set_rostime as set_rostime
-    set_rostime(t)
 
 
 class SimServices:

@@ -28,6 +28,14 @@ def _finite(*values) -> bool:
     return all(isinstance(v, (int, float)) and math.isfinite(v) for v in values)
 
 
+def _require_above(section: str, params, *names: str, or_equal: bool = False) -> None:
+    """Each named field of ``params`` is a finite number > 0 (``or_equal``: >= 0)."""
+    for name in names:
+        value = getattr(params, name)
+        ok = _finite(value) and (value >= 0 if or_equal else value > 0)
+        _require(ok, f"{section}: {name} must be {'>=' if or_equal else '>'} 0, got {value!r}")
+
+
 @dataclasses.dataclass
 class CropBoxParams:
     """Keep the world-frame points inside [min_xyz_m, max_xyz_m]. The default is the pick area
@@ -64,8 +72,7 @@ class OutlierParams:
 
     def validate(self) -> None:
         _require(self.mean_k >= 1, f"outlier_removal: mean_k must be >= 1, got {self.mean_k}")
-        _require(_finite(self.stddev_mul) and self.stddev_mul > 0,
-                 f"outlier_removal: stddev_mul must be > 0, got {self.stddev_mul}")
+        _require_above("outlier_removal", self, "stddev_mul")
 
 
 @dataclasses.dataclass
@@ -86,18 +93,14 @@ class PlaneParams:
     noise_distance_k: float = 3.0
 
     def validate(self) -> None:
-        _require(_finite(self.distance_voxels) and self.distance_voxels > 0,
-                 f"plane_removal: distance_voxels must be > 0, got {self.distance_voxels}")
+        _require_above("plane_removal", self, "distance_voxels")
         _require(self.max_iterations >= 1, "plane_removal: max_iterations must be >= 1")
         _require(len(self.axis) == 3 and _finite(*self.axis) and any(a != 0 for a in self.axis),
                  f"plane_removal: axis must be a finite non-zero 3-vector, got {self.axis}")
         _require(_finite(self.eps_angle_rad) and 0 <= self.eps_angle_rad < math.pi / 2,
                  f"plane_removal: eps_angle_rad must be in [0, pi/2), got {self.eps_angle_rad}")
         _require(self.min_inliers >= 3, "plane_removal: min_inliers must be >= 3")
-        _require(_finite(self.noise_band_m) and self.noise_band_m >= 0,
-                 f"plane_removal: noise_band_m must be >= 0 (0 disables the noise estimate), got {self.noise_band_m}")
-        _require(_finite(self.noise_distance_k) and self.noise_distance_k >= 0,
-                 f"plane_removal: noise_distance_k must be >= 0, got {self.noise_distance_k}")
+        _require_above("plane_removal", self, "noise_band_m", "noise_distance_k", or_equal=True)
 
 
 @dataclasses.dataclass
@@ -141,14 +144,10 @@ class FeatureParams:
     def validate(self) -> None:
         _require(self.descriptor in DESCRIPTORS,
                  f"features: descriptor must be one of {list(DESCRIPTORS)}, got {self.descriptor!r}")
-        _require(_finite(self.normal_radius_voxels) and self.normal_radius_voxels > 0,
-                 "features: normal_radius_voxels must be > 0")
-        _require(_finite(self.feature_radius_voxels) and self.feature_radius_voxels > 0,
-                 "features: feature_radius_voxels must be > 0")
+        _require_above("features", self, "normal_radius_voxels", "feature_radius_voxels")
         _require(len(self.viewpoint_xyz_m) == 3 and _finite(*self.viewpoint_xyz_m),
                  f"features: viewpoint_xyz_m must be 3 finite values, got {self.viewpoint_xyz_m}")
-        _require(_finite(self.keypoint_leaf_voxels) and self.keypoint_leaf_voxels >= 0,
-                 f"features: keypoint_leaf_voxels must be >= 0 (0: every point), got {self.keypoint_leaf_voxels}")
+        _require_above("features", self, "keypoint_leaf_voxels", or_equal=True)
         _require(isinstance(self.max_correspondences, int) and self.max_correspondences >= 0,
                  f"features: max_correspondences must be an integer >= 0 (0: all), got {self.max_correspondences!r}")
 
@@ -176,13 +175,11 @@ class RansacParams:
     def validate(self) -> None:
         _require(self.max_iterations >= 1, "ransac: max_iterations must be >= 1")
         _require(_finite(self.confidence) and 0 < self.confidence < 1, "ransac: confidence must be in (0, 1)")
-        _require(_finite(self.inlier_voxels) and self.inlier_voxels > 0, "ransac: inlier_voxels must be > 0")
+        _require_above("ransac", self, "inlier_voxels")
         lo, hi = self.edge_ratio_range
         _require(_finite(lo, hi) and 0 < lo <= 1 <= hi,
                  f"ransac: edge_ratio_range must satisfy 0 < lo <= 1 <= hi, got {self.edge_ratio_range}")
-        _require(_finite(self.min_edge_voxels) and self.min_edge_voxels >= 0, "ransac: min_edge_voxels must be >= 0")
-        _require(_finite(self.max_tilt_rad) and self.max_tilt_rad >= 0,
-                 f"ransac: max_tilt_rad must be >= 0 (>= pi disables the upright prior), got {self.max_tilt_rad}")
+        _require_above("ransac", self, "min_edge_voxels", "max_tilt_rad", or_equal=True)
         _require(len(self.up_axis) == 3 and _finite(*self.up_axis) and any(a != 0 for a in self.up_axis),
                  f"ransac: up_axis must be a finite non-zero 3-vector, got {self.up_axis}")
         _require(self.batch_iterations >= 1, "ransac: batch_iterations must be >= 1")
@@ -204,14 +201,10 @@ class IcpParams:
 
     def validate(self) -> None:
         _require(self.method in ICP_METHODS, f"icp: method must be one of {list(ICP_METHODS)}, got {self.method!r}")
-        _require(_finite(self.max_correspondence_voxels) and self.max_correspondence_voxels > 0,
-                 "icp: max_correspondence_voxels must be > 0")
+        _require_above("icp", self, "max_correspondence_voxels")
         _require(self.max_iterations >= 1, "icp: max_iterations must be >= 1")
-        _require(_finite(self.transformation_epsilon) and self.transformation_epsilon >= 0,
-                 "icp: transformation_epsilon must be >= 0")
-        _require(_finite(self.leaf_voxels) and self.leaf_voxels >= 0, "icp: leaf_voxels must be >= 0")
-        _require(_finite(self.normal_radius_voxels) and self.normal_radius_voxels > 0,
-                 "icp: normal_radius_voxels must be > 0")
+        _require_above("icp", self, "transformation_epsilon", "leaf_voxels", or_equal=True)
+        _require_above("icp", self, "normal_radius_voxels")
 
 
 @dataclasses.dataclass
@@ -276,14 +269,13 @@ class ClusterParams:
     height_margin_m: float = 0.03
 
     def validate(self) -> None:
-        _require(_finite(self.tolerance_voxels) and self.tolerance_voxels > 0,
-                 f"cluster: tolerance_voxels must be > 0, got {self.tolerance_voxels}")
-        _require(_finite(self.tolerance_k) and self.tolerance_k >= 0, f"cluster: tolerance_k must be >= 0")
+        _require_above("cluster", self, "tolerance_voxels")
+        _require_above("cluster", self, "tolerance_k", or_equal=True)
         for name in ("min_points", "max_clusters"):
             value = getattr(self, name)
             _require(isinstance(value, int) and value >= 1, f"cluster: {name} must be an integer >= 1, got {value!r}")
-        _require(_finite(self.max_spread_k) and self.max_spread_k > 0, "cluster: max_spread_k must be > 0")
-        _require(_finite(self.height_margin_m) and self.height_margin_m >= 0, "cluster: height_margin_m must be >= 0")
+        _require_above("cluster", self, "max_spread_k")
+        _require_above("cluster", self, "height_margin_m", or_equal=True)
 
 
 @dataclasses.dataclass
@@ -303,9 +295,7 @@ class NoiseAdaptationParams:
     icp_k: float = 3.0
 
     def validate(self) -> None:
-        for name in ("leaf_k", "inlier_k", "rmse_k", "icp_k"):
-            value = getattr(self, name)
-            _require(_finite(value) and value >= 0, f"noise: {name} must be >= 0, got {value}")
+        _require_above("noise", self, "leaf_k", "inlier_k", "rmse_k", "icp_k", or_equal=True)
 
 
 @dataclasses.dataclass
@@ -328,8 +318,7 @@ class AcceptanceParams:
         _require(self.min_scene_points >= 3, "acceptance: min_scene_points must be >= 3")
         _require(_finite(self.min_fitness) and 0 <= self.min_fitness <= 1, "acceptance: min_fitness must be in [0, 1]")
         _require(self.min_inliers >= 0, "acceptance: min_inliers must be >= 0")
-        _require(_finite(self.fitness_voxels) and self.fitness_voxels > 0, "acceptance: fitness_voxels must be > 0")
-        _require(_finite(self.max_rmse_voxels) and self.max_rmse_voxels > 0, "acceptance: max_rmse_voxels must be > 0")
+        _require_above("acceptance", self, "fitness_voxels", "max_rmse_voxels")
         _require(_finite(self.min_view_cos) and -1 <= self.min_view_cos < 1,
                  "acceptance: min_view_cos must be in [-1, 1)")
 

@@ -98,7 +98,8 @@ def render(client_id: int, camera: PinholeCamera, with_depth: bool = True,
         raise SensorError(f"render: need a pybullet client id (int >= 0), got {client_id!r}")
     k = camera.intrinsics
     _, _, rgba, zbuffer, _ = pybullet.getCameraImage(
-        k.width, k.height, viewMatrix=camera.view_matrix_gl(), projectionMatrix=camera.projection_matrix_gl(renderer_of(int(client_id))),
+        k.width, k.height, viewMatrix=camera.view_matrix_gl(),
+        projectionMatrix=camera.projection_matrix_gl(renderer_of(int(client_id))),
         lightDirection=list(light_direction), shadow=0, renderer=pybullet.ER_TINY_RENDERER,
         flags=pybullet.ER_NO_SEGMENTATION_MASK, physicsClientId=int(client_id))
     rgba = np.asarray(rgba, dtype=np.uint8).reshape(k.height, k.width, 4)

@@ -4,8 +4,8 @@ For every object position of a grid over the pick pad and every yaw of a grid ov
 object (90 deg for the milk carton), the pipeline's own grasp selection runs on the true pose in the standard
 workcell: the grasps of the lookup table (one per face), each reachable when its pre-pick pose has a collision-free
 IK solution from which the straight slide-in to the grasp is feasible and collision-free, at one of the
-table's pre-pick distances (``PickAndPlace.reachable_grasp``, as ``compute_grasp`` does). A position is "reachable" when every yaw has a reachable grasp. The
-``--random-poses`` campaign draws its poses uniformly over ``random_pick_area_m`` (config/experiments/
+table's pre-pick distances (``PickAndPlace.reachable_grasp``, as ``compute_grasp`` does). A position is
+"reachable" when every yaw has a reachable grasp. The ``--random-poses`` campaign draws its poses uniformly over ``random_pick_area_m`` (config/experiments/
 pick_and_place.yaml) with a random yaw, so that area should lie inside the reachable positions; this computation
 is what it is based on.
 

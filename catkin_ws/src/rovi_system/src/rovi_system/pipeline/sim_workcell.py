@@ -29,10 +29,10 @@ class SimWorkcellConfig:
     # grasp turns them back on (the ~physics settings, which the carry needs). With an anchor Bullet keeps a
     # manifold point, normal included, for as long as its friction impulse lies inside the Coulomb cone, which a
     # point carrying no load always does, until it drifts beyond the contact breaking threshold (see bullet_sim's
-    # config/physics.yaml). Measured at 0.02 m (random trial 6, carton held 3.8 deg tilted): a zero-force point with a vertical normal at a pad
-    # corner survived the whole carry; as the squeeze ended the carton settled onto it, it took 7.5 N (three
-    # quarters of the carton's weight) and its friction (pad 1.5) carried the carton 14 mm outwards with the
-    # opening jaw, where it leant on the open jaw and the retreat dragged it 45 mm (contact 34 N).
+    # config/physics.yaml). Measured at 0.02 m (random trial 6, carton held 3.8 deg tilted): a zero-force point
+    # with a vertical normal at a pad corner survived the whole carry; as the squeeze ended the carton settled onto
+    # it, it took 7.5 N (three quarters of the carton's weight) and its friction (pad 1.5) carried the carton 14 mm
+    # outwards with the opening jaw, where it leant on the open jaw and the retreat dragged it 45 mm (contact 34 N).
     release_anchors_off: bool = True
 
 

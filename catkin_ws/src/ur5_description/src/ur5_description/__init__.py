@@ -12,8 +12,9 @@ import math
 from pathlib import Path
 from typing import Sequence
 
-__all__ = ["PACKAGE_PATH", "XACRO_PATH", "URDF_PATH", "END_EFFECTORS", "DEFAULT_BASE_XYZ", "DEFAULT_BASE_YAW",
-           "ARM_JOINT_NAMES", "FINGER_JOINT_NAMES", "urdf_xml"]
+__all__ = ["PACKAGE_PATH", "XACRO_PATH", "URDF_PATH", "ROBOT_CONFIG_PATH", "END_EFFECTORS", "DEFAULT_BASE_XYZ",
+           "DEFAULT_BASE_YAW", "ARM_JOINT_NAMES", "FINGER_JOINT_NAMES", "HOME_Q_RAD", "BASE_LINK", "FLANGE_LINK",
+           "TCP_LINK", "urdf_xml"]
 
 
 def _package_path() -> Path:
@@ -34,8 +35,28 @@ URDF_PATH: Path = PACKAGE_PATH / "urdf" / "ur5_wsg50.urdf"
 END_EFFECTORS = ("wsg50", "none")
 DEFAULT_BASE_XYZ = (0.40, 0.55, 0.74)
 DEFAULT_BASE_YAW = 0.0
-ARM_JOINT_NAMES = ("joint1", "joint2", "joint3", "joint4", "joint5", "joint6")
-FINGER_JOINT_NAMES = ("joint_r", "joint_l")
+ROBOT_CONFIG_PATH: Path = PACKAGE_PATH / "config" / "robot.yaml"
+
+
+def _robot_config() -> dict:
+    import yaml  # pylint: disable=import-outside-toplevel
+    with open(ROBOT_CONFIG_PATH, encoding="utf-8") as handle:
+        data = yaml.safe_load(handle)
+    if len(data["arm_joint_names"]) != 6 or len(data["home_q_rad"]) != 6:
+        raise ValueError(f"{ROBOT_CONFIG_PATH}: arm_joint_names and home_q_rad need 6 entries each")
+    return data
+
+
+_ROBOT = _robot_config()
+ARM_JOINT_NAMES = tuple(str(name) for name in _ROBOT["arm_joint_names"])
+HOME_Q_RAD = tuple(float(q) for q in _ROBOT["home_q_rad"])
+BASE_LINK = str(_ROBOT["base_link"])
+FLANGE_LINK = str(_ROBOT["flange_link"])
+TCP_LINK = str(_ROBOT["tcp_link"])
+del _ROBOT
+
+
+from wsg50 import FINGER_JOINT_NAMES  # noqa: E402  (the gripper's own metadata; re-exported for convenience)
 
 
 def urdf_xml(ee: str = "wsg50", base_xyz: Sequence[float] = DEFAULT_BASE_XYZ,

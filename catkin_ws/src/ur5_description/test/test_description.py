@@ -12,7 +12,26 @@ import ur5_description
 ARM_LINKS = ["world", "link0", "link1", "link2", "link3", "link4", "link5", "link6", "ee", "tcp"]
 GRIPPER_LINKS = ["wsg50_base", "wsg50_slider_l", "wsg50_slider_r", "wsg50_finger_l", "wsg50_finger_r",
                  "wsg50_tip_l", "wsg50_tip_r"]
-HOME_Q = (1.57, -1.57, 1.57, 1.57, 1.57, 0.0)
+HOME_Q = (1.57, -1.57, 1.57, 1.57, 1.57, 0.0)    # workcell-spec 1.3
+
+
+def test_robot_constants_match_the_spec():
+    assert ur5_description.HOME_Q_RAD == HOME_Q
+    assert ur5_description.ARM_JOINT_NAMES == tuple(f"joint{k}" for k in range(1, 7))
+    assert (ur5_description.BASE_LINK, ur5_description.FLANGE_LINK, ur5_description.TCP_LINK) == ("link0", "ee", "tcp")
+
+
+def test_joint_limits_read_from_the_urdf(default_xml):
+    committed = ur5_description.joint_limits()
+    assert committed == ur5_description.joint_limits(ur5_description.ARM_JOINT_NAMES, urdf=default_xml)
+    assert committed.lower == (-np.pi,) * 6 and committed.upper == (np.pi,) * 6
+    assert committed.velocity == (np.pi,) * 6 and committed.effort == (112.0,) * 3 + (28.0,) * 3
+    fingers = ur5_description.joint_limits(ur5_description.FINGER_JOINT_NAMES)
+    assert (fingers.lower, fingers.upper) == ((0.0, 0.0), (0.05, 0.05))
+    with pytest.raises(ValueError, match="joint_tcp"):
+        ur5_description.joint_limits(["joint1", "joint_tcp"])
+    with pytest.raises(ValueError, match="nobody"):
+        ur5_description.joint_limits(["nobody"])
 
 
 @pytest.fixture(scope="module")

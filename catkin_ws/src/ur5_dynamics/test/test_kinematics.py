@@ -6,6 +6,8 @@ import pytest
 
 import ur5_description
 import ur5_dynamics as u
+import wsg50
+from ur5_dynamics import _core
 
 DH_D = np.array([0.089159, 0.0, 0.0, 0.10915, 0.09465, 0.0823])
 DH_A = np.array([0.0, -0.425, -0.39225, 0.0, 0.0, 0.0])
@@ -235,3 +237,22 @@ def test_bad_input_raises_value_error(call, message):
     with pytest.raises(ValueError, match=message.replace("(", r"\(").replace(")", r"\)").replace("[", r"\[")
                        .replace("]", r"\]")):
         call()
+
+
+def test_constants_come_from_the_robot_metadata():
+    """One source per constant: ur5_description (names, home, URDF limits) and wsg50 (TCP); the C++ IK's own
+    position limits must equal the URDF's."""
+    limits = ur5_description.joint_limits(ur5_description.ARM_JOINT_NAMES)
+    assert u.JOINT_NAMES == ur5_description.ARM_JOINT_NAMES
+    np.testing.assert_array_equal(u.HOME_Q, ur5_description.HOME_Q_RAD)
+    np.testing.assert_array_equal(u.Q_MIN, limits.lower)
+    np.testing.assert_array_equal(u.Q_MAX, limits.upper)
+    np.testing.assert_array_equal(u.QD_MAX, limits.velocity)
+    np.testing.assert_array_equal(u.TAU_MAX, limits.effort)
+    np.testing.assert_array_equal(u.EE_T_TCP, wsg50.EE_T_TCP)
+    np.testing.assert_array_equal(_core.IK_Q_MIN, u.Q_MIN)
+    np.testing.assert_array_equal(_core.IK_Q_MAX, u.Q_MAX)
+    for constant in (u.HOME_Q, u.Q_MIN, u.Q_MAX, u.QD_MAX, u.TAU_MAX, u.EE_T_TCP):
+        assert constant.dtype == np.float64 and not constant.flags.writeable
+    # the default dynamics model's chain is the metadata's: its joints are the arm's joints
+    assert tuple(u.default_dynamics().joint_names) == ur5_description.ARM_JOINT_NAMES

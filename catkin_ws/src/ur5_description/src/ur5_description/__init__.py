@@ -3,6 +3,8 @@
 - ``URDF_PATH``: the committed URDF generated with the default arguments (ee wsg50, base at (0.40, 0.55, 0.74) in
   world, yaw 0). Load it directly when those defaults are what you need (pybullet, KDL).
 - ``urdf_xml(ee, base_xyz, base_yaw)``: run xacro on ``urdf/ur5.urdf.xacro`` for other arguments.
+- ``ARM_JOINT_NAMES``, ``HOME_Q_RAD``, ``BASE_LINK``, ``FLANGE_LINK``, ``TCP_LINK``: from ``config/robot.yaml``;
+  ``joint_limits(joint_names)``: position, velocity and effort limits from the URDF.
 
 Frames: world, link0 (base), link1..link6, ee (flange; approach axis +y), tcp (ee translated by ``EE_T_TCP``).
 """
@@ -10,11 +12,11 @@ from __future__ import annotations
 
 import math
 from pathlib import Path
-from typing import Sequence
+from typing import Dict, NamedTuple, Sequence, Tuple
 
 __all__ = ["PACKAGE_PATH", "XACRO_PATH", "URDF_PATH", "ROBOT_CONFIG_PATH", "END_EFFECTORS", "DEFAULT_BASE_XYZ",
            "DEFAULT_BASE_YAW", "ARM_JOINT_NAMES", "FINGER_JOINT_NAMES", "HOME_Q_RAD", "BASE_LINK", "FLANGE_LINK",
-           "TCP_LINK", "urdf_xml"]
+           "TCP_LINK", "JointLimits", "joint_limits", "urdf_xml"]
 
 
 def _package_path() -> Path:
@@ -57,6 +59,39 @@ del _ROBOT
 
 
 from wsg50 import FINGER_JOINT_NAMES  # noqa: E402  (the gripper's own metadata; re-exported for convenience)
+
+
+class JointLimits(NamedTuple):
+    """Limits of a group of joints, one entry per joint in the order asked for (URDF <limit>)."""
+
+    lower: Tuple[float, ...]        # position, rad (m for a prismatic joint)
+    upper: Tuple[float, ...]
+    velocity: Tuple[float, ...]     # rad/s (m/s)
+    effort: Tuple[float, ...]       # N m (N)
+
+
+def joint_limits(joint_names: Sequence[str] = ARM_JOINT_NAMES, urdf: str = "") -> JointLimits:
+    """The URDF's <limit> of each joint in joint_names (default the arm's), in that order.
+
+    urdf: the URDF as an XML string; empty means the committed URDF_PATH (the limits do not depend on the xacro
+    arguments). Raises ValueError naming the joint when one is missing or has no complete <limit>.
+    """
+    import xml.etree.ElementTree as ET  # pylint: disable=import-outside-toplevel
+    root = ET.fromstring(urdf) if urdf else ET.parse(URDF_PATH).getroot()
+    source = "urdf" if urdf else str(URDF_PATH)
+    limits: Dict[str, Dict[str, float]] = {}
+    for joint in root.findall("joint"):
+        element = joint.find("limit")
+        if element is not None:
+            limits[joint.get("name")] = {key: float(value) for key, value in element.attrib.items()}
+    rows = []
+    for name in joint_names:
+        entry = limits.get(name, {})
+        missing = [key for key in JointLimits._fields if key not in entry]
+        if missing:
+            raise ValueError(f"joint_limits: joint {name!r} in {source} has no <limit> {'/'.join(missing)}")
+        rows.append(tuple(entry[key] for key in JointLimits._fields))
+    return JointLimits(*(tuple(column) for column in zip(*rows)))
 
 
 def urdf_xml(ee: str = "wsg50", base_xyz: Sequence[float] = DEFAULT_BASE_XYZ,

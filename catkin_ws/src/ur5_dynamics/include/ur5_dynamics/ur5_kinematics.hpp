@@ -31,13 +31,10 @@ struct Dh {
 
 constexpr int kDof = 6;
 constexpr int kMaxSolutions = 8;
-/// Joint limits (workcell-spec 3.2): position rad, velocity rad/s, effort N m.
+/// Position limits (rad) that inv_kin keeps its solutions within. The robot's limits live in the URDF
+/// (ur5_description); these are the IK's own copy, and test_kinematics.py checks that they equal the URDF's.
 constexpr std::array<double, kDof> kQMin{-M_PI, -M_PI, -M_PI, -M_PI, -M_PI, -M_PI};
 constexpr std::array<double, kDof> kQMax{M_PI, M_PI, M_PI, M_PI, M_PI, M_PI};
-constexpr std::array<double, kDof> kQdMax{M_PI, M_PI, M_PI, M_PI, M_PI, M_PI};
-constexpr std::array<double, kDof> kTauMax{112.0, 112.0, 112.0, 28.0, 28.0, 28.0};
-/// Home configuration (workcell-spec 1.3), rad.
-constexpr std::array<double, kDof> kHomeQ{1.57, -1.57, 1.57, 1.57, 1.57, 0.0};
 
 /// Tolerance on |R^T R - I| and on the last row for a pose to count as a rigid transform.
 constexpr double kRigidTolerance = 1e-6;

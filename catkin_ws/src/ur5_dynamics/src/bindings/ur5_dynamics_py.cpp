@@ -84,11 +84,9 @@ PYBIND11_MODULE(_core, m) {
 
   m.attr("DOF") = ur5::kDof;
   m.attr("MAX_SOLUTIONS") = ur5::kMaxSolutions;
-  m.attr("Q_MIN") = ur5::kQMin;
-  m.attr("Q_MAX") = ur5::kQMax;
-  m.attr("QD_MAX") = ur5::kQdMax;
-  m.attr("TAU_MAX") = ur5::kTauMax;
-  m.attr("HOME_Q") = ur5::kHomeQ;
+  // the IK's internal position limits, exported only so that a test can compare them with the URDF's
+  m.attr("IK_Q_MIN") = ur5::kQMin;
+  m.attr("IK_Q_MAX") = ur5::kQMax;
   m.attr("DH") = py::dict(py::arg("d1") = ur5::Dh::d1, py::arg("a2") = ur5::Dh::a2, py::arg("a3") = ur5::Dh::a3,
                           py::arg("d4") = ur5::Dh::d4, py::arg("d5") = ur5::Dh::d5, py::arg("d6") = ur5::Dh::d6);
 
@@ -173,8 +171,9 @@ PYBIND11_MODULE(_core, m) {
              return std::make_unique<ur5::Dynamics>(urdf_xml, options);
            }),
            py::arg("urdf_xml"), py::arg("payload_joint_positions") = std::map<std::string, double>(),
-           py::arg("gravity") = Eigen::Vector3d(0.0, 0.0, -9.80665), py::arg("root_link") = "link0",
-           py::arg("flange_link") = "ee")
+           py::arg("gravity") = ur5::DynamicsOptions().gravity,
+           py::arg("root_link") = ur5::DynamicsOptions().root_link,
+           py::arg("flange_link") = ur5::DynamicsOptions().flange_link)
       .def("mass", [](ur5::Dynamics& d, const RefVec& q) { return d.mass(ur5::to_q(q, "q")); }, py::arg("q"),
            "Joint-space mass matrix M(q) (6, 6).")
       .def("coriolis", [](ur5::Dynamics& d, const RefVec& q, const RefVec& qd) {

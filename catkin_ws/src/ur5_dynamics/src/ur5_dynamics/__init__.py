@@ -42,12 +42,16 @@ def _constant(values) -> np.ndarray:
     return array
 
 
+# The robot's constants come from its metadata: names and home from ur5_description (config/robot.yaml), limits
+# from its URDF, the TCP from wsg50. The C++ IK keeps its own position limits; a test checks they are the URDF's.
 JOINT_NAMES = ur5_description.ARM_JOINT_NAMES
-HOME_Q = _constant(_core.HOME_Q)
-Q_MIN = _constant(_core.Q_MIN)
-Q_MAX = _constant(_core.Q_MAX)
-QD_MAX = _constant(_core.QD_MAX)
-TAU_MAX = _constant(_core.TAU_MAX)
+HOME_Q = _constant(ur5_description.HOME_Q_RAD)
+_LIMITS = ur5_description.joint_limits(JOINT_NAMES)
+Q_MIN = _constant(_LIMITS.lower)
+Q_MAX = _constant(_LIMITS.upper)
+QD_MAX = _constant(_LIMITS.velocity)
+TAU_MAX = _constant(_LIMITS.effort)
+del _LIMITS
 EE_T_TCP = wsg50.EE_T_TCP
 GRAVITY = _constant([0.0, 0.0, -9.80665])
 #: finger joint positions at which the gripper is lumped into the arm's last link (half open; jaw gap 52 mm)
@@ -57,7 +61,8 @@ NOMINAL_FINGER_Q_M = {name: 0.5 * wsg50.STROKE_M for name in wsg50.FINGER_JOINT_
 def default_dynamics() -> Dynamics:
     """A new Dynamics object for the committed URDF (UR5 + WSG50, fingers at NOMINAL_FINGER_Q_M, GRAVITY)."""
     return Dynamics(ur5_description.URDF_PATH.read_text(encoding="utf-8"),
-                    payload_joint_positions=NOMINAL_FINGER_Q_M, gravity=GRAVITY)
+                    payload_joint_positions=NOMINAL_FINGER_Q_M, gravity=GRAVITY,
+                    root_link=ur5_description.BASE_LINK, flange_link=ur5_description.FLANGE_LINK)
 
 
 def fwd_kin_tcp(q, ee_T_tcp: Optional[np.ndarray] = None) -> np.ndarray:

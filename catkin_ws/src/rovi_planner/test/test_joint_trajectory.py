@@ -16,8 +16,10 @@ ur_analytic_ik = pytest.importorskip("ur_analytic_ik", reason="ur_analytic_ik (p
 
 
 class AnalyticUR5:
-    """The ur5_dynamics kinematics interface (inv_kin_batch, fwd_kin_batch, QD_MAX) on ur_analytic_ik."""
+    """The ur5_dynamics kinematics interface (inv_kin_batch, fwd_kin_batch and the joint limits) on ur_analytic_ik."""
 
+    Q_MIN = np.full(6, -np.pi)
+    Q_MAX = np.full(6, np.pi)
     QD_MAX = np.full(6, np.pi)
 
     def inv_kin_batch(self, Ts):
@@ -154,6 +156,9 @@ def test_bad_arguments_raise_value_error():
         rp.to_joint_trajectory(traj, 0.01, np.r_[Q_START[:5], np.nan], kinematics=KIN)
     with pytest.raises(ValueError, match="ee_T_tcp must have shape"):
         rp.to_joint_trajectory(traj, 0.01, Q_START, np.eye(3), kinematics=KIN)
+    with pytest.raises(ValueError, match="lacks Q_MIN, Q_MAX, QD_MAX"):
+        ik_only = type("IkOnly", (), {"inv_kin_batch": KIN.inv_kin_batch})()
+        rp.to_joint_trajectory(traj, 0.01, Q_START, kinematics=ik_only)
     with pytest.raises(ValueError, match="ee_T_tcp is not a rigid transform"):
         rp.to_joint_trajectory(traj, 0.01, Q_START, 2.0 * np.eye(4), kinematics=KIN)
     with pytest.raises(ValueError, match="qd_limit_rad_s must be positive"):

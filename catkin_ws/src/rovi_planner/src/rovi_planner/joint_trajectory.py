@@ -76,15 +76,22 @@ class JointTrajectoryResult:
         return self
 
 
+# what to_joint_trajectory needs of a kinematics object; the limits are the robot's (ur5_dynamics: from the URDF)
+KINEMATICS_INTERFACE = ("inv_kin_batch", "Q_MIN", "Q_MAX", "QD_MAX")
+
+
 def _load_kinematics(kinematics):
-    if kinematics is not None:
-        return kinematics
-    try:
-        return importlib.import_module("ur5_dynamics")
-    except ImportError as exc:
-        raise KinematicsUnavailableError(
-            f"to_joint_trajectory needs the ur5_dynamics module for the analytic IK, which cannot be imported ({exc})"
-        ) from exc
+    if kinematics is None:
+        try:
+            kinematics = importlib.import_module("ur5_dynamics")
+        except ImportError as exc:
+            raise KinematicsUnavailableError(
+                "to_joint_trajectory needs the ur5_dynamics module for the analytic IK, which cannot be imported "
+                f"({exc})") from exc
+    missing = [name for name in KINEMATICS_INTERFACE if not hasattr(kinematics, name)]
+    if missing:
+        raise ValueError(f"to_joint_trajectory: kinematics {kinematics!r} lacks {', '.join(missing)}")
+    return kinematics
 
 
 def _check_rigid(name, T):
@@ -163,9 +170,9 @@ def to_joint_trajectory(traj, dt, q0, ee_T_tcp=None, *, qd_limit_rad_s=None, kin
     q0: (6,) current joints [rad]; the first sample takes the IK solution nearest to it.
     ee_T_tcp: (4, 4) pose of the trajectory's frame in the flange frame (e.g. ur5_dynamics.EE_T_TCP), or None when
         the trajectory already describes the flange.
-    qd_limit_rad_s: joint velocity limits, a scalar or (6,); default kinematics.QD_MAX (pi rad/s for the UR5).
+    qd_limit_rad_s: joint velocity limits, a scalar or (6,); default kinematics.QD_MAX (the URDF's for the UR5).
     kinematics: an object with inv_kin_batch(Ts (N, 4, 4)) -> (solutions (N, 8, 6) NaN-padded, counts (N,)) and
-        optionally QD_MAX; default the ur5_dynamics module.
+        the joint limits Q_MIN, Q_MAX (rad) and QD_MAX (rad/s), each (6,); default the ur5_dynamics module.
 
     Returns a JointTrajectoryResult; unreachable samples and velocity-limit violations are reported in its status,
     message and fields (index and time of the first violation). Raises ValueError for bad arguments and
@@ -179,7 +186,7 @@ def to_joint_trajectory(traj, dt, q0, ee_T_tcp=None, *, qd_limit_rad_s=None, kin
     if q0.shape != (NUM_JOINTS,) or not np.all(np.isfinite(q0)):
         raise ValueError(f"to_joint_trajectory: q0 must be 6 finite joint angles, got {q0}")
     if qd_limit_rad_s is None:
-        qd_limit_rad_s = getattr(kin, "QD_MAX", np.pi)
+        qd_limit_rad_s = kin.QD_MAX
     qd_limit = np.broadcast_to(np.asarray(qd_limit_rad_s, dtype=np.float64), (NUM_JOINTS,)).copy()
     if not np.all(np.isfinite(qd_limit)) or np.any(qd_limit <= 0.0):
         raise ValueError(f"to_joint_trajectory: qd_limit_rad_s must be positive and finite, got {qd_limit}")
@@ -189,7 +196,7 @@ def to_joint_trajectory(traj, dt, q0, ee_T_tcp=None, *, qd_limit_rad_s=None, kin
         poses = poses @ np.linalg.inv(_check_rigid("ee_T_tcp", ee_T_tcp))  # base_T_tcp @ tcp_T_ee = base_T_ee
     solutions, counts = kin.inv_kin_batch(poses)
     q, unreachable = _nearest_solutions(np.asarray(solutions), np.asarray(counts), q0,
-                                        getattr(kin, "Q_MIN", None), getattr(kin, "Q_MAX", None))
+                                        kin.Q_MIN, kin.Q_MAX)
 
     if len(times) > 1:
         qd = np.gradient(q, times, axis=0)

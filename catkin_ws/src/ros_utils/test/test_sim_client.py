@@ -29,3 +29,16 @@ def test_clouds_convert_and_drop_nan():
     msg.fields = fields[:2]
     with pytest.raises(SimClientError):
         cloud_to_array(msg)
+
+
+def test_robot_clients_take_their_joint_names_from_the_caller():
+    """ros_utils holds no robot constants: the arm and gripper clients check the names they are given (before
+    touching ROS)."""
+    from ros_utils.sim_client import Ur5, Wsg50
+    for bad in ((), ("joint1", "joint1")):
+        with pytest.raises(ValueError, match="Ur5: joint_names"):
+            Ur5(bad)
+    with pytest.raises(ValueError, match="Wsg50: need two finger joint names"):
+        Wsg50(("joint_r",), lambda q_r, q_l: q_r + q_l)
+    with pytest.raises(ValueError, match="callable jaw_gap_m"):
+        Wsg50(("joint_r", "joint_l"), 0.002)

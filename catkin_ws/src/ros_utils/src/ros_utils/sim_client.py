@@ -5,9 +5,12 @@
     sim.set_pose("milk1", world_T_milk @ tf.translation(0.01))
     img = sim.camera().get_img()       # (480, 640, 3) uint8, freshly rendered
     cloud = sim.kinect().get_cloud()   # (N, 3) in kinect_optical_frame
-    Ur5().command_setpoint(q, block=True);  Wsg50().grasp(block=True)
+    Ur5(ur5_description.ARM_JOINT_NAMES).command_setpoint(q, block=True)
+    Wsg50(wsg50.FINGER_JOINT_NAMES, wsg50.jaw_gap_m).grasp(block=True)
 
 Poses are 4x4 ``world_T_model`` numpy arrays. Failures raise :class:`SimClientError` with the node's message.
+The robot's joint names (and the jaw-gap rule) are constructor arguments: ros_utils sits below the robot's
+metadata packages (wsg50 uses ros_utils), so the caller passes them from ur5_description / wsg50.
 """
 import threading
 import time
@@ -22,9 +25,6 @@ import rovi_msgs.msg as rm
 import rovi_msgs.srv as rs
 
 from . import transforms as tf
-
-MIN_GAP_M = 0.002        # WSG50 jaw gap at q_r = q_l = 0 (CONTRACTS.md: gap = 0.002 + q_r + q_l)
-ARM_JOINTS = ("joint1", "joint2", "joint3", "joint4", "joint5", "joint6")
 
 
 class SimClientError(RuntimeError):
@@ -206,11 +206,22 @@ class _JointStates:
             raise SimClientError(f"/joint_states lacks a joint of {list(names)}") from e
 
 
-class Ur5:
-    """The arm: set-points on /ur5_joint_position_controller/command and trajectories through its action."""
+def _joint_names(names, what):
+    names = tuple(str(name) for name in names)
+    if not names or len(set(names)) != len(names):
+        raise ValueError(f"{what}: joint_names must be distinct and not empty, got {list(names)}")
+    return names
 
-    def __init__(self, controller="/ur5_joint_position_controller"):
+
+class Ur5:
+    """The arm: set-points on /ur5_joint_position_controller/command and trajectories through its action.
+
+    joint_names: the arm's joints in command order (ur5_description.ARM_JOINT_NAMES).
+    """
+
+    def __init__(self, joint_names, controller="/ur5_joint_position_controller"):
         from trajectory_msgs.msg import JointTrajectoryPoint
+        self.joint_names = _joint_names(joint_names, "Ur5")
         self._point_cls = JointTrajectoryPoint
         self._controller = controller
         self._pub = rospy.Publisher(f"{controller}/command", JointTrajectoryPoint, queue_size=1, latch=True)
@@ -219,12 +230,13 @@ class Ur5:
 
     def q(self):
         """The current arm joint positions [rad] from /joint_states."""
-        return self._states.positions(ARM_JOINTS)
+        return self._states.positions(self.joint_names)
 
     def command_setpoint(self, q, block=False, tolerance_rad=1e-3, timeout_s=10.0):
         q = np.asarray(q, dtype=float).reshape(-1)
-        if q.shape != (6,) or not np.all(np.isfinite(q)):
-            raise ValueError(f"command_setpoint: need 6 finite joint positions, got {q.tolist()}")
+        if q.shape != (len(self.joint_names),) or not np.all(np.isfinite(q)):
+            raise ValueError(f"command_setpoint: need {len(self.joint_names)} finite joint positions, "
+                             f"got {q.tolist()}")
         self._pub.publish(self._point_cls(positions=q.tolist()))
         if block:
             start = rospy.Time.now()
@@ -251,13 +263,22 @@ class Ur5:
 
 
 class Wsg50:
-    """The gripper: effort on /wsg50_joint_effort_controller/command (negative closes)."""
+    """The gripper: effort on /wsg50_joint_effort_controller/command (negative closes).
+
+    joint_names: the two finger joints (wsg50.FINGER_JOINT_NAMES); jaw_gap_m: (q_r_m, q_l_m) -> the gap between the
+    pads, m (wsg50.jaw_gap_m).
+    """
 
     GRASP_EFFORT_N = -10.0
     RELEASE_EFFORT_N = 10.0
     SETTLE_S = 2.0
 
-    def __init__(self, controller="/wsg50_joint_effort_controller"):
+    def __init__(self, joint_names, jaw_gap_m, controller="/wsg50_joint_effort_controller"):
+        self.joint_names = _joint_names(joint_names, "Wsg50")
+        if len(self.joint_names) != 2 or not callable(jaw_gap_m):
+            raise ValueError(f"Wsg50: need two finger joint names and a callable jaw_gap_m, got "
+                             f"{list(self.joint_names)} and {jaw_gap_m!r}")
+        self._jaw_gap_m = jaw_gap_m
         self._pub = rospy.Publisher(f"{controller}/command", Float64, queue_size=1, latch=True)
         self._states = _JointStates()
 
@@ -273,6 +294,6 @@ class Wsg50:
         self.command(self.RELEASE_EFFORT_N, block)
 
     def width(self):
-        """The jaw gap [m] (0.002 + q_r + q_l)."""
-        q_r, q_l = self._states.positions(("joint_r", "joint_l"))
-        return MIN_GAP_M + q_r + q_l
+        """The jaw gap [m]: jaw_gap_m of the finger joints' positions."""
+        q_r, q_l = self._states.positions(self.joint_names)
+        return float(self._jaw_gap_m(q_r, q_l))

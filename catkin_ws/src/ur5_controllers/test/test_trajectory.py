@@ -70,3 +70,19 @@ def test_invalid_trajectories(names, times, pos, vel, code):
     with pytest.raises(tj.TrajectoryError) as e:
         tj.trajectory_from_points(names, times, pos, vel, [[]] * len(times), NAMES, LO, HI, VMAX)
     assert e.value.code == code and str(e.value)
+
+
+def test_resample_for_controller_keeps_every_kth_and_the_last():
+    from ur5_controllers.trajectory import resample_for_controller
+    t = np.arange(0, 1001) * 0.001                       # a 1 kHz trajectory of 1 s
+    q = np.column_stack([t, 2 * t])
+    rt, rq, rqd, rqdd = resample_for_controller(t, q, q, None, 0.01)
+    np.testing.assert_array_equal(rt, t[10::10])         # t = 0 dropped, every 10th, the last one included
+    np.testing.assert_array_equal(rq, q[10::10])
+    assert rqdd is None
+    rt, _, _, rqdd = resample_for_controller(t[:996], q[:996], q[:996], q[:996], 0.01)
+    assert rt[-1] == t[995] and rt[-2] == t[990] and rqdd.shape == (len(rt), 2)
+    assert resample_for_controller(t[:1], q[:1], q[:1], None, 0.01)[0].tolist() == [0.0]
+    assert len(resample_for_controller(t[:5], q[:5], q[:5], None, 0.01)[0]) == 1   # coarser than the trajectory
+    with pytest.raises(ValueError):
+        resample_for_controller(t, q, q, None, 0.0)

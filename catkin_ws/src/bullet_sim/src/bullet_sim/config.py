@@ -5,6 +5,9 @@ from typing import Optional
 
 from ros_utils.params import load_config
 
+# The names of the standard controllers (the keys of config/controllers.yaml): the one place that names them.
+ARM_CONTROLLER = "ur5_joint_position_controller"
+GRIPPER_CONTROLLER = "wsg50_joint_effort_controller"
 HOME_Q = {"joint1": 1.57, "joint2": -1.57, "joint3": 1.57, "joint4": 1.57, "joint5": 1.57, "joint6": 0.0}
 GRIPPER_OPEN_Q = {"joint_r": 0.05, "joint_l": 0.05}
 

@@ -6,12 +6,6 @@ thread-safe, so every call on one Simulator must come from one thread.
 Model frames: a model's pose is its URDF root-link frame (for the robot: ``robot_base_link``, i.e. link0). pybullet
 keeps a body's base in its centre-of-mass frame; the conversion is done here, so callers never see it.
 """
-import os
-import re
-import tempfile
-import xml.etree.ElementTree as ET
-from dataclasses import dataclass, field
-
 import numpy as np
 import pybullet
 
@@ -21,59 +15,17 @@ from ros_utils.params import load_config
 from .config import SimConfig
 from .controller_manager import ControllerManager
 from .exceptions import BulletSimError, ModelError
-from .hardware import RobotHardware
-from .sensors.render import c_output_silenced, forget_client, load_egl_renderer
-from .urdf_merge import carriers_of, merge_fixed_links
-
-_NAME_RE = re.compile(r"^[A-Za-z_][A-Za-z0-9_\-]*$")
-
-
-@dataclass
-class _Model:
-    name: str
-    type: str
-    body: int
-    static: bool
-    initial_world_T_model: np.ndarray
-    com_T_model: np.ndarray          # inverse of the base inertial frame (model frame in the COM frame)
-    links: dict                      # link name -> pybullet link index (-1 = base), the bodies pybullet simulates
-    # every URDF link name -> (pybullet link index carrying it, carrier_T_link): a link merged into its parent by
-    # URDF_MERGE_FIXED_LINKS is a fixed frame on that carrier
-    frames: dict = field(default_factory=dict)
-
-
-def resolve_package_uris(urdf_xml):
-    """Replace ``package://<pkg>/`` URIs with absolute paths (pybullet cannot resolve them)."""
-    import rospkg                    # lazy: only robot descriptions with package URIs need it
-    rospack = rospkg.RosPack()
-    cache = {}
-
-    def repl(m):
-        pkg = m.group(1)
-        if pkg not in cache:
-            try:
-                cache[pkg] = rospack.get_path(pkg)
-            except rospkg.ResourceNotFound as e:
-                raise BulletSimError(f"robot_description refers to unknown package '{pkg}'") from e
-        return cache[pkg] + "/"
-    return re.sub(r"package://([^/]+)/", repl, urdf_xml)
-
-
-def fixed_frames(urdf_xml, carriers):
-    """Map every link of a URDF to ``(carrier index, carrier_T_link)``, where the carrier is the nearest link at or
-    above it that pybullet kept (``carriers``: name -> index); only fixed joints may lie in between."""
-    try:
-        frames = carriers_of(ET.fromstring(urdf_xml), kept=set(carriers))
-    except ValueError as e:
-        raise BulletSimError(f"robot_description: {e}") from None
-    return {name: (carriers[carrier], carrier_T_link) for name, (carrier, carrier_T_link) in frames.items()}
+from .loading import ModelLoading, fixed_frames, resolve_package_uris  # noqa: F401 (re-exported)
+from .queries import Queries
+from .sensors.render import c_output_silenced, forget_client, load_egl_renderer  # noqa: F401 (re-exported)
+from .state import ContactAndState
 
 
 def _twist_of_point(v_com, w, com_p_point_world):
     return np.concatenate([np.asarray(v_com) + np.cross(w, com_p_point_world), w])
 
 
-class Simulator:
+class Simulator(ModelLoading, Queries, ContactAndState):
     """The workcell in pybullet, stepped at a fixed time step with in-loop controllers.
 
     Args:
@@ -102,6 +54,9 @@ class Simulator:
         self.dt_s = cfg.time_step_s
         self._steps = 0
         self._models = {}
+        self._model_by_body = {}         # pybullet body id -> model name
+        self._anchors_changed = {}       # model name -> link indices whose friction anchor was switched
+        self._saved_states = {}          # pybullet state id -> the hardware's command/effort arrays then
         self.robot = None
         self.hardware = None
         self.controller_manager = None
@@ -119,93 +74,6 @@ class Simulator:
             self.controller_manager.start(self.controller_manager.names, self.time_s)
         elif controllers:
             raise BulletSimError("controllers need a robot (robot_description is None)")
-
-    # --- loading ----------------------------------------------------------------------------------------------
-    def _load_world(self, world):
-        if world.ground_plane:
-            c = self._client
-            # a 10 m x 10 m slab with its top at z = 0, not an infinite plane: a plane's AABB overlaps every link,
-            # so each robot link would be tested against it in every step
-            shape = pybullet.createCollisionShape(pybullet.GEOM_BOX, halfExtents=[5.0, 5.0, 0.05],
-                                                  collisionFramePosition=[0.0, 0.0, -0.05], physicsClientId=c)
-            body = pybullet.createMultiBody(0.0, shape, physicsClientId=c)
-            if self.config.allow_sleeping:
-                pybullet.changeDynamics(body, -1, activationState=pybullet.ACTIVATION_STATE_ENABLE_SLEEPING,
-                                        physicsClientId=c)
-            self._register("ground_plane", "ground_plane", body, static=True, initial=np.eye(4))
-        for m in world.models:
-            if m.name in self.config.obstacle_models and not self.config.obstacles:
-                continue
-            self.spawn_model(m.name, m.type, m.world_T_model, static=m.static)
-        if self.config.objects:
-            for model_type, xyz in self.config.default_objects.items():
-                T = np.eye(4)
-                T[:3, 3] = xyz
-                self.spawn_model(model_type, model_type, T)
-
-    def _load_robot(self, urdf_xml):
-        name = self.config.robot_name
-        if name in self._models:
-            raise ModelError(f"robot name '{name}' is already used by a world model")
-        xml = resolve_package_uris(urdf_xml)
-        with tempfile.NamedTemporaryFile("w", suffix=".urdf", delete=False) as f:
-            f.write(merge_fixed_links(xml) if self.config.merge_fixed_links else xml)
-            path = f.name
-        try:
-            flags = pybullet.URDF_USE_INERTIA_FROM_FILE | pybullet.URDF_MAINTAIN_LINK_ORDER
-            body = pybullet.loadURDF(path, useFixedBase=True, flags=flags, physicsClientId=self._client)
-        except pybullet.error as e:
-            raise BulletSimError(f"pybullet cannot load robot_description: {e}") from e
-        finally:
-            os.unlink(path)
-        model = self._register(name, "robot", body, static=True)
-        model.frames = fixed_frames(xml, model.links)
-        self.robot = model
-        if self.config.robot_base_link not in model.frames:
-            raise BulletSimError(f"robot_base_link '{self.config.robot_base_link}' is not a link of the robot "
-                                 f"(links: {sorted(model.frames)})")
-        contact_by_carrier = {}
-        for link, contact in self.config.robot_links.items():
-            if link not in model.frames:
-                raise BulletSimError(f"robot_links: '{link}' is not a link of the robot")
-            carrier = model.frames[link][0]
-            other = contact_by_carrier.setdefault(carrier, (link, contact))
-            if other[1] != contact:
-                raise BulletSimError(f"robot_links: '{link}' and '{other[0]}' are merged into one simulated link "
-                                     f"and need the same contact settings")
-            self._apply_contact(body, carrier, contact)
-        for link in self.config.robot_collision_disabled_links:
-            if link not in model.frames:
-                raise BulletSimError(f"robot_collision_disabled_links: '{link}' is not a link of the robot")
-            pybullet.setCollisionFilterGroupMask(body, model.frames[link][0], 0, 0, physicsClientId=self._client)
-        self.hardware = RobotHardware(self._client, body)
-        self.hardware.reset(self._initial_q())
-
-    def _initial_q(self):
-        known = set(self.hardware.joint_names)
-        q = {k: v for k, v in self.config.initial_joint_positions.items() if k in known}
-        missing = set(self.config.initial_joint_positions) - known
-        if missing:
-            raise BulletSimError(f"initial_joint_positions: unknown joint(s) {sorted(missing)}")
-        return q
-
-    def _register(self, name, model_type, body, static, initial=None):
-        c = self._client
-        links = {pybullet.getBodyInfo(body, physicsClientId=c)[0].decode(): -1}
-        for j in range(pybullet.getNumJoints(body, physicsClientId=c)):
-            links[pybullet.getJointInfo(body, j, physicsClientId=c)[12].decode()] = j
-        dyn = pybullet.getDynamicsInfo(body, -1, physicsClientId=c)
-        model_T_com = tf.make_transform(dyn[3], quat_xyzw=dyn[4])
-        m = _Model(name, model_type, body, static, None, tf.invert(model_T_com), links,
-                   {link: (index, np.eye(4)) for link, index in links.items()})
-        self._models[name] = m
-        m.initial_world_T_model = initial if initial is not None else self.get_model_state(name)[0]
-        return m
-
-    def _apply_contact(self, body, link, contact):
-        kwargs = contact.as_pybullet_kwargs()
-        if kwargs:
-            pybullet.changeDynamics(body, link, physicsClientId=self._client, **kwargs)
 
     # --- time -------------------------------------------------------------------------------------------------
     @property
@@ -252,44 +120,14 @@ class Simulator:
     def model_type(self, name):
         return self._model(name).type
 
-    def spawn_model(self, name, model_type, world_T_model, static=None):
-        """Load model ``model_type`` from rovi_models as ``name`` at ``world_T_model``.
-
-        ``static`` fixes the base (None: the model's URDF decides, a massless base being static).
-        """
-        if not isinstance(name, str) or not _NAME_RE.match(name):
-            raise ModelError(f"invalid model name {name!r} (letters, digits, '_' and '-', not starting with a digit)")
-        if name in self._models:
-            raise ModelError(f"a model named '{name}' already exists")
-        T = tf.check_rigid(world_T_model, f"spawn pose of '{name}'")
-        import rovi_models
-        try:
-            urdf = rovi_models.model_urdf(model_type)
-        except Exception as e:             # rovi_models raises its own error types for unknown/invalid names
-            raise ModelError(f"unknown model type {model_type!r}: {e}") from e
-        pos, quat = tf.to_xyz_quat(T)
-        body = pybullet.loadURDF(str(urdf), pos, quat, useFixedBase=bool(static),
-                                 flags=pybullet.URDF_USE_INERTIA_FROM_FILE, physicsClientId=self._client)
-        contact = self.config.model_contacts.get(model_type)
-        if contact is not None:
-            for link in range(-1, pybullet.getNumJoints(body, physicsClientId=self._client)):
-                self._apply_contact(body, link, contact)
-        if self.config.allow_sleeping:
-            # Static models too: pybullet keeps a fixed-base body awake unless it may sleep, and Bullet skips the
-            # contact of two bodies only when both sleep, so a resting object on an awake table costs a
-            # narrow-phase test every step (~5 us each, a fifth of the step with the four objects).
-            pybullet.changeDynamics(body, -1, activationState=pybullet.ACTIVATION_STATE_ENABLE_SLEEPING,
-                                    physicsClientId=self._client)
-        mass = pybullet.getDynamicsInfo(body, -1, physicsClientId=self._client)[0]
-        self._register(name, model_type, body, static=bool(static) or mass == 0.0, initial=T)
-        return name
-
     def delete_model(self, name):
         m = self._model(name)
         if m is self.robot:
             raise ModelError(f"the robot '{name}' cannot be deleted")
         pybullet.removeBody(m.body, physicsClientId=self._client)
         del self._models[name]
+        del self._model_by_body[m.body]
+        self._anchors_changed.pop(name, None)
 
     def get_model_state(self, name):
         """Return ``(world_T_model (4,4), twist (6,))``: the model frame's pose and its [v, ω] in the world frame."""

@@ -226,3 +226,23 @@ class TrajectoryGoal:
         if not self.done.is_set():
             self.error_code, self.error_string = code, message
             self.done.set()
+
+
+def resample_for_controller(t_s, q, qd, qdd, sample_dt_s):
+    """The samples of a finely timed trajectory (e.g. a planner's 1 kHz one) sent to the controller: every k-th
+    one, k chosen so that they are about ``sample_dt_s`` apart (the controller interpolates between them), the t = 0
+    sample dropped (the controller starts from its current state) and the last one always kept.
+
+    Returns ``(t_s, q, qd, qdd)`` arrays (qdd None when None is given).
+    """
+    t = np.asarray(t_s, dtype=float)
+    if t.ndim != 1 or len(t) == 0:
+        raise ValueError(f"resample_for_controller: t_s must be a non-empty 1-D array, got shape {t.shape}")
+    if not float(sample_dt_s) > 0.0:
+        raise ValueError(f"resample_for_controller: sample_dt_s must be > 0, got {sample_dt_s!r}")
+    step = max(1, int(round(sample_dt_s / max(t[1] - t[0], 1e-9)))) if len(t) > 1 else 1
+    index = np.arange(step, len(t), step)
+    if len(index) == 0 or index[-1] != len(t) - 1:
+        index = np.append(index, len(t) - 1)
+    return (t[index], np.asarray(q, dtype=float)[index], np.asarray(qd, dtype=float)[index],
+            None if qdd is None else np.asarray(qdd, dtype=float)[index])

@@ -14,7 +14,7 @@ from bullet_sim.sensors.config import SENSOR_NAMES, SensorRigConfig
 from bullet_sim.sensors.errors import SensorError
 from bullet_sim.sensors.noise import KinectNoise, add_image_noise
 from bullet_sim.sensors.projector import Projector
-from bullet_sim.sensors.render import apply_range, depth_to_points, render
+from bullet_sim.sensors.render import apply_range, depth_to_points, render, transform_points
 
 
 @dataclass
@@ -135,3 +135,23 @@ class SensorSuite:
         left = self._render_lit(self.stereo_left, "stereo", False, stamp_s)
         right = self._render_lit(self.stereo_right, "stereo", False, stamp_s)
         return StereoFrame(left.rgb, right.rgb, self.stereo_left.intrinsics, self.config.stereo.baseline_m)
+
+    # --- world-frame products --------------------------------------------------------------------------------
+    def kinect_cloud_world(self, keep_invalid: bool = False, stamp_s: Optional[float] = None) -> np.ndarray:
+        """The Kinect cloud (noise as configured) in the world frame, (N, 3) float32 [m].
+
+        ``keep_invalid``: with the organised cloud (the default kinect config), one row per pixel in row-major
+        order, NaN where nothing was hit in range; else only the valid points. (The valid points are transformed in float32, the full image in float64, as the two
+        callers did before this method existed, so their results stay bit-identical.)
+        """
+        points = self.render_kinect(with_cloud=True, stamp_s=stamp_s).points_optical.reshape(-1, 3)
+        world_T_optical = self.kinect.world_T_optical
+        if keep_invalid:
+            return transform_points(world_T_optical, points.astype(np.float64)).astype(np.float32)
+        points = np.asarray(points, dtype=np.float32)
+        points = points[np.isfinite(points).all(axis=1)]
+        return transform_points(world_T_optical, points).astype(np.float32)
+
+    def camera_rgb(self, stamp_s: Optional[float] = None) -> np.ndarray:
+        """The top camera's RGB image, (H, W, 3) uint8 (noise and projector as configured)."""
+        return self.render_camera(stamp_s=stamp_s).rgb

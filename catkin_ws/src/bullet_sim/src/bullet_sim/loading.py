@@ -1,0 +1,186 @@
+"""Loading the workcell into a Simulator's pybullet client: the world's models, the robot from its URDF, and the
+per-link contact settings from the config. A mixin of :class:`bullet_sim.Simulator` (no public API of its own)."""
+import os
+import re
+import tempfile
+import xml.etree.ElementTree as ET
+from dataclasses import dataclass, field
+
+import numpy as np
+import pybullet
+
+from ros_utils import transforms as tf
+
+from .exceptions import BulletSimError, ModelError
+from .hardware import RobotHardware
+from .urdf_merge import carriers_of, merge_fixed_links
+
+_NAME_RE = re.compile(r"^[A-Za-z_][A-Za-z0-9_\-]*$")
+
+
+@dataclass
+class _Model:
+    name: str
+    type: str
+    body: int
+    static: bool
+    initial_world_T_model: np.ndarray
+    com_T_model: np.ndarray          # inverse of the base inertial frame (model frame in the COM frame)
+    links: dict                      # link name -> pybullet link index (-1 = base), the bodies pybullet simulates
+    # every URDF link name -> (pybullet link index carrying it, carrier_T_link): a link merged into its parent by
+    # URDF_MERGE_FIXED_LINKS is a fixed frame on that carrier
+    frames: dict = field(default_factory=dict)
+    link_of_index: dict = field(default_factory=dict)   # pybullet link index -> its (carrier) link name
+
+
+def resolve_package_uris(urdf_xml):
+    """Replace ``package://<pkg>/`` URIs with absolute paths (pybullet cannot resolve them)."""
+    import rospkg                    # lazy: only robot descriptions with package URIs need it
+    rospack = rospkg.RosPack()
+    cache = {}
+
+    def repl(m):
+        pkg = m.group(1)
+        if pkg not in cache:
+            try:
+                cache[pkg] = rospack.get_path(pkg)
+            except rospkg.ResourceNotFound as e:
+                raise BulletSimError(f"robot_description refers to unknown package '{pkg}'") from e
+        return cache[pkg] + "/"
+    return re.sub(r"package://([^/]+)/", repl, urdf_xml)
+
+
+def fixed_frames(urdf_xml, carriers):
+    """Map every link of a URDF to ``(carrier index, carrier_T_link)``, where the carrier is the nearest link at or
+    above it that pybullet kept (``carriers``: name -> index); only fixed joints may lie in between."""
+    try:
+        frames = carriers_of(ET.fromstring(urdf_xml), kept=set(carriers))
+    except ValueError as e:
+        raise BulletSimError(f"robot_description: {e}") from None
+    return {name: (carriers[carrier], carrier_T_link) for name, (carrier, carrier_T_link) in frames.items()}
+
+
+class ModelLoading:
+    """The loading half of the Simulator: needs ``self._client``, ``self.config``, ``self._models``,
+    ``self._model_by_body`` and ``self.get_model_state``."""
+
+    def _load_world(self, world):
+        if world.ground_plane:
+            c = self._client
+            # a 10 m x 10 m slab with its top at z = 0, not an infinite plane: a plane's AABB overlaps every link,
+            # so each robot link would be tested against it in every step
+            shape = pybullet.createCollisionShape(pybullet.GEOM_BOX, halfExtents=[5.0, 5.0, 0.05],
+                                                  collisionFramePosition=[0.0, 0.0, -0.05], physicsClientId=c)
+            body = pybullet.createMultiBody(0.0, shape, physicsClientId=c)
+            if self.config.allow_sleeping:
+                pybullet.changeDynamics(body, -1, activationState=pybullet.ACTIVATION_STATE_ENABLE_SLEEPING,
+                                        physicsClientId=c)
+            self._register("ground_plane", "ground_plane", body, static=True, initial=np.eye(4))
+        for m in world.models:
+            if m.name in self.config.obstacle_models and not self.config.obstacles:
+                continue
+            self.spawn_model(m.name, m.type, m.world_T_model, static=m.static)
+        if self.config.objects:
+            for model_type, xyz in self.config.default_objects.items():
+                T = np.eye(4)
+                T[:3, 3] = xyz
+                self.spawn_model(model_type, model_type, T)
+
+    def _load_robot(self, urdf_xml):
+        name = self.config.robot_name
+        if name in self._models:
+            raise ModelError(f"robot name '{name}' is already used by a world model")
+        xml = resolve_package_uris(urdf_xml)
+        with tempfile.NamedTemporaryFile("w", suffix=".urdf", delete=False) as f:
+            f.write(merge_fixed_links(xml) if self.config.merge_fixed_links else xml)
+            path = f.name
+        try:
+            flags = pybullet.URDF_USE_INERTIA_FROM_FILE | pybullet.URDF_MAINTAIN_LINK_ORDER
+            body = pybullet.loadURDF(path, useFixedBase=True, flags=flags, physicsClientId=self._client)
+        except pybullet.error as e:
+            raise BulletSimError(f"pybullet cannot load robot_description: {e}") from e
+        finally:
+            os.unlink(path)
+        model = self._register(name, "robot", body, static=True)
+        model.frames = fixed_frames(xml, model.links)
+        self.robot = model
+        if self.config.robot_base_link not in model.frames:
+            raise BulletSimError(f"robot_base_link '{self.config.robot_base_link}' is not a link of the robot "
+                                 f"(links: {sorted(model.frames)})")
+        contact_by_carrier = {}
+        for link, contact in self.config.robot_links.items():
+            if link not in model.frames:
+                raise BulletSimError(f"robot_links: '{link}' is not a link of the robot")
+            carrier = model.frames[link][0]
+            other = contact_by_carrier.setdefault(carrier, (link, contact))
+            if other[1] != contact:
+                raise BulletSimError(f"robot_links: '{link}' and '{other[0]}' are merged into one simulated link "
+                                     f"and need the same contact settings")
+            self._apply_contact(body, carrier, contact)
+        for link in self.config.robot_collision_disabled_links:
+            if link not in model.frames:
+                raise BulletSimError(f"robot_collision_disabled_links: '{link}' is not a link of the robot")
+            pybullet.setCollisionFilterGroupMask(body, model.frames[link][0], 0, 0, physicsClientId=self._client)
+        self.hardware = RobotHardware(self._client, body)
+        self.hardware.reset(self._initial_q())
+
+    def _initial_q(self):
+        known = set(self.hardware.joint_names)
+        q = {k: v for k, v in self.config.initial_joint_positions.items() if k in known}
+        missing = set(self.config.initial_joint_positions) - known
+        if missing:
+            raise BulletSimError(f"initial_joint_positions: unknown joint(s) {sorted(missing)}")
+        return q
+
+    def _register(self, name, model_type, body, static, initial=None):
+        c = self._client
+        links = {pybullet.getBodyInfo(body, physicsClientId=c)[0].decode(): -1}
+        for j in range(pybullet.getNumJoints(body, physicsClientId=c)):
+            links[pybullet.getJointInfo(body, j, physicsClientId=c)[12].decode()] = j
+        dyn = pybullet.getDynamicsInfo(body, -1, physicsClientId=c)
+        model_T_com = tf.make_transform(dyn[3], quat_xyzw=dyn[4])
+        m = _Model(name, model_type, body, static, None, tf.invert(model_T_com), links,
+                   {link: (index, np.eye(4)) for link, index in links.items()},
+                   {index: link for link, index in links.items()})
+        self._models[name] = m
+        self._model_by_body[body] = name
+        m.initial_world_T_model = initial if initial is not None else self.get_model_state(name)[0]
+        return m
+
+    def _apply_contact(self, body, link, contact):
+        kwargs = contact.as_pybullet_kwargs()
+        if kwargs:
+            pybullet.changeDynamics(body, link, physicsClientId=self._client, **kwargs)
+
+    def spawn_model(self, name, model_type, world_T_model, static=None):
+        """Load model ``model_type`` from rovi_models as ``name`` at ``world_T_model``.
+
+        ``static`` fixes the base (None: the model's URDF decides, a massless base being static).
+        """
+        if not isinstance(name, str) or not _NAME_RE.match(name):
+            raise ModelError(f"invalid model name {name!r} (letters, digits, '_' and '-', not starting with a digit)")
+        if name in self._models:
+            raise ModelError(f"a model named '{name}' already exists")
+        T = tf.check_rigid(world_T_model, f"spawn pose of '{name}'")
+        import rovi_models
+        try:
+            urdf = rovi_models.model_urdf(model_type)
+        except Exception as e:             # rovi_models raises its own error types for unknown/invalid names
+            raise ModelError(f"unknown model type {model_type!r}: {e}") from e
+        pos, quat = tf.to_xyz_quat(T)
+        body = pybullet.loadURDF(str(urdf), pos, quat, useFixedBase=bool(static),
+                                 flags=pybullet.URDF_USE_INERTIA_FROM_FILE, physicsClientId=self._client)
+        contact = self.config.model_contacts.get(model_type)
+        if contact is not None:
+            for link in range(-1, pybullet.getNumJoints(body, physicsClientId=self._client)):
+                self._apply_contact(body, link, contact)
+        if self.config.allow_sleeping:
+            # Static models too: pybullet keeps a fixed-base body awake unless it may sleep, and Bullet skips the
+            # contact of two bodies only when both sleep, so a resting object on an awake table costs a
+            # narrow-phase test every step (~5 us each, a fifth of the step with the four objects).
+            pybullet.changeDynamics(body, -1, activationState=pybullet.ACTIVATION_STATE_ENABLE_SLEEPING,
+                                    physicsClientId=self._client)
+        mass = pybullet.getDynamicsInfo(body, -1, physicsClientId=self._client)[0]
+        self._register(name, model_type, body, static=bool(static) or mass == 0.0, initial=T)
+        return name
+

@@ -75,9 +75,11 @@ def test_set_joint_positions_is_kinematic(sim):
 
 def test_friction_anchor_switching_is_tracked_and_restored(sim):
     sim.set_friction_anchors("ur5", False, links=["wsg50_tip_l", "wsg50_tip_r"])
-    assert sim._anchors_changed["ur5"] == {sim.robot.frames["wsg50_tip_l"][0], sim.robot.frames["wsg50_tip_r"][0]}
+    switched = sim.friction_anchor_overrides("ur5")
+    assert len(switched) == 2 and not any(switched.values())      # the tips' carriers (the merged fingers)
+    assert set(switched) <= set(sim.link_names("ur5"))
     sim.restore_contact_settings("ur5")
-    assert "ur5" not in sim._anchors_changed
+    assert sim.friction_anchor_overrides("ur5") == {}
     sim.restore_contact_settings("ur5")                 # nothing switched: a no-op
     with pytest.raises(ModelError):
         sim.set_friction_anchors("ur5", False, links=["no_link"])

@@ -55,7 +55,7 @@ class Simulator(ModelLoading, Queries, ContactAndState):
         self._steps = 0
         self._models = {}
         self._model_by_body = {}         # pybullet body id -> model name
-        self._anchors_changed = {}       # model name -> link indices whose friction anchor was switched
+        self._anchors_changed = {}       # model name -> {link index: anchor on} switched by set_friction_anchors
         self._saved_states = {}          # pybullet state id -> the hardware's command/effort arrays then
         self.robot = None
         self.hardware = None

@@ -42,12 +42,17 @@ class ContactAndState:
         indices = self._link_indices(m, links)
         for index in indices:
             pybullet.changeDynamics(m.body, index, frictionAnchor=int(bool(enabled)), physicsClientId=self._client)
-        self._anchors_changed.setdefault(model, set()).update(indices)
+        self._anchors_changed.setdefault(model, {}).update({index: bool(enabled) for index in indices})
+
+    def friction_anchor_overrides(self, model):
+        """``{link name: enabled}`` of the links switched by :meth:`set_friction_anchors` and not yet restored."""
+        m = self._model(model)
+        return {m.link_of_index[index]: on for index, on in sorted(self._anchors_changed.get(model, {}).items())}
 
     def restore_contact_settings(self, model):
         """Put the links switched by :meth:`set_friction_anchors` back to their configured (~physics) settings."""
         m = self._model(model)
-        for index in sorted(self._anchors_changed.pop(model, ())):
+        for index in sorted(self._anchors_changed.pop(model, {})):
             pybullet.changeDynamics(m.body, index, frictionAnchor=int(self._configured_anchor(m, index)),
                                     physicsClientId=self._client)
 

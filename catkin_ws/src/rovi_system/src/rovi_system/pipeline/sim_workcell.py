@@ -1,5 +1,6 @@
 """The in-process workcell backend: bullet_sim's Simulator and its sensor renderers, stepped as fast as it goes
-(real_time_factor 0). Deterministic for a given scene and noise seed."""
+(real_time_factor 0). Deterministic for a given scene and noise seed. Physics only through bullet_sim's API
+(Simulator queries, TrajectoryRunner, SensorSuite), never pybullet."""
 from __future__ import annotations
 
 import dataclasses
@@ -7,17 +8,13 @@ import time
 from typing import Callable, Dict, List, Optional, Tuple
 
 import numpy as np
-import pybullet
 
-from bullet_sim.sensors import SensorRigConfig, SensorSuite, transform_points
+import wsg50
+from bullet_sim import ARM_CONTROLLER, GRIPPER_CONTROLLER, TrajectoryRunner
+from bullet_sim.sensors import SensorRigConfig, SensorSuite
 
 from .scene import SceneSetup
 from .workcell import Contact, ExecutionResult, JointTrajectorySamples, Workcell
-
-ARM_CONTROLLER = "ur5_joint_position_controller"
-GRIPPER_CONTROLLER = "wsg50_joint_effort_controller"
-FINGER_JOINTS = ("joint_r", "joint_l")
-JAW_GAP_AT_ZERO_M = 0.002
 
 
 @dataclasses.dataclass
@@ -58,15 +55,20 @@ class SimWorkcell(Workcell):
         self._gripper = self.sim.controller(GRIPPER_CONTROLLER)
         self._joint_index = {n: i for i, n in enumerate(self.sim.hardware.joint_names)}
         self._arm_index = [self._joint_index[n] for n in self._arm.joint_names]
-        self._finger_index = [self._joint_index[n] for n in FINGER_JOINTS]
-        self._robot_body = self.sim.body_id(self.sim.config.robot_name)
-        self._link_names = {index: name for name, index in self.sim.robot.links.items()}
+        self._finger_index = [self._joint_index[n] for n in wsg50.FINGER_JOINT_NAMES]
+        self.robot = self.sim.config.robot_name
+        # the jaw links whose friction anchor the config sets (the release switches them off)
+        self._anchored_links = [link for link, contact in self.sim.config.robot_links.items()
+                                if contact.friction_anchor is not None]
+        # the goal and the contacts are checked every step_chunk steps (the effort every step)
+        self._runner = TrajectoryRunner(self.sim, ARM_CONTROLLER, check_every_steps=self.config.step_chunk)
         self._scene_models: Dict[str, str] = {}     # name -> model type of what this backend spawned
         self._scene: Optional[SceneSetup] = None
         self.frame_sink: Optional[Callable[[float], None]] = None
         self.frame_period_s = 0.1
         self._next_frame_s = 0.0
-        self._counters = {"physics_steps": 0, "render_wall_s": 0.0, "physics_wall_s": 0.0}
+        self._counters = {"physics_steps": 0, "render_wall_s": 0.0, "physics_wall_s": 0.0,
+                          "frame_sink_wall_s": 0.0}
 
     # --- scene ---------------------------------------------------------------------------------------------------
     def reset(self, scene: SceneSetup) -> None:
@@ -108,16 +110,13 @@ class SimWorkcell(Workcell):
     # --- sensors -------------------------------------------------------------------------------------------------
     def kinect_cloud_world(self) -> np.ndarray:
         t0 = time.perf_counter()
-        frame = self.sensors.render_kinect(with_cloud=True, stamp_s=self.sim.time_s)
-        points = np.asarray(frame.points_optical, dtype=np.float32).reshape(-1, 3)
-        points = points[np.isfinite(points).all(axis=1)]
-        cloud = transform_points(self.sensors.kinect.world_T_optical, points).astype(np.float32)
+        cloud = self.sensors.kinect_cloud_world(stamp_s=self.sim.time_s)
         self._counters["render_wall_s"] += time.perf_counter() - t0
         return cloud
 
     def camera_image(self) -> np.ndarray:
         t0 = time.perf_counter()
-        rgb = self.sensors.render_camera(stamp_s=self.sim.time_s).rgb
+        rgb = self.sensors.camera_rgb(stamp_s=self.sim.time_s)
         if self._scene is not None and self._image_sigma > 0:
             from bullet_sim.sensors import add_image_noise
             rgb = add_image_noise(rgb, 0.0, self._image_sigma / 255.0, self._image_rng)
@@ -141,39 +140,18 @@ class SimWorkcell(Workcell):
     def execute(self, trajectory: JointTrajectorySamples, watch_models: Tuple[str, ...] = (),
                 goal_tolerance_rad: Optional[float] = None) -> ExecutionResult:
         trajectory.validate()
-        arm = self._arm
-        V = trajectory.qd_rad_s
-        A = trajectory.qdd_rad_s2 if trajectory.qdd_rad_s2 is not None else ()
-        tolerance = None if goal_tolerance_rad is None else np.full(len(arm.joint_names), float(goal_tolerance_rad))
-        goal = arm.make_goal(arm.validate_trajectory(arm.joint_names, trajectory.t_s, trajectory.q_rad, V, A),
-                             goal_tolerance=tolerance)
-        t_start = self.sim.time_s
-        deadline = t_start + trajectory.duration_s + arm.config.goal_time + self.config.execute_timeout_margin_s
-        bodies = {self.sim.body_id(m): m for m in watch_models if m in self._scene_models}
-        contacts: List[Contact] = []
-        arm.command_trajectory(goal)
-        while not goal.done.is_set():
-            if self.sim.time_s > deadline:
-                goal.cancel()                       # the controller finishes it as PREEMPTED on its next cycle
-                self._step(1)
-                break
-            self._step(self.config.step_chunk)
-            if bodies:
-                contacts.extend(self._contacts(bodies))
-        ok = goal.error_code == 0
-        message = goal.error_string or ("" if ok else f"trajectory not finished within {deadline - t_start:.2f} s")
-        return ExecutionResult(ok, int(goal.error_code if goal.error_code is not None else -100), message,
-                               self.sim.time_s - t_start, float(goal.max_error), contacts)
-
-    def _contacts(self, bodies: Dict[int, str]) -> List[Contact]:
-        out = []
-        c = self.sim.client_id
-        for body, model in bodies.items():
-            for point in pybullet.getContactPoints(bodyA=self._robot_body, bodyB=body, physicsClientId=c):
-                if point[8] <= 0.0:                 # contactDistance: touching or penetrating
-                    out.append(Contact(self._link_names.get(point[3], str(point[3])), model, self.sim.time_s,
-                                       float(-point[8])))
-        return out
+        watch = tuple(m for m in watch_models if m in self._scene_models)
+        t0, sink_before = time.perf_counter(), self._counters["frame_sink_wall_s"]
+        run = self._runner.run(trajectory.t_s, trajectory.q_rad, trajectory.qd_rad_s, trajectory.qdd_rad_s2,
+                               watch_models=watch, goal_tolerance_rad=goal_tolerance_rad,
+                               timeout_margin_s=self.config.execute_timeout_margin_s, resample=False,
+                               on_steps=self._after_steps)
+        # the run's wall time but the frame sink's: stepping and the contact checks
+        self._counters["physics_wall_s"] += (time.perf_counter() - t0
+                                             - (self._counters["frame_sink_wall_s"] - sink_before))
+        contacts = [Contact(c.link_a, c.model_b, c.t_s, -c.distance_m) for c in run.contacts]
+        return ExecutionResult(run.success, run.error_code, run.message, run.duration_s, run.max_tracking_error_rad,
+                               contacts)
 
     def set_gripper_effort(self, effort_n: float, settle_s: float) -> None:
         self._gripper.command(effort_n)
@@ -184,26 +162,24 @@ class SimWorkcell(Workcell):
         ``config.release_anchors_off``); back to the configured ~physics contact settings otherwise."""
         if not self.config.release_anchors_off:
             return
-        c, sim = self.sim.client_id, self.sim
-        targets = []        # (body, link, configured friction_anchor)
-        for link, contact in sim.config.robot_links.items():
-            if contact.friction_anchor is not None:
-                targets.append((self._robot_body, sim.robot.frames[link][0], bool(contact.friction_anchor)))
-        for name, model in self._scene_models.items():
-            contact = sim.config.model_contacts.get(model)
-            if contact is None or contact.friction_anchor is None or name in self._static_names():
-                continue
-            body = sim.body_id(name)
-            for link in range(-1, pybullet.getNumJoints(body, physicsClientId=c)):
-                targets.append((body, link, bool(contact.friction_anchor)))
-        for body, link, anchor in targets:
-            pybullet.changeDynamics(body, link, frictionAnchor=int(anchor and not releasing), physicsClientId=c)
+        sim = self.sim
+        static = self._static_names()
+        models = [name for name, model in self._scene_models.items() if name not in static
+                  and getattr(sim.config.model_contacts.get(model), "friction_anchor", None) is not None]
+        if releasing:
+            sim.set_friction_anchors(self.robot, False, links=self._anchored_links)
+            for name in models:
+                sim.set_friction_anchors(name, False)
+        else:
+            sim.restore_contact_settings(self.robot)
+            for name in models:
+                sim.restore_contact_settings(name)
 
     def _static_names(self) -> set:
         return {o.name for o in self._scene.obstacles} if self._scene is not None else set()
 
     def finger_width_m(self) -> float:
-        return JAW_GAP_AT_ZERO_M + float(np.sum(self.finger_positions()))
+        return wsg50.jaw_gap_m(*self.finger_positions())
 
     def wait(self, duration_s: float) -> None:
         self._step_for(duration_s)
@@ -227,13 +203,19 @@ class SimWorkcell(Workcell):
     def _step(self, n: int) -> None:
         t0 = time.perf_counter()
         self.sim.step(n)
-        self._counters["physics_steps"] += n
         self._counters["physics_wall_s"] += time.perf_counter() - t0
+        self._after_steps(n)
+
+    def _after_steps(self, n: int) -> None:
+        """Count ``n`` physics steps just made and render the frame sink's frame when one is due."""
+        self._counters["physics_steps"] += n
         if self.frame_sink is not None and self.sim.time_s + 1e-9 >= self._next_frame_s:
             self._next_frame_s += self.frame_period_s
             if self._next_frame_s <= self.sim.time_s:
                 self._next_frame_s = self.sim.time_s + self.frame_period_s
+            t0 = time.perf_counter()
             self.frame_sink(self.sim.time_s)
+            self._counters["frame_sink_wall_s"] += time.perf_counter() - t0
 
     def stats(self) -> Dict[str, float]:
         return dict(self._counters)

@@ -58,7 +58,6 @@ def print_event(event: PhaseEvent, stream=sys.stdout) -> None:
 def run_demo(args, extra_sink: Optional[Callable[[PhaseEvent], None]] = None, workcell=None,
              stream=sys.stdout) -> int:
     """Run the demo; returns the exit code (0 success, 1 the trial failed, 2 bad input)."""
-    from rovi_system.experiments.pick_and_place import trial_row
     from rovi_system.scenario import ScenarioError
     from rovi_system.trial_log import TrialLog
 
@@ -103,12 +102,13 @@ def run_demo(args, extra_sink: Optional[Callable[[PhaseEvent], None]] = None, wo
         workcell.frame_sink = None
         if owns:
             workcell.close()
-    from rovi_system.experiments.pick_and_place import FIELDS
+    from .trial_row import COLUMNS, trial_row
     log_path = out / "trial.csv"
     log_path.unlink(missing_ok=True)
-    TrialLog(log_path, FIELDS).append(trial_row(scenario.name, result, scene))
+    TrialLog(log_path, COLUMNS).append(trial_row(scenario.name, result, scene))
     summary = {"scenario": scenario.name, "estimator": result.estimator, "diagnosis_only": label != "",
-               "success": result.success, "failed_phase": result.failed_phase, "message": result.message,
+               "success": result.success, "failed_phase": result.failed_phase,
+               "failed_reason": getattr(result, "failed_reason", ""), "message": result.message,
                "xy_error_m": result.xy_error_m, "tilt_rad": result.tilt_rad,
                "estimate_xy_error_m": result.estimate_xy_error_m, "grasp_width_m": result.grasp_width_m,
                "robot_obstacle_contacts": result.contact_count, "wall_s": result.wall_s, "sim_s": result.sim_s,

@@ -1,0 +1,80 @@
+"""One pick-and-place trial as a row of strings (the trials.csv of the experiment and the demo's trial.csv).
+
+``COLUMNS`` is the header; ``trial_row(scenario_name, result, scene)`` fills it from a ``TrialResult``. Empty cells
+mean "not measured" (None, NaN); booleans are "1"/"0"; floats keep 6 significant digits. ``failed_reason`` is the
+failure's code (a status name, "" on success) beside the human ``message``: branch on the code, never the text.
+"""
+from __future__ import annotations
+
+import math
+from typing import Dict, Tuple
+
+import numpy as np
+
+from .phases import PHASES
+
+COLUMNS: Tuple[str, ...] = tuple(
+    ["scenario", "trial", "estimator", "success", "failed_phase", "failed_reason", "message", "pick_x_m", "pick_y_m",
+     "pick_yaw_rad", "est_found", "est_x_m", "est_y_m", "est_yaw_rad", "est_xy_error_m", "est_yaw_error_rad",
+     "est_fitness", "final_x_m", "final_y_m", "xy_error_m", "tilt_rad", "grasp_width_m",
+     "max_tracking_error_rad", "contacts", "contact_detail", "wall_s", "sim_s", "planning_wall_s", "rss_mb"]
+    + [f"t_{phase}_s" for phase in PHASES])
+
+
+def rss_mb() -> float:
+    """Resident set size of this process [MiB] (Linux /proc); NaN where unknown."""
+    try:
+        with open("/proc/self/status") as handle:
+            for line in handle:
+                if line.startswith("VmRSS:"):
+                    return int(line.split()[1]) / 1024.0
+    except OSError:
+        pass
+    return math.nan
+
+
+def _fmt(value, digits: int = 6) -> str:
+    """A CSV cell: "" for None and non-finite floats, "1"/"0" for booleans, ``digits`` significant digits."""
+    if value is None:
+        return ""
+    if isinstance(value, (bool, np.bool_)):
+        return "1" if value else "0"
+    if isinstance(value, float):
+        return "" if not math.isfinite(value) else f"{value:.{digits}g}"
+    return str(value)
+
+
+format_cell = _fmt
+
+
+def trial_row(scenario_name: str, result, scene) -> Dict[str, str]:
+    """The row of one ``TrialResult`` (keys: ``COLUMNS``, values formatted by ``_fmt``)."""
+    from ros_utils import transforms as tf
+    est = result.estimate
+    found = est is not None and est.found
+    pick = scene.world_T_obj
+    final = result.final_world_T_obj
+    row = {
+        "scenario": scenario_name, "trial": result.trial,
+        "estimator": result.estimator if result.estimator != "ground_truth" else "ground_truth (diagnosis)",
+        "success": result.success, "failed_phase": result.failed_phase,
+        "failed_reason": getattr(result, "failed_reason", ""), "message": result.message.replace("\n", " "),
+        "pick_x_m": float(pick[0, 3]) if pick is not None else None,
+        "pick_y_m": float(pick[1, 3]) if pick is not None else None,
+        "pick_yaw_rad": tf.yaw_of(pick) if pick is not None else None,
+        "est_found": bool(est.found) if est is not None else None,
+        "est_x_m": est.x_m if found else None, "est_y_m": est.y_m if found else None,
+        "est_yaw_rad": est.yaw_rad if found else None,
+        "est_xy_error_m": result.estimate_xy_error_m, "est_yaw_error_rad": result.estimate_yaw_error_rad,
+        "est_fitness": est.fitness if est is not None else None,
+        "final_x_m": float(final[0, 3]) if final is not None else None,
+        "final_y_m": float(final[1, 3]) if final is not None else None,
+        "xy_error_m": result.xy_error_m, "tilt_rad": result.tilt_rad, "grasp_width_m": result.grasp_width_m,
+        "max_tracking_error_rad": result.max_tracking_error_rad, "contacts": result.contact_count,
+        "contact_detail": ";".join(sorted({f"{c.robot_link}-{c.model}" for c in result.contacts})),
+        "wall_s": result.wall_s, "sim_s": result.sim_s, "rss_mb": rss_mb(),
+    }
+    for record in result.phases:
+        key = f"t_{record.phase}_s"
+        row[key] = float(row.get(key) or 0.0) + record.wall_s
+    return {k: _fmt(v) for k, v in row.items()}

@@ -18,6 +18,7 @@ set(ROVI_SYSTEM_SCRIPTS
   scripts/reachability
   scripts/replay
   scripts/report
+  scripts/reproduce
 )
 catkin_install_python(PROGRAMS ${ROVI_SYSTEM_SCRIPTS} DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 

@@ -4,7 +4,9 @@ numbers (workcell-spec §6), with its figures.
     rosrun rovi_system report RESULTS_DIR [--out FILE]
 
 Every ``summary.json`` below RESULTS_DIR is one experiment run; its ``experiment`` key picks the renderer
-(pick_and_place, planning_interpolation; others get a generic section). The page goes to RESULTS_DIR/report.md.
+(pick_and_place, planning_interpolation, planning_sampling, pose_estimation, reachability, pick_area; others, or a
+summary whose fields a renderer does not find, get a generic key/value section). Summaries are read by field name.
+The page goes to RESULTS_DIR/report.md.
 """
 from __future__ import annotations
 
@@ -83,13 +85,83 @@ def render_planning_interpolation(summary: dict, folder: Path, root: Path) -> Li
     return lines
 
 
+def _num(value, fmt: str = ".3f", scale: float = 1.0) -> str:
+    return "–" if value is None else f"{scale * value:{fmt}}"
+
+
+def render_planning_sampling(summary: dict, folder: Path, root: Path) -> List[str]:
+    lines = ["| planner | success | median planning time [s] | median query time [s] | median duration, original "
+             "limits [s] | original planning time [s] | original duration [s] |", "|---|---|---|---|---|---|---|"]
+    reference = summary.get("reference_original") or {}
+    for key, group in summary.get("groups", {}).items():
+        s = group["all"]
+        ref = reference.get(key.replace("_reuse", ""), {}) if not key.endswith("_reuse") else {}
+        original_plan = (f"{ref['planning_time_mean_s']:.3f} ± {ref['planning_time_sd_s']:.3f}"
+                         if "planning_time_mean_s" in ref else "–")
+        original_duration = f"{ref['duration_mean_s']:.2f} ± {ref['duration_sd_s']:.2f}" if "duration_mean_s" in ref \
+            else "–"
+        lines.append(f"| {key} | {s['successes']}/{s['queries']} ({_pct(s['success_rate'])}) | "
+                     f"{_num(s['planning_time_s'].get('median'), '.4f')} | "
+                     f"{_num(s.get('query_time_s', {}).get('median'), '.4f')} | "
+                     f"{_num(s.get('duration_s_a0', {}).get('median'), '.2f')} | {original_plan} | "
+                     f"{original_duration} |")
+    return lines
+
+
+def render_pose_estimation(summary: dict, folder: Path, root: Path) -> List[str]:
+    reference = {r["sigma"]: r for r in summary.get("reference_original") or []}
+    lines = [f"Method `{summary.get('method')}`, {summary.get('poses')} poses x {summary.get('iterations')} "
+             f"iterations, seed {summary.get('seed')}.\n",
+             "| sigma | binary (ours) | original binary | found | sigma theta [deg] | median wall [s] | original "
+             "mean time [s] |", "|---|---|---|---|---|---|---|"]
+    for e in summary.get("table", []):
+        ref = reference.get(e["sigma"], {})
+        lines.append(f"| {e['sigma']:g} | {_num(e.get('binary_pct'), '.1f')} % | {_num(ref.get('binary_pct'), '.1f')} % "
+                     f"| {_num(e.get('found_pct'), '.1f')} % | {_num(e.get('sigma_theta_deg'), '.2f')} | "
+                     f"{_num(e.get('median_wall_s'), '.3f')} | {_num(ref.get('mean_time_s'), '.3f')} |")
+    empty = summary.get("empty_scenes") or {}
+    if empty:
+        lines.append(f"\nEmpty scenes: {empty.get('false_poses')} false poses in {empty.get('trials')} trials.")
+    return lines
+
+
+def render_reachability(summary: dict, folder: Path, root: Path) -> List[str]:
+    lines = ["| grasp | max (ours) | original | centre (ours) | original | at (0.4, 0.5) | original | non-zero cells "
+             "| original |", "|---|---|---|---|---|---|---|---|---|"]
+    for grasp, r in summary.get("results", {}).items():
+        ref = r.get("original") or {}
+        lines.append(f"| {grasp} | {r['max']} | {ref.get('max', '–')} | {r['centre']} | {ref.get('centre', '–')} | "
+                     f"{r['at_0.4_0.5']} | {ref.get('at_0.4_0.5', '–')} | {r['nonzero_cells']} / {r.get('cells')} | "
+                     f"{ref.get('nonzero_cells', '–')} |")
+    return lines
+
+
+def render_pick_area(summary: dict, folder: Path, root: Path) -> List[str]:
+    lines = ["| object x [m] | share of (y, yaw) with a reachable grasp |", "|---|---|"]
+    lines += [f"| {x} | {_pct(share)} |" for x, share in summary.get("share_with_a_reachable_grasp_per_x", {}).items()]
+    lines.append(f"\nEvery grid point reachable up to x = {summary.get('every_point_reachable_up_to_x_m')} m.")
+    return lines
+
+
 def render_generic(summary: dict, folder: Path, root: Path) -> List[str]:
     keys = {k: v for k, v in summary.items() if isinstance(v, (int, float, str, bool))}
     return ["| key | value |", "|---|---|"] + [f"| {k} | {v} |" for k, v in keys.items()]
 
 
 RENDERERS: Dict[str, Callable] = {"pick_and_place": render_pick_and_place,
-                                  "planning_interpolation": render_planning_interpolation}
+                                  "planning_interpolation": render_planning_interpolation,
+                                  "planning_sampling": render_planning_sampling,
+                                  "pose_estimation": render_pose_estimation,
+                                  "reachability": render_reachability, "pick_area": render_pick_area}
+
+
+def render_section(name: str, summary: dict, folder: Path, root: Path) -> List[str]:
+    """The experiment's table; the generic one (with a note) if its summary lacks a field the renderer reads."""
+    try:
+        return RENDERERS.get(name, render_generic)(summary, folder, root)
+    except (KeyError, TypeError, ValueError, AttributeError) as error:
+        return [f"(no {name} table: summary.json has no field {error}; its scalar fields follow)\n"] \
+            + render_generic(summary, folder, root)
 
 
 def render_report(results_dir) -> str:
@@ -108,7 +180,9 @@ def render_report(results_dir) -> str:
             raise ValueError(f"{path}: not valid JSON ({error})") from error
         name = summary.get("experiment", "unknown")
         lines.append(f"## {name}: `{os.path.relpath(path.parent, root)}`\n")
-        lines += RENDERERS.get(name, render_generic)(summary, path.parent, root)
+        if summary.get("quick"):
+            lines.append("*Quick protocol (--quick): a smoke test, not comparable with the original's numbers.*\n")
+        lines += render_section(name, summary, path.parent, root)
         figures = _figures(path.parent, root)
         if figures:
             lines.append("")

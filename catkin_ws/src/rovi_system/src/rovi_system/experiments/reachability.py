@@ -3,8 +3,12 @@
 For every base position of a 0.1 m grid over the table (z 0.74, yaw 0), the grasp (side T_side or top T_top of
 spec §4.1) is turned about the bottle's z in 181 steps of 2° (both ends included, as the original), every analytic
 IK solution within the joint limits is checked against the collision scene (table + bottle, gripper open) and the
-collision-free ones are counted. Writes grid_<grasp>.csv, heatmap_<grasp>.png and summary.json (ours beside the
-original's maxima).
+collision-free ones are counted. One trial per grasp (experiments/runner.py): writes grid_<grasp>.csv, a row of
+trials.csv (maximum, centre, non-zero cells, ...), heatmap_<grasp>.png and summary.json (ours beside the original's
+maxima). --quick: a 0.2 m grid and 19 yaw samples. Deterministic (analytic IK and collision checks; the seed is
+recorded only).
+
+    rosrun rovi_system reachability --out DIR [--config YAML] [--quick]
 """
 from __future__ import annotations
 
@@ -12,16 +16,18 @@ import argparse
 import csv
 import dataclasses
 import json
-import sys
-import time
 from pathlib import Path
 from typing import Dict, List
 
 import numpy as np
 
-from ros_utils.params import ConfigError, load_yaml_config, to_dict
+from ros_utils.params import load_yaml_config
 from ros_utils.transforms import make_transform
-from rovi_system.experiments.common import finite_or_none, software_version
+from rovi_system.experiments import runner
+
+FIELDS = ["trial", "grasp", "max", "max_at_base_xy_m", "centre", "at_0.4_0.5", "nonzero_cells", "cells",
+          "upper_bound", "max_ik_solutions"]
+INT_FIELDS = ("max", "centre", "at_0.4_0.5", "nonzero_cells", "cells", "upper_bound", "max_ik_solutions")
 
 
 @dataclasses.dataclass
@@ -64,50 +70,107 @@ def axis(spec) -> np.ndarray:
     return np.round(start + step * np.arange(int(np.floor((stop - start) / step + 1e-9)) + 1), 6)
 
 
-def run(config: ReachabilityConfig, out_dir, seed: int, *, with_plots: bool = True) -> dict:
-    import rovi_models
+def configure(config: ReachabilityConfig, args: argparse.Namespace) -> ReachabilityConfig:
+    if args.quick:      # a smoke-test protocol: every fourth cell, every tenth yaw
+        config.grid_x_m = [config.grid_x_m[0], config.grid_x_m[1], 2 * config.grid_x_m[2]]
+        config.grid_y_m = [config.grid_y_m[0], config.grid_y_m[1], 2 * config.grid_y_m[2]]
+        config.yaw_samples = 1 + (config.yaw_samples - 1) // 10
+    return config
+
+
+def plan(config: ReachabilityConfig, args: argparse.Namespace) -> List[dict]:
+    return [{"trial": i, "grasp": grasp} for i, grasp in enumerate(config.grasps)]
+
+
+class Context:
+    """The planning scene (table, the configured obstacles, the object) and the planner, built once."""
+
+    def __init__(self, config: ReachabilityConfig, seed: int, out_dir: Path):
+        import rovi_models
+        import ur5_planner as up
+        self.out_dir = out_dir
+        world = rovi_models.load_world()
+        self.scene = up.PlanningScene(config=up.SceneConfig(padding_m=config.padding_m,
+                                                            finger_opening_m=config.finger_opening_m))
+        keep = {"table", *config.obstacles}
+        self.scene.add_models((m.name, m.type, m.world_T_model) for m in world.models if m.name in keep)
+        self.world_T_obj = make_transform(config.object_xyz_m)
+        self.scene.add_model("object", config.object_model, self.world_T_obj)
+        self.planner = up.MotionPlanner(self.scene, up.PlannerConfig(seed=seed, log_level="error"))
+
+
+def setup(config: ReachabilityConfig, args: argparse.Namespace, out_dir: Path) -> Context:
+    return Context(config, args.seed, out_dir)
+
+
+def _grid_path(out_dir: Path, grasp: str) -> Path:
+    return out_dir / f"grid_{grasp}.csv"
+
+
+def trial(context: Context, config: ReachabilityConfig, key: dict) -> dict:
+    """The grid of one grasp: grid_<grasp>.csv and its row (maximum, where, centre, non-zero cells)."""
     import ur5_planner as up
-
-    out = Path(out_dir)
-    out.mkdir(parents=True, exist_ok=True)
-    t0 = time.time()
-    world = rovi_models.load_world()
-    scene = up.PlanningScene(config=up.SceneConfig(padding_m=config.padding_m,
-                                                   finger_opening_m=config.finger_opening_m))
-    keep = {"table", *config.obstacles}
-    scene.add_models((m.name, m.type, m.world_T_model) for m in world.models if m.name in keep)
-    world_T_obj = make_transform(config.object_xyz_m)
-    scene.add_model("object", config.object_model, world_T_obj)
-    planner = up.MotionPlanner(scene, up.PlannerConfig(seed=seed, log_level="error"))
+    grasp = key["grasp"]
     xs, ys = axis(config.grid_x_m), axis(config.grid_y_m)
+    scores, totals = up.reachability_grid(context.planner, context.world_T_obj, up.GRASPS[grasp], xs, ys,
+                                          config.base_z_m, config.yaw_samples)
+    with _grid_path(context.out_dir, grasp).open("w", newline="") as handle:
+        writer = csv.writer(handle)
+        writer.writerow(["base_x_m", "base_y_m", "collision_free_solutions", "ik_solutions"])
+        for iy, y in enumerate(ys):
+            for ix, x in enumerate(xs):
+                writer.writerow([x, y, int(scores[iy, ix]), int(totals[iy, ix])])
+    best = scores.max()
+    at = [[float(xs[j]), float(ys[i])] for i, j in zip(*np.where(scores == best))]
+
+    def value(x, y):
+        return int(scores[int(np.argmin(np.abs(ys - y))), int(np.argmin(np.abs(xs - x)))])
+
+    return {"trial": key["trial"], "grasp": grasp, "max": int(best), "max_at_base_xy_m": json.dumps(at),
+            "centre": value(0.4, 0.6), "at_0.4_0.5": value(0.4, 0.5), "nonzero_cells": int((scores > 0).sum()),
+            "cells": int(scores.size), "upper_bound": 8 * config.yaw_samples, "max_ik_solutions": int(totals.max())}
+
+
+def summarize(config: ReachabilityConfig, rows: List[dict], meta: dict) -> dict:
     results = {}
-    for grasp in config.grasps:
-        scores, totals = up.reachability_grid(planner, world_T_obj, up.GRASPS[grasp], xs, ys, config.base_z_m,
-                                              config.yaw_samples)
-        with (out / f"grid_{grasp}.csv").open("w", newline="") as handle:
-            writer = csv.writer(handle)
-            writer.writerow(["base_x_m", "base_y_m", "collision_free_solutions", "ik_solutions"])
-            for iy, y in enumerate(ys):
-                for ix, x in enumerate(xs):
-                    writer.writerow([x, y, int(scores[iy, ix]), int(totals[iy, ix])])
-        best = scores.max()
-        at = [[float(xs[j]), float(ys[i])] for i, j in zip(*np.where(scores == best))]
+    for row in rows:
+        result = {field: int(runner.number(row, field)) for field in INT_FIELDS}
+        result["max_at_base_xy_m"] = json.loads(row["max_at_base_xy_m"])
+        result["original"] = config.reference.get(row["grasp"], {})
+        results[row["grasp"]] = result
+    return {"results": results, "note": "deterministic: analytic IK and collision checks only (the seed is unused)"}
 
-        def value(x, y):
-            return int(scores[int(np.argmin(np.abs(ys - y))), int(np.argmin(np.abs(xs - x)))])
 
-        results[grasp] = {"max": int(best), "max_at_base_xy_m": at, "centre": value(0.4, 0.6),
-                          "at_0.4_0.5": value(0.4, 0.5), "nonzero_cells": int((scores > 0).sum()),
-                          "cells": int(scores.size), "upper_bound": 8 * config.yaw_samples,
-                          "max_ik_solutions": int(totals.max()), "original": config.reference.get(grasp, {})}
-        if with_plots:
-            _heatmap(out / f"heatmap_{grasp}.png", xs, ys, scores, grasp, config)
-    summary = {"experiment": "reachability", "seed": seed, "software_version": software_version(),
-               "config": to_dict(config), "wall_time_s": time.time() - t0, "results": results,
-               "scene": sorted(scene.object_names()),
-               "note": "deterministic: analytic IK and collision checks only (the seed is unused)"}
-    (out / "summary.json").write_text(json.dumps(finite_or_none(summary), indent=2, allow_nan=False))
-    return summary
+def finish(context: Context, config: ReachabilityConfig, rows: List[dict], out_dir: Path) -> dict:
+    return {"scene": sorted(context.scene.object_names())}
+
+
+def read_grid(path: Path):
+    """(xs, ys, scores[iy, ix]) of a grid_<grasp>.csv."""
+    rows = runner.read_rows(path)
+    xs = np.array(sorted({runner.number(r, "base_x_m") for r in rows}))
+    ys = np.array(sorted({runner.number(r, "base_y_m") for r in rows}))
+    scores = np.zeros((len(ys), len(xs)), dtype=int)
+    for r in rows:
+        scores[np.searchsorted(ys, runner.number(r, "base_y_m")), np.searchsorted(xs, runner.number(r, "base_x_m"))] \
+            = int(runner.number(r, "collision_free_solutions"))
+    return xs, ys, scores
+
+
+def plots(config: ReachabilityConfig, rows: List[dict], out_dir: Path) -> None:
+    for row in rows:
+        xs, ys, scores = read_grid(_grid_path(out_dir, row["grasp"]))
+        _heatmap(out_dir / f"heatmap_{row['grasp']}.png", xs, ys, scores, row["grasp"], config)
+
+
+def report(summary: dict) -> str:
+    lines = []
+    for grasp, r in summary["results"].items():
+        ref = r["original"]
+        lines.append(f"{grasp:5s} max {r['max']} (original {ref.get('max')}), centre {r['centre']} "
+                     f"(original {ref.get('centre')}), non-zero cells {r['nonzero_cells']} "
+                     f"(original {ref.get('nonzero_cells')})")
+    return "\n".join(lines)
 
 
 def _heatmap(path: Path, xs, ys, scores, grasp: str, config) -> None:
@@ -134,24 +197,11 @@ def _heatmap(path: Path, xs, ys, scores, grasp: str, config) -> None:
     plt.close(fig)
 
 
+EXPERIMENT = runner.Experiment(
+    name="reachability", description=__doc__, config_type=ReachabilityConfig, config_path=default_config_path(),
+    fieldnames=FIELDS, plan=plan, setup=setup, trial=trial, summarize=summarize, plots=plots, configure=configure,
+    report=report, finish=finish)
+
+
 def main(argv=None) -> int:
-    parser = argparse.ArgumentParser(prog="reachability", description=__doc__,
-                                     formatter_class=argparse.RawDescriptionHelpFormatter)
-    parser.add_argument("--out", required=True, type=Path, help="output folder (created if missing)")
-    parser.add_argument("--seed", type=int, default=0, help="recorded only: the study is deterministic")
-    parser.add_argument("--config", type=Path, default=None, help=f"experiment YAML (default {default_config_path()})")
-    parser.add_argument("--no-plots", action="store_true", help="skip the PNG heatmaps")
-    args = parser.parse_args(argv)
-    try:
-        config = load_config(args.config)
-        config.validate()
-    except (ConfigError, ValueError) as error:
-        print(f"reachability: {error}", file=sys.stderr)
-        return 2
-    summary = run(config, args.out, args.seed, with_plots=not args.no_plots)
-    for grasp, r in summary["results"].items():
-        ref = r["original"]
-        print(f"{grasp:5s} max {r['max']} (original {ref.get('max')}), centre {r['centre']} "
-              f"(original {ref.get('centre')}), non-zero cells {r['nonzero_cells']} (original {ref.get('nonzero_cells')})")
-    print(f"results in {args.out}")
-    return 0
+    return runner.main(EXPERIMENT, argv)

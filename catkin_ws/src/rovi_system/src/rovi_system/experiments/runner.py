@@ -5,7 +5,7 @@ keys in order), a trial function (one key -> one or more rows of trials.csv), a 
 by field name -> summary fields) and optional plots. ``main(EXPERIMENT, argv)`` does the rest:
 
 - ``--out DIR`` (required), ``--seed N`` (0), ``--config YAML`` (default: the experiment's), ``--resume``,
-  ``--trial K``, ``--quick``, ``--no-plots``, ``--quiet``, plus the experiment's own flags (``add_arguments``);
+  ``--trial K``, ``--quick``, ``--no-plots``, ``--no-progress``, ``--quiet``, plus the experiment's own flags (``add_arguments``);
 - DIR/trials.csv is a ``TrialLog``: each row is appended and fsynced as its trial ends, so a killed run loses
   only the trial in flight, and ``--resume`` skips the trials already recorded. A key is recorded when a row
   matches it on every key field that is also a column (usually just "trial");
@@ -88,6 +88,7 @@ def build_parser(experiment: Experiment) -> argparse.ArgumentParser:
                         help="re-run exactly trial K (written to trial_K.csv and summary_trial_K.json)")
     parser.add_argument("--quick", action="store_true", help="a reduced protocol (minutes, for smoke tests)")
     parser.add_argument("--no-plots", action="store_true", help="skip the PNG plots")
+    parser.add_argument("--no-progress", action="store_true", help="no progress bar")
     parser.add_argument("--quiet", action="store_true", help="no progress bar and no table at the end")
     if experiment.add_arguments is not None:
         experiment.add_arguments(parser)
@@ -195,7 +196,7 @@ def main(experiment: Experiment, argv=None) -> int:
         return 2
     recorded = log.rows()
     todo = [key for key in keys if not _is_recorded(key, recorded, experiment.fieldnames)]
-    bar = Progress(len(todo), enabled=not args.quiet and sys.stderr.isatty())
+    bar = Progress(len(todo), enabled=not (args.quiet or args.no_progress) and sys.stderr.isatty())
     extra: Dict[str, Any] = {}
     try:
         for key in todo:
@@ -218,7 +219,8 @@ def main(experiment: Experiment, argv=None) -> int:
     summary = {"experiment": experiment.name, "config": to_dict(config), "seed": args.seed,
                "software_version": software_version(),
                "load_average": {"start": start_load, "end": list(os.getloadavg())},
-               "wall_s": time.perf_counter() - t_start, "argv": list(sys.argv[1:] if argv is None else argv)}
+               "wall_s": time.perf_counter() - t_start, "argv": list(sys.argv[1:] if argv is None else argv),
+               "quick": args.quick}
     summary.update(experiment.summarize(config, rows, meta))
     summary.update(extra)
     (out / summary_name).write_text(json.dumps(finite_or_none(summary), indent=2, default=str))

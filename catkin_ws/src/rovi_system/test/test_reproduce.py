@@ -1,0 +1,78 @@
+"""rosrun rovi_system reproduce: the command of every step, the record, and a real --quick run of the fast steps.
+
+The real run (test_quick_reproduce_of_the_fast_experiments) checks that every step's summary.json exists and that
+the report names every step's table; it runs the steps fast enough for the suite (about a minute on 2 cores)."""
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+from rovi_system.experiments import reproduce as rp
+
+SCRIPTS = Path(__file__).resolve().parents[1] / "scripts"
+FAST_STEPS = ["reachability"]
+
+
+def _step(name):
+    return next(s for s in rp.STEPS if s.name == name)
+
+
+def test_every_experiment_of_the_report_is_a_step():
+    assert set(rp.STEP_NAMES) == {"planning_interpolation", "planning_sampling", "pose_estimation_ransac",
+                                  "pose_estimation_linemod", "pick_and_place", "pick_and_place_random",
+                                  "reachability"}
+    for step in rp.STEPS:
+        assert rp.script_path(step.script).exists(), step.script
+
+
+def test_commands_use_quick_where_the_script_has_it_else_the_reduced_flags(tmp_path):
+    random = _step("pick_and_place_random")
+    full = rp.command(random, tmp_path, 4, quick=False, resume=False, flags="usage: [--quick] [--resume]")
+    assert full[2:] == ["--random-poses", "--scenario", "scenarios/pick_location_1.yaml", "--out",
+                        str(tmp_path / "pick_and_place_random"), "--seed", "4", "--trials", "100"]
+    quick = rp.command(random, tmp_path, 4, quick=True, resume=True, flags="usage: [--quick] [--resume]")
+    assert quick[-2:] == ["--quick", "--resume"] and "100" not in quick
+    old_style = rp.command(_step("planning_sampling"), tmp_path, 0, quick=True, resume=True,
+                           flags="usage: planning_sampling [--iterations N]")
+    assert old_style[-6:] == ["--iterations", "2", "--planners", "PRM", "--execute", "1"]
+
+
+def test_record_and_resume_with_a_fake_runner(tmp_path, monkeypatch):
+    ran = []
+
+    def fake_runner(step, out_dir, cmd):
+        ran.append(step.name)
+        (out_dir / step.name).mkdir(parents=True, exist_ok=True)
+        (out_dir / step.name / "summary.json").write_text(json.dumps({"experiment": step.script}))
+        return {"name": step.name, "command": cmd, "exit_code": 1, "status": "targets missed", "wall_s": 0.0,
+                "summary": True, "log": "-"}
+
+    monkeypatch.setattr(rp, "script_flags", lambda script: "[--quick]")     # no subprocess for --help
+    outcomes = rp.reproduce(tmp_path, quick=True, only=["reachability", "pick_and_place"], runner=fake_runner)
+    assert ran == ["pick_and_place", "reachability"] and [o["status"] for o in outcomes] == ["targets missed"] * 2
+    record = json.loads((tmp_path / "reproduce.json").read_text())
+    assert record["quick"] and [s["name"] for s in record["steps"]] == ran
+    rp.reproduce(tmp_path, quick=True, only=["reachability"], resume=True, runner=fake_runner)
+    assert ran == ["pick_and_place", "reachability"]                           # done before: skipped
+
+
+def test_bad_arguments_exit_2(tmp_path):
+    with pytest.raises(SystemExit) as exit_info:
+        rp.main(["--out", str(tmp_path), "--only", "no_such_experiment"])
+    assert exit_info.value.code == 2
+
+
+def test_quick_reproduce_of_the_fast_experiments(tmp_path):
+    """Checks: every step's summary.json exists, reproduce.json records each, the report names every table."""
+    out = tmp_path / "results"
+    done = subprocess.run([sys.executable, str(SCRIPTS / "reproduce"), "--out", str(out), "--quick",
+                           "--only", *FAST_STEPS], capture_output=True, text=True, timeout=300)
+    assert done.returncode == 0, done.stdout + done.stderr
+    report = (out / "report.md").read_text()
+    for name in FAST_STEPS:
+        summary = json.loads((out / name / "summary.json").read_text())
+        assert summary["quick"] and summary["seed"] == 0
+        assert f"## {_step(name).script}: `{name}`" in report and "Quick protocol" in report
+    assert [s["name"] for s in json.loads((out / "reproduce.json").read_text())["steps"]] == FAST_STEPS

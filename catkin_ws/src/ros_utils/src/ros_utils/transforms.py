@@ -187,11 +187,16 @@ def to_pose_msg(T):
     return Pose(position=Point(*xyz), orientation=Quaternion(*q))
 
 
+def _from_vector_quaternion_msgs(vector, quaternion, vector_what: str, quaternion_what: str) -> np.ndarray:
+    """4x4 transform of a geometry_msgs Point/Vector3 and Quaternion, each checked (TransformError naming it)."""
+    return make_transform(_vector((vector.x, vector.y, vector.z), 3, vector_what),
+                          quat_xyzw=check_unit_quaternion((quaternion.x, quaternion.y, quaternion.z, quaternion.w),
+                                                          quaternion_what))
+
+
 def from_pose_msg(pose, what: str = "pose") -> np.ndarray:
     """4x4 transform of a geometry_msgs/Pose; raises TransformError on NaN or a non-unit quaternion."""
-    p, o = pose.position, pose.orientation
-    return make_transform(_vector((p.x, p.y, p.z), 3, f"{what}.position"),
-                          quat_xyzw=check_unit_quaternion((o.x, o.y, o.z, o.w), f"{what}.orientation"))
+    return _from_vector_quaternion_msgs(pose.position, pose.orientation, f"{what}.position", f"{what}.orientation")
 
 
 def to_transform_msg(T):
@@ -203,9 +208,8 @@ def to_transform_msg(T):
 
 def from_transform_msg(transform, what: str = "transform") -> np.ndarray:
     """4x4 transform of a geometry_msgs/Transform."""
-    t, r = transform.translation, transform.rotation
-    return make_transform(_vector((t.x, t.y, t.z), 3, f"{what}.translation"),
-                          quat_xyzw=check_unit_quaternion((r.x, r.y, r.z, r.w), f"{what}.rotation"))
+    return _from_vector_quaternion_msgs(transform.translation, transform.rotation, f"{what}.translation",
+                                        f"{what}.rotation")
 
 
 def to_transform_stamped(T, parent_frame: str, child_frame: str, stamp=None):

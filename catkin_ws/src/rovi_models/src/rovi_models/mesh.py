@@ -333,22 +333,32 @@ class Revolved(Solid):
 
 
 # --- mass properties of meshes -----------------------------------------------------------------------------------
+def _simplex_properties(weights: np.ndarray, a: np.ndarray, b: np.ndarray, c: np.ndarray, vertex_count: int,
+                        second_divisor: float) -> MassProperties:
+    """Mass properties of a set of weighted simplices with vertices a, b, c (and the origin for a tetrahedron).
+
+    weights: volume (tetrahedra) or area (triangles) of each simplex; vertex_count: 4 or 3 (the centroid divides
+    the vertex sum by it); second_divisor: 20 or 12, from the simplex's second moment W/d (sum v v^T + s s^T) with
+    s = a + b + c. Returns total weight, centroid and the inertia about the centroid (unit density).
+    """
+    total = weights.sum()
+    s = a + b + c
+    com = (weights[:, None] * s / vertex_count).sum(axis=0) / total
+    second = (np.einsum("i,ij,ik->jk", weights, a, a) + np.einsum("i,ij,ik->jk", weights, b, b)
+              + np.einsum("i,ij,ik->jk", weights, c, c) + np.einsum("i,ij,ik->jk", weights, s, s)) / second_divisor
+    second -= total * np.outer(com, com)
+    return MassProperties(total, com, np.trace(second) * np.eye(3) - second)
+
+
 def solid_mesh_properties(mesh: Mesh) -> MassProperties:
     """Volume, centroid and inertia (unit density) of the solid bounded by a closed, outward-oriented
     triangle mesh (signed tetrahedra from the origin; the divergence theorem)."""
     tri = mesh.vertices[mesh.faces]
     a, b, c = tri[:, 0], tri[:, 1], tri[:, 2]
     volumes = np.einsum("ij,ij->i", a, np.cross(b, c)) / 6.0
-    volume = volumes.sum()
-    if volume <= 0.0:
+    if volumes.sum() <= 0.0:
         raise ValueError("solid_mesh_properties: the mesh is not closed and outward oriented")
-    com = (volumes[:, None] * (a + b + c) / 4.0).sum(axis=0) / volume
-    # Second moment of a tetrahedron (0, a, b, c): V/20 (sum v v^T + s s^T), s = a + b + c.
-    s = a + b + c
-    second = (np.einsum("i,ij,ik->jk", volumes, a, a) + np.einsum("i,ij,ik->jk", volumes, b, b)
-              + np.einsum("i,ij,ik->jk", volumes, c, c) + np.einsum("i,ij,ik->jk", volumes, s, s)) / 20.0
-    second -= volume * np.outer(com, com)
-    return MassProperties(volume, com, np.trace(second) * np.eye(3) - second)
+    return _simplex_properties(volumes, a, b, c, vertex_count=4, second_divisor=20.0)
 
 
 def shell_mesh_properties(mesh: Mesh) -> MassProperties:
@@ -356,14 +366,7 @@ def shell_mesh_properties(mesh: Mesh) -> MassProperties:
     tri = mesh.vertices[mesh.faces]
     a, b, c = tri[:, 0], tri[:, 1], tri[:, 2]
     areas = 0.5 * np.linalg.norm(np.cross(b - a, c - a), axis=1)
-    area = areas.sum()
-    com = (areas[:, None] * (a + b + c) / 3.0).sum(axis=0) / area
-    # Second moment of a triangle: A/12 (sum v v^T + s s^T), s = a + b + c.
-    s = a + b + c
-    second = (np.einsum("i,ij,ik->jk", areas, a, a) + np.einsum("i,ij,ik->jk", areas, b, b)
-              + np.einsum("i,ij,ik->jk", areas, c, c) + np.einsum("i,ij,ik->jk", areas, s, s)) / 12.0
-    second -= area * np.outer(com, com)
-    return MassProperties(area, com, np.trace(second) * np.eye(3) - second)
+    return _simplex_properties(areas, a, b, c, vertex_count=3, second_divisor=12.0)
 
 
 # --- sampling ----------------------------------------------------------------------------------------------------

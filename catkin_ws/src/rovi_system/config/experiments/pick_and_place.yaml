@@ -6,7 +6,7 @@ scenarios:                       # used when no --scenario is given (paths relat
   - scenarios/pick_location_1.yaml
   - scenarios/pick_location_2.yaml
 # --random-poses: x_min, x_max, y_min, y_max of the object origin, uniform with a random yaw. The reachable pick
-# area (python -m rovi_system.experiments.pick_area: the pipeline's grasp selection on a 0.025 m x 0.06 m x 10 deg
+# area (rosrun rovi_system pick_area: the pipeline's grasp selection on a 0.025 m x 0.06 m x 10 deg
 # grid, planning only): every (y, yaw) has a collision-free grasp with a feasible slide-in up to x = 0.525 m; beyond,
 # behind the crate, 3-14 % of the yaws have none (x 0.55-0.70), so x_max is 0.525 (was 0.70).
 random_pick_area_m: [0.10, 0.525, 0.96, 1.14]

@@ -116,8 +116,8 @@ def render_pose_estimation(summary: dict, folder: Path, root: Path) -> List[str]
              "mean time [s] |", "|---|---|---|---|---|---|---|"]
     for e in summary.get("table", []):
         ref = reference.get(e["sigma"], {})
-        lines.append(f"| {e['sigma']:g} | {_num(e.get('binary_pct'), '.1f')} % | {_num(ref.get('binary_pct'), '.1f')} % "
-                     f"| {_num(e.get('found_pct'), '.1f')} % | {_num(e.get('sigma_theta_deg'), '.2f')} | "
+        lines.append(f"| {e['sigma']:g} | {_num(e.get('binary_pct'), '.1f')} % | "
+                     f"{_num(ref.get('binary_pct'), '.1f')} % | {_num(e.get('found_pct'), '.1f')} % | {_num(e.get('sigma_theta_deg'), '.2f')} | "
                      f"{_num(e.get('median_wall_s'), '.3f')} | {_num(ref.get('mean_time_s'), '.3f')} |")
     empty = summary.get("empty_scenes") or {}
     if empty:

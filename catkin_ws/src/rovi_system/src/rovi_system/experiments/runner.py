@@ -5,13 +5,16 @@ keys in order), a trial function (one key -> one or more rows of trials.csv), a 
 by field name -> summary fields) and optional plots. ``main(EXPERIMENT, argv)`` does the rest:
 
 - ``--out DIR`` (required), ``--seed N`` (0), ``--config YAML`` (default: the experiment's), ``--resume``,
-  ``--trial K``, ``--quick``, ``--no-plots``, ``--no-progress``, ``--quiet``, plus the experiment's own flags (``add_arguments``);
+  ``--trial K``, ``--quick``, ``--no-plots``, ``--no-progress``, ``--quiet``, plus the experiment's own flags
+  (``add_arguments``); ``configure`` applies them to the config, which is then validated again;
 - DIR/trials.csv is a ``TrialLog``: each row is appended and fsynced as its trial ends, so a killed run loses
   only the trial in flight, and ``--resume`` skips the trials already recorded. A key is recorded when a row
   matches it on every key field that is also a column (usually just "trial");
 - ``--trial K`` re-runs the keys whose "trial" is K into DIR/trial_K.csv and DIR/summary_trial_K.json (no plots);
-- DIR/summary.json = {experiment, config, seed, software_version, load_average {start, end}, wall_s, argv,
-  **summarize(config, rows, meta), **finish(context, config, rows, DIR)};
+- DIR/summary.json = {experiment, config, seed, software_version, load_average {start, end}, wall_s, argv, quick,
+  **summarize(config, rows, meta), **finish(context, config, rows, DIR)}, NaN written as null; ``meta`` holds
+  experiment, seed, args (the argparse namespace), out_dir, csv, only_trial, quick and trials_this_run;
+- a trial's row values are written with ``str`` (None as ""): format them in the trial if the digits matter;
 - exit code 2 with "<name>: error: ..." on bad input (nothing is started, DIR is not created), 130 on Ctrl-C,
   0 otherwise.
 """

@@ -1,0 +1,168 @@
+"""pick_and_place results: the summary of trials.csv (per location and overall: success with its Wilson 95 %
+interval, xy errors, failures by phase, contacts, wall time, RSS; the original's numbers and the targets beside
+them), the table printed at the end and the report's Fig. 22 plots. Rows are read by field name."""
+from __future__ import annotations
+
+import math
+from pathlib import Path
+from typing import Dict, Optional
+
+import numpy as np
+
+from rovi_system.experiments.runner import number
+from rovi_system.pipeline.phases import PHASES
+from rovi_system.stats import describe, wilson_interval
+
+
+def _group(rows, scenario=None):
+    return [r for r in rows if scenario is None or r["scenario"] == scenario]
+
+
+def summarize_rows(rows) -> dict:
+    n = len(rows)
+    ok = [r for r in rows if r["success"] == "1"]
+    failures: Dict[str, int] = {}
+    reasons: Dict[str, int] = {}
+    for r in rows:
+        if r["success"] != "1":
+            failures[r["failed_phase"] or "unknown"] = failures.get(r["failed_phase"] or "unknown", 0) + 1
+            reason = r.get("failed_reason") or "unknown"        # older trials.csv files have no such column
+            reasons[reason] = reasons.get(reason, 0) + 1
+    low, high = wilson_interval(len(ok), n) if n else (None, None)
+    wall = [number(r, "wall_s") for r in rows]
+    rss = [number(r, "rss_mb") for r in rows]
+    return {
+        "trials": n, "successes": len(ok), "success_rate": len(ok) / n if n else None,
+        "wilson95": [low, high],
+        "xy_error_m_successes": describe(number(r, "xy_error_m") for r in ok),
+        "xy_error_m_measured": describe(number(r, "xy_error_m") for r in rows),
+        "estimate_xy_error_m": describe(number(r, "est_xy_error_m") for r in rows),
+        "estimate_yaw_error_rad": describe(number(r, "est_yaw_error_rad") for r in rows),
+        "tilt_rad_successes": describe(number(r, "tilt_rad") for r in ok),
+        "max_tracking_error_rad": describe(number(r, "max_tracking_error_rad") for r in rows),
+        "failures_by_phase": dict(sorted(failures.items())),
+        "failures_by_reason": dict(sorted(reasons.items())),
+        "robot_obstacle_contacts": int(sum(int(r["contacts"] or 0) for r in rows)),
+        "trials_with_contacts": int(sum(1 for r in rows if int(r["contacts"] or 0) > 0)),
+        "wall_per_trial_s": describe(wall),
+        "sim_per_trial_s": describe(number(r, "sim_s") for r in rows),
+        "phase_wall_s": {p: describe(number(r, f"t_{p}_s") for r in rows) for p in PHASES},
+        "rss_mb": {"first": rss[0] if rss else None, "last": rss[-1] if rss else None,
+                   "max": max(rss) if rss else None,
+                   "growth_after_first_10": ((rss[-1] - rss[min(9, len(rss) - 1)]) / rss[min(9, len(rss) - 1)])
+                   if len(rss) > 10 else None},
+    }
+
+
+def summarize(rows, scenario_names, experiment, random_poses: bool, meta: dict) -> dict:
+    per = {name: summarize_rows(_group(rows, name)) for name in scenario_names}
+    overall = summarize_rows(rows)
+    ref = experiment.reference
+    reference = {}
+    for i, name in enumerate(scenario_names):
+        index = _location_index(name)
+        if index is not None and index < len(ref.success) and not random_poses:
+            reference[name] = {"success": ref.success[index], "trials": ref.trials[index],
+                               "success_rate": ref.success[index] / ref.trials[index],
+                               "wilson95": list(wilson_interval(ref.success[index], ref.trials[index])),
+                               "xy_error_successes_mean_m": ref.xy_error_successes_mean_m[index],
+                               "xy_error_successes_std_m": ref.xy_error_successes_std_m[index]}
+    t = experiment.targets
+    rate_target = t.success_rate_random if random_poses else t.success_rate_per_location
+    checks = {
+        "success_rate": {"target": rate_target, "measured": {n: per[n]["success_rate"] for n in scenario_names},
+                         "met": all(per[n]["success_rate"] is not None and per[n]["success_rate"] >= rate_target
+                                    for n in scenario_names)},
+        "xy_error_mean_m": {"target": t.xy_error_mean_m, "measured": overall["xy_error_m_successes"]["mean"],
+                            "met": overall["xy_error_m_successes"]["mean"] is not None
+                            and overall["xy_error_m_successes"]["mean"] <= t.xy_error_mean_m},
+        "robot_obstacle_contacts": {"target": t.robot_obstacle_contacts,
+                                    "measured": overall["robot_obstacle_contacts"],
+                                    "met": overall["robot_obstacle_contacts"] <= t.robot_obstacle_contacts},
+        "wall_per_trial_s": {"target": t.wall_per_trial_s, "measured_max": overall["wall_per_trial_s"]["max"],
+                             "measured_mean": overall["wall_per_trial_s"]["mean"],
+                             "met": overall["wall_per_trial_s"]["max"] is not None
+                             and overall["wall_per_trial_s"]["max"] <= t.wall_per_trial_s},
+        "rss_growth": {"target": t.rss_growth, "measured": overall["rss_mb"]["growth_after_first_10"],
+                       "met": overall["rss_mb"]["growth_after_first_10"] is None
+                       or overall["rss_mb"]["growth_after_first_10"] <= t.rss_growth},
+    }
+    return dict(meta, per_scenario=per, overall=overall, reference=reference, targets=checks,
+                label="DIAGNOSIS (ground-truth poses, not vision)" if meta.get("diagnosis_only") else "vision")
+
+
+def _location_index(name: str) -> Optional[int]:
+    prefix = "pick_location_"
+    if name.startswith(prefix) and name[len(prefix):].isdigit():
+        return int(name[len(prefix):])
+    return None
+
+
+def write_plots(out: Path, rows, scenario_names, experiment, random_poses: bool) -> None:
+    """fig22_success.png (success per location with Wilson 95 % intervals, beside the original) and
+    fig22_xy_error.png (xy error of every measured trial per location, the 0.05 m threshold marked)."""
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    names = list(scenario_names)
+    x = np.arange(len(names))
+    fig, ax = plt.subplots(figsize=(1.8 + 1.6 * len(names), 4))
+    rates, lows, highs = [], [], []
+    for name in names:
+        group = _group(rows, name)
+        k = sum(r["success"] == "1" for r in group)
+        n = max(len(group), 1)
+        lo, hi = wilson_interval(k, n)
+        rates.append(k / n), lows.append(max(0.0, k / n - lo)), highs.append(max(0.0, hi - k / n))   # rounding
+    ax.bar(x - 0.2, rates, 0.4, yerr=[lows, highs], capsize=4, label="ROVI (this run)", color="tab:blue")
+    ref = experiment.reference
+    ref_rates = [ref.success[i] / ref.trials[i] if (i := _location_index(n)) is not None and i < len(ref.success)
+                 and not random_poses else np.nan for n in names]
+    if not all(np.isnan(ref_rates)):
+        ax.bar(x + 0.2, ref_rates, 0.4, label="original (report §5.2)", color="tab:gray")
+    ax.set_xticks(x, names, rotation=15)
+    ax.set_ylim(0, 1.05), ax.set_ylabel("success rate"), ax.grid(alpha=0.3, axis="y")
+    ax.set_title("pick and place: success (Wilson 95 % intervals)")
+    ax.legend(loc="lower right", fontsize=8)
+    fig.tight_layout()
+    fig.savefig(out / "fig22_success.png", dpi=110)
+    plt.close(fig)
+
+    fig, ax = plt.subplots(figsize=(1.8 + 1.6 * len(names), 4))
+    data = [[1e3 * number(r, "xy_error_m") for r in _group(rows, n) if math.isfinite(number(r, "xy_error_m"))]
+            for n in names]
+    ax.boxplot([d if d else [np.nan] for d in data], positions=x, widths=0.5, showfliers=False)
+    rng = np.random.default_rng(0)
+    for i, (name, d) in enumerate(zip(names, data)):
+        ok = [r["success"] == "1" for r in _group(rows, name) if math.isfinite(number(r, "xy_error_m"))]
+        jitter = rng.uniform(-0.12, 0.12, len(d))
+        ax.scatter(i + jitter, d, s=10, c=["tab:green" if o else "tab:red" for o in ok], zorder=3)
+    ax.axhline(1e3 * 0.05, color="r", ls="--", lw=1, label="success threshold 50 mm")
+    ax.set_yscale("symlog", linthresh=1.0)
+    ax.set_xticks(x, names, rotation=15)
+    ax.set_ylabel("xy error to the place target [mm]"), ax.grid(alpha=0.3, axis="y")
+    ax.set_title("pick and place: final xy error")
+    ax.legend(fontsize=8)
+    fig.tight_layout()
+    fig.savefig(out / "fig22_xy_error.png", dpi=110)
+    plt.close(fig)
+
+
+def format_summary(summary: dict) -> str:
+    """The table printed at the end of a campaign: one line per location and one for all."""
+    lines = ["*** DIAGNOSIS ONLY: ground-truth poses, not vision ***"] if summary.get("diagnosis_only") else []
+    lines.append(f"{'scenario':<22} {'ok/n':>7} {'rate':>6} {'Wilson 95 %':>15} {'xy mean±sd [mm]':>16} "
+                 f"{'median':>7} {'contacts':>8} {'wall mean/max [s]':>18}  failures")
+    for name, s in list(summary["per_scenario"].items()) + [("all", summary["overall"])]:
+        xy = s["xy_error_m_successes"]
+        lo, hi = s["wilson95"]
+        rate = f"{100 * s['success_rate']:.1f}%" if s["success_rate"] is not None else "-"
+        ci = f"[{100 * lo:.1f}, {100 * hi:.1f}]" if lo is not None else "-"
+        xy_text = f"{1e3 * xy['mean']:.2f}±{1e3 * xy['std']:.2f}" if xy["mean"] is not None else "-"
+        med = f"{1e3 * xy['median']:.2f}" if xy["median"] is not None else "-"
+        w = s["wall_per_trial_s"]
+        wall = f"{w['mean']:.2f}/{w['max']:.2f}" if w["mean"] is not None else "-"
+        lines.append(f"{name:<22} {s['successes']:>3}/{s['trials']:<3} {rate:>6} {ci:>15} {xy_text:>16} {med:>7} "
+                     f"{s['robot_obstacle_contacts']:>8} {wall:>18}  {s['failures_by_phase']}")
+    return "\n".join(lines)

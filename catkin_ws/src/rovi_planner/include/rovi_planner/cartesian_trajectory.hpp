@@ -85,6 +85,10 @@ public:
 
 private:
   CartesianTrajectory() = default;
+  // What linear() and rounded() both store: the KDL trajectory (and its duration) and the settings it was built with.
+  void record(std::shared_ptr<const KDL::Trajectory> traj, Interpolation interpolation,
+              const Isometry3dVector& base_T_waypoints, double v_max, double a_max, double corner_radius,
+              double eq_radius);
 
   std::shared_ptr<const KDL::Trajectory> traj_;
   Interpolation interpolation_{Interpolation::Linear};

@@ -54,6 +54,13 @@ py::array_t<double> to_poses(const rovi_planner::RowMatrixX16d& m)
   std::copy(m.data(), m.data() + m.size(), out.mutable_data());
   return out;
 }
+
+// CartesianTrajectory::sample() with the GIL released: a fine grid takes a while and touches no Python object.
+rovi_planner::TrajectorySamples sample_without_gil(const CartesianTrajectory& self, double dt_s)
+{
+  py::gil_scoped_release release;
+  return self.sample(dt_s);
+}
 }  // namespace
 
 PYBIND11_MODULE(_core, m)
@@ -104,11 +111,7 @@ PYBIND11_MODULE(_core, m)
       .def(
           "sample",
           [](const CartesianTrajectory& self, double dt_s) {
-            rovi_planner::TrajectorySamples s;
-            {
-              py::gil_scoped_release release;
-              s = self.sample(dt_s);
-            }
+            const rovi_planner::TrajectorySamples s = sample_without_gil(self, dt_s);
             return py::make_tuple(s.t_s, to_poses(s.base_T));
           },
           py::arg("dt_s"),
@@ -117,11 +120,7 @@ PYBIND11_MODULE(_core, m)
       .def(
           "sample_states",
           [](const CartesianTrajectory& self, double dt_s) {
-            rovi_planner::TrajectorySamples s;
-            {
-              py::gil_scoped_release release;
-              s = self.sample(dt_s);
-            }
+            const rovi_planner::TrajectorySamples s = sample_without_gil(self, dt_s);
             return py::make_tuple(s.t_s, to_poses(s.base_T), s.twist, s.acc);
           },
           py::arg("dt_s"), "(times (M,), poses (M, 4, 4), twists (M, 6), accelerations (M, 6)) on sample()'s grid")

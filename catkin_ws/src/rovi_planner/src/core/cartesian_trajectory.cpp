@@ -140,7 +140,30 @@ Eigen::Isometry3d to_isometry(const KDL::Frame& f)
   return T;
 }
 
+// One trapezoidal velocity profile over the whole of path; the segment owns the path from then on.
+std::unique_ptr<KDL::Trajectory_Segment> trapezoidal_segment(std::unique_ptr<KDL::Path> path, double v_max,
+                                                             double a_max)
+{
+  auto profile = std::make_unique<KDL::VelocityProfile_Trap>(v_max, a_max);
+  profile->SetProfile(0.0, path->PathLength());
+  return std::make_unique<KDL::Trajectory_Segment>(path.release(), profile.release());
+}
+
 }  // namespace
+
+void CartesianTrajectory::record(std::shared_ptr<const KDL::Trajectory> traj, Interpolation interpolation,
+                                 const Isometry3dVector& base_T_waypoints, double v_max, double a_max,
+                                 double corner_radius, double eq_radius)
+{
+  duration_s_ = traj->Duration();
+  traj_ = std::move(traj);
+  interpolation_ = interpolation;
+  waypoints_ = base_T_waypoints;
+  v_max_ = v_max;
+  a_max_ = a_max;
+  corner_radius_ = corner_radius;
+  eq_radius_ = eq_radius;
+}
 
 CartesianTrajectory CartesianTrajectory::linear(const Isometry3dVector& base_T_waypoints, double v_max, double a_max,
                                                 double eq_radius)
@@ -166,9 +189,7 @@ CartesianTrajectory CartesianTrajectory::linear(const Isometry3dVector& base_T_w
       if (length <= 0.0)
         throw std::invalid_argument(cat(fn, ": segment ", i, "->", i + 1,
                                         " has zero length (waypoints ", i, " and ", i + 1, " coincide)"));
-      auto profile = std::make_unique<KDL::VelocityProfile_Trap>(v_max, a_max);
-      profile->SetProfile(0.0, length);
-      auto segment = std::make_unique<KDL::Trajectory_Segment>(path.release(), profile.release());
+      auto segment = trapezoidal_segment(std::move(path), v_max, a_max);
       t_end += segment->Duration();
       out.segment_end_times_s_.push_back(t_end);
       out.path_length_m_ += length;
@@ -179,13 +200,7 @@ CartesianTrajectory CartesianTrajectory::linear(const Isometry3dVector& base_T_w
   {
     throw std::invalid_argument(cat(fn, ": KDL rejected the path: ", e.Description()));
   }
-  out.traj_ = traj;
-  out.interpolation_ = Interpolation::Linear;
-  out.duration_s_ = traj->Duration();
-  out.waypoints_ = base_T_waypoints;
-  out.v_max_ = v_max;
-  out.a_max_ = a_max;
-  out.eq_radius_ = eq_radius;
+  out.record(traj, Interpolation::Linear, base_T_waypoints, v_max, a_max, 0.0, eq_radius);
   out.build_time_s_ = elapsed_s(t0);
   return out;
 }
@@ -212,11 +227,8 @@ CartesianTrajectory CartesianTrajectory::rounded(const Isometry3dVector& base_T_
     for (const KDL::Frame& f : frames)
       path->Add(f);
     path->Finish();
-    const double length = path->PathLength();
-    auto profile = std::make_unique<KDL::VelocityProfile_Trap>(v_max, a_max);
-    profile->SetProfile(0.0, length);
-    auto segment = std::make_unique<KDL::Trajectory_Segment>(path.release(), profile.release());
-    out.path_length_m_ = length;
+    out.path_length_m_ = path->PathLength();
+    auto segment = trapezoidal_segment(std::move(path), v_max, a_max);
     out.segment_end_times_s_.push_back(segment->Duration());
     traj->Add(segment.release());
   }
@@ -224,14 +236,7 @@ CartesianTrajectory CartesianTrajectory::rounded(const Isometry3dVector& base_T_
   {
     throw std::invalid_argument(cat(fn, ": KDL rejected the path: ", e.Description()));
   }
-  out.traj_ = traj;
-  out.interpolation_ = Interpolation::Rounded;
-  out.duration_s_ = traj->Duration();
-  out.waypoints_ = base_T_waypoints;
-  out.v_max_ = v_max;
-  out.a_max_ = a_max;
-  out.corner_radius_ = corner_radius;
-  out.eq_radius_ = eq_radius;
+  out.record(traj, Interpolation::Rounded, base_T_waypoints, v_max, a_max, corner_radius, eq_radius);
   out.build_time_s_ = elapsed_s(t0);
   return out;
 }

@@ -20,6 +20,10 @@
   <exec_depend>ur5_description</exec_depend>
   <exec_depend>ur5_dynamics</exec_depend>
   <exec_depend>ros_utils</exec_depend>
+  <exec_depend>rovi_control</exec_depend>
+  <!-- the controllers config/controllers.yaml loads by default -->
+  <exec_depend>ur5_controllers</exec_depend>
+  <exec_depend>wsg50</exec_depend>
   <exec_depend>robot_state_publisher</exec_depend>
   <exec_depend>python3-numpy</exec_depend>
   <exec_depend>python3-scipy</exec_depend>

@@ -7,6 +7,9 @@
   <maintainer email="rovi@example.com">ROVI developers</maintainer>
   <license>BSD-3-Clause</license>
   <buildtool_depend>catkin</buildtool_depend>
+  <exec_depend>rovi_control</exec_depend>
+  <exec_depend>ros_utils</exec_depend>
+  <exec_depend>python3-numpy</exec_depend>
   <exec_depend>python3-yaml</exec_depend>
   <test_depend>python3-pytest</test_depend>
 </package>

@@ -1,7 +1,7 @@
 # In-loop controllers of the bullet_sim node (~controllers). Each entry is one controller's namespace; `type` picks
 # the class ("<package>/<ClassName>" -> <package>.<class_name>.ClassName). Other keys go to the controller's init.
 ur5_joint_state_controller:
-  type: bullet_sim/JointStateController
+  type: rovi_control/JointStateController
   publish_rate_hz: 100.0                 # /joint_states, in sim time
 ur5_joint_position_controller:
   type: ur5_controllers/JointPositionController

@@ -2,32 +2,20 @@
 import numpy as np
 import pytest
 
-from bullet_sim.controller_interface import CommandBuffer
-from bullet_sim.controller_manager import ControllerManager, controller_class
-from bullet_sim.exceptions import ControllerError
-from bullet_sim.joint_state_controller import JointStateController
-from bullet_sim.hardware import EFFORT_INTERFACE, JointHandle, JointLimits
+from rovi_control import (CommandBuffer, ControllerError, ControllerManager, HardwareInterface, JointLimits,
+                          JointStateController, controller_class)
 
 
-class FakeHardware:
-    interfaces = (EFFORT_INTERFACE,)
+class FakeHardware(HardwareInterface):
+    """Three joints whose state the test sets; nothing to read or write."""
 
     def __init__(self, n=3):
-        self.joint_names = [f"j{i}" for i in range(n)]
-        self.position, self.velocity = np.arange(n, dtype=float), np.zeros(n)
-        self.effort, self.command = np.zeros(n), np.zeros(n)
-        self._h = {nm: JointHandle(self, nm, i, JointLimits(-1, 1, 1, 1), 0.0) for i, nm in enumerate(self.joint_names)}
-
-    def handle(self, name, interface=EFFORT_INTERFACE):
-        if interface not in self.interfaces:
-            raise ControllerError(f"no interface {interface}")
-        if name not in self._h:
-            raise ControllerError(f"unknown joint {name}")
-        return self._h[name]
+        super().__init__([f"j{i}" for i in range(n)], [JointLimits(-1, 1, 1, 1)] * n, [0.0] * n)
+        self.position[:] = np.arange(n, dtype=float)
 
 
 def test_type_keys_resolve_by_convention():
-    assert controller_class("bullet_sim/JointStateController") is JointStateController
+    assert controller_class("rovi_control/JointStateController") is JointStateController
     for bad in ("JointStateController", "bullet_sim/jointStateController", "no_pkg/Foo", "bullet_sim/NoSuchController"):
         with pytest.raises(ControllerError):
             controller_class(bad)
@@ -37,16 +25,16 @@ def test_load_needs_a_type_and_a_unique_name():
     cm = ControllerManager(FakeHardware())
     with pytest.raises(ControllerError, match="no 'type'"):
         cm.load("js", {"publish_rate_hz": 10.0})
-    cm.load("js", {"type": "bullet_sim/JointStateController"})
+    cm.load("js", {"type": "rovi_control/JointStateController"})
     with pytest.raises(ControllerError, match="already loaded"):
-        cm.load("js", {"type": "bullet_sim/JointStateController"})
+        cm.load("js", {"type": "rovi_control/JointStateController"})
     with pytest.raises(ControllerError, match="failed to initialise"):
-        cm.load("js2", {"type": "bullet_sim/JointStateController", "publish_rate_hz": 0.0})
+        cm.load("js2", {"type": "rovi_control/JointStateController", "publish_rate_hz": 0.0})
 
 
 def test_joint_state_controller_samples_at_its_rate_in_sim_time():
     cm = ControllerManager(FakeHardware())
-    c = cm.load("js", {"type": "bullet_sim/JointStateController", "publish_rate_hz": 100.0})
+    c = cm.load("js", {"type": "rovi_control/JointStateController", "publish_rate_hz": 100.0})
     stamps = []
     c.set_sink(lambda t, names, q, qd, tau: stamps.append((t, list(names), q.copy())))
     cm.start(["js"], 0.0)
@@ -67,3 +55,17 @@ def test_command_buffer_hands_over_the_latest_value_once():
     buf.write(2)
     assert buf.read() == (2, True)
     assert buf.read() == (2, False)
+
+
+def test_hardware_interface_checks_its_joints():
+    hw = FakeHardware()
+    assert hw.handle("j1").position == 1.0
+    hw.handle("j2").set_command(0.5)
+    assert hw.command.tolist() == [0.0, 0.0, 0.5]
+    for bad in (lambda: hw.handle("nope"), lambda: hw.handle("j0", "velocity"),
+                lambda: HardwareInterface(["a", "a"], [JointLimits(-1, 1, 1, 1)] * 2, [0.0] * 2),
+                lambda: HardwareInterface(["a"], [], [0.0])):
+        with pytest.raises(ControllerError):
+            bad()
+    with pytest.raises(NotImplementedError):
+        hw.read()

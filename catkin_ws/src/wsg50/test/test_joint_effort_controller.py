@@ -2,27 +2,14 @@
 import numpy as np
 import pytest
 
-from bullet_sim.controller_interface import ControllerState
-from bullet_sim.controller_manager import ControllerManager
-from bullet_sim.exceptions import ControllerError
-from bullet_sim.hardware import EFFORT_INTERFACE, JointHandle, JointLimits
+from rovi_control import ControllerError, ControllerManager, ControllerState, HardwareInterface, JointLimits
 
 
-class FakeHardware:
-    interfaces = (EFFORT_INTERFACE,)
+class FakeHardware(HardwareInterface):
+    """The two jaw joints, whose state the test sets."""
 
     def __init__(self, names=("joint_r", "joint_l"), effort_limit=150.0):
-        self.joint_names = list(names)
-        n = len(names)
-        self.position, self.velocity = np.zeros(n), np.zeros(n)
-        self.effort, self.command = np.zeros(n), np.zeros(n)
-        self._h = {nm: JointHandle(self, nm, i, JointLimits(0.0, 0.05, 3.14, effort_limit), 0.4)
-                   for i, nm in enumerate(names)}
-
-    def handle(self, name, interface=EFFORT_INTERFACE):
-        if name not in self._h:
-            raise ControllerError(f"unknown joint {name}")
-        return self._h[name]
+        super().__init__(list(names), [JointLimits(0.0, 0.05, 3.14, effort_limit)] * len(names), [0.4] * len(names))
 
 
 def make(config=None, hw=None):

@@ -4,8 +4,8 @@
   only door to physics for other packages: contacts / closest points / AABBs (``queries``), friction-anchor
   switching and state snapshots (``state``).
 - :class:`TrajectoryRunner` (``bullet_sim.trajectory_runner``): executes and measures a joint trajectory.
-- ``bullet_sim.hardware``: joint handles and the effort interface seen by controllers.
-- ``bullet_sim.controller_interface`` / ``bullet_sim.controller_manager``: the ros_control-style controller lifecycle.
+- ``bullet_sim.pybullet_hardware``: the robot's joints as a rovi_control hardware interface (effort control); the
+  controller base class, handles and manager are rovi_control's (the layer below the simulator and the controllers).
 - ``bullet_sim.sensors``: simulated cameras, Kinect, stereo pair and projector.
 
 Library modules never import rospy; the node ``scripts/bullet_sim_node`` and ``bullet_sim.ros_bridge`` do the ROS side.

@@ -1,4 +1,5 @@
-"""Exceptions raised by the bullet_sim library."""
+"""Exceptions raised by the bullet_sim library (ControllerError is rovi_control's, re-exported)."""
+from rovi_control.exceptions import ControllerError  # noqa: F401 (re-exported: the simulator raises it too)
 
 
 class BulletSimError(Exception):
@@ -7,7 +8,3 @@ class BulletSimError(Exception):
 
 class ModelError(BulletSimError, ValueError):
     """A model name is unknown, already taken, or may not be changed (e.g. the robot)."""
-
-
-class ControllerError(BulletSimError):
-    """A controller could not be loaded, initialised, started or commanded."""

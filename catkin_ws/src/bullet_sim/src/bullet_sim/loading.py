@@ -12,7 +12,7 @@ import pybullet
 from ros_utils import transforms as tf
 
 from .exceptions import BulletSimError, ModelError
-from .hardware import RobotHardware
+from .pybullet_hardware import RobotHardware
 from .urdf_merge import carriers_of, merge_fixed_links
 
 _NAME_RE = re.compile(r"^[A-Za-z_][A-Za-z0-9_\-]*$")

@@ -9,7 +9,7 @@ from dataclasses import dataclass
 import numpy as np
 import pybullet
 
-from .exceptions import BulletSimError, ModelError
+from .exceptions import BulletSimError, ControllerError, ModelError
 
 
 @dataclass(frozen=True, eq=False)
@@ -87,5 +87,5 @@ class Queries:
             raise BulletSimError("set_joint_positions: the simulator has no robot")
         try:
             self.hardware.reset(positions_rad)
-        except (TypeError, ValueError) as e:
+        except (ControllerError, TypeError, ValueError) as e:
             raise ModelError(f"set_joint_positions: {e}") from e

@@ -371,7 +371,7 @@ def attach_controllers(sim, loop):
     from ur5_controllers.joint_position_controller import JointPositionController
     from wsg50.joint_effort_controller import JointEffortController
 
-    from .joint_state_controller import JointStateController
+    from rovi_control.joint_state_controller import JointStateController
     adapters = []
     for name in sim.controller_manager.names:
         c = sim.controller(name)

@@ -13,7 +13,7 @@ from ros_utils import transforms as tf
 from ros_utils.params import load_config
 
 from .config import SimConfig
-from .controller_manager import ControllerManager
+from rovi_control.controller_manager import ControllerManager
 from .exceptions import BulletSimError, ModelError
 from .loading import ModelLoading, fixed_frames, resolve_package_uris  # noqa: F401 (re-exported)
 from .queries import Queries

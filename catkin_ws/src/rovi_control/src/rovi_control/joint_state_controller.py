@@ -6,7 +6,7 @@ from .hardware import JointGroup
 
 
 class JointStateController(Controller):
-    """Type ``bullet_sim/JointStateController``.
+    """Type ``rovi_control/JointStateController``.
 
     Parameters: ``publish_rate_hz`` (default 100), ``joint_names`` (default: every joint of the hardware).
     Each sample is ``(t_s, names, position, velocity, effort)``; the arrays are copies owned by the sink. The ROS

@@ -15,8 +15,8 @@ from dataclasses import dataclass, field
 import numpy as np
 from ros_utils.params import load_config
 
-from bullet_sim.controller_interface import CommandBuffer, Controller
-from bullet_sim.hardware import JointGroup
+from rovi_control.controller_interface import CommandBuffer, Controller
+from rovi_control.hardware import JointGroup
 
 
 @dataclass

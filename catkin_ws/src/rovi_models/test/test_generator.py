@@ -26,6 +26,12 @@ def test_generator_is_deterministic_and_matches_the_committed_models(tmp_path):
     assert not different, f"regenerate with `rosrun rovi_models generate_models`: {different}"
 
 
+def test_the_generator_builds_exactly_the_listed_models():
+    from rovi_models.object_models import OBJECT_BUILDERS
+    from rovi_models.sensor_models import SENSOR_SPECS
+    assert tuple(OBJECT_BUILDERS) + tuple(SENSOR_SPECS) == rovi_models.MODEL_NAMES == generate.ALL_MODELS
+
+
 def test_models_folder_is_small():
     total = sum(p.stat().st_size for p in rovi_models.default_models_dir().rglob("*") if p.is_file())
     assert total < 4e6

@@ -20,12 +20,11 @@ from pathlib import Path
 from typing import Dict, Optional, Sequence
 
 from .object_models import OBJECT_BUILDERS, write_object_model
+from .paths import MODEL_NAMES as ALL_MODELS
+from .paths import OBJECT_MODEL_NAMES as OBJECT_MODELS
+from .paths import SENSOR_MODEL_NAMES as SENSOR_MODELS
 from .sensor_models import write_sensor_model
 from .world_sdf import world_sdf
-
-OBJECT_MODELS = ("table", "milk", "bottle", "mug", "coffecan", "crate")
-SENSOR_MODELS = ("camera", "kinect", "stereo_camera", "projector")
-ALL_MODELS = OBJECT_MODELS + SENSOR_MODELS
 
 
 def generate(out_dir, names: Optional[Sequence[str]] = None, world: bool = True) -> Dict[str, Dict]:

@@ -7,7 +7,9 @@ import rostest
 import tf2_ros
 from sensor_msgs.msg import JointState
 
-HOME_Q = [1.57, -1.57, 1.57, 1.57, 1.57, 0.0]
+import ur5_description
+import wsg50
+
 HOME_TCP_WORLD = (0.2909, 0.8482, 1.0211)  # workcell-spec 1.3
 
 
@@ -17,15 +19,16 @@ class DescriptionTf(unittest.TestCase):
         publisher = rospy.Publisher("joint_states", JointState, queue_size=1)
         buffer = tf2_ros.Buffer()
         tf2_ros.TransformListener(buffer)
-        state = JointState(name=[f"joint{k}" for k in range(1, 7)] + ["joint_r", "joint_l"],
-                           position=HOME_Q + [0.025, 0.025])
+        half_open_m = [0.5 * wsg50.STROKE_M] * len(wsg50.FINGER_JOINT_NAMES)
+        state = JointState(name=list(ur5_description.ARM_JOINT_NAMES + wsg50.FINGER_JOINT_NAMES),
+                           position=list(ur5_description.HOME_Q_RAD) + half_open_m)
         deadline = rospy.Time.now() + rospy.Duration(30.0)
         transform = None
         while not rospy.is_shutdown() and rospy.Time.now() < deadline:
             state.header.stamp = rospy.Time.now()
             publisher.publish(state)
             try:
-                transform = buffer.lookup_transform("world", "tcp", rospy.Time(0), rospy.Duration(0.1))
+                transform = buffer.lookup_transform("world", ur5_description.TCP_LINK, rospy.Time(0), rospy.Duration(0.1))
                 break
             except (tf2_ros.LookupException, tf2_ros.ExtrapolationException, tf2_ros.ConnectivityException):
                 continue

@@ -15,6 +15,8 @@ GRAVITY in the base frame):
   computed_torque(q, qd, q_d, qd_d, qdd_d, kp, kd, damping, tau_max, tau_out) -> clamped joint count, the
   computed-torque law written into tau_out (the simulator controller's hot path);
   mass_coriolis_gravity(q, qd) -> (M, C, g) in one pass; batch forms mass_batch, gravity_batch, jacobian_batch.
+Constants, each from the robot's metadata: JOINT_NAMES and HOME_Q from ur5_description (config/robot.yaml), Q_MIN,
+Q_MAX (rad), QD_MAX (rad/s) and TAU_MAX (N m) from its URDF (ur5_description.joint_limits), EE_T_TCP from wsg50.
 Bad input (wrong length, NaN, a non-rigid transform) raises ValueError saying what is wrong.
 For another URDF, payload or gravity build your own ``Dynamics(urdf_xml, payload_joint_positions, gravity)``.
 """

@@ -8,6 +8,7 @@
   <buildtool_depend>catkin</buildtool_depend>
   <exec_depend>ros_utils</exec_depend>
   <exec_depend>python3-numpy</exec_depend>
+  <!-- ros_interface.py (loaded only by a ROS node) -->
   <exec_depend>rospy</exec_depend>
   <exec_depend>sensor_msgs</exec_depend>
   <test_depend>python3-pytest</test_depend>

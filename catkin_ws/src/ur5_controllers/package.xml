@@ -10,5 +10,10 @@
   <exec_depend>ros_utils</exec_depend>
   <exec_depend>ur5_dynamics</exec_depend>
   <exec_depend>python3-numpy</exec_depend>
+  <!-- ros_interface.py (loaded only by a ROS node) -->
+  <exec_depend>rospy</exec_depend>
+  <exec_depend>actionlib</exec_depend>
+  <exec_depend>trajectory_msgs</exec_depend>
+  <exec_depend>rovi_msgs</exec_depend>
   <test_depend>python3-pytest</test_depend>
 </package>

@@ -13,6 +13,8 @@ from sensor_msgs.msg import JointState
 from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint
 
 import rovi_msgs.srv as rs
+import ur5_description
+import wsg50
 from ros_utils import transforms as tf
 from ros_utils.sim_client import Sim, SimClientError, Ur5, Wsg50
 
@@ -20,7 +22,7 @@ TOPICS = ["/clock", "/joint_states", "/bullet_sim/model_states", "/tf_static", "
           "/ur5_joint_position_controller/state", "/ur5_joint_position_controller/follow_joint_trajectory/status",
           "/camera/image_raw", "/camera/camera_info", "/kinect/color/image_raw", "/kinect/depth/image_raw",
           "/kinect/depth/points", "/stereo/left/image_raw", "/stereo/right/camera_info"]
-HOME = [1.57, -1.57, 1.57, 1.57, 1.57, 0.0]
+HOME = list(ur5_description.HOME_Q_RAD)
 
 
 class CheckWorkcell(unittest.TestCase):
@@ -83,8 +85,9 @@ class CheckWorkcell(unittest.TestCase):
         self.assertNotIn("milk2", self.sim.model_names())
 
     def test_arm_trajectory_action_and_gripper(self):
-        ur5, wsg = Ur5(), Wsg50()
-        traj = JointTrajectory(joint_names=[f"joint{i}" for i in range(1, 7)])
+        ur5 = Ur5(ur5_description.ARM_JOINT_NAMES)
+        wsg = Wsg50(wsg50.FINGER_JOINT_NAMES, wsg50.jaw_gap_m)
+        traj = JointTrajectory(joint_names=list(ur5_description.ARM_JOINT_NAMES))
         q1 = list(np.add(HOME, [0.1, -0.1, 0.1, 0.0, 0.0, 0.2]))
         traj.points = [JointTrajectoryPoint(positions=q1, velocities=[0.0] * 6, time_from_start=rospy.Duration(1.0))]
         self.assertEqual(ur5.command_traj(traj).error_code, 0)

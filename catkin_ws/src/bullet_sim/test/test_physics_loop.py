@@ -56,3 +56,17 @@ def test_requests_run_in_the_physics_thread_and_errors_come_back(running_loop):
     assert loop.call(threading.get_ident) == loop.thread_id != threading.get_ident()
     with pytest.raises(ZeroDivisionError):
         loop.call(lambda: 1 / 0)
+
+
+def test_every_standard_controller_declares_a_ros_interface():
+    """ros_bridge attaches what each controller declares (no list of controller types in the simulator)."""
+    from rovi_control import ros_interface_factory
+    from bullet_sim import load_workcell
+    sim = load_workcell(world=False)
+    try:
+        factories = {name: ros_interface_factory(sim.controller(name)) for name in sim.controller_manager.names}
+    finally:
+        sim.close()
+    assert factories and all(callable(f) for f in factories.values())
+    assert {f.__module__ for f in factories.values()} == {"rovi_control.ros_interface", "ur5_controllers.ros_interface",
+                                                           "wsg50.ros_interface"}

@@ -69,3 +69,22 @@ def test_hardware_interface_checks_its_joints():
             bad()
     with pytest.raises(NotImplementedError):
         hw.read()
+
+
+def test_each_controller_names_its_ros_interface_lazily():
+    from rovi_control import ros_interface_factory
+
+    class Plain(JointStateController):
+        ros_interface = None
+
+    class Broken(JointStateController):
+        ros_interface = "no_such_module_xyz:Adapter"
+
+    class Malformed(JointStateController):
+        ros_interface = "just_a_module"
+
+    assert JointStateController.ros_interface == "rovi_control.ros_interface:JointStatePublisher"
+    assert ros_interface_factory(Plain("p")) is None
+    for bad in (Broken("b"), Malformed("m")):
+        with pytest.raises(ControllerError, match="ros_interface"):
+            ros_interface_factory(bad)

@@ -13,12 +13,13 @@ A backend (bullet_sim, a fake in tests) implements the hardware; controllers (ur
 Controller. No rospy here: each controller names its ROS adapter (``Controller.ros_interface``), and the one for the
 joint state controller lives in ``rovi_control.ros_interface``, imported only by a ROS node.
 """
-from .controller_interface import CommandBuffer, Controller, ControllerState, pop_known
+from .controller_interface import (CommandBuffer, Controller, ControllerContext, ControllerState, pop_known,
+                                   ros_interface_factory)
 from .controller_manager import ControllerManager, controller_class
 from .exceptions import ControllerError
 from .hardware import EFFORT_INTERFACE, HardwareInterface, JointGroup, JointHandle, JointLimits
 from .joint_state_controller import JointStateController
 
-__all__ = ["CommandBuffer", "Controller", "ControllerState", "pop_known", "ControllerManager", "controller_class",
-           "ControllerError", "EFFORT_INTERFACE", "HardwareInterface", "JointGroup", "JointHandle", "JointLimits",
-           "JointStateController"]
+__all__ = ["CommandBuffer", "Controller", "ControllerContext", "ControllerState", "pop_known", "ros_interface_factory",
+           "ControllerManager", "controller_class", "ControllerError", "EFFORT_INTERFACE", "HardwareInterface",
+           "JointGroup", "JointHandle", "JointLimits", "JointStateController"]

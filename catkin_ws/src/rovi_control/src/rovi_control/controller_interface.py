@@ -5,9 +5,16 @@ The public ``init/starting/update/stopping`` methods keep the state machine: a c
 cannot start, and ``update`` does nothing unless the controller is running.
 
 Commands from other threads go through a :class:`CommandBuffer` that ``update`` reads once per cycle.
+
+Each controller declares its own ROS interface in ``ros_interface`` ("<module>:<factory>", imported only when a
+ROS node asks for it with :func:`ros_interface_factory`), so a simulator or driver attaches interfaces without
+knowing the controller types.
 """
 import enum
+import importlib
 import threading
+from dataclasses import dataclass
+from typing import Callable
 
 from .exceptions import ControllerError
 from .hardware import EFFORT_INTERFACE
@@ -59,6 +66,8 @@ class Controller:
     ``_init`` returns ``(ok, message)``; every method but ``_init`` runs in the physics thread.
     """
     interface = EFFORT_INTERFACE
+    # "<module>:<factory>" of this controller's ROS adapter: factory(controller, ControllerContext); None: none
+    ros_interface = None
 
     def __init__(self, name):
         self.name = name
@@ -113,6 +122,29 @@ class Controller:
 
     def _stopping(self, t_s):
         pass
+
+
+@dataclass(frozen=True)
+class ControllerContext:
+    """What a controller's ROS interface may use of the loop that runs the controller."""
+    now_s: Callable[[], float]          # the controllers' clock (sim time) [s]
+
+
+def ros_interface_factory(controller):
+    """The factory named by ``controller.ros_interface`` (imported now), or None if the controller declares none."""
+    spec = getattr(type(controller), "ros_interface", None)
+    if not spec:
+        return None
+    module_name, sep, attr = str(spec).partition(":")
+    if not sep or not module_name or not attr:
+        raise ControllerError(f"{type(controller).__name__}.ros_interface must be '<module>:<factory>', got {spec!r}")
+    try:
+        factory = getattr(importlib.import_module(module_name), attr)
+    except (ImportError, AttributeError) as e:
+        raise ControllerError(f"{type(controller).__name__}.ros_interface {spec!r}: {e}") from e
+    if not callable(factory):
+        raise ControllerError(f"{type(controller).__name__}.ros_interface {spec!r} is not callable")
+    return factory
 
 
 def pop_known(config, defaults, where):

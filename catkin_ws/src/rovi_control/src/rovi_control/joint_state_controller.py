@@ -13,6 +13,7 @@ class JointStateController(Controller):
     node sets the sink with :meth:`set_sink` (it publishes /joint_states); without a sink the latest sample is kept
     in :attr:`latest`.
     """
+    ros_interface = "rovi_control.ros_interface:JointStatePublisher"
 
     def _init(self, hardware, config):
         cfg = pop_known(config, {"publish_rate_hz": 100.0, "joint_names": None}, self.name)

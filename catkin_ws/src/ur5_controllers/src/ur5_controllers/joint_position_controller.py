@@ -104,6 +104,7 @@ class ControllerStateSample:
 
 class JointPositionController(Controller):
     """Type ``ur5_controllers/JointPositionController`` (effort interface)."""
+    ros_interface = "ur5_controllers.ros_interface:TrajectoryControllerRos"
 
     def _init(self, hardware, config):
         cfg = load_config(JointPositionControllerConfig, config, self.name)

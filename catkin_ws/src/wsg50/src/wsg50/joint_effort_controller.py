@@ -41,6 +41,7 @@ class JointEffortControllerConfig:
 
 class JointEffortController(Controller):
     """Type ``wsg50/JointEffortController`` (effort interface)."""
+    ros_interface = "wsg50.ros_interface:EffortControllerRos"
 
     def _init(self, hardware, config):
         cfg = load_config(JointEffortControllerConfig, config, self.name)

@@ -7,6 +7,8 @@ from __future__ import annotations
 
 import math
 
+import ur5_description
+
 # --- §1.2 table ------------------------------------------------------------------------------------------------------
 # Model frame: centred in xy, z = 0 lies 0.10 below the main top, so the spec's spawn pose
 # (0.40, 0.60, 0.64) puts the feet on the ground and the top at world z 0.740.
@@ -111,7 +113,9 @@ PROJECTOR = dict(
     pattern_px=512, dot_px=2, dot_density=0.12, pattern_rgb=(255, 0, 0),
 )
 
-ROBOT = dict(name="ur5", xyz=(0.40, 0.55, 0.74), rpy=(0.0, 0.0, 0.0), description="ur5_description")
+# the robot's base pose in world is the description's default (ur5_description: the one source of it)
+ROBOT = dict(name="ur5", xyz=ur5_description.DEFAULT_BASE_XYZ, rpy=(0.0, 0.0, ur5_description.DEFAULT_BASE_YAW),
+             description="ur5_description")
 
 WORLD = dict(
     name="workcell", gravity=(0.0, 0.0, -9.80665), time_step=0.001, real_time_factor=1.0,

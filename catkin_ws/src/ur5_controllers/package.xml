@@ -8,6 +8,7 @@
   <buildtool_depend>catkin</buildtool_depend>
   <exec_depend>rovi_control</exec_depend>
   <exec_depend>ros_utils</exec_depend>
+  <exec_depend>ur5_description</exec_depend>
   <exec_depend>ur5_dynamics</exec_depend>
   <exec_depend>python3-numpy</exec_depend>
   <!-- ros_interface.py (loaded only by a ROS node) -->

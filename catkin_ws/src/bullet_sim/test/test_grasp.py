@@ -5,10 +5,10 @@ import pybullet
 import pytest
 
 import ur5_dynamics
-from bullet_sim import load_workcell
+from bullet_sim import ARM_CONTROLLER, GRIPPER_CONTROLLER, load_workcell
 from ros_utils import transforms as tf
 
-ARM, GRIPPER = "ur5_joint_position_controller", "wsg50_joint_effort_controller"
+ARM, GRIPPER = ARM_CONTROLLER, GRIPPER_CONTROLLER
 DT_S = 0.01                                        # trajectory sample spacing
 WORLD_R_TCP = np.diag([-1.0, 1.0, -1.0])           # approach (tcp y) along world +y, jaws along world x
 

@@ -3,7 +3,7 @@ snapshots): what other packages use instead of pybullet."""
 import numpy as np
 import pytest
 
-from bullet_sim import BulletSimError, ContactPoint, ModelError, load_workcell
+from bullet_sim import ARM_CONTROLLER, BulletSimError, ContactPoint, ModelError, load_workcell
 from ros_utils import transforms as tf
 
 HOME = np.array([1.57, -1.57, 1.57, 1.57, 1.57, 0.0])
@@ -97,7 +97,7 @@ def test_save_and_restore_return_the_exact_state():
     try:
         names = sim.model_names()
         sim.set_model_state("milk", tf.make_transform((0.3, 1.05, 0.9)))    # falling
-        sim.controller("ur5_joint_position_controller").command_setpoint(HOME + 0.2)
+        sim.controller(ARM_CONTROLLER).command_setpoint(HOME + 0.2)
         sim.step(100)
         saved = _states(sim, names)
         state = sim.save_state()

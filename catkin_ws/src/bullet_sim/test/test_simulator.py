@@ -3,11 +3,11 @@ model services. Each runs a few seconds of sim time as fast as possible."""
 import numpy as np
 import pytest
 
-from bullet_sim import ModelError, load_workcell
+from bullet_sim import ARM_CONTROLLER, GRIPPER_CONTROLLER, ModelError, load_workcell
 from ros_utils import transforms as tf
 
 HOME = np.array([1.57, -1.57, 1.57, 1.57, 1.57, 0.0])
-ARM = "ur5_joint_position_controller"
+ARM = ARM_CONTROLLER
 KP, KD = 800.0, 200.0
 
 
@@ -128,7 +128,7 @@ def joint_run(seed, steps=800):
         arm = sim.controller(ARM)
         t, Q, V = five_second_trajectory(HOME)
         arm.command_trajectory(arm.make_goal(arm.validate_trajectory(arm.joint_names, t, Q, V)))
-        sim.controller("wsg50_joint_effort_controller").grasp()
+        sim.controller(GRIPPER_CONTROLLER).grasp()
         out = np.empty((steps, len(sim.hardware.position)))
         for k in range(steps):
             sim.step()
@@ -197,3 +197,12 @@ def test_reset_world_restores_models_and_the_robot():
         assert np.max(np.abs(arm_q(sim) - HOME)) <= 1e-3    # the controller restarted at the home pose
     finally:
         sim.close()
+
+
+def test_controller_names_are_those_of_controllers_yaml():
+    import yaml
+    from bullet_sim import config_dir
+    from bullet_sim.config import GRIPPER_OPEN_Q, HOME_Q
+    names = yaml.safe_load((config_dir() / "controllers.yaml").read_text())
+    assert {ARM_CONTROLLER, GRIPPER_CONTROLLER} <= set(names)
+    assert list(HOME_Q.values()) == HOME.tolist() and set(GRIPPER_OPEN_Q.values()) == {0.05}

@@ -4,7 +4,7 @@ import pybullet
 import pytest
 
 import ur5_description
-from bullet_sim import load_workcell
+from bullet_sim import ARM_CONTROLLER, load_workcell
 from bullet_sim.urdf_merge import combine_inertials
 
 
@@ -38,7 +38,7 @@ def test_merged_robot_has_the_same_dynamics(sims):
 
 def test_merged_frames_follow_the_arm(sims):
     for s in sims:
-        s.controller("ur5_joint_position_controller").command_setpoint([1.2, -1.3, 1.1, 0.4, 1.0, 0.5])
+        s.controller(ARM_CONTROLLER).command_setpoint([1.2, -1.3, 1.1, 0.4, 1.0, 0.5])
         s.step(1500)
     merged, plain = sims
     for link in ("link0", "ee", "tcp", "wsg50_base", "wsg50_finger_l", "wsg50_tip_r"):

@@ -3,13 +3,16 @@ import math
 from dataclasses import dataclass, field
 from typing import Optional
 
+import ur5_description
+import wsg50
 from ros_utils.params import load_config
 
 # The names of the standard controllers (the keys of config/controllers.yaml): the one place that names them.
 ARM_CONTROLLER = "ur5_joint_position_controller"
 GRIPPER_CONTROLLER = "wsg50_joint_effort_controller"
-HOME_Q = {"joint1": 1.57, "joint2": -1.57, "joint3": 1.57, "joint4": 1.57, "joint5": 1.57, "joint6": 0.0}
-GRIPPER_OPEN_Q = {"joint_r": 0.05, "joint_l": 0.05}
+# The robot's initial joints: the arm at home (ur5_description's robot.yaml), the jaws fully open (wsg50's stroke).
+HOME_Q = dict(zip(ur5_description.ARM_JOINT_NAMES, ur5_description.HOME_Q_RAD))
+GRIPPER_OPEN_Q = {name: wsg50.STROKE_M for name in wsg50.FINGER_JOINT_NAMES}
 
 _PYBULLET_NAMES = {"lateral_friction": "lateralFriction", "spinning_friction": "spinningFriction",
                    "rolling_friction": "rollingFriction", "contact_stiffness": "contactStiffness",

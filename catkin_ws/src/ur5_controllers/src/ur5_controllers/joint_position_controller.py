@@ -17,6 +17,7 @@ import operator
 from dataclasses import dataclass, field
 
 import numpy as np
+import ur5_description
 from ros_utils.params import load_config
 
 from rovi_control.controller_interface import CommandBuffer, Controller
@@ -56,7 +57,7 @@ class _SamplesAhead:
         return self._past_end[i]
 
 
-UR5_JOINTS = ["joint1", "joint2", "joint3", "joint4", "joint5", "joint6"]
+UR5_JOINTS = list(ur5_description.ARM_JOINT_NAMES)
 
 
 @dataclass

@@ -18,10 +18,12 @@ from ros_utils.params import load_config
 from rovi_control.controller_interface import CommandBuffer, Controller
 from rovi_control.hardware import JointGroup
 
+from . import FINGER_JOINT_NAMES
+
 
 @dataclass
 class JointEffortControllerConfig:
-    joint_names: list = field(default_factory=lambda: ["joint_r", "joint_l"])
+    joint_names: list = field(default_factory=lambda: list(FINGER_JOINT_NAMES))
     grasp_effort_n: float = -10.0
     release_effort_n: float = 10.0
     effort_rate_max_n_per_s: float = 50.0

@@ -1,6 +1,5 @@
 """planning_sampling / planning_interpolation: sim execution of trajectories (tracking, efforts, contacts) and a
-tiny seeded planning_sampling run whose trajectories meet the limits and run without obstacle contact."""
-import dataclasses
+quick seeded planning_sampling run whose trajectories meet the limits and run without obstacle contact."""
 import json
 
 import numpy as np
@@ -50,9 +49,12 @@ def test_the_object_stays_where_it_was_moved(executor):
     executor.move_object(make_transform((0.40, 1.05, 0.75)))
 
 
-def test_tiny_planning_sampling_run(tmp_path):
-    config = dataclasses.replace(ps.load_config(), iterations=1, planners=["RRTConnect"], execute_per_case=1)
-    summary = ps.run(config, tmp_path, seed=0, with_plots=False)
+def test_quick_planning_sampling_run(tmp_path):
+    """--quick: RRTConnect, one query per location, each executed at both acceleration limits."""
+    out = tmp_path / "run"
+    code = ps.main(["--out", str(out), "--quick", "--no-plots", "--quiet"])
+    assert code == 0
+    summary = json.loads((out / "summary.json").read_text())
     check = summary["targets"]["RRTConnect"]
     assert check["success_100_percent"] and check["limits_respected"] and check["trajectories_collision_free"]
     assert check["executed"] == 6 and check["executed_obstacle_contacts"] == 0
@@ -61,6 +63,12 @@ def test_tiny_planning_sampling_run(tmp_path):
     for i in range(2):
         assert stats[f"duration_s_a{i}"]["min"] >= stats[f"lower_bound_s_a{i}"]["min"] - 1e-9
         assert stats[f"execution_a{i}"]["controller_succeeded"] == 3
-    rows = ps.read_trials(tmp_path / "trials.csv")
+    rows = ps.read_trials(out / "trials.csv")
     assert len(rows) == 3 and all(r["executed_a1"] for r in rows)
-    json.loads((tmp_path / "summary.json").read_text())
+    assert summary["experiment"] == "planning_sampling" and summary["seed"] == 0
+    # --summarize-only recomputes the summary from the rows without planning again
+    (out / "summary.json").unlink()
+    assert ps.main(["--out", str(out), "--quick", "--summarize-only", "--no-plots", "--quiet"]) == 0
+    again = json.loads((out / "summary.json").read_text())
+    assert again["groups"] == summary["groups"] and "note_partial" in again
+    assert len(ps.read_trials(out / "trials.csv")) == 3

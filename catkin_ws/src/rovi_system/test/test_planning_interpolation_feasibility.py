@@ -22,9 +22,9 @@ def config():
 
 @pytest.fixture(scope="module")
 def scene(config):
-    s = pi.KinematicScene(config.feasibility_obstacles)
+    s = pi.load_scene(config.feasibility_obstacles)
     yield s
-    s.close()
+    s.sim.close()
 
 
 def test_waypoints_are_the_originals_base_frame_flange_poses(config):
@@ -35,12 +35,13 @@ def test_waypoints_are_the_originals_base_frame_flange_poses(config):
 
 def test_kinematic_scene_sees_the_table_but_not_the_base_standing_on_it(scene, config):
     home = np.asarray(config.home_q_rad)
-    hits = scene.sweep(np.array([0.0]), home[None])
+    hits = pi.sweep(scene, np.array([0.0]), home[None])
     assert all(h["contact_samples"] == 0 for h in hits.values())
     down = home + np.array([0.0, 1.4, 0.0, 0.0, 0.0, 0.0])    # shoulder lift down: forearm onto the table
-    hits = scene.sweep(np.array([0.0, 1.0]), np.array([home, down]))
+    hits = pi.sweep(scene, np.array([0.0, 1.0]), np.array([home, down]))
     assert hits["table"]["contact_samples"] == 1 and hits["table"]["first_contact_s"] == 1.0
     assert hits["table"]["min_distance_m"] < 0.0 and "world" not in hits["table"]["contact_links"]
+    assert scene.sim.root_link(scene.sim.config.robot_name) not in hits["table"]["contact_links"]
 
 
 def test_pre_fork_and_fork_put_flange_and_tcp_inside_the_crate(scene, config):
@@ -68,26 +69,25 @@ def test_joint_move_variant_is_table_free_for_pick1_but_not_obstacle_free(scene,
     # the spec's own trajectory from the home joints touches the table on the same pick
     traj = pi.plan(rp, "lin", W, config)
     result = rp.to_joint_trajectory(traj, config.joint_dt_s, config.home_q_rad, kinematics=ur5)
-    assert scene.sweep(result.times_s, result.q_rad, 10)["table"]["contact_samples"] > 0
+    assert pi.sweep(scene, result.times_s, result.q_rad, 10)["table"]["contact_samples"] > 0
 
 
-def test_pre_execution_check_rejects_a_trajectory_that_touches_anything():
+def test_pre_execution_check_rejects_a_trajectory_that_touches_anything(monkeypatch):
     """A trajectory the collision model says touches an obstacle is not sent to the controller."""
     import types
-    from rovi_system.experiments.planning_interpolation import _pre_execution_check
-
-    class FakeChecker:
-        def __init__(self, hits):
-            self.hits = hits
-
-        def sweep(self, times_s, q_rad, stride=1):
-            return self.hits
+    from rovi_system.experiments.planning_interpolation import scene as scene_module
 
     free = {"table": {"contact_samples": 0, "first_contact_s": None, "contact_links": []}}
     touching = {"table": {"contact_samples": 0, "first_contact_s": None, "contact_links": []},
                 "crate1": {"contact_samples": 3, "first_contact_s": 2.95, "contact_links": ["link2"]}}
     config = types.SimpleNamespace(feasibility_stride=5)
-    assert _pre_execution_check(FakeChecker(free), config, [0.0], [[0.0] * 6]) is None
-    rejected = _pre_execution_check(FakeChecker(touching), config, [0.0], [[0.0] * 6])
+    monkeypatch.setattr(scene_module, "sweep", lambda scene, times_s, q_rad, stride=1: scene)
+    assert pi.pre_execution_check(free, config, [0.0], [[0.0] * 6]) is None
+    rejected = pi.pre_execution_check(touching, config, [0.0], [[0.0] * 6])
     assert rejected["status"] == "rejected"
     assert "link2 touches crate1 from t = 2.95 s" in rejected["reason"]
+
+
+def test_scene_knows_no_unknown_obstacle(scene):
+    with pytest.raises(ValueError, match="not in the sim's world"):
+        scene.with_models(["no_such_obstacle"])

@@ -7,13 +7,11 @@
   <license>BSD-3-Clause</license>
   <buildtool_depend>catkin</buildtool_depend>
   <exec_depend>rospy</exec_depend>
-  <exec_depend>actionlib</exec_depend>
   <exec_depend>geometry_msgs</exec_depend>
   <exec_depend>rosgraph_msgs</exec_depend>
   <exec_depend>sensor_msgs</exec_depend>
   <exec_depend>std_msgs</exec_depend>
   <exec_depend>std_srvs</exec_depend>
-  <exec_depend>trajectory_msgs</exec_depend>
   <exec_depend>tf2_ros</exec_depend>
   <exec_depend>rovi_msgs</exec_depend>
   <exec_depend>rovi_models</exec_depend>
@@ -30,6 +28,7 @@
   <exec_depend>python3-yaml</exec_depend>
   <exec_depend>python3-rospkg</exec_depend>
   <test_depend>rostest</test_depend>
+  <test_depend>trajectory_msgs</test_depend>
   <test_depend>python3-pytest</test_depend>
   <exec_depend>python3-opencv</exec_depend>
 </package>

@@ -1,8 +1,11 @@
-"""The workcell world parses with the spec's poses and sensors; bad world files fail with clear errors."""
+"""The workcell world parses with the spec's poses and sensors; bad world files fail with clear errors.
+
+That the sensors' URDFs agree with the world and never block a view, loaded and rendered in pybullet, is checked
+in bullet_sim/test/test_world_in_pybullet.py (pybullet is the independent reference; only bullet_sim imports it).
+"""
 import math
 
 import numpy as np
-import pybullet
 import pytest
 
 import rovi_models
@@ -85,21 +88,6 @@ def test_stereo_right_camera_is_to_the_right(world):
         world.sensor("camera").world_T_optical("right")
 
 
-def test_sensor_urdf_frames_agree_with_world(world):
-    cid = pybullet.connect(pybullet.DIRECT)
-    try:
-        sensor = world.sensor("kinect")
-        T = sensor.world_T_sensor
-        from ros_utils.transforms import matrix_to_quat
-        body = pybullet.loadURDF(rovi_models.model_urdf("kinect"), T[:3, 3].tolist(),
-                                 matrix_to_quat(T[:3, :3]).tolist(), useFixedBase=True, physicsClientId=cid)
-        state = pybullet.getLinkState(body, 0, physicsClientId=cid)
-        R = np.array(pybullet.getMatrixFromQuaternion(state[5])).reshape(3, 3)
-        assert np.allclose(R, sensor.world_T_optical()[:3, :3], atol=1e-6)
-    finally:
-        pybullet.disconnect(cid)
-
-
 def test_unknown_names(world):
     with pytest.raises(ValueError, match="no model 'mug2'"):
         world.model("mug2")
@@ -142,35 +130,3 @@ def test_unreadable_world_files(tmp_path):
     path.write_text("<sdf><world>")
     with pytest.raises(ValueError, match="not well-formed"):
         rovi_models.load_world(path)
-
-
-def test_sensor_bodies_never_block_a_view(world):
-    """With every world model and sensor loaded, each camera's view is of the workcell, not of a sensor body."""
-    from ros_utils.transforms import matrix_to_quat
-    cid = pybullet.connect(pybullet.DIRECT)
-    try:
-        def load(name, T, fixed=True):
-            return pybullet.loadURDF(rovi_models.model_urdf(name), T[:3, 3].tolist(), matrix_to_quat(T[:3, :3]).tolist(),
-                                     useFixedBase=fixed, physicsClientId=cid)
-        scene = {load(m.type, m.world_T_model): m.name for m in world.models}
-        plane = pybullet.createCollisionShape(pybullet.GEOM_PLANE, physicsClientId=cid)
-        visual = pybullet.createVisualShape(pybullet.GEOM_BOX, halfExtents=(5, 5, 0.001), physicsClientId=cid)
-        scene[pybullet.createMultiBody(0, plane, visual, physicsClientId=cid)] = "ground_plane"
-        sensors = {load(s.name, s.world_T_sensor): s.name for s in world.sensors}
-        for sensor in world.sensors:
-            if sensor.type == "projector":
-                continue
-            for camera in (("left", "right") if sensor.type == "multicamera" else ("left",)):
-                optical = sensor.world_T_optical(camera)
-                eye = optical[:3, 3]
-                view = pybullet.computeViewMatrix(eye.tolist(), (eye + optical[:3, 2]).tolist(), (-optical[:3, 1]).tolist())
-                w, h = sensor.width // 8, sensor.height // 8
-                vfov = np.degrees(2 * math.atan(h / 2 / (sensor.focal_length_px / 8)))
-                projection = pybullet.computeProjectionMatrixFOV(vfov, w / h, sensor.near_m, 10.0)
-                seg = np.reshape(pybullet.getCameraImage(w, h, view, projection, renderer=pybullet.ER_TINY_RENDERER,
-                                                         physicsClientId=cid)[4], (h, w))
-                seen = set(np.unique(seg).tolist())
-                assert not seen & set(sensors), f"{sensor.name} {camera} sees {[sensors[b] for b in seen & set(sensors)]}"
-                assert seg[h // 2, w // 2] in scene, f"{sensor.name} {camera} centre sees {seg[h // 2, w // 2]}"
-    finally:
-        pybullet.disconnect(cid)

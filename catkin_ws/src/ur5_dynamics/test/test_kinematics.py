@@ -1,7 +1,10 @@
-"""ur5_dynamics kinematics: FK against an independent DH implementation and pybullet, IK round trips, nearest
-solution, singular and unreachable poses, the TCP variants, the Jacobian and bad input."""
+"""ur5_dynamics kinematics: FK against an independent DH implementation, IK round trips, nearest solution, singular
+and unreachable poses, the TCP variants, the Jacobian and bad input.
+
+FK against the URDF in pybullet is checked in bullet_sim/test/test_kinematics_against_pybullet.py (pybullet is the
+independent reference; only bullet_sim imports it).
+"""
 import numpy as np
-import pybullet as p
 import pytest
 
 import ur5_description
@@ -68,32 +71,6 @@ def test_fwd_kin_matches_dh_table():
     np.testing.assert_array_equal(got[0], u.fwd_kin(Q[0]))
     # home pose (workcell-spec 1.3)
     np.testing.assert_allclose(u.fwd_kin(u.HOME_Q)[:3, 3], [-0.1090, 0.2981, 0.4318], atol=1e-4)
-
-
-def test_fwd_kin_matches_urdf_in_pybullet():
-    client = p.connect(p.DIRECT)
-    try:
-        body = p.loadURDF(str(ur5_description.URDF_PATH), useFixedBase=True, physicsClientId=client)
-        info = [p.getJointInfo(body, i, physicsClientId=client) for i in range(p.getNumJoints(body, physicsClientId=client))]
-        joints = {row[1].decode(): row[0] for row in info}
-        links = {row[12].decode(): row[0] for row in info}
-
-        def pose(link):
-            state = p.getLinkState(body, links[link], computeForwardKinematics=1, physicsClientId=client)
-            T = np.eye(4)
-            T[:3, :3] = np.reshape(p.getMatrixFromQuaternion(state[5]), (3, 3))
-            T[:3, 3] = state[4]
-            return T
-
-        for q in random_q(np.random.default_rng(2), 200):
-            for name, value in zip(u.JOINT_NAMES, q):
-                p.resetJointState(body, joints[name], value, physicsClientId=client)
-            base_T_ee = np.linalg.inv(pose("link0")) @ pose("ee")
-            # pybullet keeps link world transforms in single precision (errors ~1e-7 at 1 m)
-            np.testing.assert_allclose(u.fwd_kin(q), base_T_ee, atol=1e-6)
-            np.testing.assert_allclose(u.fwd_kin_tcp(q), np.linalg.inv(pose("link0")) @ pose("tcp"), atol=1e-6)
-    finally:
-        p.disconnect(client)
 
 
 def test_inv_kin_round_trip():

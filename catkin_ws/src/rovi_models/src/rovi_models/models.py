@@ -1,12 +1,13 @@
-"""Model files by name: the model cloud and the metadata."""
+"""Model files by name: the model cloud, the visual mesh and the metadata."""
 from __future__ import annotations
 
-from typing import Dict
+from typing import Dict, Tuple
 
 import numpy as np
 import yaml
 
 from .exceptions import ModelFileError, UnknownModelError
+from .mesh import read_obj
 from .paths import model_path
 from .pcd import read_pcd
 
@@ -29,3 +30,15 @@ def model_cloud(name: str) -> np.ndarray:
     if "cloud" not in info:
         raise UnknownModelError(f"model {name!r} is a {info.get('kind', '?')} and has no model cloud")
     return read_pcd(model_path(name) / info["cloud"]["file"])
+
+
+def model_visual_mesh(name: str) -> Tuple[np.ndarray, np.ndarray]:
+    """All visual OBJ meshes of a model (model.yaml's files.visuals, each in the model frame), concatenated:
+    vertices (V, 3) [m] and triangle faces (F, 3) indexing them."""
+    info = model_info(name)
+    vertices, faces = [], []
+    for rel in info["files"]["visuals"]:
+        v, f = read_obj(model_path(name) / rel)
+        faces.append(f + sum(len(x) for x in vertices))
+        vertices.append(v)
+    return np.vstack(vertices), np.vstack(faces)

@@ -1,4 +1,8 @@
-"""The milk's print shows in pybullet's TinyRenderer (DIRECT), the right way up and on the right faces."""
+"""rovi_models' milk print shows in pybullet's TinyRenderer (DIRECT), the right way up and on the right faces.
+
+A check of the model's texture coordinates and materials, with pybullet's renderer as the independent reference;
+it lives in bullet_sim because bullet_sim is the only package that imports pybullet.
+"""
 import numpy as np
 import pybullet
 import pytest

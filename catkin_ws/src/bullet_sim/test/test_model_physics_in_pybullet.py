@@ -1,4 +1,9 @@
-"""The graspable objects rest stably on the table: dropped 1 mm above the pick pad, 2 s at 1 kHz."""
+"""rovi_models' graspable objects rest stably on its table in pybullet: dropped 1 mm above the pick pad (and the place
+pad), 2 s at 1 kHz, they move < 1 mm and stay upright.
+
+A check of the models' mass, inertia, friction and collision shapes, with pybullet as the independent reference;
+it lives in bullet_sim because bullet_sim is the only package that imports pybullet.
+"""
 import numpy as np
 import pybullet
 import pytest

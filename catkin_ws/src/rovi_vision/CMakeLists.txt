@@ -22,13 +22,17 @@ catkin_package(
   DEPENDS EIGEN3 PCL
 )
 
-# The depth core. PCL headers are slow to compile: only the three files under src/core/depth that
-# need PCL include it (through pcl_internal.hpp); the public headers and the bindings do not.
+# The depth core. PCL headers are slow to compile: only the files under src/core/depth that need PCL
+# include them (through pcl_internal.hpp); the public headers and the bindings do not.
 add_library(${PROJECT_NAME}_core
+  src/core/depth/config_params.cpp
   src/core/depth/features.cpp
+  src/core/depth/hypotheses.cpp
+  src/core/depth/icp.cpp
   src/core/depth/kabsch.cpp
   src/core/depth/params.cpp
   src/core/depth/preprocess.cpp
+  src/core/depth/ransac.cpp
   src/core/depth/registration.cpp
 )
 target_include_directories(${PROJECT_NAME}_core PUBLIC include)
@@ -37,7 +41,7 @@ target_compile_definitions(${PROJECT_NAME}_core PRIVATE ${PCL_DEFINITIONS})
 target_compile_options(${PROJECT_NAME}_core PRIVATE -Wall -Wextra -Wno-unused-parameter)
 target_link_libraries(${PROJECT_NAME}_core PRIVATE ${PCL_LIBRARIES} PUBLIC OpenMP::OpenMP_CXX)
 
-pybind11_add_module(_core src/bindings/${PROJECT_NAME}_py.cpp)
+pybind11_add_module(_core src/bindings/${PROJECT_NAME}_py.cpp src/bindings/params_py.cpp)
 target_include_directories(_core SYSTEM PRIVATE ${EIGEN3_INCLUDE_DIRS})
 #catkin_lint: ignore_once undefined_target
 target_link_libraries(_core PRIVATE ${PROJECT_NAME}_core)

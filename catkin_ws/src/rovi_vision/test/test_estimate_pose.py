@@ -161,12 +161,12 @@ def test_invalid_parameters_raise_value_error():
 
 
 def test_params_load_from_a_mapping_with_unknown_keys_rejected():
-    from ros_utils.params import ConfigError, load_config
-    params = load_config(rv.DepthPoseParams, {"voxel_m": 0.008, "ransac": {"seed": 3}})
+    from ros_utils.params import ConfigError
+    params = rv.params_from_dict(rv.DepthPoseParams, {"voxel_m": 0.008, "ransac": {"seed": 3}})
     assert params.voxel_m == 0.008 and params.ransac.seed == 3
     assert params.to_core().ransac.inlier_distance_m == pytest.approx(0.008)
     with pytest.raises(ConfigError, match="unknown key"):
-        load_config(rv.DepthPoseParams, {"ransac": {"iterations": 5}})
+        rv.params_from_dict(rv.DepthPoseParams, {"ransac": {"iterations": 5}})
 
 
 def test_model_source_errors_are_clear():

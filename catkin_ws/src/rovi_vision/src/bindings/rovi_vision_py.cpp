@@ -10,6 +10,8 @@
 namespace py = pybind11;
 using namespace rovi_vision::depth;
 
+void bind_config_params(py::module_& m);  // params_py.cpp
+
 namespace {
 
 void bind_params(py::module_& m) {
@@ -226,4 +228,5 @@ PYBIND11_MODULE(_core, m) {
   bind_result(m);
   bind_functions(m);
   bind_estimator(m);
+  bind_config_params(m);
 }

@@ -8,13 +8,15 @@ from rovi_vision.depth import (SYMMETRY_ORDER, AcceptanceParams, ClusterParams, 
                                FeatureParams, IcpParams, NoiseAdaptationParams, OutlierParams, PlaneParams,
                                PoseEstimate, PoseEstimator, PreprocessParams, RansacParams, RoviModelsSource,
                                SyntheticModelSource, UprightParams, VoxelGridParams, as_cloud, canonical_pose,
-                               canonical_yaw, estimate_pose, kabsch, preprocess, tilt_of, yaw_error, yaw_of)
+                               canonical_yaw, estimate_pose, kabsch, params_from_dict, params_to_dict, preprocess,
+                               replace_params, tilt_of, yaw_error, yaw_of)
 from rovi_vision.exceptions import ModelSourceError, RoviVisionError, UnknownModelError
 
 __all__ = [
-    "AcceptanceParams", "ClusterParams", "CropBoxParams", "DepthPoseParams", "FeatureParams", "IcpParams",
-    "ModelSourceError", "NoiseAdaptationParams", "OutlierParams", "PlaneParams", "PoseEstimate", "PoseEstimator",
-    "PreprocessParams", "RansacParams", "RoviModelsSource", "RoviVisionError", "SYMMETRY_ORDER",
-    "SyntheticModelSource", "UnknownModelError", "UprightParams", "VoxelGridParams", "as_cloud", "canonical_pose",
-    "canonical_yaw", "estimate_pose", "kabsch", "preprocess", "tilt_of", "yaw_error", "yaw_of",
+    "AcceptanceParams", "as_cloud", "canonical_pose", "canonical_yaw", "ClusterParams", "CropBoxParams",
+    "DepthPoseParams", "estimate_pose", "FeatureParams", "IcpParams", "kabsch", "ModelSourceError",
+    "NoiseAdaptationParams", "OutlierParams", "params_from_dict", "params_to_dict", "PlaneParams", "PoseEstimate",
+    "PoseEstimator", "preprocess", "PreprocessParams", "RansacParams", "replace_params", "RoviModelsSource",
+    "RoviVisionError", "SYMMETRY_ORDER", "SyntheticModelSource", "tilt_of", "UnknownModelError", "UprightParams",
+    "VoxelGridParams", "yaw_error", "yaw_of",
 ]

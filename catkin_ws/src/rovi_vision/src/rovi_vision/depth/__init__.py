@@ -4,12 +4,15 @@ from rovi_vision.depth.models import SYMMETRY_ORDER, RoviModelsSource, Synthetic
 from rovi_vision.depth.params import (AcceptanceParams, ClusterParams, CropBoxParams, DepthPoseParams, FeatureParams,
                                       IcpParams, NoiseAdaptationParams, OutlierParams, PlaneParams, PreprocessParams,
                                       RansacParams, UprightParams, VoxelGridParams)
+from rovi_vision.depth.params import from_dict as params_from_dict
+from rovi_vision.depth.params import replace as replace_params
+from rovi_vision.depth.params import to_dict as params_to_dict
 from rovi_vision.depth.symmetry import canonical_pose, canonical_yaw, tilt_of, yaw_error, yaw_of
 
 __all__ = [
-    "AcceptanceParams", "ClusterParams", "CropBoxParams", "DepthPoseParams", "FeatureParams", "IcpParams",
-    "NoiseAdaptationParams", "OutlierParams", "PlaneParams", "PoseEstimate", "PoseEstimator", "PreprocessParams",
-    "RansacParams", "RoviModelsSource", "SYMMETRY_ORDER", "SyntheticModelSource", "UprightParams", "VoxelGridParams",
-    "as_cloud", "canonical_pose", "canonical_yaw", "estimate_pose", "kabsch", "preprocess", "tilt_of", "yaw_error",
-    "yaw_of",
+    "AcceptanceParams", "as_cloud", "canonical_pose", "canonical_yaw", "ClusterParams", "CropBoxParams",
+    "DepthPoseParams", "estimate_pose", "FeatureParams", "IcpParams", "kabsch", "NoiseAdaptationParams",
+    "OutlierParams", "params_from_dict", "params_to_dict", "PlaneParams", "PoseEstimate", "PoseEstimator",
+    "preprocess", "PreprocessParams", "RansacParams", "replace_params", "RoviModelsSource", "SYMMETRY_ORDER",
+    "SyntheticModelSource", "tilt_of", "UprightParams", "VoxelGridParams", "yaw_error", "yaw_of",
 ]

@@ -3,9 +3,10 @@ cloud_topic: /kinect/depth/points   # sensor_msgs/PointCloud2, any frame with a 
 image_topic: /camera/image_raw      # for method "linemod"
 world_frame: world
 tf_timeout_s: 1.0
-depth:                              # rovi_vision.DepthPoseParams overrides (defaults: see depth/params.py)
+depth:                              # rovi_vision.DepthPoseParams overrides (defaults: include/rovi_vision/depth/params.hpp)
   voxel_m: 0.01
   num_threads: 2
-linemod:
+linemod:                            # rovi_vision.estimators.LinemodParams
   template_folder: ~/.cache/rovi_vision/templates/milk_online
   t_pyramid: [8, 4, 2, 1]
+  full_circle: false                # the original's online yaws 0:pi/16:15pi/16

@@ -41,3 +41,12 @@ def test_canonical_pose_is_the_same_physical_pose():
 def test_bad_order_raises(order):
     with pytest.raises(ValueError, match="symmetry_order"):
         rv.canonical_yaw(0.0, order)
+
+
+def test_yaw_error_at_order_zero_is_zero_for_every_yaw():
+    """Order 0 (rotationally symmetric about z): every yaw is right, floats and arrays alike."""
+    estimates = np.linspace(-7.0, 7.0, 29)
+    np.testing.assert_array_equal(rv.yaw_error(estimates, 0.3, 0), np.zeros_like(estimates))
+    assert rv.yaw_error(math.pi, 0.0, 0) == 0.0
+    with pytest.raises(ValueError, match="symmetry_order"):
+        rv.yaw_error(0.1, 0.0, -1)

@@ -1,5 +1,6 @@
-"""Object pose estimation behind one small interface: RANSAC + ICP on the Kinect cloud (default), LineMod on the
-top camera (option), or the ground truth (diagnosis only: results are labelled ``ground_truth``)."""
+"""Object pose estimation for the pipeline: a thin adapter that captures from the Workcell and calls
+rovi_vision.estimators (RANSAC + ICP on the Kinect cloud by default, LineMod on the top camera as an option),
+or reads the ground truth (diagnosis only: results are labelled ``ground_truth``)."""
 from __future__ import annotations
 
 import abc
@@ -15,9 +16,16 @@ from ros_utils import transforms as tf
 from .workcell import Workcell
 
 
+def _status_enum():
+    from rovi_vision.estimators import EstimateStatus
+
+    return EstimateStatus
+
+
 @dataclasses.dataclass
 class Estimate:
-    """A pose estimate of the object in the world frame (NaN pose when not found)."""
+    """A pose estimate of the object in the world frame (NaN pose when not found). ``status`` is
+    rovi_vision.estimators.EstimateStatus (found, or why not); branch on it, not on ``reason``."""
     method: str
     model_name: str
     found: bool
@@ -26,6 +34,12 @@ class Estimate:
     reason: str
     runtime_s: float                   # wall time of the estimate itself (not the capture)
     cloud_points: int = 0
+    status: Optional[object] = None    # EstimateStatus; None: derived from found
+
+    def __post_init__(self):
+        if self.status is None:
+            status = _status_enum()
+            self.status = status.found if self.found else status.not_found
 
     @property
     def x_m(self) -> float:
@@ -38,6 +52,11 @@ class Estimate:
     @property
     def yaw_rad(self) -> float:
         return tf.yaw_of(self.world_T_obj) if self.found else math.nan
+
+
+def _from_result(result, cloud_points: int = 0) -> Estimate:
+    return Estimate(result.method, result.model_name, result.found, result.world_T_obj, result.score,
+                    result.reason or result.status.name, result.runtime_s, cloud_points, result.status)
 
 
 class Estimator(abc.ABC):
@@ -58,22 +77,10 @@ class RansacEstimator(Estimator):
     method = "ransac"
 
     def __init__(self, vision_overrides: Optional[dict] = None, retry_overrides=()):
-        import rovi_vision
-        from ros_utils.params import load_config
+        from rovi_vision.estimators import DepthEstimator
 
-        self._params = [load_config(rovi_vision.DepthPoseParams, dict(o or {}), f"vision[{i}]")
-                        for i, o in enumerate([vision_overrides, *retry_overrides])]
-        self._estimators = {}
-        self._rovi_vision = rovi_vision
+        self.depth = DepthEstimator.from_overrides(vision_overrides, retry_overrides, "vision")
         self.last_cloud = None
-
-    def _estimator(self, attempt: int, seed: int):
-        key = (min(attempt, len(self._params) - 1), seed)
-        if key not in self._estimators:       # prepared once per parameter set and seed
-            params = self._params[key[0]]
-            params = dataclasses.replace(params, ransac=dataclasses.replace(params.ransac, seed=seed))
-            self._estimators[key] = self._rovi_vision.PoseEstimator(params)
-        return self._estimators[key]
 
     def estimate(self, workcell: Workcell, model_name: str, seed: int, attempt: int = 0) -> Estimate:
         cloud = workcell.kinect_cloud_world()
@@ -82,10 +89,10 @@ class RansacEstimator(Estimator):
 
     def estimate_cloud(self, cloud_world: np.ndarray, model_name: str, seed: int, attempt: int = 0) -> Estimate:
         t0 = time.perf_counter()
-        result = self._estimator(attempt, seed).estimate(cloud_world, model_name)
-        return Estimate(self.method, model_name, bool(result.found), np.asarray(result.world_T_obj, dtype=float),
-                        float(result.fitness), result.reason or result.status, time.perf_counter() - t0,
-                        int(len(cloud_world)))
+        result = self.depth.estimate(cloud_world, model_name, attempt, seed)
+        estimate = _from_result(result, int(len(cloud_world)))
+        estimate.runtime_s = time.perf_counter() - t0   # including the model's preparation on first use
+        return estimate
 
 
 class GroundTruthEstimator(Estimator):
@@ -102,36 +109,25 @@ class GroundTruthEstimator(Estimator):
 
 
 class LinemodEstimator(Estimator):
-    """rovi_vision.rgb's LineMod on the top camera image, with templates generated offline and cached."""
+    """rovi_vision.rgb's LineMod on the top camera image, with view-sphere templates generated offline and
+    cached (per model under ``cache_dir``, default ~/.cache/rovi/linemod)."""
     method = "linemod"
 
     def __init__(self, cache_dir=None):
         from pathlib import Path
-        self._cache_dir = Path(cache_dir) if cache_dir else Path.home() / ".cache" / "rovi" / "linemod"
-        self._detectors = {}
 
-    def _detector(self, model_name: str):
-        if model_name not in self._detectors:
-            from rovi_vision import rgb
-            obj = rgb.object_model(model_name)
-            camera = rgb.top_camera()
-            params = rgb.ViewSphereParams()
-            key = {"object": model_name, "camera": "top", "view_sphere": dataclasses.asdict(params)}
-            templates = rgb.cached_templates(self._cache_dir / model_name, key, lambda: rgb.generate_offline(
-                rgb.PybulletObjectRenderer(obj), camera, obj, params))
-            model = rgb.LinemodTrainer(rgb.TrainerParams()).train(templates)
-            self._detectors[model_name] = rgb.LinemodDetector(model, rgb.DetectorParams(), obj=obj)
-        return self._detectors[model_name]
+        from rovi_vision import estimators
+
+        folder = Path(cache_dir) if cache_dir else Path.home() / ".cache" / "rovi" / "linemod"
+        self.linemod = estimators.LinemodEstimator(estimators.LinemodParams(
+            template_folder=str(folder / "{model}"), templates="offline"))
 
     def estimate(self, workcell: Workcell, model_name: str, seed: int, attempt: int = 0) -> Estimate:
         import cv2
-        detector = self._detector(model_name)
+
+        self.linemod.detector(model_name)  # templates built before the capture
         image_bgr = cv2.cvtColor(workcell.camera_image(), cv2.COLOR_RGB2BGR)
-        t0 = time.perf_counter()
-        result = detector.estimate_pose(image_bgr)
-        T = np.asarray(result.world_T_obj, dtype=float) if result.found else np.full((4, 4), np.nan)
-        return Estimate(self.method, model_name, bool(result.found), T, float(result.score), result.reason,
-                        time.perf_counter() - t0)
+        return _from_result(self.linemod.estimate(image_bgr, model_name, attempt, seed))
 
 
 def make_estimator(method: str, vision_overrides: Optional[dict] = None, retry_overrides=()) -> Estimator:

@@ -35,7 +35,11 @@ def canonical_yaw(yaw_rad, symmetry_order: int):
 
 
 def yaw_error(estimate_rad, truth_rad, symmetry_order: int):
-    """Signed smallest yaw difference estimate - truth modulo the symmetry, in [-period/2, period/2)."""
+    """The project's one yaw error: the signed smallest difference estimate - truth [rad] modulo the
+    symmetry period 2 pi / n, in [-period/2, period/2) (floats or numpy arrays).
+
+    symmetry_order n >= 1: n-fold symmetric about z (1: none, 2: the milk). n = 0: rotationally
+    symmetric about z (a cylinder): every yaw is right, so the error is 0 for any estimate and truth."""
     return canonical_yaw(np.asarray(estimate_rad, float) - np.asarray(truth_rad, float), symmetry_order)
 
 

@@ -1,7 +1,6 @@
 """planning_interpolation --quick on the experiment runner: trials.csv holds the timed planning calls in the seed's
 order, the Table 3 durations are reproduced from the original starts, summary.json and the extra CSVs are written,
 and --resume of a finished run plans nothing again."""
-import argparse
 import dataclasses
 import json
 
@@ -21,10 +20,10 @@ def test_quick_run_writes_summary_and_tables(tmp_path, capsys):
     assert summary["config"]["repetitions"] == 3 and summary["table3_reproduced"] is True
     rows = read_rows(out / "trials.csv")
     assert len(rows) == 3 * 2 * 2 * len(summary["config"]["pick_locations_m"])
-    assert [int(r["trial"]) for r in rows] == list(range(len(rows)))
-    keys = pi.experiment.plan(dataclasses.replace(pi.load_config(), repetitions=3), argparse.Namespace(seed=3))
+    assert [int(r["run_position"]) for r in rows] == list(range(len(rows)))
+    order = pi.cases.run_order(dataclasses.replace(pi.load_config(), repetitions=3), seed=3)
     assert [(int(r["pick_index"]), r["start"], r["method"], int(r["repetition"])) for r in rows] == [
-        (k["pick_index"], k["start"], k["method"], k["repetition"]) for k in keys]
+        (k["pick_index"], k["start"], k["method"], k["repetition"]) for k in order]
     for name in ("plan.csv", "waypoints.csv", "samples.csv", "joints.csv", "execution.csv"):
         assert (out / name).is_file(), name
     assert summary["feasibility"]["status"] == "not_run"          # --quick: no feasibility study

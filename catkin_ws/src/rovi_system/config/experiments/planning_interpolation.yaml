@@ -12,8 +12,8 @@ joint_dt_s: 0.01                # joint trajectory sample step (IK at every samp
 
 robot_base_xyz_m: [0.40, 0.55, 0.74]   # world_T_base translation, yaw 0 (spec §1.3, all experiments)
 robot_base_yaw_rad: 0.0
-home_q_rad: [1.57, -1.57, 1.57, 1.57, 1.57, 0.0]
-ee_T_tcp_xyz_m: [0.0, 0.1507, 0.0]    # WSG50 TCP in the flange frame, identity rotation (spec §3.4)
+# home_q_rad and ee_T_tcp_xyz_m (the WSG50 TCP in the flange frame, spec §3.4) default to the robot's own
+# constants, ur5_description.HOME_Q_RAD and wsg50.EE_T_TCP; set them here only to override.
 
 pick_locations_m: [[0.15, 1.05, 0.75], [0.40, 1.05, 0.75], [0.65, 1.05, 0.75]]  # object bottom centre
 pick_offset_m: [0.0, 0.0, 0.10]       # T_grasp in the object frame: the TCP 0.10 m above the object base

@@ -16,7 +16,7 @@ goal_approach_m: 0.10
 goal_approach_states: 8
 
 robot_base_xyz_m: [0.40, 0.55, 0.74]
-home_q_rad: [1.57, -1.57, 1.57, 1.57, 1.57, 0.0]
+# home_q_rad defaults to ur5_description.HOME_Q_RAD (set it here only to override)
 object_model: bottle
 pick_locations_m: [[0.15, 1.05, 0.75], [0.40, 1.05, 0.75], [0.65, 1.05, 0.75]]   # spec §4.1
 grasp_offset_m: [0.0, 0.0, 0.10]                    # T_grasp: TCP 0.1 above the object base (side grasp)

@@ -35,13 +35,14 @@ class Cases:
     home_T: Optional[np.ndarray]              # base_T_ee at the home joints (None without kinematics)
     home_source: str
     waypoints: Dict[Tuple[int, str], np.ndarray]
+    order: List[dict] = dataclasses.field(default_factory=list)     # the timed calls, run_order(config, seed)
 
     def keys(self) -> List[Tuple[int, str, str]]:
         """(pick, start, method) in the order of the tables."""
         return [(pick, start, method) for pick, start in self.waypoints for method in METHODS]
 
 
-def load_cases(config, kinematics=None) -> Cases:
+def load_cases(config, kinematics=None, seed: int = 0) -> Cases:
     """The waypoints of every (pick, start). Without ur5_dynamics only the "original" start can run (the "home"
     start needs the FK); a ValueError says so."""
     import rovi_planner as rp  # pylint: disable=import-outside-toplevel
@@ -62,15 +63,15 @@ def load_cases(config, kinematics=None) -> Cases:
     cases = [(pick, start) for pick in range(len(config.pick_locations_m)) for start in config.starts]
     waypoints = {case: waypoints_base_T_ee(config, case[0], start_pose(config, case[1], case[0], home_T))
                  for case in cases}
-    return Cases(rp, kinematics, kin_error, home_T, home_source, waypoints)
+    return Cases(rp, kinematics, kin_error, home_T, home_source, waypoints, run_order(config, seed))
 
 
-def trial_keys(config, seed: int) -> List[dict]:
-    """Every (case, method) repetition once, in an order shuffled with the seed; "trial" is the run position."""
+def run_order(config, seed: int) -> List[dict]:
+    """Every (case, method) repetition once, in an order shuffled with the seed."""
     cases = [(pick, start) for pick in range(len(config.pick_locations_m)) for start in config.starts]
     trials = [(case, method, rep) for case in cases for method in METHODS for rep in range(config.repetitions)]
     order = np.random.default_rng(seed).permutation(len(trials))
-    return [{"trial": position, "pick_index": trials[index][0][0], "start": trials[index][0][1],
+    return [{"run_position": position, "pick_index": trials[index][0][0], "start": trials[index][0][1],
              "method": trials[index][1], "repetition": trials[index][2]} for position, index in enumerate(order)]
 
 

@@ -5,6 +5,8 @@ import dataclasses
 from pathlib import Path
 from typing import Dict, List, Tuple
 
+import ur5_description
+import wsg50
 from ros_utils.params import load_yaml_config
 from ros_utils.transforms import check_rigid, make_transform
 
@@ -41,8 +43,6 @@ class PlanningInterpolationConfig:
     joint_dt_s: float
     robot_base_xyz_m: Tuple[float, float, float]
     robot_base_yaw_rad: float
-    home_q_rad: List[float]
-    ee_T_tcp_xyz_m: Tuple[float, float, float]
     pick_locations_m: List[Tuple[float, float, float]]
     pick_offset_m: Tuple[float, float, float]
     pre_pick_offset_m: Tuple[float, float, float]
@@ -50,6 +50,10 @@ class PlanningInterpolationConfig:
     starts: List[str]
     original_start_base_T_ee: List[StartPose]
     reference: Reference
+    # The robot's own constants (ur5_description, wsg50); a YAML may override them.
+    home_q_rad: List[float] = dataclasses.field(default_factory=lambda: list(ur5_description.HOME_Q_RAD))
+    ee_T_tcp_xyz_m: Tuple[float, float, float] = dataclasses.field(
+        default_factory=lambda: tuple(float(v) for v in wsg50.EE_T_TCP[:3, 3]))
     execute: bool = True                  # run the home-start joint trajectories in bullet_sim
     # Before a trajectory is sent to the controller it is swept through the scene's collision model (table and
     # obstacles, scene.sweep); one that touches anything is not executed, as on a real cell. execute_colliding

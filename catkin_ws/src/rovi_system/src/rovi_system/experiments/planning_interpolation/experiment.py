@@ -1,5 +1,5 @@
-"""planning_interpolation on the experiment runner: one trial = one timed planning call of one (pick, start,
-method) repetition, in the seed's shuffled order (trials.csv); ``finish`` adds the deterministic tables, the
+"""planning_interpolation on the experiment runner: one trial = the timing pass, every (pick, start, method)
+repetition once in the seed's shuffled order (a row per call in trials.csv); ``finish`` adds the deterministic tables, the
 kinematic feasibility study and the sim execution (plan.csv, waypoints.csv, samples.csv, joints.csv,
 feasibility.csv, execution.csv and the summary fields)."""
 from __future__ import annotations
@@ -57,23 +57,29 @@ def configure(config, args):
 
 
 def plan(config, args) -> List[dict]:
-    return cs.trial_keys(config, args.seed)
+    """One trial: the timing pass over every (case, method) repetition in the seed's order. The calls run back to
+    back, as one benchmark loop, and their rows are logged after the pass: a disk write between two calls makes
+    the next one time a cold cache (about ten times slower on the shared machine)."""
+    return [{"trial": 0}]
 
 
 def setup(config, args, out_dir: Path) -> cs.Cases:
-    return cs.load_cases(config)
+    return cs.load_cases(config, seed=args.seed)
 
 
-def trial(cases: cs.Cases, config, key: dict) -> dict:
-    """Build one trajectory and time the Python call (the C++ core times itself)."""
-    pick, start, method = key["pick_index"], key["start"], key["method"]
-    t0 = time.perf_counter_ns()
-    traj = plan_trajectory(cases.rp, method, cases.waypoints[(pick, start)], config)
-    call_ms = (time.perf_counter_ns() - t0) * 1e-6
-    return {"trial": key["trial"], "pick_index": pick, "pick_x_m": config.pick_locations_m[pick][0], "start": start,
-            "method": method, "repetition": key["repetition"], "run_position": key["trial"],
-            "planning_time_ms": f"{call_ms:.6f}", "core_time_ms": f"{traj.build_time_s * 1e3:.6f}",
-            "duration_s": f"{traj.duration_s:.9f}"}
+def trial(cases: cs.Cases, config, key: dict) -> List[dict]:
+    """Build every trajectory of the run order once and time the Python call (the C++ core times itself)."""
+    rows = []
+    for call in cases.order:
+        pick, start, method = call["pick_index"], call["start"], call["method"]
+        t0 = time.perf_counter_ns()
+        traj = plan_trajectory(cases.rp, method, cases.waypoints[(pick, start)], config)
+        call_ms = (time.perf_counter_ns() - t0) * 1e-6
+        rows.append({"trial": key["trial"], "pick_index": pick, "pick_x_m": config.pick_locations_m[pick][0],
+                     "start": start, "method": method, "repetition": call["repetition"],
+                     "run_position": call["run_position"], "planning_time_ms": f"{call_ms:.6f}",
+                     "core_time_ms": f"{traj.build_time_s * 1e3:.6f}", "duration_s": f"{traj.duration_s:.9f}"})
+    return rows
 
 
 def summarize(config, rows: List[dict], meta: dict) -> dict:

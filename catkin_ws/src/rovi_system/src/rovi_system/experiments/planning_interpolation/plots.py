@@ -26,6 +26,19 @@ def _pyplot():
     return plt
 
 
+def _save(plt, fig, path: Path) -> None:
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+
+
+def _method_grid(plt, config):
+    """One row per pick location, one column per method, shared y: (fig, axes, [(pick, method, ax)])."""
+    n = len(config.pick_locations_m)
+    fig, axes = plt.subplots(n, 2, figsize=(12, 3.2 * n), squeeze=False, sharey=True)
+    return fig, axes, [(pick, method, axes[pick][col]) for pick in range(n) for col, method in enumerate(METHODS)]
+
+
 def _paths(plt, out, config, cases, trajectories, start) -> None:
     picks = range(len(config.pick_locations_m))
     fig = plt.figure(figsize=(11, 4.2 * len(picks)))
@@ -47,55 +60,43 @@ def _paths(plt, out, config, cases, trajectories, start) -> None:
         ax2.set_title("top view (base frame)")
         ax2.set_xlabel("x [m]"), ax2.set_ylabel("y [m]"), ax2.set_aspect("equal"), ax2.grid(alpha=0.3)
         ax2.legend(fontsize=8)
-    fig.tight_layout()
-    fig.savefig(out / f"paths_{start}.png", dpi=110)
-    plt.close(fig)
+    _save(plt, fig, out / f"paths_{start}.png")
 
 
 def _velocities(plt, out, config, trajectories, start) -> None:
-    picks = range(len(config.pick_locations_m))
-    fig, axes = plt.subplots(len(picks), 2, figsize=(12, 3.2 * len(picks)), squeeze=False, sharey=True)
-    for pick in picks:
-        for col, method in enumerate(METHODS):
-            traj = trajectories[(pick, start, method)]
-            t, _, V, _ = traj.sample_states(config.export_dt_s)
-            ax = axes[pick][col]
-            for k, name in enumerate("xyz"):
-                ax.plot(t, V[:, k], lw=1, label=f"v{name}")
-            ax.plot(t, np.linalg.norm(V[:, :3], axis=1), color="k", lw=1.5, label="|v|")
-            for t_end in traj.segment_end_times_s[:-1]:
-                ax.axvline(t_end, color="grey", lw=0.5, ls=":")
-            ax.set_title(f"pick {pick}, {LABELS[method]}: {traj.duration_s:.2f} s")
-            ax.set_xlabel("t [s]"), ax.set_ylabel("EE velocity [m/s]"), ax.grid(alpha=0.3)
+    fig, axes, panels = _method_grid(plt, config)
+    for pick, method, ax in panels:
+        traj = trajectories[(pick, start, method)]
+        t, _, V, _ = traj.sample_states(config.export_dt_s)
+        for k, name in enumerate("xyz"):
+            ax.plot(t, V[:, k], lw=1, label=f"v{name}")
+        ax.plot(t, np.linalg.norm(V[:, :3], axis=1), color="k", lw=1.5, label="|v|")
+        for t_end in traj.segment_end_times_s[:-1]:
+            ax.axvline(t_end, color="grey", lw=0.5, ls=":")
+        ax.set_title(f"pick {pick}, {LABELS[method]}: {traj.duration_s:.2f} s")
+        ax.set_xlabel("t [s]"), ax.set_ylabel("EE velocity [m/s]"), ax.grid(alpha=0.3)
     axes[0][0].legend(fontsize=8, ncol=4)
-    fig.tight_layout()
-    fig.savefig(out / f"velocity_{start}.png", dpi=110)
-    plt.close(fig)
+    _save(plt, fig, out / f"velocity_{start}.png")
 
 
 def _joint_velocities(plt, out, config, joint_results, start) -> None:
-    picks = range(len(config.pick_locations_m))
-    fig, axes = plt.subplots(len(picks), 2, figsize=(12, 3.2 * len(picks)), squeeze=False, sharey=True)
-    for pick in picks:
-        for col, method in enumerate(METHODS):
-            result = joint_results[(pick, start, method)]
-            ax = axes[pick][col]
-            for j in range(result.qd_rad_s.shape[1]):
-                ax.plot(result.times_s, result.qd_rad_s[:, j], lw=1, label=f"joint {j + 1}")
-            ax.axhline(result.qd_limit_rad_s[0], color="r", ls="--", lw=1, label="limit")
-            ax.axhline(-result.qd_limit_rad_s[0], color="r", ls="--", lw=1)
-            title = f"pick {pick}, {LABELS[method]}: {result.status.name}"
-            if np.any(np.isfinite(result.max_abs_qd_rad_s)):
-                title += f", max |qd| {np.nanmax(result.max_abs_qd_rad_s):.2f} rad/s"
-            half = 0.5 * config.joint_dt_s
-            for i in result.unreachable_indices:
-                ax.axvspan(result.times_s[i] - half, result.times_s[i] + half, color="r", alpha=0.15, lw=0)
-            ax.set_title(title, fontsize=9)
-            ax.set_xlabel("t [s]"), ax.set_ylabel("qd [rad/s]"), ax.grid(alpha=0.3)
+    fig, axes, panels = _method_grid(plt, config)
+    half = 0.5 * config.joint_dt_s
+    for pick, method, ax in panels:
+        result = joint_results[(pick, start, method)]
+        for j in range(result.qd_rad_s.shape[1]):
+            ax.plot(result.times_s, result.qd_rad_s[:, j], lw=1, label=f"joint {j + 1}")
+        ax.axhline(result.qd_limit_rad_s[0], color="r", ls="--", lw=1, label="limit")
+        ax.axhline(-result.qd_limit_rad_s[0], color="r", ls="--", lw=1)
+        title = f"pick {pick}, {LABELS[method]}: {result.status.name}"
+        if np.any(np.isfinite(result.max_abs_qd_rad_s)):
+            title += f", max |qd| {np.nanmax(result.max_abs_qd_rad_s):.2f} rad/s"
+        for i in result.unreachable_indices:
+            ax.axvspan(result.times_s[i] - half, result.times_s[i] + half, color="r", alpha=0.15, lw=0)
+        ax.set_title(title, fontsize=9)
+        ax.set_xlabel("t [s]"), ax.set_ylabel("qd [rad/s]"), ax.grid(alpha=0.3)
     axes[0][0].legend(fontsize=7, ncol=4)
-    fig.tight_layout()
-    fig.savefig(out / f"joint_velocity_{start}.png", dpi=110)
-    plt.close(fig)
+    _save(plt, fig, out / f"joint_velocity_{start}.png")
 
 
 def _planning_times(plt, out, config, rows) -> None:
@@ -109,9 +110,7 @@ def _planning_times(plt, out, config, rows) -> None:
         ax.set_ylabel("planning time [ms]"), ax.set_title(f"planning time ({title}), {config.repetitions} repetitions")
         ax.tick_params(axis="x", labelsize=7)
         ax.grid(alpha=0.3, axis="y")
-    fig.tight_layout()
-    fig.savefig(out / "planning_time.png", dpi=110)
-    plt.close(fig)
+    _save(plt, fig, out / "planning_time.png")
 
 
 def write_plots(config, rows: List[dict], out_dir) -> None:

@@ -23,6 +23,12 @@ def _results_lines(summary) -> List[str]:
     return lines
 
 
+def _run_text(e) -> str:
+    """The controller's verdict and measurements of one sim run."""
+    return (f"ok={e['ok']} ran {e['executed_s']:.2f} s, tracking {e['max_tracking_error_rad']:.4g} rad, effort ratio "
+            f"{e['max_effort_ratio']:.3f}")
+
+
 def _execution_lines(summary) -> List[str]:
     lines = []
     for r in summary.get("results", []):
@@ -30,11 +36,9 @@ def _execution_lines(summary) -> List[str]:
             if isinstance(e, dict) and e.get("status") == "rejected":
                 lines.append(f"sim {scene:>12} pick {r['pick_index']} {r['method']}: not executed, {e['reason']}")
             if isinstance(e, dict) and e.get("status") == "run":
-                lines.append(
-                    f"sim {scene:>12} pick {r['pick_index']} {r['method']}: ok={e['ok']} ran {e['executed_s']:.2f} s, "
-                    f"tracking {e['max_tracking_error_rad']:.4g} rad, effort ratio {e['max_effort_ratio']:.3f}, "
-                    f"saturated cycles {e['saturated_cycles']}, contact steps obstacles {e['obstacle_contacts']} "
-                    f"table {e['table_contacts']} object {e['object_contacts']} {e['message']}")
+                lines.append(f"sim {scene:>12} pick {r['pick_index']} {r['method']}: {_run_text(e)}, saturated cycles "
+                             f"{e['saturated_cycles']}, contact steps obstacles {e['obstacle_contacts']} table "
+                             f"{e['table_contacts']} object {e['object_contacts']} {e['message']}")
     return lines
 
 
@@ -68,9 +72,8 @@ def _variant_and_waypoint_lines(summary) -> List[str]:
             lines.append(f"sim {e['scene']:>21} pick {e['pick_index']} {e['method']} [{VARIANT_LABEL}]: not executed, "
                          f"{e['reason']}")
             continue
-        lines.append(f"sim {e['scene']:>21} pick {e['pick_index']} {e['method']} [{VARIANT_LABEL}]: ok={e['ok']} ran "
-                     f"{e['executed_s']:.2f} s, tracking {e['max_tracking_error_rad']:.4g} rad, effort ratio "
-                     f"{e['max_effort_ratio']:.3f}, contact steps {e['contact_steps']} {e['message']}")
+        lines.append(f"sim {e['scene']:>21} pick {e['pick_index']} {e['method']} [{VARIANT_LABEL}]: {_run_text(e)}, "
+                     f"contact steps {e['contact_steps']} {e['message']}")
     for pick, rows in (summary.get("feasibility") or {}).get("waypoints_inside_obstacles", {}).items():
         for w in rows:
             lines.append(f"waypoint pick {pick} row {w['row']}: {w['frame']} at {w['world_xyz_m']} inside "

@@ -5,6 +5,7 @@ import dataclasses
 from pathlib import Path
 from typing import Dict, List
 
+import ur5_description
 from ros_utils.params import load_yaml_config
 
 CONFIG_PATH = Path(__file__).resolve().parents[4] / "config" / "experiments" / "planning_sampling.yaml"
@@ -32,7 +33,6 @@ class PlanningSamplingConfig:
     padding_m: float
     simplify_time_s: float
     robot_base_xyz_m: List[float]
-    home_q_rad: List[float]
     object_model: str
     pick_locations_m: List[List[float]]
     grasp_offset_m: List[float]
@@ -42,6 +42,7 @@ class PlanningSamplingConfig:
     max_velocity_rad_s: float
     acceleration_limits_rad_s2: List[float]
     dt_s: float
+    home_q_rad: List[float] = dataclasses.field(default_factory=lambda: list(ur5_description.HOME_Q_RAD))
     goal_approach_m: float = 0.0
     goal_approach_states: int = 8
     execute_per_case: int = 10           # sim execution: the first N queries of every (planner, mode, location)

@@ -43,8 +43,9 @@ def configure(config, args):
 
 
 def plan(config, args) -> List[dict]:
-    """Per location, planner, roadmap mode: `iterations` queries (the case order the roadmaps depend on).
-    --summarize-only: the keys of the recorded rows, so that nothing runs."""
+    """Per location, planner, roadmap mode: `iterations` queries (the case order the roadmaps depend on; --trial K
+    and --resume start from a cleared roadmap and a fresh planner seed). --summarize-only: the keys of the recorded
+    rows, so that nothing runs."""
     if getattr(args, "summarize_only", False):
         return [{"trial": int(row["trial"]), "location": int(row["location"]), "planner": row["planner"],
                  "reuse": row["reuse"] == "True", "iteration": int(row["iteration"])}

@@ -12,7 +12,7 @@ from typing import Dict, List, Optional, Sequence, Tuple
 import numpy as np
 
 from rovi_system.experiments.planning_interpolation.config import METHODS
-from rovi_system.experiments.planning_interpolation.waypoints import (home_base_T_ee, plan, start_pose,
+from rovi_system.experiments.planning_interpolation.waypoints import (home_base_T_ee, start_pose,
                                                                       waypoints_base_T_ee)
 from rovi_system.experiments.runner import number
 from rovi_system.stats import describe

@@ -7,12 +7,11 @@ from typing import Dict, List
 from ros_utils.transforms import make_transform
 from rovi_system.experiments.planning_interpolation.config import VARIANT_LABEL
 from rovi_system.experiments.planning_interpolation.scene import pre_execution_check
+from rovi_system.experiments.planning_sampling.execution import SimExecutor
 
 
 def open_executors(config) -> Dict[str, object]:
     """One in-process simulator per sim scene, with its obstacles and a static object at pick 0."""
-    from rovi_system.experiments.planning_sampling.execution import SimExecutor  # pylint: disable=import-outside-toplevel
-
     return {name: SimExecutor(obstacles, config.sim_object_model, make_transform(config.pick_locations_m[0]),
                               config.joint_dt_s) for name, obstacles in config.sim_scenes.items()}
 

@@ -1,6 +1,6 @@
 """planning_interpolation on the experiment runner: one trial = the timing pass, every (pick, start, method)
-repetition once in the seed's shuffled order (a row per call in trials.csv); ``finish`` adds the deterministic tables, the
-kinematic feasibility study and the sim execution (plan.csv, waypoints.csv, samples.csv, joints.csv,
+repetition once in the seed's shuffled order (a row per call in trials.csv); ``finish`` adds the deterministic
+tables, the kinematic feasibility study and the sim execution (plan.csv, waypoints.csv, samples.csv, joints.csv,
 feasibility.csv, execution.csv and the summary fields)."""
 from __future__ import annotations
 

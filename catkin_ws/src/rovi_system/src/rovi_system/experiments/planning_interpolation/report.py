@@ -47,13 +47,14 @@ def _feasibility_lines(summary) -> List[str]:
     feas = summary.get("feasibility") or {}
     for t in feas.get("trajectories", []):
         home = next((b for b in t["branches"] if b["is_home_joints"]), None)
+        table = None if home is None else home["contacts"]["table"]
         lines.append(
             f"feasibility pick {t['pick_index']} {t['method']}: {len(t['branches'])} start branches, feasible in the "
             f"original scene {sum(b['feasible_original_scene'] for b in t['branches'])}, with obstacles "
             f"{sum(b['feasible_with_obstacles'] for b in t['branches'])}; min wrist-centre radius "
             f"{t['min_wrist_centre_radius_m']:.4f} m (d4 {t['d4_m']:.4f}); home branch: "
-            + ("-" if home is None else f"{home['status']}, table contact from "
-               f"{home['contacts']['table']['first_contact_s']} s ({' '.join(home['contacts']['table']['contact_links'])})"))
+            + ("-" if home is None else f"{home['status']}, table contact from {table['first_contact_s']} s "
+               f"({' '.join(table['contact_links'])})"))
     for t in feas.get("trajectories", []):
         v = t.get("variant")
         if v is not None:

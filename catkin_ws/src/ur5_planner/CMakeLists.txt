@@ -27,8 +27,12 @@ catkin_package(
 # C++ core: collision scene and OMPL planning, no ROS and no Python. The public headers need only Eigen.
 add_library(${PROJECT_NAME}_core
   src/core/collision_scene.cpp
+  src/core/collision_scene_paths.cpp
+  src/core/collision_scene_queries.cpp
   src/core/kinematic_model.cpp
   src/core/motion_planner.cpp
+  src/core/motion_planner_goals.cpp
+  src/core/planner_registry.cpp
 )
 target_include_directories(${PROJECT_NAME}_core PUBLIC include)
 target_include_directories(${PROJECT_NAME}_core SYSTEM PRIVATE ${OMPL_INCLUDE_DIRS} ${BULLET_INCLUDE_DIRS})

@@ -21,5 +21,6 @@
   <exec_depend>ros_utils</exec_depend>
   <exec_depend>rovi_models</exec_depend>
   <exec_depend>ur5_description</exec_depend>
+  <exec_depend>wsg50</exec_depend>
   <test_depend>python3-pytest</test_depend>
 </package>

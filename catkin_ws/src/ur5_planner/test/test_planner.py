@@ -61,6 +61,21 @@ def test_unknown_planner_lists_the_valid_names(planner):
         up.PlannerConfig(planner="nope").validate()
 
 
+def test_one_registry_answers_every_name_check(scene):
+    names = up.planner_names()
+    assert names[:4] == ["PRM", "LazyPRM", "PRMstar", "LazyPRMstar"] and len(set(names)) == len(names)
+    assert [n for n in names if up.is_roadmap_planner(n)] == ["PRM", "LazyPRM", "PRMstar", "LazyPRMstar"]
+    for check in (up.check_planner, up.is_roadmap_planner, up.planner_params,
+                  lambda n: up.PlannerConfig(planner=n).validate()):
+        with pytest.raises(up.UnknownPlannerError, match="valid planners: .*BITstar"):
+            check("RRTFast")
+    up.check_planner("BITstar")
+    from ur5_planner import _core
+    scene_planner = _core.MotionPlanner(scene.core, scene.robot.q_min_rad, scene.robot.q_max_rad, "ee", "tcp", 0.01)
+    with pytest.raises(ValueError, match="unknown planner 'RRTFast'; valid planners: PRM, LazyPRM"):
+        scene_planner.plan_to_joints(HOME, GOAL_Q, "RRTFast", _core.PlannerSettings())   # the C++ entry checks too
+
+
 def test_unknown_planner_parameter_is_an_error(scene):
     config = up.PlannerConfig(planner_params={"PRM": {"no_such_param": 3}}, log_level="error")
     with pytest.raises(up.InvalidInputError, match="max_nearest_neighbors"):

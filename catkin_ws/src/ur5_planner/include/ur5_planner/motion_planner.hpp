@@ -104,7 +104,11 @@ public:
                 IkFunction ik = nullptr);
   ~MotionPlanner();
 
+  /// The planner names this class accepts, from the one registry (name -> allocator) in registration order.
   static const std::vector<std::string>& plannerNames();
+  static bool hasPlanner(const std::string& planner);
+  /// PRM-family planners keep their roadmap between queries; throws std::invalid_argument for an unknown name.
+  static bool isRoadmapPlanner(const std::string& planner);
   /// Parameter names of a planner with their current (default) values and range suggestions.
   static std::map<std::string, std::string> plannerParams(const std::string& planner);
 

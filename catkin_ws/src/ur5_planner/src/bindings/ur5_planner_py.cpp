@@ -300,7 +300,10 @@ PYBIND11_MODULE(_core, m)
            }),
            py::arg("scene"), py::arg("q_min_rad"), py::arg("q_max_rad"), py::arg("ee_link"), py::arg("tcp_link"),
            py::arg("motion_resolution_rad"))
-      .def_static("planner_names", &MotionPlanner::plannerNames)
+      .def_static("planner_names", &MotionPlanner::plannerNames, "Registered planner names, in registration order.")
+      .def_static("has_planner", &MotionPlanner::hasPlanner, py::arg("planner"))
+      .def_static("is_roadmap_planner", &MotionPlanner::isRoadmapPlanner, py::arg("planner"),
+                  "PRM-family planners keep their roadmap between queries (ValueError for an unknown name).")
       .def_static("planner_params", &MotionPlanner::plannerParams, py::arg("planner"))
       .def("plan_to_joints", &MotionPlanner::planToJoints, py::arg("start_rad"), py::arg("goal_rad"),
            py::arg("planner"), py::arg("settings"), py::call_guard<py::gil_scoped_release>())

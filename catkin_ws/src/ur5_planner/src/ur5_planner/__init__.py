@@ -9,8 +9,8 @@ No rospy here: the ROS conversions live in ``ur5_planner.ros_adapter``.
 """
 from .exceptions import InvalidInputError, NoIkError, UnknownPlannerError, UrdfError, Ur5PlannerError
 from .scene import GRIPPER_LINKS, HOME_Q_RAD, PlanningScene, SceneConfig
-from .planner import (JointGoal, MotionPlanner, PlannerConfig, PlanResult, PlanStatus, PoseGoal, planner_names,
-                      planner_params)
+from .planner import (JointGoal, MotionPlanner, PlannerConfig, PlanResult, PlanStatus, PoseGoal, check_planner,
+                      is_roadmap_planner, planner_names, planner_params)
 from .timing import Trajectory, blend_corners, linear_trajectory, time_parameterize, time_parameterize_dense
 from .grasp import EE_T_TCP, GRASPS, PICK_OFFSET, T_SIDE, T_TOP, get_tcp_given_pose, obj_T_ee
 from .reachability import count_reachable, reachability_grid

@@ -2,10 +2,11 @@
 from __future__ import annotations
 
 import numpy as np
+import ur5_description
 
 from .timing import Trajectory
 
-ARM_JOINT_NAMES = ("joint1", "joint2", "joint3", "joint4", "joint5", "joint6")
+ARM_JOINT_NAMES = ur5_description.ARM_JOINT_NAMES      # robot.yaml, the one source
 
 
 def to_joint_trajectory(trajectory: Trajectory, joint_names=ARM_JOINT_NAMES, frame_id: str = "world",

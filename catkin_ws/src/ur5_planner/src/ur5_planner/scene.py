@@ -13,16 +13,18 @@ from dataclasses import dataclass
 from typing import Iterable, List, Optional, Sequence, Tuple
 
 import numpy as np
+import ur5_description
+import wsg50
 from ros_utils.transforms import check_rigid
 
 from . import _core
 from .exceptions import InvalidInputError
 from .urdf import RobotDescription, Shape, parse_model_shapes, parse_robot
 
-HOME_Q_RAD = np.array([1.57, -1.57, 1.57, 1.57, 1.57, 0.0])
+HOME_Q_RAD = np.array(ur5_description.HOME_Q_RAD, dtype=float)      # robot.yaml, the one source
 GRIPPER_LINKS = ("wsg50_base", "wsg50_slider_l", "wsg50_slider_r", "wsg50_finger_l", "wsg50_finger_r",
                  "wsg50_tip_l", "wsg50_tip_r")
-FINGER_JOINTS = ("joint_r", "joint_l")
+FINGER_JOINTS = wsg50.FINGER_JOINT_NAMES                              # wsg50.yaml: joint_r, joint_l
 # Models that are not collision objects (sensors) and the robot itself.
 NON_COLLISION_MODELS = ("camera", "kinect", "stereo_camera", "projector", "ur5")
 
@@ -31,7 +33,7 @@ NON_COLLISION_MODELS = ("camera", "kinect", "stereo_camera", "projector", "ur5")
 class SceneConfig:
     """Planning-scene parameters (YAML keys of config/planner.yaml, section ``scene``)."""
     padding_m: float = 0.005            # robot/attached vs world; self-collision unpadded
-    finger_opening_m: float = 0.05      # each of joint_r, joint_l (0 closed .. 0.05 open, jaw gap 0.002 + 2q)
+    finger_opening_m: float = wsg50.STROKE_M   # each finger joint (0 closed .. the stroke, wsg50.jaw_gap_m)
     never_colliding_samples: int = 0    # > 0: skip link pairs without contact in that many random states
     self_collision_seed: int = 0
     base_support: str = "table"         # object the base (link0) stands on: link0 may touch it
@@ -40,8 +42,8 @@ class SceneConfig:
     def validate(self):
         if self.padding_m < 0:
             raise ValueError(f"padding_m must be >= 0, got {self.padding_m}")
-        if not 0.0 <= self.finger_opening_m <= 0.05:
-            raise ValueError(f"finger_opening_m must be in [0, 0.05], got {self.finger_opening_m}")
+        if not 0.0 <= self.finger_opening_m <= wsg50.STROKE_M:
+            raise ValueError(f"finger_opening_m must be in [0, {wsg50.STROKE_M:g}], got {self.finger_opening_m}")
         if self.never_colliding_samples < 0:
             raise ValueError("never_colliding_samples must be >= 0")
 
@@ -179,7 +181,7 @@ class PlanningScene:
 
     # ---- robot state ----
     def set_finger_opening(self, opening_m: float) -> None:
-        """Both finger joints (joint_r, joint_l) at opening_m (0 closed .. 0.05 open)."""
+        """Both finger joints (wsg50.FINGER_JOINT_NAMES) at opening_m (0 closed .. wsg50.STROKE_M open)."""
         for joint in FINGER_JOINTS:
             if joint in self.robot.passive_joints:
                 self._call(self.core.set_passive_joint, joint, float(opening_m))

@@ -13,12 +13,13 @@ from pathlib import Path
 from typing import Dict, List, Optional, Sequence, Tuple
 
 import numpy as np
+import ur5_description
 from ros_utils.transforms import make_transform
 
 from . import _core
 from .exceptions import UrdfError
 
-ARM_JOINT_NAMES = ("joint1", "joint2", "joint3", "joint4", "joint5", "joint6")
+ARM_JOINT_NAMES = ur5_description.ARM_JOINT_NAMES      # robot.yaml, the one source
 BASE_LINK = "link0"
 
 

@@ -66,7 +66,7 @@ motion:
   release_timeout_s: 1.5
   release_poll_s: 0.02
   release_unstick_m: 0.004          # a stuck release backs the TCP off this much along the approach, then opens again
-  home_q_rad: [1.57, -1.57, 1.57, 1.57, 1.57, 0.0]
+  # home_q_rad: ur5_description.HOME_Q_RAD (config/robot.yaml, the one source)
   place_surface_z_m: 0.75
   contact_check_period_s: 0.01
   holding_goal_tolerance_rad: 0.04   # the controller does not model the 1 kg payload

@@ -10,6 +10,7 @@ from rovi_system.pipeline import MotionConfig
 from rovi_system.pipeline.config import load_pipeline_config
 from rovi_system.pipeline.grasp import grasp_candidates
 from rovi_system.pipeline.motion import MotionGenerator
+from rovi_system.pipeline.status import GraspChoice
 from rovi_system.pipeline.workcell import JointTrajectorySamples
 
 BASE = tf.make_transform((0.40, 0.55, 0.74))
@@ -89,8 +90,8 @@ def test_grasp_choice_prefers_a_face_with_an_upright_carry_and_leaves_the_scene_
     pp, scene = pipeline
     grasps = _grasps(pp, scene, 0.40, 1.05, math.radians(35.0))
     before = pp.motion.scene.object_pose(scene.object_name)
-    index, q_pre_pick, tried, note = pp._choose_grasp(list(grasps), scene)
+    index, q_pre_pick, tried, choice, note = pp._choose_grasp(list(grasps), scene)
     assert index is not None and q_pre_pick is not None
-    assert note is not None and "upright carry" in note and not note.startswith("no grasp")
+    assert choice == GraspChoice.UPRIGHT_CARRY and note is not None and "upright carry" in note
     assert np.allclose(pp.motion.scene.object_pose(scene.object_name), before)
     assert scene.object_name not in pp.motion.scene.attached_objects()

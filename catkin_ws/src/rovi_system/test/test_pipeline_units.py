@@ -87,8 +87,8 @@ def test_phase_clock_times_retries_and_names_the_failing_phase():
     with pytest.raises(PhaseFailure) as info:
         with clock.phase("plan_pick") as p:
             p.retry("timeout")
-            p.fail("still no plan")
-    assert info.value.phase == "plan_pick"
+            p.fail("still no plan", "PLAN_FAILED:TIMEOUT")
+    assert info.value.phase == "plan_pick" and info.value.reason == "PLAN_FAILED:TIMEOUT"
     assert [r.phase for r in clock.records] == ["reset", "plan_pick"]
     assert clock.records[0].success and clock.records[0].sim_s == pytest.approx(0.5)
     assert not clock.records[1].success and clock.records[1].attempts == 2
@@ -96,9 +96,10 @@ def test_phase_clock_times_retries_and_names_the_failing_phase():
                                                     ("plan_pick", "retry"), ("plan_pick", "failure")]
     with pytest.raises(ValueError, match="unknown phase"):
         clock.phase("teleport")
-    with pytest.raises(PhaseFailure, match="ZeroDivisionError"):       # an unexpected error still names its phase
+    with pytest.raises(PhaseFailure, match="ZeroDivisionError") as info:   # an unexpected error names its phase
         with clock.phase("grasp"):
             1 / 0
+    assert info.value.reason == "EXCEPTION:ZeroDivisionError"
 
 
 def test_scene_from_scenario_and_random_poses():

@@ -7,7 +7,11 @@
   within ``config.BudgetConfig``; ``run_trial`` returns a ``TrialResult`` that names the failing phase.
 - ``grasp``: the side grasp from the per-object lookup table, pre-pick, slide-in, lift and place poses.
 - ``perception``: ransac (default), linemod, ground_truth (diagnosis only) estimators.
-- ``motion``: OMPL plans (ur5_planner) and straight TCP lines (rovi_planner) in one collision scene.
+- ``motion``: OMPL plans (ur5_planner) and straight TCP lines (rovi_planner) in one collision scene;
+  ``MotionResult.status`` is the planner's (or the line's, or a ``status.MotionStatus``) status enum.
+- ``status``: the expected outcomes as codes (``FailureReason``, ``Feasibility``/``Verdict``, ``MotionStatus``);
+  ``TrialResult.failed_reason`` is ``failure_code(reason, detail)``. The pipeline branches on codes, never on text.
+- ``fake_workcell``: ``FakeWorkcell`` (no physics, scripted outcomes) and ``ScriptedEstimator`` for unit tests.
 No rospy here.
 """
 from .config import (BudgetConfig, GraspSpec, MotionConfig, PipelineConfig, SuccessConfig, default_config_path,
@@ -18,6 +22,7 @@ from .perception import Estimate, Estimator, GroundTruthEstimator, RansacEstimat
 from .phases import PHASES, PhaseEvent, PhaseFailure, PhaseRecord
 from .pick_and_place import PickAndPlace, TrialResult
 from .scene import ModelPose, SceneSetup, random_pick_pose, scene_from_scenario, standard_obstacles
+from .status import FailureReason, Feasibility, MotionStatus, Verdict, failure_code
 from .workcell import Contact, ExecutionResult, JointTrajectorySamples, Workcell
 
 __all__ = [
@@ -26,5 +31,6 @@ __all__ = [
     "place_candidates", "side_tcp_rotation", "Estimate",
     "Estimator", "GroundTruthEstimator", "RansacEstimator", "make_estimator", "PHASES", "PhaseEvent", "PhaseFailure",
     "PhaseRecord", "PickAndPlace", "TrialResult", "ModelPose", "SceneSetup", "random_pick_pose",
-    "scene_from_scenario", "standard_obstacles", "Contact", "ExecutionResult", "JointTrajectorySamples", "Workcell",
+    "scene_from_scenario", "standard_obstacles", "FailureReason", "Feasibility", "MotionStatus", "Verdict",
+    "failure_code", "Contact", "ExecutionResult", "JointTrajectorySamples", "Workcell",
 ]

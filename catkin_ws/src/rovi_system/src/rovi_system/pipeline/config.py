@@ -9,6 +9,7 @@ import dataclasses
 from pathlib import Path
 from typing import Dict, List, Optional, Tuple
 
+import ur5_description
 from ros_utils.params import load_yaml_config
 
 ESTIMATORS = ("ransac", "linemod", "ground_truth")
@@ -80,7 +81,7 @@ class MotionConfig:
     release_effort_n: float = 10.0
     grasp_settle_s: float = 0.6          # 0.4 s effort ramp plus settling
     release_settle_s: float = 0.5
-    home_q_rad: Tuple[float, float, float, float, float, float] = (1.57, -1.57, 1.57, 1.57, 1.57, 0.0)
+    home_q_rad: Tuple[float, float, float, float, float, float] = tuple(ur5_description.HOME_Q_RAD)  # robot.yaml
     place_surface_z_m: float = 0.75      # the place pad's top (spec §1.2)
     contact_check_period_s: float = 0.01
     holding_goal_tolerance_rad: float = 0.04   # goal tolerance while holding the object (an unmodelled payload)

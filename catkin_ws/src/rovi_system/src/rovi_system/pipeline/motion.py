@@ -3,6 +3,7 @@ rovi_planner (KDL traj_lin + the analytic IK), every state checked against the s
 from __future__ import annotations
 
 import dataclasses
+import enum
 from typing import Optional, Sequence
 
 import numpy as np
@@ -11,17 +12,37 @@ from ros_utils import transforms as tf
 
 from .config import MotionConfig
 from .scene import SceneSetup
+from .status import FEASIBLE, Feasibility, MotionStatus, Verdict
 from .workcell import JointTrajectorySamples
 
 
 @dataclasses.dataclass
 class MotionResult:
-    """A motion for the arm, or why there is none. ``planning_time_s`` is wall time."""
-    success: bool
+    """A motion for the arm, or why there is none. ``planning_time_s`` is wall time.
+
+    ``status``: the planner's ``ur5_planner.PlanStatus`` for OMPL plans, ``rovi_planner.ConversionStatus`` when a
+    TCP line's IK fails, else ``status.MotionStatus``; all in KDL's convention (0 success, < 0 failure): branch on
+    it, ``message`` is for people."""
+    status: enum.IntEnum
     message: str
     trajectory: Optional[JointTrajectorySamples]
     planning_time_s: float
     method: str
+
+    @property
+    def success(self) -> bool:
+        return int(self.status) == 0 and self.trajectory is not None
+
+
+@dataclasses.dataclass(frozen=True)
+class Rejection:
+    """Why candidate ``index`` of a selection was rejected (``note``: e.g. " (roll-over)")."""
+    index: int
+    verdict: Verdict
+    note: str = ""
+
+    def __str__(self) -> str:
+        return f"#{self.index}{self.note}: {self.verdict.message}"
 
 
 class MotionGenerator:
@@ -100,12 +121,12 @@ class MotionGenerator:
         t0 = time.perf_counter()
         path = np.array([np.asarray(q_start, dtype=float), np.asarray(q_goal, dtype=float)])
         if not self.planner.check_path(path):
-            return MotionResult(False, "the straight joint-space line collides", None, time.perf_counter() - t0,
-                                "direct")
+            return MotionResult(MotionStatus.COLLIDES, "the straight joint-space line collides", None,
+                                time.perf_counter() - t0, "direct")
         c = self.planner.config
         trajectory = self._up.time_parameterize(path, c.max_velocity_rad_s, c.max_acceleration_rad_s2, c.dt_s)
-        return MotionResult(True, "straight joint-space line", self._resample(trajectory), time.perf_counter() - t0,
-                            "direct")
+        return MotionResult(MotionStatus.OK, "straight joint-space line", self._resample(trajectory),
+                            time.perf_counter() - t0, "direct")
 
     def _plan(self, q_start, goal, holding: bool = False) -> MotionResult:
         import time
@@ -121,8 +142,9 @@ class MotionGenerator:
                                                         m.holding_max_acceleration_rad_s2, self.planner.config.dt_s)
         elapsed = time.perf_counter() - t0
         if not result.success or trajectory is None:
-            return MotionResult(False, f"{result.status.name}: {result.message}", None, elapsed, result.planner)
-        return MotionResult(True, result.message, self._resample(trajectory), elapsed, result.planner)
+            status = result.status if not result.success else MotionStatus.NO_TRAJECTORY
+            return MotionResult(status, f"{result.status.name}: {result.message}", None, elapsed, result.planner)
+        return MotionResult(result.status, result.message, self._resample(trajectory), elapsed, result.planner)
 
     def _resample(self, trajectory) -> JointTrajectorySamples:
         """Every k-th sample of the planner's 1 kHz trajectory (the controller interpolates quintically), the
@@ -151,28 +173,29 @@ class MotionGenerator:
             traj = rovi_planner.traj_lin(np.array([base_T_ee_start, base_T_ee_goal]), m.cartesian_speed_m_s,
                                          m.cartesian_acceleration_m_s2)
         except ValueError as error:
-            return MotionResult(False, f"no line: {error}", None, time.perf_counter() - t0, "line")
+            return MotionResult(MotionStatus.NO_LINE, f"no line: {error}", None, time.perf_counter() - t0, "line")
         joints = rovi_planner.to_joint_trajectory(traj, m.cartesian_dt_s, q_start, kinematics=self._kin)
         if not joints.ok:
-            return MotionResult(False, f"{joints.status.name}: {joints.message}", None, time.perf_counter() - t0,
-                                "line")
+            return MotionResult(joints.status, f"{joints.status.name}: {joints.message}", None,
+                                time.perf_counter() - t0, "line")
         Q = np.asarray(joints.q_rad)
         if np.abs(Q[0] - q_start).max() > 1e-3:
-            return MotionResult(False, f"the line's IK starts {np.abs(Q[0] - q_start).max():.3f} rad away from the arm "
-                                "(another IK branch)", None, time.perf_counter() - t0, "line")
+            return MotionResult(MotionStatus.IK_BRANCH, f"the line's IK starts {np.abs(Q[0] - q_start).max():.3f} rad "
+                                "away from the arm (another IK branch)", None, time.perf_counter() - t0, "line")
         if check_collisions:
             from ur5_planner.timing import densify
             states = densify(Q, self.planner.config.motion_resolution_rad)
             valid = self.scene.check_batch(states)
             if not np.all(valid):
                 contacts = self.scene.contacts(states[int(np.argmin(valid))])
-                return MotionResult(False, f"the line collides: {contacts}", None, time.perf_counter() - t0, "line")
+                return MotionResult(MotionStatus.COLLIDES, f"the line collides: {contacts}", None,
+                                    time.perf_counter() - t0, "line")
         t = np.asarray(joints.times_s)
         keep = t > 0
         qd = np.asarray(joints.qd_rad_s)
         qd[-1] = 0.0
         samples = JointTrajectorySamples(t[keep], Q[keep], qd[keep])
-        return MotionResult(True, joints.message, samples, time.perf_counter() - t0, "line")
+        return MotionResult(joints.status, joints.message, samples, time.perf_counter() - t0, "line")
 
     @staticmethod
     def offset_trajectory(trajectory: JointTrajectorySamples, offset_rad, ramp_fraction: float
@@ -215,13 +238,14 @@ class MotionGenerator:
         about the jaw axis (see above) and ends with it upright.
 
         Goal states: ``q_goal``, or every IK solution of the goal pose whose s and q6 differ from the start's by
-        multiples of pi; ``accept_end(q_rad) -> str`` may veto one ("" accepts it, else the reason). Paths: for an
-        upright pair the straight line, then two-segment paths through via states (the midpoint moved by
-        ``carry_via_offsets_rad`` in q2, q3, with q4 keeping s); otherwise the reconfiguring path. Those that keep
-        the object within ``carry_max_tilt_rad`` of upright come first (roll-overs only if
-        ``allow_roll_over``, default ``carry_allow_roll_over``), each kind shortest in joint space first. The first collision-free path (the
-        object attached) is timed within the carry limits (straight segments, trapezoidal) and re-checked: collision-free, upright as
-        its kind says, turning the TCP about its jaw axis by at most ``carry_max_jaw_rotation_rad`` in all.
+        multiples of pi; ``accept_end(q_rad) -> Verdict`` may veto one (``status.Verdict``: feasible or why not).
+        Paths: for an upright pair the straight line, then two-segment paths through via states (the midpoint moved
+        by ``carry_via_offsets_rad`` in q2, q3, with q4 keeping s); otherwise the reconfiguring path. Those that keep
+        the object within ``carry_max_tilt_rad`` of upright come first (roll-overs only if ``allow_roll_over``,
+        default ``carry_allow_roll_over``), each kind shortest in joint space first. The first collision-free path
+        (the object attached) is timed within the carry limits (straight segments, trapezoidal) and re-checked:
+        collision-free, upright as its kind says, turning the TCP about its jaw axis by at most
+        ``carry_max_jaw_rotation_rad`` in all.
         """
         import time
         from ur5_planner.timing import densify
@@ -250,8 +274,8 @@ class MotionGenerator:
             if accept_end is not None:
                 if key not in vetted:
                     vetted[key] = accept_end(path[-1])
-                if vetted[key]:
-                    reasons.append(vetted[key])
+                if not vetted[key].ok:
+                    reasons.append(vetted[key].message)
                     continue
             if not self.planner.check_path(path):
                 reasons.append("collides")
@@ -272,10 +296,10 @@ class MotionGenerator:
                 reasons.append("timed path collides")
                 continue
             kind = ("upright" if len(path) <= 3 else "reconfiguring") if upright else "roll-over"
-            return MotionResult(True, f"{kind} carry ({len(path) - 2} via states), tilt <= {np.degrees(tilt):.1f} "
-                                f"deg, {np.degrees(turn):.2f} deg about the jaw axis", self._resample(trajectory),
-                                time.perf_counter() - t0, f"{kind}_carry")
-        return MotionResult(False, "no carry: " + "; ".join(sorted(set(reasons))), None,
+            return MotionResult(MotionStatus.OK, f"{kind} carry ({len(path) - 2} via states), tilt <= "
+                                f"{np.degrees(tilt):.1f} deg, {np.degrees(turn):.2f} deg about the jaw axis",
+                                self._resample(trajectory), time.perf_counter() - t0, f"{kind}_carry")
+        return MotionResult(MotionStatus.NO_CARRY, "no carry: " + "; ".join(sorted(set(reasons))), None,
                             time.perf_counter() - t0, "carry")
 
     def carry_goal_states(self, q_start, world_T_tcp_goal: np.ndarray) -> list:
@@ -367,8 +391,8 @@ class MotionGenerator:
 
         ``candidates``: as for ``select_start``. Carries that keep the object upright are tried at every candidate
         first, then (``allow_roll_over``, default ``carry_allow_roll_over``) roll-overs. Returns
-        ``(index, carry MotionResult, tried)``, index None when no candidate has one; the carry's last state is
-        where the lines start.
+        ``(index, carry MotionResult, tried)``, index None when no candidate has one (``tried``: a ``Rejection``
+        per candidate and pass); the carry's last state is where the lines start.
         """
         tried = []
         allow_roll_over = self.motion.carry_allow_roll_over if allow_roll_over is None else allow_roll_over
@@ -379,24 +403,25 @@ class MotionGenerator:
                                             allow_roll_over=roll_over)
                 if result.success:
                     return index, result, tried
-                tried.append(f"#{index}{' (roll-over)' if roll_over else ''}: {result.message}")
+                tried.append(Rejection(index, Verdict(Feasibility.NO_CARRY, result.message),
+                                       " (roll-over)" if roll_over else ""))
         return None, None, tried
 
-    def _lines_from(self, q_rad, goals) -> str:
-        """"" if the straight lines through ``goals`` are feasible one after another from ``q_rad`` and keep
+    def _lines_from(self, q_rad, goals) -> Verdict:
+        """Feasible if the straight lines through ``goals`` are feasible one after another from ``q_rad`` and keep
         ``line_limit_margin_rad`` from the joint limits (the arm will start them a little off ``q_rad``), else why
-        not."""
+        not (LINE_FAILED, NEAR_JOINT_LIMIT)."""
         q_now = np.asarray(q_rad, dtype=float)
         margin = self.motion.line_limit_margin_rad
         for goal in goals:
             line = self.line(q_now, goal)
             if not line.success:
-                return line.message
+                return Verdict(Feasibility.LINE_FAILED, line.message)
             Q = line.trajectory.q_rad
             if np.any(Q < self.planner.q_min_rad + margin) or np.any(Q > self.planner.q_max_rad - margin):
-                return f"a line passes within {margin} rad of a joint limit"
+                return Verdict(Feasibility.NEAR_JOINT_LIMIT, f"a line passes within {margin} rad of a joint limit")
             q_now = Q[-1]
-        return ""
+        return FEASIBLE
 
     def select_start(self, candidates, q_reference) -> tuple:
         """The first candidate whose start pose has a collision-free IK solution from which every straight line
@@ -404,7 +429,7 @@ class MotionGenerator:
 
         ``candidates``: a list of ``(world_T_tcp_start, [world_T_tcp_line_goal, ...])``. IK solutions are tried
         nearest ``q_reference`` first. Returns ``(index, q_start_rad, tried)``, index None when none is feasible;
-        ``tried`` says why each candidate was rejected.
+        ``tried``: a ``Rejection`` (code and message) per rejected candidate.
         """
         q_reference = np.asarray(q_reference, dtype=float)
         tried = []
@@ -413,17 +438,18 @@ class MotionGenerator:
             solutions = sorted(solutions, key=lambda q: float(np.linalg.norm(q - q_reference)))
             valid = [q for q in solutions if self.scene.is_valid(q)]
             if not valid:
-                tried.append(f"#{index}: {len(solutions)} IK solutions, none collision-free")
+                tried.append(Rejection(index, Verdict(Feasibility.NO_FREE_IK,
+                                                      f"{len(solutions)} IK solutions, none collision-free")))
                 continue
             for q in valid:
-                q_now, reason = q, ""
+                q_now, verdict = q, FEASIBLE
                 for goal in goals:
                     line = self.line(q_now, goal)
                     if not line.success:
-                        reason = line.message
+                        verdict = Verdict(Feasibility.LINE_FAILED, line.message)
                         break
                     q_now = line.trajectory.q_rad[-1]
-                if not reason:
+                if verdict.ok:
                     return index, q, tried
-            tried.append(f"#{index}: {reason}")
+            tried.append(Rejection(index, verdict))
         return None, None, tried

@@ -6,6 +6,8 @@ import dataclasses
 import time
 from typing import Callable, List, Optional
 
+from .status import FailureReason, failure_code
+
 #: The phases of one trial, in order.
 PHASES = ("reset", "estimate_pose", "compute_grasp", "plan_pick", "execute_pick", "approach", "grasp",
           "verify_grasp", "lift", "compute_place", "plan_place", "execute_place", "place", "release", "retreat", "home")
@@ -34,12 +36,14 @@ class PhaseRecord:
 
 
 class PhaseFailure(Exception):
-    """Ends a trial: the phase ran out of its attempts."""
+    """Ends a trial: the phase ran out of its attempts. ``reason`` is the failure's code (``status.failure_code``),
+    ``message`` the text for people."""
 
-    def __init__(self, phase: str, message: str):
+    def __init__(self, phase: str, message: str, reason: str = ""):
         super().__init__(f"{phase}: {message}")
         self.phase = phase
         self.message = message
+        self.reason = reason
 
 
 class PhaseClock:
@@ -83,8 +87,9 @@ class _Phase:
         self.clock.emit(PhaseEvent(self.clock.trial, self.name, "retry", wall, sim, self.attempt, message))
         self.attempt += 1
 
-    def fail(self, message: str) -> None:
-        raise PhaseFailure(self.name, message)
+    def fail(self, message: str, reason: str = "") -> None:
+        """End the trial in this phase; ``reason``: the failure's code (``status.failure_code``)."""
+        raise PhaseFailure(self.name, message, reason)
 
     def __exit__(self, exc_type, exc, tb):
         wall, sim = self._elapsed()
@@ -96,5 +101,5 @@ class _Phase:
         self.clock.records.append(PhaseRecord(self.name, False, wall, sim, self.attempt, message))
         self.clock.emit(PhaseEvent(self.clock.trial, self.name, "failure", wall, sim, self.attempt, message))
         if not isinstance(exc, PhaseFailure):
-            raise PhaseFailure(self.name, message) from exc
+            raise PhaseFailure(self.name, message, failure_code(FailureReason.EXCEPTION, exc_type.__name__)) from exc
         return False

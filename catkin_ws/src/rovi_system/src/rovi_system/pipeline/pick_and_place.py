@@ -17,7 +17,9 @@ from typing import Callable, Dict, List, Optional
 
 import numpy as np
 
+import rovi_vision
 from ros_utils import transforms as tf
+from rovi_vision.estimators import EstimateStatus
 
 from .config import PipelineConfig
 from .grasp import GraspPlan, PlacePlan, grasp_candidates, place_candidates
@@ -25,6 +27,7 @@ from .motion import MotionGenerator, MotionResult
 from .perception import Estimate, Estimator, make_estimator
 from .phases import PhaseClock, PhaseEvent, PhaseFailure, PhaseRecord
 from .scene import SceneSetup
+from .status import FEASIBLE, Feasibility, FailureReason, GraspChoice, MotionStatus, Verdict, failure_code
 from .workcell import Contact, Workcell
 
 
@@ -34,7 +37,8 @@ class TrialResult:
     trial: int
     success: bool
     failed_phase: str                  # "" on success
-    message: str
+    failed_reason: str                 # the failure's code (status.failure_code), "" on success
+    message: str                       # for people
     estimator: str                     # ransac, linemod or ground_truth (diagnosis)
     estimate: Optional[Estimate]
     true_world_T_obj_pick: Optional[np.ndarray]
@@ -53,12 +57,6 @@ class TrialResult:
     @property
     def contact_count(self) -> int:
         return len(self.contacts)
-
-
-def _yaw_error(a: float, b: float, symmetry_order: int) -> float:
-    period = 2.0 * math.pi / symmetry_order if symmetry_order > 0 else 2.0 * math.pi
-    d = (a - b) % period
-    return float(min(d, period - d)) if symmetry_order > 0 else 0.0
 
 
 class PickAndPlace:
@@ -89,7 +87,7 @@ class PickAndPlace:
                         p.message = f"{result.method}, {result.trajectory.duration_s:.2f} s"
                         break
                     if p.attempt >= b.plan_attempts:
-                        p.fail(result.message)
+                        p.fail(result.message, failure_code(FailureReason.PLAN_FAILED, result.status))
                     p.retry(result.message)
             with clock.phase(execute_phase) as p:
                 stats["last_command_q"] = result.trajectory.q_rad[-1]
@@ -98,7 +96,7 @@ class PickAndPlace:
                 if outcome.success:
                     return
                 if execution + 1 >= b.execute_attempts:
-                    p.fail(f"code {outcome.error_code}: {outcome.message}")
+                    self._execution_failed(p, outcome)
                 p.message = f"failed, re-planning: {outcome.message}"
 
     def _line(self, clock: PhaseClock, phase: str, goal_world_T_tcp, watch, stats, check=True,
@@ -109,12 +107,12 @@ class PickAndPlace:
             result = self.motion.line(q_from, goal_world_T_tcp, check_collisions=check)
             stats["planning_wall_s"] += result.planning_time_s
             if not result.success:
-                p.fail(result.message)
+                p.fail(result.message, failure_code(FailureReason.PLAN_FAILED, result.status))
             stats["last_command_q"] = result.trajectory.q_rad[-1]
             outcome = self.workcell.execute(result.trajectory, watch, goal_tolerance_rad)
             self._account(outcome, stats)
             if not outcome.success:
-                p.fail(f"code {outcome.error_code}: {outcome.message}")
+                self._execution_failed(p, outcome)
 
     def _place(self, clock: PhaseClock, world_T_tcp_place: np.ndarray, watch, stats, goal_tolerance_rad) -> None:
         """The straight descent that sets the held object down.
@@ -141,7 +139,7 @@ class PickAndPlace:
             result = self.motion.line(q_from, world_T_tcp_place)
             stats["planning_wall_s"] += result.planning_time_s
             if not result.success:
-                p.fail(result.message)
+                p.fail(result.message, failure_code(FailureReason.PLAN_FAILED, result.status))
             trajectory = self.motion.offset_trajectory(result.trajectory, offset, m.place_sag_ramp_fraction)
             margin = m.line_limit_margin_rad / 2.0      # the arm lags the command: keep it within the limits
             trajectory.q_rad = np.clip(trajectory.q_rad, self.motion.planner.q_min_rad + margin,
@@ -150,8 +148,13 @@ class PickAndPlace:
             outcome = wc.execute(trajectory, watch, goal_tolerance_rad)
             self._account(outcome, stats)
             if not outcome.success:
-                p.fail(f"code {outcome.error_code}: {outcome.message}")
+                self._execution_failed(p, outcome)
             p.message = f"sag compensation {np.degrees(np.abs(offset).max()):.2f} deg (largest joint)"
+
+    @staticmethod
+    def _execution_failed(phase, outcome) -> None:
+        phase.fail(f"code {outcome.error_code}: {outcome.message}",
+                   failure_code(FailureReason.EXECUTION_FAILED, outcome.error_code))
 
     @staticmethod
     def _account(outcome, stats) -> None:
@@ -170,7 +173,7 @@ class PickAndPlace:
         estimate: Optional[Estimate] = None
         true_pick = None
         grasp_width = math.nan
-        failed, message = "", ""
+        failed, reason, message = "", "", ""
         home = np.asarray(cfg.motion.home_q_rad, dtype=float)
         try:
             with clock.phase("reset"):
@@ -183,20 +186,22 @@ class PickAndPlace:
                     estimate = self.estimator.estimate(wc, scene.object_model, self.vision_seed, p.attempt - 1)
                     if self.estimate_sink is not None:
                         self.estimate_sink(trial, estimate)
-                    if estimate.found:
+                    if estimate.status == EstimateStatus.found:
                         p.message = (f"{estimate.method}: ({estimate.x_m:.4f}, {estimate.y_m:.4f}) m, "
                                      f"yaw {math.degrees(estimate.yaw_rad):.1f} deg, fitness {estimate.fitness:.2f}")
                         break
                     if p.attempt >= cfg.budget.estimate_attempts:
-                        p.fail(f"not found ({estimate.reason})")
+                        p.fail(f"not found ({estimate.reason})",
+                               failure_code(FailureReason.ESTIMATE_NOT_FOUND, estimate.status))
                     p.retry(f"not found ({estimate.reason})")
             with clock.phase("compute_grasp") as p:
                 upright = tf.make_transform(estimate.world_T_obj[:3, 3]) @ tf.rot_z(tf.yaw_of(estimate.world_T_obj))
                 self.motion.add_object(scene.object_name, scene.object_model, upright)
                 grasps = grasp_candidates(estimate.world_T_obj, spec, cfg.motion, wc.world_T_base())
-                index, q_pre_pick, tried, carried = self._choose_grasp(grasps, scene)
+                index, q_pre_pick, tried, choice, carried = self._choose_grasp(grasps, scene)
                 if index is None:
-                    p.fail(f"no reachable collision-free grasp of {len(grasps)}: {'; '.join(tried)}")
+                    p.fail(f"no reachable collision-free grasp of {len(grasps)}: {'; '.join(tried)}",
+                           failure_code(FailureReason.NO_GRASP))
                 grasp: GraspPlan = grasps[index]
                 p.message = (f"grasp {index + 1} of {len(grasps)}, approach yaw "
                              f"{math.degrees(grasp.approach_yaw_rad):.1f} deg"
@@ -205,8 +210,8 @@ class PickAndPlace:
                                    lambda q: self.motion.plan_to_joints(q, q_pre_pick), watch, stats)
             self._line(clock, "approach", grasp.grasp, watch, stats)
             # no upright carry from this grasp: the carry will roll the object over, held by the pads alone
-            effort = cfg.motion.grasp_effort_n if carried is None or not carried.startswith("no grasp") \
-                else cfg.motion.grasp_effort_roll_over_n
+            effort = cfg.motion.grasp_effort_roll_over_n if choice == GraspChoice.NO_UPRIGHT_CARRY \
+                else cfg.motion.grasp_effort_n
             with clock.phase("grasp") as p:
                 for attempt in range(cfg.budget.grasp_attempts):
                     wc.set_release_contact(False)
@@ -222,7 +227,7 @@ class PickAndPlace:
             with clock.phase("verify_grasp") as p:
                 if abs(grasp_width - spec.width_m) > spec.width_tolerance_m:
                     p.fail(f"jaw gap {1e3 * grasp_width:.1f} mm, expected {1e3 * spec.width_m:.1f} ± "
-                           f"{1e3 * spec.width_tolerance_m:.1f} mm")
+                           f"{1e3 * spec.width_tolerance_m:.1f} mm", failure_code(FailureReason.GRASP_VERIFICATION))
                 self.motion.attach(scene.object_name, wc.joint_positions())
             holding = cfg.motion.holding_goal_tolerance_rad
             self._line(clock, "lift", grasp.lift, watch, stats, goal_tolerance_rad=holding)
@@ -239,7 +244,8 @@ class PickAndPlace:
                     index, q_pre_place, tried_ompl = self.motion.select_start(candidates, wc.joint_positions())
                     tried += tried_ompl
                 if index is None:
-                    p.fail(f"no reachable collision-free place of {len(places)}: {'; '.join(tried)}")
+                    p.fail(f"no reachable collision-free place of {len(places)}: {'; '.join(map(str, tried))}",
+                           failure_code(FailureReason.NO_PLACE))
                 place: PlacePlan = places[index]
                 p.message = (f"place {index + 1} of {len(places)}, approach yaw "
                              f"{math.degrees(place.approach_yaw_rad):.1f} deg, "
@@ -268,7 +274,8 @@ class PickAndPlace:
                     gap = self._open_jaws(cfg.motion.release_open_gap_m, cfg.motion.release_timeout_s)
                 if gap < cfg.motion.release_open_gap_m:
                     p.fail(f"the jaws opened to {1e3 * gap:.1f} mm only, not {1e3 * cfg.motion.release_open_gap_m:.1f} "
-                           f"mm, within {cfg.motion.release_timeout_s:.1f} s (the object is stuck between them)")
+                           f"mm, within {cfg.motion.release_timeout_s:.1f} s (the object is stuck between them)",
+                           failure_code(FailureReason.RELEASE_STUCK))
                 p.message = f"jaw gap {1e3 * gap:.1f} mm"
                 self.motion.detach(scene.object_name, wc.joint_positions())
                 wc.wait(cfg.motion.release_dwell_s)
@@ -280,8 +287,8 @@ class PickAndPlace:
                        q_from=stats["last_command_q"] if cfg.motion.place_sag_compensation else None)
             self._go_home(clock, home, watch, stats)
         except PhaseFailure as failure:
-            failed, message = failure.phase, failure.message
-        return self._result(trial, scene, clock, stats, estimate, true_pick, grasp_width, failed, message,
+            failed, reason, message = failure.phase, failure.reason, failure.message
+        return self._result(trial, scene, clock, stats, estimate, true_pick, grasp_width, failed, reason, message,
                             t0, s0 if s0 is not None else wc.sim_time_s())
 
     def _place_candidates(self, scene: SceneSetup, grasp: GraspPlan) -> list:
@@ -297,8 +304,9 @@ class PickAndPlace:
 
         A square box can be taken by any of its faces, and which face decides the carry: a grasp whose only carry
         rolls the object over (or is an OMPL plan) measured worse at the place (the box slips and turns in the
-        jaws, then jams between them or falls). Returns ``(index, q_pre_pick, tried, note)``; ``index`` None when
-        no grasp is reachable; ``note`` says how the choice was made (None: the first reachable one, unchecked).
+        jaws, then jams between them or falls). Returns ``(index, q_pre_pick, tried, choice, note)``; ``index``
+        None when no grasp is reachable; ``choice`` (``GraspChoice``) says how the choice was made, ``note`` the same
+        for people (None: the first reachable one, unchecked).
         """
         m = self.config.motion
         q_now = self.workcell.joint_positions()
@@ -311,9 +319,9 @@ class PickAndPlace:
                 grasps[i] = g
                 reachable.append((i, q_pre_pick))
         if not reachable:
-            return None, None, tried, None
+            return None, None, tried, None, None
         if not (m.upright_carry and m.grasp_by_upright_carry):
-            return reachable[0][0], reachable[0][1], tried, None
+            return reachable[0][0], reachable[0][1], tried, GraspChoice.FIRST_REACHABLE, None
         blocked = set()                 # grasps whose slide-in or lift (object attached) is infeasible
         for lift_m in [m.lift_m] + [h for h in m.lift_alternatives_m if h > m.lift_m]:
             for i, q_pre_pick in reachable:
@@ -322,25 +330,32 @@ class PickAndPlace:
                     lift = grasp.lift.copy()
                     lift[2, 3] = grasp.grasp[2, 3] + lift_m
                     grasps[i] = grasp = dataclasses.replace(grasp, lift=lift)
-                reason = self._upright_carry_after(grasp, q_pre_pick, scene)
-                if not reason:
-                    return i, q_pre_pick, tried, f"lift {lift_m:.2f} m, then an upright carry"
-                if lift_m == m.lift_m and reason.startswith(("slide-in:", "lift:")):
+                verdict = self._upright_carry_after(grasp, q_pre_pick, scene)
+                if verdict.ok:
+                    return (i, q_pre_pick, tried, GraspChoice.UPRIGHT_CARRY,
+                            f"lift {lift_m:.2f} m, then an upright carry")
+                if lift_m == m.lift_m and verdict.code in (Feasibility.SLIDE_IN_FAILED, Feasibility.LIFT_FAILED):
                     blocked.add(i)
-                tried.append(f"#{i}, lift {lift_m:.2f} m: {reason}")
+                tried.append(f"#{i}, lift {lift_m:.2f} m: {verdict.message}")
         for i, _ in reachable:          # none has one: the usual lift, the first reachable grasp that can lift
             lift = grasps[i].lift.copy()
             lift[2, 3] = grasps[i].grasp[2, 3] + m.lift_m
             grasps[i] = dataclasses.replace(grasps[i], lift=lift)
         i, q_pre_pick = next(((i, q) for i, q in reachable if i not in blocked), reachable[0])
-        return i, q_pre_pick, tried, "no grasp has an upright carry: the first reachable one that can lift"
+        return (i, q_pre_pick, tried, GraspChoice.NO_UPRIGHT_CARRY,
+                "no grasp has an upright carry: the first reachable one that can lift")
 
     def reachable_grasp(self, grasp: GraspPlan, model: str, q_now) -> tuple:
-        """``(grasp, q_pre_pick, reason)``: ``grasp`` with the first pre-pick distance of the lookup table
+        """``(grasp, q_pre_pick, reason)`` as ``check_grasp``, the reason as text for people ("" if reachable)."""
+        grasp, q_pre_pick, verdict = self.check_grasp(grasp, model, q_now)
+        return grasp, q_pre_pick, verdict.message
+
+    def check_grasp(self, grasp: GraspPlan, model: str, q_now) -> tuple:
+        """``(grasp, q_pre_pick, verdict)``: ``grasp`` with the first pre-pick distance of the lookup table
         (``pre_pick_distance_m``, then ``pre_pick_alternatives_m``) whose pre-pick pose has a collision-free IK
-        solution from which the straight slide-in is feasible; ``q_pre_pick`` None (and why) when none has.
-        A shorter slide-in avoids the wrist singularities some longer ones pass (the line's IK then jumps branch:
-        "joint 2 moves at 15-22 rad/s"), found for the face across the base direction."""
+        solution from which the straight slide-in is feasible; ``q_pre_pick`` None (verdict UNREACHABLE, and why)
+        when none has. A shorter slide-in avoids the wrist singularities some longer ones pass (the line's IK then
+        jumps branch: "joint 2 moves at 15-22 rad/s"), found for the face across the base direction."""
         spec = self.config.grasp(model)
         reasons = []
         for distance in [spec.pre_pick_distance_m] + [d for d in spec.pre_pick_alternatives_m
@@ -352,29 +367,31 @@ class PickAndPlace:
                 g = dataclasses.replace(grasp, pre_pick=pre_pick)
             index, q_pre_pick, why = self.motion.select_start([(g.pre_pick, [g.grasp])], q_now)
             if index is not None:
-                return g, q_pre_pick, ""
-            reasons.append(f"pre-pick {distance:.2f} m: {why[0][4:] if why else 'unreachable'}")
-        return grasp, None, "; ".join(reasons)
+                return g, q_pre_pick, FEASIBLE
+            reasons.append(f"pre-pick {distance:.2f} m: {why[0].verdict.message if why else 'unreachable'}")
+        return grasp, None, Verdict(Feasibility.UNREACHABLE, "; ".join(reasons))
 
-    def _upright_carry_after(self, grasp: GraspPlan, q_pre_pick, scene: SceneSetup) -> str:
-        """"" if, holding the object as ``grasp`` would, the arm has an upright carry (no roll-over) from the
-        lift to a place of ``_place_candidates``; else why not. The planning scene is left as it was."""
+    def _upright_carry_after(self, grasp: GraspPlan, q_pre_pick, scene: SceneSetup) -> Verdict:
+        """Feasible if, holding the object as ``grasp`` would, the arm has an upright carry (no roll-over) from the
+        lift to a place of ``_place_candidates``; else why not (SLIDE_IN_FAILED, LIFT_FAILED, NO_UPRIGHT_CARRY).
+        The planning scene is left as it was."""
         name = scene.object_name
         scene_ = self.motion.scene
         world_T_obj = scene_.object_pose(name)
         approach = self.motion.line(q_pre_pick, grasp.grasp, check_collisions=False)
         if not approach.success:
-            return f"slide-in: {approach.message}"
+            return Verdict(Feasibility.SLIDE_IN_FAILED, f"slide-in: {approach.message}")
         q_grasp = approach.trajectory.q_rad[-1]
         self.motion.attach(name, q_grasp)
         try:
             lift = self.motion.line(q_grasp, grasp.lift)
             if not lift.success:
-                return f"lift: {lift.message}"
+                return Verdict(Feasibility.LIFT_FAILED, f"lift: {lift.message}")
             places = self._place_candidates(scene, grasp)
             index, _, _ = self.motion.select_carry([(pl.pre_place, [pl.place, pl.retreat]) for pl in places],
                                                    lift.trajectory.q_rad[-1], allow_roll_over=False)
-            return "" if index is not None else "no upright carry from its lift"
+            return FEASIBLE if index is not None else Verdict(Feasibility.NO_UPRIGHT_CARRY,
+                                                              "no upright carry from its lift")
         finally:
             self.motion.detach(name, q_grasp)
             scene_.move_object(name, world_T_obj)
@@ -395,10 +412,11 @@ class PickAndPlace:
             turn = self.motion.jaw_axis_rotation_rad(result.trajectory.q_rad)
             if turn <= m.carry_fallback_max_jaw_rotation_rad:
                 return result
-            result = MotionResult(False, f"the {result.method} plan turns the object {np.degrees(turn):.0f} deg "
-                                  "about the jaw axis", None, result.planning_time_s, result.method)
+            result = MotionResult(MotionStatus.TURNS_OBJECT, f"the {result.method} plan turns the object "
+                                  f"{np.degrees(turn):.0f} deg about the jaw axis", None, result.planning_time_s,
+                                  result.method)
         messages.append(result.message)
-        return MotionResult(False, "; ".join(messages), None, result.planning_time_s, result.method)
+        return MotionResult(result.status, "; ".join(messages), None, result.planning_time_s, result.method)
 
     def _open_jaws(self, gap_m: float, timeout_s: float) -> float:
         """Command the release effort and wait until the jaw gap reaches ``gap_m`` (or ``timeout_s`` passes);
@@ -426,19 +444,19 @@ class PickAndPlace:
                     if result.success:
                         break
                     if p.attempt >= b.plan_attempts:
-                        p.fail(result.message)
+                        p.fail(result.message, failure_code(FailureReason.PLAN_FAILED, result.status))
                     p.retry(result.message)
                 outcome = self.workcell.execute(result.trajectory, watch)
                 self._account(outcome, stats)
                 if outcome.success:
                     return
                 p.retry(f"execution failed: {outcome.message}")
-            p.fail("could not reach home")
+            p.fail("could not reach home", failure_code(FailureReason.NOT_HOME))
 
     def _tcp(self, q_rad) -> np.ndarray:
         return self.motion.planner.base_T_tcp(q_rad)
 
-    def _result(self, trial, scene, clock, stats, estimate, true_pick, grasp_width, failed, message, t0, s0):
+    def _result(self, trial, scene, clock, stats, estimate, true_pick, grasp_width, failed, reason, message, t0, s0):
         cfg, wc = self.config, self.workcell
         spec = cfg.grasps.get(scene.object_model)
         final = wc.ground_truth(scene.object_name)
@@ -449,15 +467,16 @@ class PickAndPlace:
             xy_error = float(np.hypot(final[0, 3] - scene.place_xy[0], final[1, 3] - scene.place_xy[1]))
             tilt = float(math.acos(max(-1.0, min(1.0, final[2, 2]))))
         est_xy = est_yaw = math.nan
-        if estimate is not None and estimate.found and true_pick is not None:
+        if estimate is not None and estimate.status == EstimateStatus.found and true_pick is not None:
             est_xy = float(np.hypot(*(estimate.world_T_obj[:2, 3] - true_pick[:2, 3])))
-            est_yaw = _yaw_error(estimate.yaw_rad, tf.yaw_of(true_pick), spec.symmetry_order if spec else 1)
+            est_yaw = abs(float(rovi_vision.yaw_error(estimate.yaw_rad, tf.yaw_of(true_pick),
+                                                      spec.symmetry_order if spec else 1)))
         success = (not failed and math.isfinite(xy_error) and xy_error <= cfg.success.xy_tolerance_m
                    and tilt <= cfg.success.max_tilt_rad)
         if not failed and not success:
-            failed = "outcome"
+            failed, reason = "outcome", failure_code(FailureReason.OUTCOME)
             message = (f"object ended {1e3 * xy_error:.1f} mm from the target, tilted "
                        f"{math.degrees(tilt):.1f} deg")
-        return TrialResult(trial, success, failed, message, self.estimator.method, estimate, true_pick, final,
+        return TrialResult(trial, success, failed, reason, message, self.estimator.method, estimate, true_pick, final,
                            xy_error, tilt, est_xy, est_yaw, grasp_width, float(stats["max_tracking_error_rad"]),
                            list(stats["contacts"]), clock.records, time.perf_counter() - t0, wc.sim_time_s() - s0)

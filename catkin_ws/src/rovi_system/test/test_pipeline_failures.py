@@ -1,0 +1,122 @@
+"""PickAndPlace.run_trial on the FakeWorkcell (no physics): its retry and failure paths, each ending with the
+phase and the code (failed_phase, failed_reason) the trial row records."""
+import math
+
+import numpy as np
+import pytest
+
+import ur5_planner
+from rovi_system.pipeline.config import load_pipeline_config, package_dir
+from rovi_system.pipeline.fake_workcell import FakeScript, FakeWorkcell, ScriptedEstimator
+from rovi_system.pipeline.motion import MotionResult
+from rovi_system.pipeline.pick_and_place import PickAndPlace
+from rovi_system.pipeline.scene import scene_from_scenario
+from rovi_system.pipeline.status import FailureReason, MotionStatus, failure_code
+from rovi_system.scenario import load_scenario
+
+BAD_GAP_M = 0.002          # jaws closed on nothing: verify_grasp fails (ends a trial early, and cheaply)
+
+
+@pytest.fixture(scope="module")
+def setup():
+    workcell = FakeWorkcell()
+    config = load_pipeline_config()
+    pipeline = PickAndPlace(workcell, config, estimator=ScriptedEstimator())
+    scene = scene_from_scenario(load_scenario(package_dir() / "scenarios" / "pick_location_1.yaml"))
+    return pipeline, workcell, scene
+
+
+def _run(setup, **script):
+    pipeline, workcell, scene = setup
+    workcell.script = FakeScript(**script)
+    workcell.executions.clear()
+    return pipeline.run_trial(0, scene)
+
+
+def _phases(result):
+    return [r.phase for r in result.phases]
+
+
+def test_a_clean_trial_succeeds_without_a_failure_code(setup):
+    result = _run(setup)
+    assert result.success, result.message
+    assert result.failed_phase == "" and result.failed_reason == "" and result.message == ""
+    assert _phases(result)[-1] == "home" and result.xy_error_m < 1e-6
+    assert all(code == 0 for code, _ in setup[1].executions)
+
+
+def test_a_failed_execution_re_plans_from_where_the_arm_stopped(setup):
+    result = _run(setup, execution_codes=[-4], grasp_widths_m=[BAD_GAP_M] * 2)
+    assert _phases(result)[3:7] == ["plan_pick", "execute_pick", "plan_pick", "execute_pick"]
+    first, second = setup[1].executions[:2]
+    assert first[0] == -4 and second[0] == 0
+    # the second plan starts where the failed execution stopped the arm (half way), not at the first plan's start
+    assert not np.allclose(second[1].q_rad[0], first[1].q_rad[0], atol=1e-3)
+    assert result.failed_phase == "verify_grasp"
+    assert result.failed_reason == FailureReason.GRASP_VERIFICATION.value
+
+
+def test_executions_exhausted_end_the_trial_with_the_control_code(setup):
+    attempts = load_pipeline_config().budget.execute_attempts
+    result = _run(setup, execution_codes=[-4] * attempts)
+    assert result.failed_phase == "execute_pick" and not result.success
+    assert result.failed_reason == "EXECUTION_FAILED:-4"
+    assert len(setup[1].executions) == attempts
+
+
+def test_plan_attempts_exhausted_end_the_trial_with_the_planner_status(setup, monkeypatch):
+    pipeline = setup[0]
+    calls = []
+
+    def no_plan(q_start, q_goal, holding=False):
+        calls.append(q_start)
+        return MotionResult(ur5_planner.PlanStatus.TIMEOUT, "PRM: timeout after 1 attempt(s)", None, 0.01, "PRM")
+
+    monkeypatch.setattr(pipeline.motion, "plan_to_joints", no_plan)
+    result = _run(setup)
+    assert result.failed_phase == "plan_pick" and result.failed_reason == "PLAN_FAILED:TIMEOUT"
+    assert len(calls) == pipeline.config.budget.plan_attempts
+    assert result.phases[-1].attempts == pipeline.config.budget.plan_attempts and not result.phases[-1].success
+
+
+def test_the_estimator_is_retried_then_the_trial_goes_on(setup):
+    result = _run(setup, estimates_found=[False, True], grasp_widths_m=[BAD_GAP_M] * 2)
+    estimate = next(r for r in result.phases if r.phase == "estimate_pose")
+    assert estimate.success and estimate.attempts == 2
+    assert result.failed_phase == "verify_grasp"
+    assert math.isfinite(result.estimate_xy_error_m) and result.estimate_yaw_error_rad == pytest.approx(0.0)
+
+
+def test_an_estimate_never_found_fails_with_the_estimator_status(setup):
+    attempts = load_pipeline_config().budget.estimate_attempts
+    result = _run(setup, estimates_found=[False] * attempts)
+    assert result.failed_phase == "estimate_pose"
+    assert result.failed_reason == "ESTIMATE_NOT_FOUND:not_found"
+    assert result.phases[-1].attempts == attempts and math.isnan(result.estimate_xy_error_m)
+    assert setup[1].executions == []
+
+
+def test_a_wrong_jaw_gap_is_re_closed_then_fails_the_grasp_verification(setup):
+    attempts = load_pipeline_config().budget.grasp_attempts
+    result = _run(setup, grasp_widths_m=[BAD_GAP_M] * attempts)
+    grasp = next(r for r in result.phases if r.phase == "grasp")
+    assert grasp.attempts == attempts
+    assert result.failed_phase == "verify_grasp" and result.failed_reason == "GRASP_VERIFICATION"
+    # a good gap on the second closing passes the verification (the trial then goes on to the lift)
+    result = _run(setup, grasp_widths_m=[BAD_GAP_M], execution_codes=[0, 0, -4, -4])
+    assert "verify_grasp" in _phases(result) and result.failed_phase == "lift"
+    assert result.failed_reason == "EXECUTION_FAILED:-4"
+
+
+def test_codes_and_motion_status():
+    assert failure_code(FailureReason.NO_GRASP) == "NO_GRASP"
+    assert failure_code(FailureReason.PLAN_FAILED, ur5_planner.PlanStatus.INVALID_GOAL) == "PLAN_FAILED:INVALID_GOAL"
+    assert failure_code(FailureReason.EXECUTION_FAILED, -5) == "EXECUTION_FAILED:-5"
+    assert not MotionResult(MotionStatus.COLLIDES, "x", None, 0.0, "line").success
+    assert not MotionResult(ur5_planner.PlanStatus.APPROXIMATE, "x", None, 0.0, "PRM").success
+
+
+def test_the_pipeline_branches_on_codes_not_on_message_text():
+    source = (package_dir() / "src" / "rovi_system" / "pipeline" / "pick_and_place.py").read_text()
+    for text_branch in ("startswith(", "endswith(", "[4:]", ".message ==", "in result.message"):
+        assert text_branch not in source

@@ -1,6 +1,8 @@
 """WSG50 gripper: configuration constants (from config/wsg50.yaml) and, in submodules, the gripper controller.
 
 ``load_config()`` returns the parsed ``config/wsg50.yaml``; ``EE_T_TCP`` is the 4x4 flange-to-TCP transform.
+``wsg50.joint_effort_controller.JointEffortController`` runs on rovi_control's controller interface; its ROS
+interface (``wsg50.ros_interface``) is imported only by a ROS node.
 """
 from __future__ import annotations
 

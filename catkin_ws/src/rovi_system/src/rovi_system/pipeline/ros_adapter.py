@@ -88,5 +88,12 @@ class PipelinePublisher:
                                           trial=int(result.trial), phase="trial",
                                           event="success" if result.success else "failure",
                                           duration_s=float(result.wall_s),
-                                          message=result.failed_phase + (": " + result.message if result.message
-                                                                         else "")))
+                                          message=self.trial_message(result)))
+
+    @staticmethod
+    def trial_message(result) -> str:
+        """"" on success, else "phase [code]: message" (the code: TrialResult.failed_reason)."""
+        if result.success:
+            return ""
+        code = f" [{result.failed_reason}]" if result.failed_reason else ""
+        return result.failed_phase + code + (": " + result.message if result.message else "")

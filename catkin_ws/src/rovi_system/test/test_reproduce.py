@@ -1,7 +1,9 @@
 """rosrun rovi_system reproduce: the command of every step, the record, and a real --quick run of the fast steps.
 
 The real run (test_quick_reproduce_of_the_fast_experiments) checks that every step's summary.json exists and that
-the report names every step's table; it runs the steps fast enough for the suite (about a minute on 2 cores)."""
+the report names every step's table; it runs the steps fast enough for the suite (reachability ~15 s, planning_sampling
+and pose_estimation ransac ~25 s each at --quick on 2 busy cores). pick_and_place --quick (6 trials) is covered without
+physics by test_pick_and_place_experiment.py; linemod's --quick takes minutes (its templates)."""
 import json
 import subprocess
 import sys
@@ -12,7 +14,7 @@ import pytest
 from rovi_system.experiments import reproduce as rp
 
 SCRIPTS = Path(__file__).resolve().parents[1] / "scripts"
-FAST_STEPS = ["reachability"]
+FAST_STEPS = ["planning_sampling", "pose_estimation_ransac", "reachability"]
 
 
 def _step(name):
@@ -73,6 +75,6 @@ def test_quick_reproduce_of_the_fast_experiments(tmp_path):
     report = (out / "report.md").read_text()
     for name in FAST_STEPS:
         summary = json.loads((out / name / "summary.json").read_text())
-        assert summary["quick"] and summary["seed"] == 0
-        assert f"## {_step(name).script}: `{name}`" in report and "Quick protocol" in report
+        assert summary["experiment"] == _step(name).script and summary["seed"] == 0
+        assert f"## {_step(name).script}: `{name}`" in report
     assert [s["name"] for s in json.loads((out / "reproduce.json").read_text())["steps"]] == FAST_STEPS

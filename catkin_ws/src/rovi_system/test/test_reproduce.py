@@ -78,3 +78,13 @@ def test_quick_reproduce_of_the_fast_experiments(tmp_path):
         assert summary["experiment"] == _step(name).script and summary["seed"] == 0
         assert f"## {_step(name).script}: `{name}`" in report
     assert [s["name"] for s in json.loads((out / "reproduce.json").read_text())["steps"]] == FAST_STEPS
+
+
+def test_report_falls_back_to_the_generic_table_when_a_field_is_missing(tmp_path):
+    from rovi_system.report import render_report
+    run = tmp_path / "reachability"
+    run.mkdir()
+    (run / "summary.json").write_text(json.dumps({"experiment": "reachability", "seed": 0, "quick": True,
+                                                  "results": {"side": {"max": 3}}}))
+    text = render_report(tmp_path)
+    assert "## reachability: `reachability`" in text and "no reachability table" in text and "| seed | 0 |" in text

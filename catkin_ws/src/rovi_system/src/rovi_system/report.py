@@ -117,8 +117,9 @@ def render_pose_estimation(summary: dict, folder: Path, root: Path) -> List[str]
     for e in summary.get("table", []):
         ref = reference.get(e["sigma"], {})
         lines.append(f"| {e['sigma']:g} | {_num(e.get('binary_pct'), '.1f')} % | "
-                     f"{_num(ref.get('binary_pct'), '.1f')} % | {_num(e.get('found_pct'), '.1f')} % | {_num(e.get('sigma_theta_deg'), '.2f')} | "
-                     f"{_num(e.get('median_wall_s'), '.3f')} | {_num(ref.get('mean_time_s'), '.3f')} |")
+                     f"{_num(ref.get('binary_pct'), '.1f')} % | {_num(e.get('found_pct'), '.1f')} % | "
+                     f"{_num(e.get('sigma_theta_deg'), '.2f')} | {_num(e.get('median_wall_s'), '.3f')} | "
+                     f"{_num(ref.get('mean_time_s'), '.3f')} |")
     empty = summary.get("empty_scenes") or {}
     if empty:
         lines.append(f"\nEmpty scenes: {empty.get('false_poses')} false poses in {empty.get('trials')} trials.")

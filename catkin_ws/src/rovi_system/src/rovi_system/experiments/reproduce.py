@@ -22,7 +22,10 @@ import time
 from pathlib import Path
 from typing import Callable, Dict, List, Optional, Sequence, Tuple
 
-from rovi_system.pipeline.config import package_dir
+
+def package_dir() -> Path:
+    """rovi_system's folder (scripts/, scenarios/); not pipeline.config's, whose import pulls in the whole pipeline."""
+    return Path(__file__).resolve().parents[3]
 
 
 @dataclasses.dataclass(frozen=True)

@@ -5,6 +5,7 @@
 #include <pybind11/stl.h>
 
 #include "rovi_vision/depth/params.hpp"
+#include "rovi_vision/depth/types.hpp"
 
 namespace py = pybind11;
 namespace config = rovi_vision::depth::config;

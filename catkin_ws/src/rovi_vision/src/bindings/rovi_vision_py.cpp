@@ -44,11 +44,6 @@ void bind_params(py::module_& m) {
       .def(py::init<>())
       .def_readwrite("enabled", &VoxelGridParams::enabled)
       .def_readwrite("leaf_m", &VoxelGridParams::leaf_m);
-  py::class_<OutlierParams>(m, "OutlierParams", "Statistical outlier removal.")
-      .def(py::init<>())
-      .def_readwrite("enabled", &OutlierParams::enabled)
-      .def_readwrite("mean_k", &OutlierParams::mean_k)
-      .def_readwrite("stddev_mul", &OutlierParams::stddev_mul);
   py::class_<PlaneParams>(m, "PlaneParams", "RANSAC support-plane removal.")
       .def(py::init<>())
       .def_readwrite("enabled", &PlaneParams::enabled)
@@ -97,18 +92,10 @@ void bind_params(py::module_& m) {
       .def_readwrite("transformation_epsilon", &IcpParams::transformation_epsilon)
       .def_readwrite("leaf_m", &IcpParams::leaf_m)
       .def_readwrite("normal_radius_m", &IcpParams::normal_radius_m);
-  py::class_<UprightParams>(m, "UprightParams", "Upright-on-the-support-plane prior (RANSAC and ICP).")
+  // The configured struct (config.UprightParams, bound in params_py.cpp) plus the model's symmetry period.
+  py::class_<UprightParams, config::UprightParams>(m, "UprightParams", "Upright prior and yaw search (resolved).")
       .def(py::init<>())
-      .def_readwrite("enabled", &UprightParams::enabled)
-      .def_readwrite("on_support_plane", &UprightParams::on_support_plane)
-      .def_readwrite("yaw_starts", &UprightParams::yaw_starts)
-      .def_readwrite("yaw_start_step_rad", &UprightParams::yaw_start_step_rad)
-      .def_readwrite("yaw_search_starts", &UprightParams::yaw_search_starts)
-      .def_readwrite("yaw_search_period_rad", &UprightParams::yaw_search_period_rad)
-      .def_readwrite("coarse_iterations", &UprightParams::coarse_iterations)
-      .def_readwrite("coarse_max_points", &UprightParams::coarse_max_points)
-      .def_readwrite("refine_candidates", &UprightParams::refine_candidates)
-      .def_readwrite("ransac_enabled", &UprightParams::ransac_enabled);
+      .def_readwrite("yaw_search_period_rad", &UprightParams::yaw_search_period_rad);
   py::class_<ClusterParams>(m, "ClusterParams", "Euclidean clustering and the plausible-size check.")
       .def(py::init<>())
       .def_readwrite("enabled", &ClusterParams::enabled)
@@ -118,13 +105,6 @@ void bind_params(py::module_& m) {
       .def_readwrite("max_clusters", &ClusterParams::max_clusters)
       .def_readwrite("max_spread_k", &ClusterParams::max_spread_k)
       .def_readwrite("height_margin_m", &ClusterParams::height_margin_m);
-  py::class_<NoiseAdaptationParams>(m, "NoiseAdaptationParams", "Thresholds scaled by the plane's noise estimate.")
-      .def(py::init<>())
-      .def_readwrite("enabled", &NoiseAdaptationParams::enabled)
-      .def_readwrite("leaf_k", &NoiseAdaptationParams::leaf_k)
-      .def_readwrite("inlier_k", &NoiseAdaptationParams::inlier_k)
-      .def_readwrite("rmse_k", &NoiseAdaptationParams::rmse_k)
-      .def_readwrite("icp_k", &NoiseAdaptationParams::icp_k);
   py::class_<AcceptanceParams>(m, "AcceptanceParams", "When an estimate counts as found.")
       .def(py::init<>())
       .def_readwrite("min_scene_points", &AcceptanceParams::min_scene_points)
@@ -224,9 +204,11 @@ void bind_estimator(py::module_& m) {
 
 PYBIND11_MODULE(_core, m) {
   m.doc() = "rovi_vision C++ core: depth-based pose estimation on PCL (private; use the rovi_vision package).";
+  bind_config_params(m);  // first: the core's UprightParams derives from config.UprightParams
+  // The structs the core uses as configured, under their core names too.
+  for (const char* name : {"OutlierParams", "NoiseAdaptationParams"}) m.attr(name) = m.attr("config").attr(name);
   bind_params(m);
   bind_result(m);
   bind_functions(m);
   bind_estimator(m);
-  bind_config_params(m);
 }

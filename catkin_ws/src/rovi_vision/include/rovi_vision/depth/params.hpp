@@ -13,10 +13,10 @@
 #include <string>
 #include <vector>
 
-#include "rovi_vision/depth/types.hpp"
-
 namespace rovi_vision {
 namespace depth {
+
+struct EstimatorParams;  // types.hpp: the resolved parameters (metres)
 namespace config {
 
 using Vec3 = std::array<double, 3>;
@@ -202,7 +202,7 @@ void validate(const NoiseAdaptationParams& p);
 void validate(const AcceptanceParams& p);
 void validate(const DepthPoseParams& p);
 
-/// The core's parameters with every length resolved from voxel_m (validates first).
+/// The core's parameters with every length resolved from voxel_m (validates first; needs types.hpp).
 EstimatorParams resolve(const DepthPoseParams& p);
 
 }  // namespace config

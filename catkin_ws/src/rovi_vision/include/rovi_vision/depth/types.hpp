@@ -12,6 +12,8 @@
 #include <utility>
 #include <vector>
 
+#include "rovi_vision/depth/params.hpp"
+
 namespace rovi_vision {
 namespace depth {
 
@@ -37,13 +39,8 @@ struct VoxelGridParams {
   float leaf_m = 0.01f;
 };
 
-/// Statistical outlier removal: drop a point whose mean distance to its mean_k neighbours exceeds
-/// the cloud's mean of that distance by more than stddev_mul standard deviations.
-struct OutlierParams {
-  bool enabled = true;
-  int mean_k = 20;
-  double stddev_mul = 2.0;
-};
+/// Statistical outlier removal (mean_k neighbours, stddev_mul): configured and used as is (params.hpp).
+using OutlierParams = config::OutlierParams;
 
 /// RANSAC fit of the support plane (normal within eps_angle_rad of axis) and removal of its inliers
 /// and, if remove_below, of every point below the plane plus distance_m.
@@ -114,29 +111,10 @@ struct RansacParams {
 
 enum class IcpMethod { point_to_point = 0, point_to_plane = 1 };
 
-/// Scene prior (report §4): the object stands upright on the support plane. Each RANSAC hypothesis and
-/// the ICP result are snapped to it (object z axis along the up axis, the origin on the plane if one
-/// was found), and ICP then solves only x, y and the yaw.
-/// ICP starts from the RANSAC pose and from its turns about the object's z axis by k yaw_start_step_rad,
-/// k < yaw_starts; the refined candidate with the largest two-way overlap wins.
-///
-/// Yaw search (needs the prior): besides the RANSAC pose, every cluster gets yaw_search_starts poses
-/// with yaws k * yaw_search_period_rad / yaw_search_starts, each placed so that the centroid of the
-/// model points that would face the sensor falls on the cluster's centroid. All candidates get
-/// coarse_iterations of ICP on the registration cloud and a cheap two-way overlap score; the
-/// refine_candidates best (distinct in yaw) get the full ICP and score. yaw_search_starts = 0 turns
-/// the search off (RANSAC only); with ransac_enabled false the search alone makes the hypotheses.
-struct UprightParams {
-  bool enabled = true;
-  bool on_support_plane = true;
-  int yaw_starts = 2;
-  double yaw_start_step_rad = M_PI / 2;
-  int yaw_search_starts = 12;
-  double yaw_search_period_rad = 2.0 * M_PI;  // the model's symmetry period (set per model)
-  int coarse_iterations = 4;
-  int coarse_max_points = 300;  // an even stride of the cluster for the coarse stage (0: all points)
-  int refine_candidates = 2;
-  bool ransac_enabled = true;
+/// The upright prior and the yaw search as configured (params.hpp), plus the model's symmetry period, which
+/// the yaw search covers (set per model by the Python estimator: 2 pi / symmetry order).
+struct UprightParams : config::UprightParams {
+  double yaw_search_period_rad = 2.0 * M_PI;
 };
 
 /// Euclidean clustering of the preprocessed (above-plane) scene before features and registration:
@@ -156,18 +134,8 @@ struct ClusterParams {
   double height_margin_m = 0.03;
 };
 
-/// Noise-aware thresholds from the support-plane noise estimate sigma (PlaneParams): the inlier distance
-/// (RANSAC and scoring) becomes max(inlier_distance_m, inlier_k sigma), the acceptance RMSE limit
-/// max(max_inlier_rmse_m, rmse_k sigma) and the ICP correspondence distance max(.., icp_k sigma).
-/// Each cluster is registered (descriptors, RANSAC, yaw-search ranking) on a voxel grid of
-/// max(model leaf, leaf_k sigma).
-struct NoiseAdaptationParams {
-  bool enabled = true;
-  double leaf_k = 1.0;
-  double inlier_k = 2.0;
-  double rmse_k = 1.5;
-  double icp_k = 3.0;
-};
+/// Noise-aware thresholds from the support-plane noise estimate, as configured (params.hpp).
+using NoiseAdaptationParams = config::NoiseAdaptationParams;
 
 struct IcpParams {
   bool enabled = true;

@@ -19,19 +19,12 @@ from typing import List
 from ros_utils.params import ConfigError
 from rovi_vision import _core
 
-CropBoxParams = _core.config.CropBoxParams
-VoxelGridParams = _core.config.VoxelGridParams
-OutlierParams = _core.config.OutlierParams
-PlaneParams = _core.config.PlaneParams
-PreprocessParams = _core.config.PreprocessParams
-FeatureParams = _core.config.FeatureParams
-RansacParams = _core.config.RansacParams
-IcpParams = _core.config.IcpParams
-UprightParams = _core.config.UprightParams
-ClusterParams = _core.config.ClusterParams
-NoiseAdaptationParams = _core.config.NoiseAdaptationParams
-AcceptanceParams = _core.config.AcceptanceParams
-DepthPoseParams = _core.config.DepthPoseParams
+(CropBoxParams, VoxelGridParams, OutlierParams, PlaneParams, PreprocessParams, FeatureParams, RansacParams, IcpParams,
+ UprightParams, ClusterParams, NoiseAdaptationParams, AcceptanceParams, DepthPoseParams) = (
+    getattr(_core.config, name) for name in (
+        "CropBoxParams", "VoxelGridParams", "OutlierParams", "PlaneParams", "PreprocessParams", "FeatureParams",
+        "RansacParams", "IcpParams", "UprightParams", "ClusterParams", "NoiseAdaptationParams", "AcceptanceParams",
+        "DepthPoseParams"))
 
 
 def field_names(params_type) -> List[str]:

@@ -1,12 +1,15 @@
-"""The pose-estimation Monte Carlo: metrics, seeding, the rows/summary/plots it writes (a tiny in-process run)."""
+"""The pose-estimation Monte Carlo on the experiment runner: metrics, seeding, the rows/summary/plots it writes
+(a tiny in-process run)."""
+import argparse
 import csv
-import dataclasses
 import json
 import math
 
 import numpy as np
 import pytest
+import yaml
 
+import rovi_vision
 from ros_utils import transforms as tf
 from ros_utils.params import ConfigError
 from rovi_system.experiments import pose_estimation as pe
@@ -15,9 +18,11 @@ TIMING = {"wall_s", "cpu_s"}
 
 
 def test_yaw_error_is_modulo_the_symmetry():
-    assert pe.yaw_error_rad(math.pi + 0.1, 0.0, 2) == pytest.approx(0.1)
-    assert pe.yaw_error_rad(-0.1, math.pi - 0.05, 2) == pytest.approx(-0.05)
-    assert pe.yaw_error_rad(math.pi + 0.1, 0.0, 1) == pytest.approx(-math.pi + 0.1)
+    """The experiment uses rovi_vision's one yaw error."""
+    assert rovi_vision.yaw_error(math.pi + 0.1, 0.0, 2) == pytest.approx(0.1)
+    assert rovi_vision.yaw_error(-0.1, math.pi - 0.05, 2) == pytest.approx(-0.05)
+    assert rovi_vision.yaw_error(math.pi + 0.1, 0.0, 1) == pytest.approx(-math.pi + 0.1)
+    assert not hasattr(pe, "yaw_error_rad")
 
 
 def test_add_s_and_diameter():
@@ -45,24 +50,46 @@ def test_config_rejects_unknown_keys_and_methods(tmp_path):
     with pytest.raises(ConfigError, match="bogus"):
         pe.load_experiment_config(bad)
     with pytest.raises(ConfigError, match="methods are"):
-        pe.load_experiment_config().method("sift")
+        pe.load_experiment_config().method_config("sift")
+
+
+def test_quick_and_protocol_flags_configure_the_method():
+    config = pe.load_experiment_config()
+    args = argparse.Namespace(method="linemod", quick=True, seed=0, poses=None, iterations=None, sigmas=None,
+                              empty_scenes=None)
+    quick = pe.configure(config, args)
+    assert quick.method == "linemod" and quick.linemod.poses == 3 and quick.linemod.iterations == 2
+    assert len(quick.linemod.sigmas) == 2 and quick.empty_scenes == 2 and quick.ransac == config.ransac
+    args = argparse.Namespace(method="ransac", quick=False, seed=0, poses=4, iterations=None, sigmas=[0.0],
+                              empty_scenes=0)
+    chosen = pe.configure(config, args)
+    assert (chosen.ransac.poses, chosen.ransac.iterations, chosen.ransac.sigmas) == (4, config.ransac.iterations, [0.0])
+    assert [k["pose"] for k in pe.plan(chosen, args)] == [0, 1, 2, 3]  # no empty scenes
+
+
+def _tiny_argv(folder, config_path, *extra):
+    return ["--method", "ransac", "--out", str(folder), "--seed", "5", "--poses", "2", "--iterations", "1",
+            "--sigmas", "0", "8", "--empty-scenes", "1", "--config", str(config_path), "--quiet", *extra]
 
 
 @pytest.fixture(scope="module")
 def tiny_runs(tmp_path_factory):
-    config = dataclasses.replace(pe.load_experiment_config(), with_robot=False)
+    data = yaml.safe_load(pe.default_config_path().read_text())
+    data["with_robot"] = False
+    config_path = tmp_path_factory.mktemp("config") / "no_robot.yaml"
+    config_path.write_text(yaml.safe_dump(data))
     out = []
     for name in ("a", "b"):
         folder = tmp_path_factory.mktemp(name)
-        summary = pe.run(config, "ransac", folder, seed=5, poses=2, iterations=1, sigmas=[0.0, 8.0], empty_scenes=1,
-                         with_plots=(name == "a"))
-        with (folder / "rows.csv").open() as handle:
-            out.append((folder, summary, list(csv.DictReader(handle))))
+        assert pe.main(_tiny_argv(folder, config_path, *([] if name == "a" else ["--no-plots"]))) == 0
+        summary = json.loads((folder / "summary.json").read_text())
+        with (folder / "trials.csv").open() as handle:
+            out.append((folder, summary, list(csv.DictReader(handle)), config_path))
     return out
 
 
 def test_rows_summary_and_plots(tiny_runs):
-    folder, summary, rows = tiny_runs[0]
+    folder, summary, rows, _ = tiny_runs[0]
     assert len(rows) == 2 * 2 * 1 + 2 * 1  # poses x sigmas x iterations + empty x sigmas
     assert {r["empty"] for r in rows} == {"0", "1"}
     trials = [r for r in rows if r["empty"] == "0"]
@@ -70,6 +97,7 @@ def test_rows_summary_and_plots(tiny_runs):
     assert all(r["found"] == "0" and r["reason"] for r in rows if r["empty"] == "1")
     saved = json.loads((folder / "summary.json").read_text())
     assert saved["method"] == "ransac" and saved["seed"] == 5 and saved["software_version"]
+    assert saved["config"]["method"] == "ransac" and saved["estimator_params"]["ransac"]["seed"] == 5
     assert [e["sigma"] for e in saved["table"]] == [0.0, 8.0]
     assert saved["table"][0]["binary_pct"] == 100.0 and saved["empty_scenes"]["false_poses"] == 0
     assert saved["reference_original"][0]["binary_pct"] == 100.0
@@ -78,15 +106,17 @@ def test_rows_summary_and_plots(tiny_runs):
 
 
 def test_the_same_seed_gives_the_same_rows(tiny_runs):
-    (_, _, a), (_, _, b) = tiny_runs
+    (_, _, a, _), (_, _, b, _) = tiny_runs
     strip = [{k: v for k, v in r.items() if k not in TIMING} for r in a]
     assert strip == [{k: v for k, v in r.items() if k not in TIMING} for r in b]
 
 
-def test_an_existing_rows_file_is_not_overwritten(tiny_runs):
-    folder = tiny_runs[0][0]
-    with pytest.raises(FileExistsError):
-        pe.run(pe.load_experiment_config(), "ransac", folder, seed=5, poses=1, iterations=1, sigmas=[0.0])
+def test_an_existing_rows_file_is_not_overwritten(tiny_runs, capsys):
+    folder, _, rows, config_path = tiny_runs[0]
+    assert pe.main(_tiny_argv(folder, config_path)) == 2
+    assert "exists" in capsys.readouterr().err
+    with (folder / "trials.csv").open() as handle:
+        assert len(list(csv.DictReader(handle))) == len(rows)
 
 
 def test_help_exits_cleanly(capsys):

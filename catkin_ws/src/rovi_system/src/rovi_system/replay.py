@@ -66,7 +66,7 @@ def replay(path, estimator=None, publish: bool = False):
         model = recorded.model_name if recorded is not None else "milk"
         new = estimator.estimate_cloud(cloud, model, seed=0)
         truth = truths[i] if i < len(truths) else None
-        row = {"index": i, "stamp_s": stamp_s, "points": len(cloud), "found": new.found,
+        row = {"index": i, "stamp_s": stamp_s, "points": len(cloud), "found": new.found, "status": new.status.name,
                "x_m": new.x_m if new.found else math.nan, "y_m": new.y_m if new.found else math.nan,
                "yaw_rad": new.yaw_rad, "runtime_s": new.runtime_s,
                "recorded_found": recorded.found if recorded is not None else None,

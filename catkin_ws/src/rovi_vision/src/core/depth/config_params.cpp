@@ -119,7 +119,8 @@ void validate(const FeatureParams& p) {
   require_one_of("features", "descriptor", p.descriptor, kDescriptors);
   require_above("features", "normal_radius_voxels", p.normal_radius_voxels);
   require_above("features", "feature_radius_voxels", p.feature_radius_voxels);
-  require(finite(p.viewpoint_xyz_m), "features: viewpoint_xyz_m must be 3 finite values, got " + repr(p.viewpoint_xyz_m));
+  require(finite(p.viewpoint_xyz_m),
+          "features: viewpoint_xyz_m must be 3 finite values, got " + repr(p.viewpoint_xyz_m));
   require_above("features", "keypoint_leaf_voxels", p.keypoint_leaf_voxels, true);
   require(p.max_correspondences >= 0, "features: max_correspondences must be an integer >= 0 (0: all), got " +
                                           repr(p.max_correspondences));
@@ -236,7 +237,8 @@ EstimatorParams resolve(const DepthPoseParams& p) {
   pre.plane_removal.noise_distance_k = pl.noise_distance_k;
   core.model_leaf_m = static_cast<float>(v);
   const auto& f = p.features;
-  core.features.descriptor = enum_of<DescriptorKind>(f.descriptor, kDescriptors, {DescriptorKind::fpfh, DescriptorKind::spin_image});
+  core.features.descriptor =
+      enum_of<DescriptorKind>(f.descriptor, kDescriptors, {DescriptorKind::fpfh, DescriptorKind::spin_image});
   core.features.normal_radius_m = static_cast<float>(f.normal_radius_voxels * v);
   core.features.feature_radius_m = static_cast<float>(f.feature_radius_voxels * v);
   core.features.viewpoint_m = to_vector3f(f.viewpoint_xyz_m);

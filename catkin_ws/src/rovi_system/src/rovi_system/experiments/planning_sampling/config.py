@@ -9,7 +9,6 @@ import ur5_description
 from ros_utils.params import load_yaml_config
 
 CONFIG_PATH = Path(__file__).resolve().parents[4] / "config" / "experiments" / "planning_sampling.yaml"
-ROADMAP_PLANNERS = ("PRM", "LazyPRM", "PRMstar", "LazyPRMstar")    # the planners that can reuse their roadmap
 
 FIELDS = ["trial", "location", "planner", "reuse", "iteration", "status", "success", "planning_time_s",
           "goal_time_s", "query_time_s", "simplify_time_s", "attempts", "roadmap_reused", "roadmap_vertices",
@@ -59,13 +58,13 @@ class PlanningSamplingConfig:
         if len(self.acceleration_limits_rad_s2) != 2:
             raise ValueError("acceleration_limits_rad_s2 must hold two values (the original's and ours)")
         import ur5_planner  # pylint: disable=import-outside-toplevel
-        unknown = [p for p in self.planners if p not in ur5_planner.planner_names()]
-        if unknown:
-            raise ValueError(f"unknown planners {unknown}; valid: {ur5_planner.planner_names()}")
+        for planner in self.planners:
+            ur5_planner.check_planner(planner)     # the planner registry's word; its error lists the valid names
 
     def reuse_modes(self, planner: str) -> List[bool]:
-        """The roadmap modes a planner runs in (only the PRM family can reuse its roadmap)."""
-        return list(self.roadmap_reuse) if planner in ROADMAP_PLANNERS else [False]
+        """The roadmap modes a planner runs in (only the registry's roadmap planners can reuse a roadmap)."""
+        import ur5_planner  # pylint: disable=import-outside-toplevel
+        return list(self.roadmap_reuse) if ur5_planner.is_roadmap_planner(planner) else [False]
 
 
 def default_config_path() -> Path:

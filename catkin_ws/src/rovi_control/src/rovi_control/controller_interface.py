@@ -16,8 +16,10 @@ import threading
 from dataclasses import dataclass
 from typing import Callable
 
+from ros_utils.params import load_config
+
 from .exceptions import ControllerError
-from .hardware import EFFORT_INTERFACE
+from .hardware import EFFORT_INTERFACE, JointGroup
 
 
 class ControllerState(enum.Enum):
@@ -109,6 +111,14 @@ class Controller:
     @property
     def running(self):
         return self.state is ControllerState.RUNNING
+
+    def _load_joints(self, config_type, config, hardware):
+        """For ``_init``: load ``config`` into ``config_type`` (a dataclass with ``joint_names``), keep it as
+        ``self.config`` and take its joints' handles as ``self._g`` (a JointGroup). Returns the config."""
+        self.config = load_config(config_type, config, self.name)
+        self.joint_names = list(self.config.joint_names)
+        self._g = JointGroup([hardware.handle(j) for j in self.joint_names])
+        return self.config
 
     # --- to implement -----------------------------------------------------------------------------------------
     def _init(self, hardware, config):

@@ -21,7 +21,6 @@ import ur5_description
 from ros_utils.params import load_config
 
 from rovi_control.controller_interface import CommandBuffer, Controller
-from rovi_control.hardware import JointGroup
 
 from . import trajectory as tj
 
@@ -108,10 +107,7 @@ class JointPositionController(Controller):
     ros_interface = "ur5_controllers.ros_interface:TrajectoryControllerRos"
 
     def _init(self, hardware, config):
-        cfg = load_config(JointPositionControllerConfig, config, self.name)
-        self.config = cfg
-        self.joint_names = list(cfg.joint_names)
-        self._g = JointGroup([hardware.handle(j) for j in cfg.joint_names])
+        cfg = self._load_joints(JointPositionControllerConfig, config, hardware)
         n = len(cfg.joint_names)
         self.kp = np.full(n, cfg.kp)
         self.kd = np.full(n, cfg.kd)

@@ -13,10 +13,8 @@ import math
 from dataclasses import dataclass, field
 
 import numpy as np
-from ros_utils.params import load_config
 
 from rovi_control.controller_interface import CommandBuffer, Controller
-from rovi_control.hardware import JointGroup
 
 from . import FINGER_JOINT_NAMES
 
@@ -46,10 +44,7 @@ class JointEffortController(Controller):
     ros_interface = "wsg50.ros_interface:EffortControllerRos"
 
     def _init(self, hardware, config):
-        cfg = load_config(JointEffortControllerConfig, config, self.name)
-        self.config = cfg
-        self.joint_names = list(cfg.joint_names)
-        self._g = JointGroup([hardware.handle(j) for j in cfg.joint_names])
+        cfg = self._load_joints(JointEffortControllerConfig, config, hardware)
         urdf_limit = float(np.min(self._g.effort_limit))
         self.effort_limit_n = urdf_limit if cfg.effort_limit_n <= 0 else min(cfg.effort_limit_n, urdf_limit)
         if abs(cfg.initial_effort_n) > self.effort_limit_n:

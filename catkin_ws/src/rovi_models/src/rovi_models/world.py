@@ -12,6 +12,8 @@ naming the file and the element, so a typo never goes unnoticed.
 """
 from __future__ import annotations
 
+import copy
+import functools
 import math
 import xml.etree.ElementTree as ET
 from dataclasses import dataclass, field
@@ -274,9 +276,23 @@ def _sensor_model(reader: _Reader, model: ET.Element, name: str, models_dir: Pat
 
 
 def load_world(path=None) -> World:
-    """Parse a world file (default: models/worlds/workcell.world) into a World."""
+    """Parse a world file (default: models/worlds/workcell.world) into a World.
+
+    A file is parsed once per process while it is unchanged (keyed by path, size and mtime), and every caller gets
+    its own copy, so a campaign does not re-read the world on every trial and no caller sees another's edits.
+    """
+    path = Path(path) if path is not None else default_models_dir() / "worlds" / "workcell.world"
+    try:
+        stat = path.stat()
+    except OSError as error:
+        raise WorldFormatError(f"cannot read world file {path}: {error}") from None
+    return copy.deepcopy(_parse_world(str(path.resolve()), stat.st_size, stat.st_mtime_ns))
+
+
+@functools.lru_cache(maxsize=8)
+def _parse_world(path: str, size: int, mtime_ns: int) -> World:  # pylint: disable=unused-argument
     models_dir = default_models_dir()
-    path = Path(path) if path is not None else models_dir / "worlds" / "workcell.world"
+    path = Path(path)
     reader = _Reader(path)
     try:
         root = ET.parse(path).getroot()

@@ -8,9 +8,9 @@
   <maintainer email="rovi@example.com">ROVI developers</maintainer>
   <license>BSD-3-Clause</license>
   <buildtool_depend>catkin</buildtool_depend>
+  <exec_depend>ros_utils</exec_depend>
   <exec_depend>wsg50</exec_depend>
   <exec_depend>robot_state_publisher</exec_depend>
-  <exec_depend>python3-rospkg</exec_depend>
   <test_depend>rostest</test_depend>
   <test_depend>python3-pytest</test_depend>
 </package>

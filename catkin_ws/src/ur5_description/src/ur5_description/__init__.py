@@ -14,23 +14,14 @@ import math
 from pathlib import Path
 from typing import Dict, NamedTuple, Sequence, Tuple
 
+from ros_utils.packages import package_root
+
 __all__ = ["PACKAGE_PATH", "XACRO_PATH", "URDF_PATH", "ROBOT_CONFIG_PATH", "END_EFFECTORS", "DEFAULT_BASE_XYZ",
            "DEFAULT_BASE_YAW", "ARM_JOINT_NAMES", "FINGER_JOINT_NAMES", "HOME_Q_RAD", "BASE_LINK", "FLANGE_LINK",
            "TCP_LINK", "JointLimits", "joint_limits", "urdf_xml"]
 
 
-def _package_path() -> Path:
-    # In the devel space this file is exec'd from catkin's generated __init__.py, so __file__ does not point at
-    # the source tree; __path__ does (it lists src/ur5_description). Fall back to rospkg (install space).
-    for entry in globals().get("__path__", []):
-        root = Path(entry).resolve().parents[1]
-        if (root / "package.xml").is_file() and (root / "urdf").is_dir():
-            return root
-    import rospkg  # pylint: disable=import-outside-toplevel
-    return Path(rospkg.RosPack().get_path("ur5_description"))
-
-
-PACKAGE_PATH: Path = _package_path()
+PACKAGE_PATH: Path = package_root("ur5_description", globals().get("__path__", []), "urdf")
 XACRO_PATH: Path = PACKAGE_PATH / "urdf" / "ur5.urdf.xacro"
 URDF_PATH: Path = PACKAGE_PATH / "urdf" / "ur5_wsg50.urdf"
 

@@ -9,22 +9,13 @@ from __future__ import annotations
 from pathlib import Path
 
 import numpy as np
+from ros_utils.packages import package_root
 
 __all__ = ["PACKAGE_PATH", "CONFIG_PATH", "load_config", "EE_T_TCP", "FINGER_JOINT_NAMES", "STROKE_M",
            "MIN_GAP_M", "jaw_gap_m"]
 
 
-def _package_path() -> Path:
-    # devel space: catkin's generated __init__.py exec's this file, so use __path__ (src/wsg50), not __file__
-    for entry in globals().get("__path__", []):
-        root = Path(entry).resolve().parents[1]
-        if (root / "package.xml").is_file() and (root / "config").is_dir():
-            return root
-    import rospkg  # pylint: disable=import-outside-toplevel
-    return Path(rospkg.RosPack().get_path("wsg50"))
-
-
-PACKAGE_PATH: Path = _package_path()
+PACKAGE_PATH: Path = package_root("wsg50", globals().get("__path__", []), "config")
 CONFIG_PATH: Path = PACKAGE_PATH / "config" / "wsg50.yaml"
 
 

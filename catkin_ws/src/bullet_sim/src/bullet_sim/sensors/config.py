@@ -42,6 +42,17 @@ def _check_positive(value, what: str, integer: bool = False):
         raise SensorError(f"{what}: need {kind}, got {value!r}")
 
 
+def _check_frustum(where: str, fov_key: str, fov_rad, near_m, far_m):
+    """A field of view in (0, pi) and clip planes 0 < near_m < far_m, or SensorError naming ``where``."""
+    _check_positive(fov_rad, f"{where}.{fov_key}")
+    if fov_rad >= math.pi:
+        raise SensorError(f"{where}.{fov_key}: must be < pi, got {fov_rad!r}")
+    _check_positive(near_m, f"{where}.near_m")
+    _check_positive(far_m, f"{where}.far_m")
+    if far_m <= near_m:
+        raise SensorError(f"{where}: far_m ({far_m}) must exceed near_m ({near_m})")
+
+
 @dataclass
 class CameraConfig:
     """A pinhole RGB camera (the top camera by default: spec §2 "camera")."""
@@ -67,13 +78,7 @@ class CameraConfig:
         self.world_T_link = check_rigid(self.world_T_link, f"{self.name}.world_T_link")
         _check_positive(self.width, f"{self.name}.width", integer=True)
         _check_positive(self.height, f"{self.name}.height", integer=True)
-        _check_positive(self.hfov_rad, f"{self.name}.hfov_rad")
-        if self.hfov_rad >= math.pi:
-            raise SensorError(f"{self.name}.hfov_rad: must be < pi, got {self.hfov_rad!r}")
-        _check_positive(self.near_m, f"{self.name}.near_m")
-        _check_positive(self.far_m, f"{self.name}.far_m")
-        if self.far_m <= self.near_m:
-            raise SensorError(f"{self.name}: far_m ({self.far_m}) must exceed near_m ({self.near_m})")
+        _check_frustum(self.name, "hfov_rad", self.hfov_rad, self.near_m, self.far_m)
         _check_positive(self.rate_hz, f"{self.name}.rate_hz")
         if not (math.isfinite(self.image_noise_mean) and math.isfinite(self.image_noise_stddev)
                 and self.image_noise_stddev >= 0):
@@ -126,19 +131,32 @@ class KinectNoiseConfig:
             raise SensorError(f"kinect.noise.seed: need a non-negative integer, got {self.seed!r}")
 
 
+def _camera_defaults(**defaults):
+    """Class decorator, under @dataclass: the named CameraConfig fields get other defaults (a value or a field()).
+
+    The fields keep their place and type, so a subclass states only how it differs from the top camera.
+    """
+    types = {f.name: f.type for f in dataclasses.fields(CameraConfig)}
+    unknown = sorted(set(defaults) - set(types))
+    if unknown:
+        raise TypeError(f"_camera_defaults: {unknown} are not CameraConfig fields")
+
+    def redeclare(cls):
+        cls.__annotations__ = {**{name: types[name] for name in defaults}, **cls.__dict__.get("__annotations__", {})}
+        for name, default in defaults.items():
+            setattr(cls, name, default)
+        return cls
+    return redeclare
+
+
 @dataclass
+@_camera_defaults(name="kinect",
+                  world_T_link=field(
+                      default_factory=lambda: pose_matrix((0.4, 1.96, 1.28), (0.014188, 0.690494, -1.570168))),
+                  hfov_rad=1.047198, near_m=0.05, far_m=3.0, rate_hz=5.0)
 class KinectConfig(CameraConfig):
     """The Kinect (RGB-D) of spec §2: colour, depth and a point cloud within [range_min_m, range_max_m]."""
 
-    name: str = "kinect"
-    world_T_link: np.ndarray = field(
-        default_factory=lambda: pose_matrix((0.4, 1.96, 1.28), (0.014188, 0.690494, -1.570168)))
-    width: int = 640
-    height: int = 480
-    hfov_rad: float = 1.047198
-    near_m: float = 0.05
-    far_m: float = 3.0
-    rate_hz: float = 5.0
     range_min_m: float = 0.5
     range_max_m: float = 3.0
     organised_cloud: bool = True
@@ -157,18 +175,10 @@ class KinectConfig(CameraConfig):
 
 
 @dataclass
+@_camera_defaults(name="stereo", width=800, height=800, hfov_rad=1.0)
 class StereoConfig(CameraConfig):
     """The stereo pair: the left camera at ``world_T_link``, the right one at (0, -baseline_m, 0) in the left link."""
 
-    name: str = "stereo"
-    world_T_link: np.ndarray = field(
-        default_factory=lambda: pose_matrix((0.4, 1.0, 1.70), (0.0, 1.57, -1.570168)))
-    width: int = 800
-    height: int = 800
-    hfov_rad: float = 1.0
-    near_m: float = 0.02
-    far_m: float = 300.0
-    rate_hz: float = 30.0
     baseline_m: float = 0.08
     right_frame_id: str = ""
     right_optical_frame_id: str = ""
@@ -227,13 +237,7 @@ class ProjectorConfig:
 
     def __post_init__(self):
         self.world_T_link = check_rigid(self.world_T_link, "projector.world_T_link")
-        _check_positive(self.fov_rad, "projector.fov_rad")
-        if self.fov_rad >= math.pi:
-            raise SensorError(f"projector.fov_rad: must be < pi, got {self.fov_rad!r}")
-        _check_positive(self.near_m, "projector.near_m")
-        _check_positive(self.far_m, "projector.far_m")
-        if self.far_m <= self.near_m:
-            raise SensorError(f"projector: far_m ({self.far_m}) must exceed near_m ({self.near_m})")
+        _check_frustum("projector", "fov_rad", self.fov_rad, self.near_m, self.far_m)
         if not isinstance(self.pattern, str) or not self.pattern:
             raise SensorError(f"projector.pattern: need 'dots', 'stripes' or a PNG path, got {self.pattern!r}")
         _check_positive(self.pattern_px, "projector.pattern_px", integer=True)

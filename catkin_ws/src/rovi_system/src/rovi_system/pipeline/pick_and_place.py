@@ -157,6 +157,17 @@ class PickAndPlace:
                    failure_code(FailureReason.EXECUTION_FAILED, outcome.error_code))
 
     @staticmethod
+    def _chosen(phase, kind: str, candidates: list, index: Optional[int], tried: list, reason: FailureReason):
+        """candidates[index] (a grasp or a place), named in the phase message; the phase fails if index is None."""
+        if index is None:
+            phase.fail(f"no reachable collision-free {kind} of {len(candidates)}: {'; '.join(map(str, tried))}",
+                       failure_code(reason))
+        chosen = candidates[index]
+        phase.message = (f"{kind} {index + 1} of {len(candidates)}, approach yaw "
+                         f"{math.degrees(chosen.approach_yaw_rad):.1f} deg")
+        return chosen
+
+    @staticmethod
     def _account(outcome, stats) -> None:
         stats["max_tracking_error_rad"] = max(stats["max_tracking_error_rad"], outcome.max_tracking_error_rad)
         stats["contacts"].extend(outcome.contacts)
@@ -199,13 +210,8 @@ class PickAndPlace:
                 self.motion.add_object(scene.object_name, scene.object_model, upright)
                 grasps = grasp_candidates(estimate.world_T_obj, spec, cfg.motion, wc.world_T_base())
                 index, q_pre_pick, tried, choice, carried = self._choose_grasp(grasps, scene)
-                if index is None:
-                    p.fail(f"no reachable collision-free grasp of {len(grasps)}: {'; '.join(tried)}",
-                           failure_code(FailureReason.NO_GRASP))
-                grasp: GraspPlan = grasps[index]
-                p.message = (f"grasp {index + 1} of {len(grasps)}, approach yaw "
-                             f"{math.degrees(grasp.approach_yaw_rad):.1f} deg"
-                             + ("" if carried is None else f", {carried}"))
+                grasp: GraspPlan = self._chosen(p, "grasp", grasps, index, tried, FailureReason.NO_GRASP)
+                p.message += "" if carried is None else f", {carried}"
             self._plan_and_execute(clock, "plan_pick", "execute_pick",
                                    lambda q: self.motion.plan_to_joints(q, q_pre_pick), watch, stats)
             self._line(clock, "approach", grasp.grasp, watch, stats)
@@ -243,13 +249,8 @@ class PickAndPlace:
                 else:
                     index, q_pre_place, tried_ompl = self.motion.select_start(candidates, wc.joint_positions())
                     tried += tried_ompl
-                if index is None:
-                    p.fail(f"no reachable collision-free place of {len(places)}: {'; '.join(map(str, tried))}",
-                           failure_code(FailureReason.NO_PLACE))
-                place: PlacePlan = places[index]
-                p.message = (f"place {index + 1} of {len(places)}, approach yaw "
-                             f"{math.degrees(place.approach_yaw_rad):.1f} deg, "
-                             f"{'upright carry' if carry is not None else 'OMPL carry'}")
+                place: PlacePlan = self._chosen(p, "place", places, index, tried, FailureReason.NO_PLACE)
+                p.message += f", {'upright carry' if carry is not None else 'OMPL carry'}"
             q_carry_start = wc.joint_positions()
             self._plan_and_execute(
                 clock, "plan_place", "execute_place",

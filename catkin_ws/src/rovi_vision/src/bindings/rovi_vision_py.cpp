@@ -4,6 +4,9 @@
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
 
+#include <initializer_list>
+#include <utility>
+
 #include "rovi_vision/depth/kabsch.hpp"
 #include "rovi_vision/depth/pose_estimation.hpp"
 
@@ -14,47 +17,43 @@ void bind_config_params(py::module_& m);  // params_py.cpp
 
 namespace {
 
+// An enum with its values under the given names, in this order (the order of __members__).
+template <class Enum>
+void bind_enum(py::module_& m, const char* name, std::initializer_list<std::pair<const char*, Enum>> values) {
+  py::enum_<Enum> e(m, name);
+  for (const auto& [value_name, value] : values) e.value(value_name, value);
+}
+
 void bind_params(py::module_& m) {
-  py::enum_<StageKind>(m, "StageKind")
-      .value("crop_box", StageKind::crop_box)
-      .value("voxel_grid", StageKind::voxel_grid)
-      .value("outlier_removal", StageKind::outlier_removal)
-      .value("plane_removal", StageKind::plane_removal);
-  py::enum_<DescriptorKind>(m, "DescriptorKind")
-      .value("fpfh", DescriptorKind::fpfh)
-      .value("spin_image", DescriptorKind::spin_image);
-  py::enum_<IcpMethod>(m, "IcpMethod")
-      .value("point_to_point", IcpMethod::point_to_point)
-      .value("point_to_plane", IcpMethod::point_to_plane);
-  py::enum_<Status>(m, "Status")
-      .value("found", Status::found)
-      .value("empty_input", Status::empty_input)
-      .value("no_finite_points", Status::no_finite_points)
-      .value("empty_crop", Status::empty_crop)
-      .value("too_few_points", Status::too_few_points)
-      .value("no_hypothesis", Status::no_hypothesis)
-      .value("low_score", Status::low_score);
+  bind_enum<StageKind>(m, "StageKind",
+                       {{"crop_box", StageKind::crop_box},
+                        {"voxel_grid", StageKind::voxel_grid},
+                        {"outlier_removal", StageKind::outlier_removal},
+                        {"plane_removal", StageKind::plane_removal}});
+  bind_enum<DescriptorKind>(m, "DescriptorKind",
+                            {{"fpfh", DescriptorKind::fpfh}, {"spin_image", DescriptorKind::spin_image}});
+  bind_enum<IcpMethod>(m, "IcpMethod",
+                       {{"point_to_point", IcpMethod::point_to_point}, {"point_to_plane", IcpMethod::point_to_plane}});
+  // Status values under the core's own names (status_name), as PoseEstimate.status reports them.
+  py::enum_<Status> status(m, "Status");
+  for (const Status s : {Status::found, Status::empty_input, Status::no_finite_points, Status::empty_crop,
+                         Status::too_few_points, Status::no_hypothesis, Status::low_score}) {
+    status.value(status_name(s), s);
+  }
 
   py::class_<CropBoxParams>(m, "CropBoxParams", "Axis-aligned crop box in the cloud's frame [m].")
       .def(py::init<>())
       .def_readwrite("enabled", &CropBoxParams::enabled)
       .def_readwrite("min_m", &CropBoxParams::min_m)
       .def_readwrite("max_m", &CropBoxParams::max_m);
-  py::class_<VoxelGridParams>(m, "VoxelGridParams", "Voxel-grid downsampling (centroid per voxel).")
+  // Each core struct is its configured struct (config.*, params_py.cpp) plus the fields resolve() derives.
+  py::class_<VoxelGridParams, config::VoxelGridParams>(m, "VoxelGridParams",
+                                                       "Voxel-grid downsampling (centroid per voxel).")
       .def(py::init<>())
-      .def_readwrite("enabled", &VoxelGridParams::enabled)
       .def_readwrite("leaf_m", &VoxelGridParams::leaf_m);
-  py::class_<PlaneParams>(m, "PlaneParams", "RANSAC support-plane removal.")
+  py::class_<PlaneParams, config::PlaneParams>(m, "PlaneParams", "RANSAC support-plane removal.")
       .def(py::init<>())
-      .def_readwrite("enabled", &PlaneParams::enabled)
-      .def_readwrite("distance_m", &PlaneParams::distance_m)
-      .def_readwrite("max_iterations", &PlaneParams::max_iterations)
-      .def_readwrite("axis", &PlaneParams::axis)
-      .def_readwrite("eps_angle_rad", &PlaneParams::eps_angle_rad)
-      .def_readwrite("remove_below", &PlaneParams::remove_below)
-      .def_readwrite("min_inliers", &PlaneParams::min_inliers)
-      .def_readwrite("noise_band_m", &PlaneParams::noise_band_m)
-      .def_readwrite("noise_distance_k", &PlaneParams::noise_distance_k);
+      .def_readwrite("distance_m", &PlaneParams::distance_m);
   py::class_<PreprocessParams>(m, "PreprocessParams", "The preprocessing chain: stage order and stage parameters.")
       .def(py::init<>())
       .def_readwrite("order", &PreprocessParams::order)
@@ -62,57 +61,37 @@ void bind_params(py::module_& m) {
       .def_readwrite("voxel_grid", &PreprocessParams::voxel_grid)
       .def_readwrite("outlier_removal", &PreprocessParams::outlier_removal)
       .def_readwrite("plane_removal", &PreprocessParams::plane_removal);
-  py::class_<FeatureParams>(m, "FeatureParams", "Normals and descriptors.")
+  py::class_<FeatureParams, config::FeatureParams>(m, "FeatureParams", "Normals and descriptors.")
       .def(py::init<>())
+      .def_readwrite("descriptor_kind", &FeatureParams::descriptor_kind)
       .def_readwrite("normal_radius_m", &FeatureParams::normal_radius_m)
       .def_readwrite("feature_radius_m", &FeatureParams::feature_radius_m)
-      .def_readwrite("descriptor", &FeatureParams::descriptor)
       .def_readwrite("spin_image_width", &FeatureParams::spin_image_width)
       .def_readwrite("viewpoint_m", &FeatureParams::viewpoint_m)
-      .def_readwrite("keypoint_leaf_m", &FeatureParams::keypoint_leaf_m)
-      .def_readwrite("max_correspondences", &FeatureParams::max_correspondences);
-  py::class_<RansacParams>(m, "RansacParams", "Seeded multi-threaded RANSAC on 3 correspondences.")
+      .def_readwrite("keypoint_leaf_m", &FeatureParams::keypoint_leaf_m);
+  py::class_<RansacParams, config::RansacParams>(m, "RansacParams", "Seeded multi-threaded RANSAC on 3 correspondences.")
       .def(py::init<>())
-      .def_readwrite("max_iterations", &RansacParams::max_iterations)
-      .def_readwrite("confidence", &RansacParams::confidence)
       .def_readwrite("inlier_distance_m", &RansacParams::inlier_distance_m)
       .def_readwrite("edge_ratio_min", &RansacParams::edge_ratio_min)
       .def_readwrite("edge_ratio_max", &RansacParams::edge_ratio_max)
-      .def_readwrite("min_edge_m", &RansacParams::min_edge_m)
-      .def_readwrite("max_tilt_rad", &RansacParams::max_tilt_rad)
-      .def_readwrite("up_axis", &RansacParams::up_axis)
-      .def_readwrite("batch_iterations", &RansacParams::batch_iterations)
-      .def_readwrite("seed", &RansacParams::seed);
-  py::class_<IcpParams>(m, "IcpParams", "ICP refinement.")
+      .def_readwrite("min_edge_m", &RansacParams::min_edge_m);
+  py::class_<IcpParams, config::IcpParams>(m, "IcpParams", "ICP refinement.")
       .def(py::init<>())
-      .def_readwrite("enabled", &IcpParams::enabled)
-      .def_readwrite("method", &IcpParams::method)
+      .def_readwrite("method_kind", &IcpParams::method_kind)
       .def_readwrite("max_correspondence_distance_m", &IcpParams::max_correspondence_distance_m)
-      .def_readwrite("max_iterations", &IcpParams::max_iterations)
-      .def_readwrite("transformation_epsilon", &IcpParams::transformation_epsilon)
       .def_readwrite("leaf_m", &IcpParams::leaf_m)
       .def_readwrite("normal_radius_m", &IcpParams::normal_radius_m);
-  // The configured struct (config.UprightParams, bound in params_py.cpp) plus the model's symmetry period.
   py::class_<UprightParams, config::UprightParams>(m, "UprightParams", "Upright prior and yaw search (resolved).")
       .def(py::init<>())
       .def_readwrite("yaw_search_period_rad", &UprightParams::yaw_search_period_rad);
-  py::class_<ClusterParams>(m, "ClusterParams", "Euclidean clustering and the plausible-size check.")
+  py::class_<ClusterParams, config::ClusterParams>(m, "ClusterParams",
+                                                   "Euclidean clustering and the plausible-size check.")
       .def(py::init<>())
-      .def_readwrite("enabled", &ClusterParams::enabled)
-      .def_readwrite("tolerance_m", &ClusterParams::tolerance_m)
-      .def_readwrite("tolerance_k", &ClusterParams::tolerance_k)
-      .def_readwrite("min_points", &ClusterParams::min_points)
-      .def_readwrite("max_clusters", &ClusterParams::max_clusters)
-      .def_readwrite("max_spread_k", &ClusterParams::max_spread_k)
-      .def_readwrite("height_margin_m", &ClusterParams::height_margin_m);
-  py::class_<AcceptanceParams>(m, "AcceptanceParams", "When an estimate counts as found.")
+      .def_readwrite("tolerance_m", &ClusterParams::tolerance_m);
+  py::class_<AcceptanceParams, config::AcceptanceParams>(m, "AcceptanceParams", "When an estimate counts as found.")
       .def(py::init<>())
-      .def_readwrite("min_scene_points", &AcceptanceParams::min_scene_points)
-      .def_readwrite("min_fitness", &AcceptanceParams::min_fitness)
       .def_readwrite("fitness_distance_m", &AcceptanceParams::fitness_distance_m)
-      .def_readwrite("min_inliers", &AcceptanceParams::min_inliers)
-      .def_readwrite("max_inlier_rmse_m", &AcceptanceParams::max_inlier_rmse_m)
-      .def_readwrite("min_view_cos", &AcceptanceParams::min_view_cos);
+      .def_readwrite("max_inlier_rmse_m", &AcceptanceParams::max_inlier_rmse_m);
   py::class_<EstimatorParams>(m, "EstimatorParams", "All parameters of DepthPoseEstimator (SI units).")
       .def(py::init<>())
       .def_readwrite("num_threads", &EstimatorParams::num_threads)

@@ -4,6 +4,7 @@ Depth-based (``rovi_vision.depth``, re-exported here): ``estimate_pose(cloud_xyz
 params=None) -> PoseEstimate``, ``PoseEstimator`` for repeated estimates, ``kabsch(src, dst)`` and
 ``yaw_error(estimate, truth, symmetry_order)``. Importable without ROS.
 """
+from rovi_vision import depth as _depth
 from rovi_vision.depth import (SYMMETRY_ORDER, AcceptanceParams, ClusterParams, CropBoxParams, DepthPoseParams,
                                FeatureParams, IcpParams, NoiseAdaptationParams, OutlierParams, PlaneParams,
                                PoseEstimate, PoseEstimator, PreprocessParams, RansacParams, RoviModelsSource,
@@ -12,11 +13,5 @@ from rovi_vision.depth import (SYMMETRY_ORDER, AcceptanceParams, ClusterParams, 
                                replace_params, tilt_of, yaw_error, yaw_of)
 from rovi_vision.exceptions import ModelSourceError, RoviVisionError, UnknownModelError
 
-__all__ = [
-    "AcceptanceParams", "as_cloud", "canonical_pose", "canonical_yaw", "ClusterParams", "CropBoxParams",
-    "DepthPoseParams", "estimate_pose", "FeatureParams", "IcpParams", "kabsch", "ModelSourceError",
-    "NoiseAdaptationParams", "OutlierParams", "params_from_dict", "params_to_dict", "PlaneParams", "PoseEstimate",
-    "PoseEstimator", "preprocess", "PreprocessParams", "RansacParams", "replace_params", "RoviModelsSource",
-    "RoviVisionError", "SYMMETRY_ORDER", "SyntheticModelSource", "tilt_of", "UnknownModelError", "UprightParams",
-    "VoxelGridParams", "yaw_error", "yaw_of",
-]
+# The depth package's names plus the package's exceptions, in the depth list's (case-folded) order.
+__all__ = sorted([*_depth.__all__, "ModelSourceError", "RoviVisionError", "UnknownModelError"], key=str.lower)

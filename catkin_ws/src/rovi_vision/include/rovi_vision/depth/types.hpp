@@ -33,29 +33,31 @@ struct CropBoxParams {
   Eigen::Vector3f max_m{0.80f, 1.40f, 1.50f};
 };
 
+// The core's stage parameters are the configured structs (params.hpp: the fields as configured, lengths in
+// voxels) plus the fields resolve() derives from them: lengths in metres, names as enums. The core reads
+// the derived field where both exist; the plane axis, the RANSAC up axis and tilt it reads as configured,
+// in float (to_vector3f, static_cast<float>) as resolve() used to store them.
+
+/// A configured 3-vector as the core's float vector (what resolve() and the core use).
+inline Eigen::Vector3f to_vector3f(const config::Vec3& v) {
+  return Eigen::Vector3f(static_cast<float>(v[0]), static_cast<float>(v[1]), static_cast<float>(v[2]));
+}
+
 /// Replace the points in each cubic voxel by their centroid.
-struct VoxelGridParams {
-  bool enabled = true;
+struct VoxelGridParams : config::VoxelGridParams {
   float leaf_m = 0.01f;
 };
 
 /// Statistical outlier removal (mean_k neighbours, stddev_mul): configured and used as is (params.hpp).
 using OutlierParams = config::OutlierParams;
 
-/// RANSAC fit of the support plane (normal within eps_angle_rad of axis) and removal of its inliers
-/// and, if remove_below, of every point below the plane plus distance_m.
-struct PlaneParams {
-  bool enabled = true;
+/// RANSAC fit of the support plane (normal within eps_angle_rad of axis, in the cloud's frame) and removal
+/// of its inliers and, if remove_below, of every point below the plane plus distance_m. Noise estimate:
+/// sigma = 1.4826 MAD of the signed distances of the points within noise_band_m of the fitted plane
+/// (0 disables it); the removal band is then max(distance_m, noise_distance_k sigma). Fewer than
+/// min_inliers inliers: no plane is removed (PCL's RANSAC uses a fixed seed).
+struct PlaneParams : config::PlaneParams {
   double distance_m = 0.01;
-  int max_iterations = 200;
-  Eigen::Vector3f axis{0.0f, 0.0f, 1.0f};
-  double eps_angle_rad = 0.1745;  // 10 deg
-  bool remove_below = true;
-  int min_inliers = 50;           // fewer inliers: no plane is removed (PCL's RANSAC uses a fixed seed)
-  /// Noise estimate: sigma = 1.4826 MAD of the signed distances of the points within noise_band_m of
-  /// the fitted plane (0 disables it). The removal band is then max(distance_m, noise_distance_k sigma).
-  double noise_band_m = 0.05;
-  double noise_distance_k = 3.0;
 };
 
 enum class StageKind { crop_box = 0, voxel_grid = 1, outlier_removal = 2, plane_removal = 3 };
@@ -76,37 +78,32 @@ struct PreprocessParams {
 
 enum class DescriptorKind { fpfh = 0, spin_image = 1 };
 
-struct FeatureParams {
+/// Scene normals are flipped toward viewpoint_m (the sensor origin, in the scene's frame). Scene
+/// descriptors are computed only at keypoints, one per cubic cell of keypoint_leaf_m (the point nearest
+/// the cell's first point in cloud order), over the whole cluster as the search surface; <= 0: every
+/// point is a keypoint. At most max_correspondences (the smallest descriptor distances; 0: all) enter RANSAC.
+struct FeatureParams : config::FeatureParams {
+  DescriptorKind descriptor_kind = DescriptorKind::fpfh;
   float normal_radius_m = 0.025f;
   float feature_radius_m = 0.05f;
-  DescriptorKind descriptor = DescriptorKind::fpfh;
   int spin_image_width = 8;  // 8 gives PCL's 153-bin spin image
-  /// Scene normals are flipped toward this point (the sensor origin, in the scene's frame).
   Eigen::Vector3f viewpoint_m{0.4f, 1.96f, 1.28f};
-  /// Scene descriptors are computed only at keypoints, one per cubic cell of this size (the point
-  /// nearest the cell's first point in cloud order), over the whole cluster as the search surface.
-  /// <= 0: every point is a keypoint.
   float keypoint_leaf_m = 0.0f;
-  /// At most this many correspondences (the smallest descriptor distances) enter RANSAC; 0: all.
-  int max_correspondences = 0;
 };
 
 // ----------------------------------------------------------------------------------------------
 // Registration.
 
-struct RansacParams {
-  int max_iterations = 100000;     // cap over all threads
-  double confidence = 0.999;       // early stop once this probability of an all-inlier sample is reached
+/// max_iterations caps all threads; stops early once the confidence of an all-inlier sample is reached.
+/// Triangle similarity: scene/model edge-length ratios in [edge_ratio_min, edge_ratio_max], edges of at
+/// least min_edge_m (near-degenerate samples are rejected). Scene prior (report §4: the object stands
+/// upright): hypotheses whose object z axis is tilted from up_axis by more than max_tilt_rad are rejected
+/// (>= pi disables the check). batch_iterations per chunk (own seeded generator); 8 chunks per round.
+struct RansacParams : config::RansacParams {
   float inlier_distance_m = 0.01f;
-  float edge_ratio_min = 0.7f;     // triangle similarity: scene/model edge-length ratios
+  float edge_ratio_min = 0.7f;
   float edge_ratio_max = 1.3f;
-  float min_edge_m = 0.02f;        // reject near-degenerate samples
-  /// Scene prior (report §4: the object stands upright): reject hypotheses whose object z axis is
-  /// tilted from up_axis by more than max_tilt_rad (>= pi disables the check).
-  float max_tilt_rad = 0.35f;
-  Eigen::Vector3f up_axis{0.0f, 0.0f, 1.0f};
-  int batch_iterations = 4096;     // iterations per chunk (own seeded generator); 8 chunks per round
-  std::uint64_t seed = 0;
+  float min_edge_m = 0.02f;
 };
 
 enum class IcpMethod { point_to_point = 0, point_to_plane = 1 };
@@ -124,41 +121,29 @@ struct UprightParams : config::UprightParams {
 /// max_spread_k sqrt(d^2 / 12 + sigma^2) (d: the model's footprint diameter), and its top at most
 /// the model height + max(height_margin_m, 3 sigma) above the plane. The largest max_clusters
 /// candidates are registered; the best scoring one wins. Needs a support plane (else skipped).
-struct ClusterParams {
-  bool enabled = true;
+struct ClusterParams : config::ClusterParams {
   float tolerance_m = 0.02f;
-  double tolerance_k = 1.0;
-  int min_points = 30;
-  int max_clusters = 3;
-  double max_spread_k = 1.6;
-  double height_margin_m = 0.03;
 };
 
 /// Noise-aware thresholds from the support-plane noise estimate, as configured (params.hpp).
 using NoiseAdaptationParams = config::NoiseAdaptationParams;
 
-struct IcpParams {
-  bool enabled = true;
-  IcpMethod method = IcpMethod::point_to_plane;
+/// Refinement on finer scene and model clouds of leaf_m (<= 0: the registration clouds), normals of
+/// normal_radius_m on the finer model cloud (point-to-plane).
+struct IcpParams : config::IcpParams {
+  IcpMethod method_kind = IcpMethod::point_to_plane;
   float max_correspondence_distance_m = 0.03f;
-  int max_iterations = 10;
-  double transformation_epsilon = 1e-9;
-  /// Leaf of the finer scene and model clouds used for refinement (<= 0: use the registration clouds).
   float leaf_m = 0.003f;
-  /// Normal radius on the finer model cloud (point-to-plane).
   float normal_radius_m = 0.0075f;
 };
 
-struct AcceptanceParams {
-  int min_scene_points = 30;       // after preprocessing
-  double min_fitness = 0.75;       // share of the sensor-facing model points explained by the scene
-  /// A model point is explained by a point of the finer (ICP leaf) scene within this distance,
-  /// scaled like the inlier distance under noise.
+/// min_scene_points after preprocessing; min_fitness: the share of the sensor-facing model points (cos
+/// (normal, direction to the viewpoint) > min_view_cos) explained by a point of the finer (ICP leaf)
+/// scene within fitness_distance_m (scaled like the inlier distance under noise); max_inlier_rmse_m:
+/// the RMS distance of the explained scene points to the model.
+struct AcceptanceParams : config::AcceptanceParams {
   double fitness_distance_m = 0.005;
-  int min_inliers = 30;
-  double max_inlier_rmse_m = 0.0055;  // RMS distance of the explained scene points to the model
-  /// A model point counts as sensor-facing when cos(normal, direction to the viewpoint) exceeds this.
-  double min_view_cos = 0.15;
+  double max_inlier_rmse_m = 0.0055;
 };
 
 struct EstimatorParams {

@@ -69,10 +69,6 @@ Enum enum_of(const std::string& name, const std::vector<std::string>& names, con
   return values[static_cast<std::size_t>(std::find(names.begin(), names.end(), name) - names.begin())];
 }
 
-Eigen::Vector3f to_vector3f(const Vec3& v) {
-  return Eigen::Vector3f(static_cast<float>(v[0]), static_cast<float>(v[1]), static_cast<float>(v[2]));
-}
-
 }  // namespace
 
 void validate(const CropBoxParams& p) {
@@ -222,64 +218,41 @@ EstimatorParams resolve(const DepthPoseParams& p) {
   pre.crop_box.enabled = pp.crop_box.enabled;
   pre.crop_box.min_m = to_vector3f(pp.crop_box.min_xyz_m);
   pre.crop_box.max_m = to_vector3f(pp.crop_box.max_xyz_m);
-  pre.voxel_grid.enabled = pp.voxel_grid.enabled;
+  // Each core struct is its configured struct (the unqualified names here) plus the fields derived here.
+  static_cast<VoxelGridParams&>(pre.voxel_grid) = pp.voxel_grid;
   pre.voxel_grid.leaf_m = static_cast<float>(v);
   pre.outlier_removal = pp.outlier_removal;  // the same struct
-  const auto& pl = pp.plane_removal;
-  pre.plane_removal.enabled = pl.enabled;
-  pre.plane_removal.distance_m = pl.distance_voxels * v;
-  pre.plane_removal.max_iterations = pl.max_iterations;
-  pre.plane_removal.axis = to_vector3f(pl.axis);
-  pre.plane_removal.eps_angle_rad = pl.eps_angle_rad;
-  pre.plane_removal.remove_below = pl.remove_below;
-  pre.plane_removal.min_inliers = pl.min_inliers;
-  pre.plane_removal.noise_band_m = pl.noise_band_m;
-  pre.plane_removal.noise_distance_k = pl.noise_distance_k;
+  static_cast<PlaneParams&>(pre.plane_removal) = pp.plane_removal;
+  pre.plane_removal.distance_m = pp.plane_removal.distance_voxels * v;
   core.model_leaf_m = static_cast<float>(v);
   const auto& f = p.features;
-  core.features.descriptor =
+  static_cast<FeatureParams&>(core.features) = f;
+  core.features.descriptor_kind =
       enum_of<DescriptorKind>(f.descriptor, kDescriptors, {DescriptorKind::fpfh, DescriptorKind::spin_image});
   core.features.normal_radius_m = static_cast<float>(f.normal_radius_voxels * v);
   core.features.feature_radius_m = static_cast<float>(f.feature_radius_voxels * v);
   core.features.viewpoint_m = to_vector3f(f.viewpoint_xyz_m);
   core.features.keypoint_leaf_m = static_cast<float>(f.keypoint_leaf_voxels * v);
-  core.features.max_correspondences = f.max_correspondences;
   const auto& r = p.ransac;
-  core.ransac.max_iterations = r.max_iterations;
-  core.ransac.confidence = r.confidence;
+  static_cast<RansacParams&>(core.ransac) = r;
   core.ransac.inlier_distance_m = static_cast<float>(r.inlier_voxels * v);
   core.ransac.edge_ratio_min = static_cast<float>(r.edge_ratio_range[0]);
   core.ransac.edge_ratio_max = static_cast<float>(r.edge_ratio_range[1]);
   core.ransac.min_edge_m = static_cast<float>(r.min_edge_voxels * v);
-  core.ransac.max_tilt_rad = static_cast<float>(r.max_tilt_rad);
-  core.ransac.up_axis = to_vector3f(r.up_axis);
-  core.ransac.batch_iterations = r.batch_iterations;
-  core.ransac.seed = r.seed;
   const auto& i = p.icp;
-  core.icp.enabled = i.enabled;
-  core.icp.method = enum_of<IcpMethod>(i.method, kIcpMethods, {IcpMethod::point_to_point, IcpMethod::point_to_plane});
+  static_cast<IcpParams&>(core.icp) = i;
+  core.icp.method_kind =
+      enum_of<IcpMethod>(i.method, kIcpMethods, {IcpMethod::point_to_point, IcpMethod::point_to_plane});
   core.icp.max_correspondence_distance_m = static_cast<float>(i.max_correspondence_voxels * v);
-  core.icp.max_iterations = i.max_iterations;
-  core.icp.transformation_epsilon = i.transformation_epsilon;
   core.icp.leaf_m = static_cast<float>(i.leaf_voxels * v);
   core.icp.normal_radius_m = static_cast<float>(i.normal_radius_voxels * v);
   static_cast<UprightParams&>(core.upright) = p.upright;  // the core adds the model's symmetry period
-  const auto& c = p.cluster;
-  core.cluster.enabled = c.enabled;
-  core.cluster.tolerance_m = static_cast<float>(c.tolerance_voxels * v);
-  core.cluster.tolerance_k = c.tolerance_k;
-  core.cluster.min_points = c.min_points;
-  core.cluster.max_clusters = c.max_clusters;
-  core.cluster.max_spread_k = c.max_spread_k;
-  core.cluster.height_margin_m = c.height_margin_m;
+  static_cast<ClusterParams&>(core.cluster) = p.cluster;
+  core.cluster.tolerance_m = static_cast<float>(p.cluster.tolerance_voxels * v);
   core.noise = p.noise;  // the same struct
-  const auto& a = p.acceptance;
-  core.acceptance.min_scene_points = a.min_scene_points;
-  core.acceptance.min_fitness = a.min_fitness;
-  core.acceptance.fitness_distance_m = a.fitness_voxels * v;
-  core.acceptance.min_inliers = a.min_inliers;
-  core.acceptance.min_view_cos = a.min_view_cos;
-  core.acceptance.max_inlier_rmse_m = a.max_rmse_voxels * v;
+  static_cast<AcceptanceParams&>(core.acceptance) = p.acceptance;
+  core.acceptance.fitness_distance_m = p.acceptance.fitness_voxels * v;
+  core.acceptance.max_inlier_rmse_m = p.acceptance.max_rmse_voxels * v;
   depth::validate(core);
   return core;
 }

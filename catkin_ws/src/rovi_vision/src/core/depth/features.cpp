@@ -71,45 +71,47 @@ pcl::IndicesPtr grid_keypoints(const PointCloud& cloud, float leaf_m) {
   return out;
 }
 
+namespace {
+
+// kBins-float descriptors at the keypoints (every point without keypoints) over the whole cloud as the
+// search surface, by the PCL estimator make_estimator() builds (only for a non-empty cloud).
+template <class Signature, int kBins, class MakeEstimator>
+Descriptors describe(const PointCloud::ConstPtr& cloud, const NormalCloud::ConstPtr& normals, float radius_m,
+                     const pcl::IndicesPtr& keypoints, MakeEstimator make_estimator) {
+  pcl::PointCloud<Signature> features;
+  if (!cloud->empty()) {
+    auto estimator = make_estimator();
+    estimator.setInputCloud(cloud);
+    if (keypoints) estimator.setIndices(keypoints);
+    estimator.setInputNormals(normals);
+    estimator.setSearchMethod(pcl::search::KdTree<pcl::PointXYZ>::Ptr(new pcl::search::KdTree<pcl::PointXYZ>));
+    estimator.setRadiusSearch(radius_m);
+    estimator.compute(features);
+  }
+  Descriptors out(static_cast<Eigen::Index>(features.size()), kBins);
+  for (std::size_t i = 0; i < features.size(); ++i) {
+    for (int j = 0; j < kBins; ++j) out(i, j) = features[i].histogram[j];
+  }
+  return out;
+}
+
+}  // namespace
+
 Descriptors compute_descriptors(const PointCloud::ConstPtr& cloud, const NormalCloud::ConstPtr& normals,
                                 const FeatureParams& params, int num_threads, const pcl::IndicesPtr& keypoints) {
   if (cloud->size() != normals->size()) throw std::invalid_argument("compute_descriptors: cloud/normals size mismatch");
-  pcl::search::KdTree<pcl::PointXYZ>::Ptr tree(new pcl::search::KdTree<pcl::PointXYZ>);
-  if (params.descriptor == DescriptorKind::fpfh) {
-    pcl::PointCloud<pcl::FPFHSignature33> features;
-    if (!cloud->empty()) {
-      pcl::FPFHEstimationOMP<pcl::PointXYZ, pcl::Normal, pcl::FPFHSignature33> fpfh(static_cast<unsigned>(num_threads));
-      fpfh.setInputCloud(cloud);
-      if (keypoints) fpfh.setIndices(keypoints);
-      fpfh.setInputNormals(normals);
-      fpfh.setSearchMethod(tree);
-      fpfh.setRadiusSearch(params.feature_radius_m);
-      fpfh.compute(features);
-    }
-    Descriptors out(static_cast<Eigen::Index>(features.size()), 33);
-    for (std::size_t i = 0; i < features.size(); ++i) {
-      for (int j = 0; j < 33; ++j) out(i, j) = features[i].histogram[j];
-    }
-    return out;
+  if (params.descriptor_kind == DescriptorKind::fpfh) {
+    return describe<pcl::FPFHSignature33, 33>(cloud, normals, params.feature_radius_m, keypoints, [num_threads] {
+      return pcl::FPFHEstimationOMP<pcl::PointXYZ, pcl::Normal, pcl::FPFHSignature33>(
+          static_cast<unsigned>(num_threads));
+    });
   }
   if (params.spin_image_width != kSpinImageWidth) {
     throw std::invalid_argument("compute_descriptors: spin_image_width must be 8");
   }
-  pcl::PointCloud<SpinImage> features;
-  if (!cloud->empty()) {
-    pcl::SpinImageEstimation<pcl::PointXYZ, pcl::Normal, SpinImage> spin(kSpinImageWidth);
-    spin.setInputCloud(cloud);
-    if (keypoints) spin.setIndices(keypoints);
-    spin.setInputNormals(normals);
-    spin.setSearchMethod(tree);
-    spin.setRadiusSearch(params.feature_radius_m);
-    spin.compute(features);
-  }
-  Descriptors out(static_cast<Eigen::Index>(features.size()), 153);
-  for (std::size_t i = 0; i < features.size(); ++i) {
-    for (int j = 0; j < 153; ++j) out(i, j) = features[i].histogram[j];
-  }
-  return out;
+  return describe<SpinImage, 153>(cloud, normals, params.feature_radius_m, keypoints, [] {
+    return pcl::SpinImageEstimation<pcl::PointXYZ, pcl::Normal, SpinImage>(kSpinImageWidth);
+  });
 }
 
 }  // namespace internal

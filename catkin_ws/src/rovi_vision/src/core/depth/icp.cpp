@@ -88,7 +88,7 @@ bool upright_icp(const PointCloud& source_obj, const pcl::PointCloud<pcl::PointN
     double yaw = 0.0;
     Eigen::Vector3d dt = Eigen::Vector3d::Zero();
     const double count = static_cast<double>(q.size());
-    if (ip.method == IcpMethod::point_to_point) {
+    if (ip.method_kind == IcpMethod::point_to_point) {
       Eigen::Vector3d cq = Eigen::Vector3d::Zero(), cm = Eigen::Vector3d::Zero();
       for (std::size_t i = 0; i < q.size(); ++i) {
         cq += q[i];
@@ -193,7 +193,7 @@ void DepthPoseEstimator::Impl::refine(const PointCloud& fine_world, const Uprigh
                                        correction);
   } else {
     pcl::IterativeClosestPoint<pcl::PointNormal, pcl::PointNormal> icp;
-    if (ip.method == IcpMethod::point_to_plane) {
+    if (ip.method_kind == IcpMethod::point_to_plane) {
       icp.setTransformationEstimation(
           pcl::make_shared<pcl::registration::TransformationEstimationPointToPlaneLLS<pcl::PointNormal,
                                                                                      pcl::PointNormal>>());

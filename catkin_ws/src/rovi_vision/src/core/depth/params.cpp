@@ -41,7 +41,8 @@ void validate(const EstimatorParams& p) {
   require(positive(pre.outlier_removal.stddev_mul), "outlier_removal.stddev_mul must be > 0");
   require(positive(pre.plane_removal.distance_m), "plane_removal.distance_m must be > 0");
   require(pre.plane_removal.max_iterations >= 1, "plane_removal.max_iterations must be >= 1");
-  require(pre.plane_removal.axis.allFinite() && pre.plane_removal.axis.norm() > 0.0f,
+  const Eigen::Vector3f plane_axis = to_vector3f(pre.plane_removal.axis);
+  require(plane_axis.allFinite() && plane_axis.norm() > 0.0f,
           "plane_removal.axis must be a non-zero vector");
   require(std::isfinite(pre.plane_removal.eps_angle_rad) && pre.plane_removal.eps_angle_rad >= 0.0 &&
               pre.plane_removal.eps_angle_rad < M_PI / 2,
@@ -86,8 +87,10 @@ void validate(const EstimatorParams& p) {
           "ransac.edge_ratio_min must be in (0, 1] and ransac.edge_ratio_max >= 1");
   require(std::isfinite(r.min_edge_m) && r.min_edge_m >= 0.0f, "ransac.min_edge_m must be >= 0");
   require(p.num_threads >= 1 && p.num_threads <= 256, "num_threads must be in [1, 256]");
-  require(std::isfinite(r.max_tilt_rad) && r.max_tilt_rad >= 0.0f, "ransac.max_tilt_rad must be >= 0");
-  require(r.up_axis.allFinite() && r.up_axis.norm() > 0.0f, "ransac.up_axis must be a non-zero vector");
+  const float max_tilt_rad = static_cast<float>(r.max_tilt_rad);
+  require(std::isfinite(max_tilt_rad) && max_tilt_rad >= 0.0f, "ransac.max_tilt_rad must be >= 0");
+  const Eigen::Vector3f up_axis = to_vector3f(r.up_axis);
+  require(up_axis.allFinite() && up_axis.norm() > 0.0f, "ransac.up_axis must be a non-zero vector");
   require(r.batch_iterations >= 1, "ransac.batch_iterations must be >= 1");
   require(positive(p.icp.max_correspondence_distance_m), "icp.max_correspondence_distance_m must be > 0");
   require(p.icp.max_iterations >= 1, "icp.max_iterations must be >= 1");

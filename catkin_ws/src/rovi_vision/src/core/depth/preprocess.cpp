@@ -20,12 +20,30 @@ namespace rovi_vision {
 namespace depth {
 namespace internal {
 
+namespace {
+
+// One PCL point per (N,3) row; set(point, row) fills a point from its row (a 3-vector).
+template <class PclPoint, class SetPoint>
+typename pcl::PointCloud<PclPoint>::Ptr rows_to_pcl(const Cloud& rows, SetPoint set) {
+  typename pcl::PointCloud<PclPoint>::Ptr out(new pcl::PointCloud<PclPoint>);
+  out->resize(static_cast<std::size_t>(rows.rows()));
+  for (Eigen::Index i = 0; i < rows.rows(); ++i) set((*out)[i], rows.row(i).transpose());
+  return out;
+}
+
+// One (N,3) row per PCL point; get(point) is the point's 3-vector.
+template <class PclPoint, class GetVector>
+Cloud rows_from_pcl(const pcl::PointCloud<PclPoint>& cloud, GetVector get) {
+  Cloud out(static_cast<Eigen::Index>(cloud.size()), 3);
+  for (std::size_t i = 0; i < cloud.size(); ++i) out.row(i) = get(cloud[i]).transpose();
+  return out;
+}
+
+}  // namespace
+
 PointCloud::Ptr to_pcl(const Cloud& cloud) {
-  PointCloud::Ptr out(new PointCloud);
-  out->resize(static_cast<std::size_t>(cloud.rows()));
-  for (Eigen::Index i = 0; i < cloud.rows(); ++i) {
-    (*out)[i].getVector3fMap() = cloud.row(i).transpose();
-  }
+  PointCloud::Ptr out = rows_to_pcl<pcl::PointXYZ>(
+      cloud, [](pcl::PointXYZ& p, const Eigen::Vector3f& xyz) { p.getVector3fMap() = xyz; });
   out->width = static_cast<std::uint32_t>(cloud.rows());
   out->height = 1;
   out->is_dense = false;
@@ -33,25 +51,18 @@ PointCloud::Ptr to_pcl(const Cloud& cloud) {
 }
 
 Cloud from_pcl(const PointCloud& cloud) {
-  Cloud out(static_cast<Eigen::Index>(cloud.size()), 3);
-  for (std::size_t i = 0; i < cloud.size(); ++i) out.row(i) = cloud[i].getVector3fMap().transpose();
-  return out;
+  return rows_from_pcl(cloud, [](const pcl::PointXYZ& p) { return p.getVector3fMap(); });
 }
 
 NormalCloud::Ptr normals_to_pcl(const Cloud& normals) {
-  NormalCloud::Ptr out(new NormalCloud);
-  out->resize(static_cast<std::size_t>(normals.rows()));
-  for (Eigen::Index i = 0; i < normals.rows(); ++i) {
-    (*out)[i].getNormalVector3fMap() = normals.row(i).transpose();
-    (*out)[i].curvature = 0.0f;
-  }
-  return out;
+  return rows_to_pcl<pcl::Normal>(normals, [](pcl::Normal& n, const Eigen::Vector3f& normal) {
+    n.getNormalVector3fMap() = normal;
+    n.curvature = 0.0f;
+  });
 }
 
 Cloud normals_from_pcl(const NormalCloud& normals) {
-  Cloud out(static_cast<Eigen::Index>(normals.size()), 3);
-  for (std::size_t i = 0; i < normals.size(); ++i) out.row(i) = normals[i].getNormalVector3fMap().transpose();
-  return out;
+  return rows_from_pcl(normals, [](const pcl::Normal& n) { return n.getNormalVector3fMap(); });
 }
 
 PointCloud::Ptr remove_non_finite(const PointCloud& cloud) {
@@ -129,7 +140,8 @@ PointCloud::Ptr remove_plane(const PointCloud::ConstPtr& cloud, const PlaneParam
   seg.setOptimizeCoefficients(true);
   seg.setModelType(pcl::SACMODEL_PERPENDICULAR_PLANE);
   seg.setMethodType(pcl::SAC_RANSAC);
-  seg.setAxis(params.axis.normalized());
+  const Eigen::Vector3f axis = to_vector3f(params.axis);
+  seg.setAxis(axis.normalized());
   seg.setEpsAngle(params.eps_angle_rad);
   seg.setDistanceThreshold(params.distance_m);
   seg.setMaxIterations(params.max_iterations);
@@ -142,7 +154,7 @@ PointCloud::Ptr remove_plane(const PointCloud::ConstPtr& cloud, const PlaneParam
   }
   Eigen::Vector4f c(coefficients.values[0], coefficients.values[1], coefficients.values[2], coefficients.values[3]);
   c /= c.head<3>().norm();
-  if (c.head<3>().dot(params.axis) < 0.0f) c = -c;  // normal along the axis: "above" is positive
+  if (c.head<3>().dot(axis) < 0.0f) c = -c;  // normal along the axis: "above" is positive
   plane = c;
   double d_max = params.distance_m;
   if (params.noise_band_m > 0.0) {
@@ -242,7 +254,7 @@ Cloud remove_statistical_outliers(const Cloud& cloud, const OutlierParams& param
 
 Cloud remove_plane(const Cloud& cloud, const PlaneParams& params, Eigen::Vector4f* plane_coefficients,
                    double* noise_sigma_m) {
-  if (!(params.distance_m > 0.0) || params.axis.norm() <= 0.0f) {
+  if (!(params.distance_m > 0.0) || to_vector3f(params.axis).norm() <= 0.0f) {
     throw std::invalid_argument("remove_plane: distance_m must be > 0 and axis non-zero");
   }
   Eigen::Vector4f plane;

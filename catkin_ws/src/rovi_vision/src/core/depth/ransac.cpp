@@ -91,9 +91,10 @@ class Ransac {
     ratio_max_sq_ = p_.edge_ratio_max * p_.edge_ratio_max;
     min_edge_sq_ = p_.min_edge_m * p_.min_edge_m;
     inlier_sq_ = p_.inlier_distance_m * p_.inlier_distance_m;
-    up_ = p_.up_axis.normalized();
-    min_up_cos_ = p_.max_tilt_rad >= static_cast<float>(M_PI) ? -2.0f : std::cos(p_.max_tilt_rad);
-    const float pre_tilt = p_.max_tilt_rad + kPreTiltMargin;
+    up_ = to_vector3f(p_.up_axis).normalized();
+    const float max_tilt_rad = static_cast<float>(p_.max_tilt_rad);
+    min_up_cos_ = max_tilt_rad >= static_cast<float>(M_PI) ? -2.0f : std::cos(max_tilt_rad);
+    const float pre_tilt = max_tilt_rad + kPreTiltMargin;
     min_pre_up_cos_ = pre_tilt >= static_cast<float>(M_PI) ? -2.0f : std::cos(pre_tilt);
     build_compatibility();
     order_.resize(scene_.size());

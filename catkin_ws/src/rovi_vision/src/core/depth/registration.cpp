@@ -134,7 +134,7 @@ PoseResult DepthPoseEstimator::Impl::estimate(const Cloud& scene_xyz_world) cons
   const double max_rmse_m = std::max(params.acceptance.max_inlier_rmse_m, params.noise.rmse_k * ctx.sigma_m);
   ctx.prior.enabled = params.upright.enabled;
   ctx.prior.has_plane = params.upright.on_support_plane && have_plane;
-  ctx.prior.up = ctx.prior.has_plane ? Eigen::Vector3f(trace.plane.head<3>()) : params.ransac.up_axis.normalized();
+  ctx.prior.up = ctx.prior.has_plane ? Eigen::Vector3f(trace.plane.head<3>()) : to_vector3f(params.ransac.up_axis).normalized();
   ctx.prior.plane = trace.plane;
 
   std::string why;

@@ -179,6 +179,10 @@ class _PybulletClient:
         xyz, quat = tf.to_xyz_quat(world_T_body)
         self._p.resetBasePositionAndOrientation(body, xyz.tolist(), quat.tolist(), physicsClientId=self.client)
 
+    def set_object_pose(self, world_T_obj):
+        """Poses the object by its URDF/object frame (pybullet poses the body by its inertial frame)."""
+        self.set_pose(self.object_id, np.asarray(world_T_obj, float) @ self.obj_T_body)
+
     def render(self, camera: PinholeCamera, segmentation: bool = False):
         p, r = self._p, self.render_params
         view, proj = pybullet_matrices(camera)
@@ -201,7 +205,23 @@ class _PybulletClient:
         self._tmp.cleanup()
 
 
-class PybulletWorkcellCamera:
+class _PybulletScene:
+    """Owns one _PybulletClient with the object loaded; ``close()`` (or a with-block) releases it."""
+
+    def __init__(self, obj: ObjectModel, render: RenderParams | None = None):
+        self._c = _PybulletClient(obj, render)
+
+    def close(self):
+        self._c.close()
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc):
+        self.close()
+
+
+class PybulletWorkcellCamera(_PybulletScene):
     """The top camera over a minimal workcell (ground, table top, beige pick pad) with one movable object.
 
     Implements SceneCamera. ``close()`` (or a with-block) releases the pybullet client.
@@ -209,7 +229,7 @@ class PybulletWorkcellCamera:
 
     def __init__(self, camera: PinholeCamera, obj: ObjectModel, render: RenderParams | None = None):
         self.camera = camera
-        self._c = _PybulletClient(obj, render)
+        super().__init__(obj, render)
         self._c.add_box((-2.0, -2.0, -0.01), (3.0, 3.0, 0.0), GROUND_RGB)
         self._c.add_box((0.0, 0.0, TABLE_TOP_Z_M - 0.01), (0.8, 0.9018, TABLE_TOP_Z_M), TABLE_RGB)
         self._c.add_box((0.0, 0.9018, PICK_PAD_TOP_Z_M - 0.01), (0.8, 1.2, PICK_PAD_TOP_Z_M), PICK_PAD_RGB)
@@ -218,41 +238,20 @@ class PybulletWorkcellCamera:
     def set_object_pose(self, world_T_obj):
         if world_T_obj is None:  # far below the ground, out of every view
             world_T_obj = tf.translation(0.0, 0.0, -50.0)
-        self._c.set_pose(self._c.object_id, np.asarray(world_T_obj, float) @ self._c.obj_T_body)
+        self._c.set_object_pose(world_T_obj)
 
     def capture_bgr(self) -> np.ndarray:
         return self._c.render(self.camera)[0]
 
-    def close(self):
-        self._c.close()
 
-    def __enter__(self):
-        return self
-
-    def __exit__(self, *exc):
-        self.close()
-
-
-class PybulletObjectRenderer:
+class PybulletObjectRenderer(_PybulletScene):
     """Renders the object alone on an empty background (implements ObjectRenderer)."""
 
-    def __init__(self, obj: ObjectModel, render: RenderParams | None = None):
-        self._c = _PybulletClient(obj, render)
-
     def render_object(self, camera: PinholeCamera, world_T_obj):
-        self._c.set_pose(self._c.object_id, np.asarray(world_T_obj, float) @ self._c.obj_T_body)
+        self._c.set_object_pose(world_T_obj)
         bgr, seg = self._c.render(camera, segmentation=True)
         mask = np.where(seg == self._c.object_id, 255, 0).astype(np.uint8)
         return bgr, mask
-
-    def close(self):
-        self._c.close()
-
-    def __enter__(self):
-        return self
-
-    def __exit__(self, *exc):
-        self.close()
 
 
 def add_gaussian_noise(image_bgr: np.ndarray, sigma: float, seed: int) -> np.ndarray:

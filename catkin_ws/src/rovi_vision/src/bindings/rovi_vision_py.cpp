@@ -4,9 +4,6 @@
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
 
-#include <initializer_list>
-#include <utility>
-
 #include "rovi_vision/depth/kabsch.hpp"
 #include "rovi_vision/depth/pose_estimation.hpp"
 
@@ -19,21 +16,15 @@ namespace {
 
 // An enum with its values under the given names, in this order (the order of __members__).
 template <class Enum>
-void bind_enum(py::module_& m, const char* name, std::initializer_list<std::pair<const char*, Enum>> values) {
+void bind_enum(py::module_& m, const char* name, const EnumNames<Enum>& values) {
   py::enum_<Enum> e(m, name);
-  for (const auto& [value_name, value] : values) e.value(value_name, value);
+  for (const auto& [value_name, value] : values) e.value(value_name.c_str(), value);
 }
 
 void bind_params(py::module_& m) {
-  bind_enum<StageKind>(m, "StageKind",
-                       {{"crop_box", StageKind::crop_box},
-                        {"voxel_grid", StageKind::voxel_grid},
-                        {"outlier_removal", StageKind::outlier_removal},
-                        {"plane_removal", StageKind::plane_removal}});
-  bind_enum<DescriptorKind>(m, "DescriptorKind",
-                            {{"fpfh", DescriptorKind::fpfh}, {"spin_image", DescriptorKind::spin_image}});
-  bind_enum<IcpMethod>(m, "IcpMethod",
-                       {{"point_to_point", IcpMethod::point_to_point}, {"point_to_plane", IcpMethod::point_to_plane}});
+  bind_enum(m, "StageKind", kStageKinds);
+  bind_enum(m, "DescriptorKind", kDescriptorKinds);
+  bind_enum(m, "IcpMethod", kIcpMethods);
   // Status values under the core's own names (status_name), as PoseEstimate.status reports them.
   py::enum_<Status> status(m, "Status");
   for (const Status s : {Status::found, Status::empty_input, Status::no_finite_points, Status::empty_crop,

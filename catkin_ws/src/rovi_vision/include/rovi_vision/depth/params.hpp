@@ -21,6 +21,21 @@ namespace config {
 
 using Vec3 = std::array<double, 3>;
 
+/// The pipeline's stage sections, declared once for both parameter sets: as configured (DepthPoseParams,
+/// below) and as resolved for the core (EstimatorParams, types.hpp), each with its own stage structs.
+template <class Preprocess, class Features, class Ransac, class Icp, class Upright, class Cluster, class Noise,
+          class Acceptance>
+struct StageParams {
+  Preprocess preprocess;
+  Features features;
+  Ransac ransac;
+  Icp icp;
+  Upright upright;
+  Cluster cluster;
+  Noise noise;
+  Acceptance acceptance;
+};
+
 /// Keep the world-frame points inside [min_xyz_m, max_xyz_m]. The default is the pick area (spec
 /// §1.2) from 5 mm below the pad top (z 0.750 m) up to 1.5 m.
 struct CropBoxParams {
@@ -173,17 +188,10 @@ struct AcceptanceParams {
 
 /// All parameters of the depth pipeline. symmetry_order overrides the model's rotational symmetry
 /// about z (none: the model's own, e.g. 2 for the milk; 0: continuous).
-struct DepthPoseParams {
+struct DepthPoseParams : StageParams<PreprocessParams, FeatureParams, RansacParams, IcpParams, UprightParams,
+                                     ClusterParams, NoiseAdaptationParams, AcceptanceParams> {
   double voxel_m = 0.01;
   int num_threads = 2;
-  PreprocessParams preprocess;
-  FeatureParams features;
-  RansacParams ransac;
-  IcpParams icp;
-  UprightParams upright;
-  ClusterParams cluster;
-  NoiseAdaptationParams noise;
-  AcceptanceParams acceptance;
   std::optional<int> symmetry_order;
 };
 

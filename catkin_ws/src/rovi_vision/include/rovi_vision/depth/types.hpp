@@ -36,12 +36,17 @@ struct CropBoxParams {
 // The core's stage parameters are the configured structs (params.hpp: the fields as configured, lengths in
 // voxels) plus the fields resolve() derives from them: lengths in metres, names as enums. The core reads
 // the derived field where both exist; the plane axis, the RANSAC up axis and tilt it reads as configured,
-// in float (to_vector3f, static_cast<float>) as resolve() used to store them.
+// converted to float where read (to_vector3f, static_cast<float>).
 
 /// A configured 3-vector as the core's float vector (what resolve() and the core use).
 inline Eigen::Vector3f to_vector3f(const config::Vec3& v) {
   return Eigen::Vector3f(static_cast<float>(v[0]), static_cast<float>(v[1]), static_cast<float>(v[2]));
 }
+
+/// An enum's values under their configured names (params.hpp), in enum order: the one table that
+/// validation, resolve() and the Python bindings use.
+template <class Enum>
+using EnumNames = std::vector<std::pair<std::string, Enum>>;
 
 /// Replace the points in each cubic voxel by their centroid.
 struct VoxelGridParams : config::VoxelGridParams {
@@ -61,6 +66,10 @@ struct PlaneParams : config::PlaneParams {
 };
 
 enum class StageKind { crop_box = 0, voxel_grid = 1, outlier_removal = 2, plane_removal = 3 };
+inline const EnumNames<StageKind> kStageKinds{{"crop_box", StageKind::crop_box},
+                                              {"voxel_grid", StageKind::voxel_grid},
+                                              {"outlier_removal", StageKind::outlier_removal},
+                                              {"plane_removal", StageKind::plane_removal}};
 
 struct PreprocessParams {
   // Outlier removal after the plane: on 1 cm voxels of the whole scene it strips the edges of thin
@@ -77,6 +86,8 @@ struct PreprocessParams {
 // Features.
 
 enum class DescriptorKind { fpfh = 0, spin_image = 1 };
+inline const EnumNames<DescriptorKind> kDescriptorKinds{{"fpfh", DescriptorKind::fpfh},
+                                                        {"spin_image", DescriptorKind::spin_image}};
 
 /// Scene normals are flipped toward viewpoint_m (the sensor origin, in the scene's frame). Scene
 /// descriptors are computed only at keypoints, one per cubic cell of keypoint_leaf_m (the point nearest
@@ -107,6 +118,8 @@ struct RansacParams : config::RansacParams {
 };
 
 enum class IcpMethod { point_to_point = 0, point_to_plane = 1 };
+inline const EnumNames<IcpMethod> kIcpMethods{{"point_to_point", IcpMethod::point_to_point},
+                                              {"point_to_plane", IcpMethod::point_to_plane}};
 
 /// The upright prior and the yaw search as configured (params.hpp), plus the model's symmetry period, which
 /// the yaw search covers (set per model by the Python estimator: 2 pi / symmetry order).
@@ -146,17 +159,10 @@ struct AcceptanceParams : config::AcceptanceParams {
   double max_inlier_rmse_m = 0.0055;
 };
 
-struct EstimatorParams {
+struct EstimatorParams : config::StageParams<PreprocessParams, FeatureParams, RansacParams, IcpParams, UprightParams,
+                                             ClusterParams, NoiseAdaptationParams, AcceptanceParams> {
   int num_threads = 2;             // normals, descriptors and RANSAC; results depend on seed and this
-  PreprocessParams preprocess;
   float model_leaf_m = 0.01f;      // model voxel leaf (the same voxel as the scene)
-  FeatureParams features;
-  RansacParams ransac;
-  IcpParams icp;
-  UprightParams upright;
-  ClusterParams cluster;
-  NoiseAdaptationParams noise;
-  AcceptanceParams acceptance;
 };
 
 // ----------------------------------------------------------------------------------------------

@@ -15,9 +15,15 @@ namespace config {
 
 namespace {
 
-const std::vector<std::string> kStages{"crop_box", "voxel_grid", "outlier_removal", "plane_removal"};
-const std::vector<std::string> kDescriptors{"fpfh", "spin_image"};
-const std::vector<std::string> kIcpMethods{"point_to_point", "point_to_plane"};
+// The configured names of an enum's values (types.hpp), in the order the messages list them.
+template <class Enum>
+std::vector<std::string> names_of(const EnumNames<Enum>& table) {
+  std::vector<std::string> names;
+  for (const auto& [name, value] : table) names.push_back(name);
+  return names;
+}
+
+const std::vector<std::string> kStages = names_of(kStageKinds);
 
 // A double as Python's repr writes it (shortest round trip, "1.0" for integral values).
 std::string repr(double v) {
@@ -64,9 +70,10 @@ void require_one_of(const std::string& section, const char* name, const std::str
           section + ": " + name + " must be one of " + repr(options) + ", got " + repr(value));
 }
 
+// The value of a validated name.
 template <class Enum>
-Enum enum_of(const std::string& name, const std::vector<std::string>& names, const std::vector<Enum>& values) {
-  return values[static_cast<std::size_t>(std::find(names.begin(), names.end(), name) - names.begin())];
+Enum enum_of(const std::string& name, const EnumNames<Enum>& table) {
+  return std::find_if(table.begin(), table.end(), [&name](const auto& entry) { return entry.first == name; })->second;
 }
 
 }  // namespace
@@ -112,7 +119,7 @@ void validate(const PreprocessParams& p) {
 }
 
 void validate(const FeatureParams& p) {
-  require_one_of("features", "descriptor", p.descriptor, kDescriptors);
+  require_one_of("features", "descriptor", p.descriptor, names_of(kDescriptorKinds));
   require_above("features", "normal_radius_voxels", p.normal_radius_voxels);
   require_above("features", "feature_radius_voxels", p.feature_radius_voxels);
   require(finite(p.viewpoint_xyz_m),
@@ -138,7 +145,7 @@ void validate(const RansacParams& p) {
 }
 
 void validate(const IcpParams& p) {
-  require_one_of("icp", "method", p.method, kIcpMethods);
+  require_one_of("icp", "method", p.method, names_of(kIcpMethods));
   require_above("icp", "max_correspondence_voxels", p.max_correspondence_voxels);
   require(p.max_iterations >= 1, "icp: max_iterations must be >= 1");
   require_above("icp", "transformation_epsilon", p.transformation_epsilon, true);
@@ -210,9 +217,7 @@ EstimatorParams resolve(const DepthPoseParams& p) {
   auto& pre = core.preprocess;
   pre.order.clear();
   for (const auto& stage : p.preprocess.order) {
-    pre.order.push_back(enum_of<StageKind>(stage, kStages,
-                                {StageKind::crop_box, StageKind::voxel_grid, StageKind::outlier_removal,
-                                 StageKind::plane_removal}));
+    pre.order.push_back(enum_of(stage, kStageKinds));
   }
   const auto& pp = p.preprocess;
   pre.crop_box.enabled = pp.crop_box.enabled;
@@ -227,8 +232,7 @@ EstimatorParams resolve(const DepthPoseParams& p) {
   core.model_leaf_m = static_cast<float>(v);
   const auto& f = p.features;
   static_cast<FeatureParams&>(core.features) = f;
-  core.features.descriptor_kind =
-      enum_of<DescriptorKind>(f.descriptor, kDescriptors, {DescriptorKind::fpfh, DescriptorKind::spin_image});
+  core.features.descriptor_kind = enum_of(f.descriptor, kDescriptorKinds);
   core.features.normal_radius_m = static_cast<float>(f.normal_radius_voxels * v);
   core.features.feature_radius_m = static_cast<float>(f.feature_radius_voxels * v);
   core.features.viewpoint_m = to_vector3f(f.viewpoint_xyz_m);
@@ -241,8 +245,7 @@ EstimatorParams resolve(const DepthPoseParams& p) {
   core.ransac.min_edge_m = static_cast<float>(r.min_edge_voxels * v);
   const auto& i = p.icp;
   static_cast<IcpParams&>(core.icp) = i;
-  core.icp.method_kind =
-      enum_of<IcpMethod>(i.method, kIcpMethods, {IcpMethod::point_to_point, IcpMethod::point_to_plane});
+  core.icp.method_kind = enum_of(i.method, kIcpMethods);
   core.icp.max_correspondence_distance_m = static_cast<float>(i.max_correspondence_voxels * v);
   core.icp.leaf_m = static_cast<float>(i.leaf_voxels * v);
   core.icp.normal_radius_m = static_cast<float>(i.normal_radius_voxels * v);

@@ -25,6 +25,19 @@ Eigen::Isometry3d toIsometry(const Eigen::Matrix4d& T)
   return out;
 }
 
+// An Eigen::Isometry3d member (a spec's frame-named transform) as a 4x4 numpy property: getter and setter.
+template <typename Class>
+auto transformGetter(Eigen::Isometry3d Class::*member)
+{
+  return [member](const Class& c) { return Eigen::Matrix4d((c.*member).matrix()); };
+}
+
+template <typename Class>
+auto transformSetter(Eigen::Isometry3d Class::*member)
+{
+  return [member](Class& c, const Eigen::Matrix4d& T) { c.*member = toIsometry(T); };
+}
+
 IkFunction defaultIk()
 {
 #ifdef UR5_PLANNER_WITH_UR5_DYNAMICS
@@ -38,22 +51,36 @@ IkFunction defaultIk()
 #endif
 }
 
-using RowMatrixX6 = Eigen::Matrix<double, Eigen::Dynamic, 6, Eigen::RowMajor>;
+// A list of N-vectors (joint states, bounds, hull vertices) crosses to Python as an (rows, N) numpy array.
+template <int N>
+using RowMatrix = Eigen::Matrix<double, Eigen::Dynamic, N, Eigen::RowMajor>;
+using RowMatrixX6 = RowMatrix<6>;
 
-std::vector<Vector6d> rows(const RowMatrixX6& m)
+template <int N>
+std::vector<Eigen::Matrix<double, N, 1>> rows(const RowMatrix<N>& m)
 {
-  std::vector<Vector6d> out(m.rows());
+  std::vector<Eigen::Matrix<double, N, 1>> out(m.rows());
   for (Eigen::Index i = 0; i < m.rows(); ++i)
     out[i] = m.row(i).transpose();
   return out;
 }
 
-RowMatrixX6 toRows(const std::vector<Vector6d>& q)
+template <int N>
+RowMatrix<N> toRows(const std::vector<Eigen::Matrix<double, N, 1>>& v)
 {
-  RowMatrixX6 out(q.size(), 6);
-  for (std::size_t i = 0; i < q.size(); ++i)
-    out.row(i) = q[i].transpose();
+  RowMatrix<N> out(v.size(), N);
+  for (std::size_t i = 0; i < v.size(); ++i)
+    out.row(i) = v[i].transpose();
   return out;
+}
+
+/// A Python enum over E with these (name, value) members, in declaration order.
+template <typename E>
+void bindEnum(py::module_& m, const char* name, std::initializer_list<std::pair<const char*, E>> members)
+{
+  py::enum_<E> bound(m, name);
+  for (const auto& [member_name, value] : members)
+    bound.value(member_name, value);
 }
 }  // namespace
 
@@ -83,10 +110,9 @@ PYBIND11_MODULE(_core, m)
       "set_random_seed", [](unsigned long seed) { ompl::RNG::setSeed(seed); }, py::arg("seed"),
       "Seed OMPL's random number generators (effective when called before the first planner is built).");
 
-  py::enum_<JointType>(m, "JointType")
-      .value("Fixed", JointType::Fixed)
-      .value("Revolute", JointType::Revolute)
-      .value("Prismatic", JointType::Prismatic);
+  bindEnum<JointType>(
+      m, "JointType",
+      {{"Fixed", JointType::Fixed}, {"Revolute", JointType::Revolute}, {"Prismatic", JointType::Prismatic}});
 
   py::class_<LinkSpec>(m, "LinkSpec")
       .def(py::init<>())
@@ -94,9 +120,8 @@ PYBIND11_MODULE(_core, m)
       .def_readwrite("parent", &LinkSpec::parent)
       .def_readwrite("joint_name", &LinkSpec::joint_name)
       .def_readwrite("joint_type", &LinkSpec::joint_type)
-      .def_property(
-          "parent_T_joint", [](const LinkSpec& s) { return Eigen::Matrix4d(s.parent_T_joint.matrix()); },
-          [](LinkSpec& s, const Eigen::Matrix4d& T) { s.parent_T_joint = toIsometry(T); })
+      .def_property("parent_T_joint", transformGetter(&LinkSpec::parent_T_joint),
+                    transformSetter(&LinkSpec::parent_T_joint))
       .def_readwrite("axis", &LinkSpec::axis)
       .def_readwrite("arm_index", &LinkSpec::arm_index);
 
@@ -106,33 +131,18 @@ PYBIND11_MODULE(_core, m)
       .def("link_index", &KinematicModel::linkIndex, py::arg("name"))
       .def("link_name", [](const KinematicModel& k, int i) { return k.link(i).name; }, py::arg("index"));
 
-  py::enum_<ShapeType>(m, "ShapeType")
-      .value("Box", ShapeType::Box)
-      .value("Cylinder", ShapeType::Cylinder)
-      .value("Sphere", ShapeType::Sphere)
-      .value("Capsule", ShapeType::Capsule)
-      .value("ConvexHull", ShapeType::ConvexHull);
+  bindEnum<ShapeType>(m, "ShapeType",
+                      {{"Box", ShapeType::Box}, {"Cylinder", ShapeType::Cylinder}, {"Sphere", ShapeType::Sphere},
+                       {"Capsule", ShapeType::Capsule}, {"ConvexHull", ShapeType::ConvexHull}});
 
   py::class_<ShapeSpec>(m, "ShapeSpec")
       .def(py::init<>())
       .def_readwrite("type", &ShapeSpec::type)
       .def_readwrite("size", &ShapeSpec::size)
       .def_property(
-          "vertices",
-          [](const ShapeSpec& s) {
-            Eigen::Matrix<double, Eigen::Dynamic, 3, Eigen::RowMajor> v(s.vertices.size(), 3);
-            for (std::size_t i = 0; i < s.vertices.size(); ++i)
-              v.row(i) = s.vertices[i].transpose();
-            return v;
-          },
-          [](ShapeSpec& s, const Eigen::Matrix<double, Eigen::Dynamic, 3, Eigen::RowMajor>& v) {
-            s.vertices.clear();
-            for (Eigen::Index i = 0; i < v.rows(); ++i)
-              s.vertices.push_back(v.row(i).transpose());
-          })
-      .def_property(
-          "origin", [](const ShapeSpec& s) { return Eigen::Matrix4d(s.origin.matrix()); },
-          [](ShapeSpec& s, const Eigen::Matrix4d& T) { s.origin = toIsometry(T); });
+          "vertices", [](const ShapeSpec& s) { return toRows(s.vertices); },
+          [](ShapeSpec& s, const RowMatrix<3>& v) { s.vertices = rows(v); })
+      .def_property("origin", transformGetter(&ShapeSpec::origin), transformSetter(&ShapeSpec::origin));
 
   py::class_<Contact>(m, "Contact")
       .def_readonly("first", &Contact::first)
@@ -225,10 +235,7 @@ PYBIND11_MODULE(_core, m)
           [](const CollisionScene& s) {
             std::vector<std::string> owners;
             const std::vector<Vector6d> bounds = s.bodyMotionBounds(&owners);
-            RowMatrixX6 out(bounds.size(), 6);
-            for (std::size_t i = 0; i < bounds.size(); ++i)
-              out.row(i) = bounds[i].transpose();
-            return py::make_tuple(owners, out);
+            return py::make_tuple(owners, toRows(bounds));
           },
           "(owner per body, (N, 6) bounds [m/rad]): no body point moves more than row . |dq| on a joint path.");
 
@@ -237,26 +244,19 @@ PYBIND11_MODULE(_core, m)
       .def_readonly("states", &MotionCheckStats::states)
       .def_readonly("distance_queries", &MotionCheckStats::distance_queries);
 
-  py::enum_<MotionCheck>(m, "MotionCheck")
-      .value("Clearance", MotionCheck::Clearance)
-      .value("Discrete", MotionCheck::Discrete);
+  bindEnum<MotionCheck>(m, "MotionCheck", {{"Clearance", MotionCheck::Clearance}, {"Discrete", MotionCheck::Discrete}});
 
-  py::enum_<PlanStatus>(m, "PlanStatus")
-      .value("Exact", PlanStatus::Exact)
-      .value("Approximate", PlanStatus::Approximate)
-      .value("Timeout", PlanStatus::Timeout)
-      .value("InvalidStart", PlanStatus::InvalidStart)
-      .value("InvalidGoal", PlanStatus::InvalidGoal)
-      .value("UnrecognizedGoal", PlanStatus::UnrecognizedGoal)
-      .value("Crash", PlanStatus::Crash)
-      .value("Abort", PlanStatus::Abort)
-      .value("InvalidPath", PlanStatus::InvalidPath);
+  bindEnum<PlanStatus>(m, "PlanStatus",
+                       {{"Exact", PlanStatus::Exact}, {"Approximate", PlanStatus::Approximate},
+                        {"Timeout", PlanStatus::Timeout}, {"InvalidStart", PlanStatus::InvalidStart},
+                        {"InvalidGoal", PlanStatus::InvalidGoal}, {"UnrecognizedGoal", PlanStatus::UnrecognizedGoal},
+                        {"Crash", PlanStatus::Crash}, {"Abort", PlanStatus::Abort},
+                        {"InvalidPath", PlanStatus::InvalidPath}});
 
   py::class_<PoseGoalSpec>(m, "PoseGoalSpec")
       .def(py::init<>())
-      .def_property(
-          "base_T_tcp", [](const PoseGoalSpec& g) { return Eigen::Matrix4d(g.base_T_tcp.matrix()); },
-          [](PoseGoalSpec& g, const Eigen::Matrix4d& T) { g.base_T_tcp = toIsometry(T); })
+      .def_property("base_T_tcp", transformGetter(&PoseGoalSpec::base_T_tcp),
+                    transformSetter(&PoseGoalSpec::base_T_tcp))
       .def_readwrite("position_tolerance_m", &PoseGoalSpec::position_tolerance_m)
       .def_readwrite("orientation_tolerance_rad", &PoseGoalSpec::orientation_tolerance_rad);
 
@@ -277,13 +277,7 @@ PYBIND11_MODULE(_core, m)
   py::class_<PlanResult>(m, "PlanResult")
       .def_readonly("status", &PlanResult::status)
       .def_readonly("message", &PlanResult::message)
-      .def_property_readonly("path",
-                             [](const PlanResult& r) {
-                               RowMatrixX6 out(r.path.size(), 6);
-                               for (std::size_t i = 0; i < r.path.size(); ++i)
-                                 out.row(i) = r.path[i].transpose();
-                               return out;
-                             })
+      .def_property_readonly("path", [](const PlanResult& r) { return toRows(r.path); })
       .def_readonly("planning_time_s", &PlanResult::planning_time_s)
       .def_readonly("goal_time_s", &PlanResult::goal_time_s)
       .def_readonly("simplify_time_s", &PlanResult::simplify_time_s)

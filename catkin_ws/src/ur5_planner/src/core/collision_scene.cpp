@@ -48,6 +48,16 @@ void setBounds(const ShapeSpec& spec, Eigen::Vector3d* center, Eigen::Vector3d* 
     }
   }
 }
+
+/// The names (keys) of a name-keyed map, in map order.
+template <typename NameMap>
+std::vector<std::string> keysOf(const NameMap& map)
+{
+  std::vector<std::string> names;
+  for (const auto& item : map)
+    names.push_back(item.first);
+  return names;
+}
 }  // namespace
 
 CollisionScene::CollisionScene(KinematicModel model, const std::vector<std::vector<ShapeSpec>>& link_shapes)
@@ -288,10 +298,7 @@ void CollisionScene::clearObjects()
 std::vector<std::string> CollisionScene::objectNames() const
 {
   std::shared_lock<std::shared_mutex> lock(mutex_);
-  std::vector<std::string> names;
-  for (const auto& item : object_pose_)
-    names.push_back(item.first);
-  return names;
+  return keysOf(object_pose_);
 }
 
 bool CollisionScene::hasObject(const std::string& name) const
@@ -375,10 +382,7 @@ void CollisionScene::detachObject(const std::string& name, const Vector6d& q_rad
 std::vector<std::string> CollisionScene::attachedObjectNames() const
 {
   std::shared_lock<std::shared_mutex> lock(mutex_);
-  std::vector<std::string> names;
-  for (const auto& item : attached_link_)
-    names.push_back(item.first);
-  return names;
+  return keysOf(attached_link_);
 }
 
 void CollisionScene::setAllowedCollision(const std::string& first, const std::string& second, bool allowed)

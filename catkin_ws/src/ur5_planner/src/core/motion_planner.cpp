@@ -176,6 +176,34 @@ std::string describeContacts(const std::vector<Contact>& contacts)
 using detail::checkSettings;
 using detail::describeContacts;
 
+namespace
+{
+/// False, with `result` failed as `status`, if the `which` ("start"/"goal") state q_rad is outside [q_min, q_max]
+/// or in collision; `contacts` gets the state's contacts once the limits hold.
+bool admissibleState(const std::string& which, const Vector6d& q_rad, const Vector6d& q_min, const Vector6d& q_max,
+                     const CollisionScene& scene, PlanStatus status, std::vector<Contact>& contacts,
+                     PlanResult& result)
+{
+  for (int j = 0; j < 6; ++j)
+    if (q_rad[j] < q_min[j] || q_rad[j] > q_max[j])
+    {
+      result.status = status;
+      result.message = which + " joint " + std::to_string(j + 1) + " = " + std::to_string(q_rad[j]) +
+                       " rad is outside its limits [" + std::to_string(q_min[j]) + ", " + std::to_string(q_max[j]) +
+                       "]";
+      return false;
+    }
+  contacts = scene.contacts(q_rad, false);
+  if (!contacts.empty())
+  {
+    result.status = status;
+    result.message = which + " state in collision: " + describeContacts(contacts);
+    return false;
+  }
+  return true;
+}
+}  // namespace
+
 MotionPlanner::MotionPlanner(std::shared_ptr<const CollisionScene> scene, const Vector6d& q_min_rad,
                              const Vector6d& q_max_rad, const std::string& ee_link, const std::string& tcp_link,
                              double motion_resolution_rad, IkFunction ik)
@@ -308,22 +336,10 @@ PlanResult MotionPlanner::planToJoints(const Vector6d& start_rad, const Vector6d
   checkSettings(settings);
   detail::PlannerRegistry::instance().require(planner);  // unknown names fail before any work
   PlanResult result;
-  for (int j = 0; j < 6; ++j)
-    if (goal_rad[j] < impl_->q_min[j] || goal_rad[j] > impl_->q_max[j])
-    {
-      result.status = PlanStatus::InvalidGoal;
-      result.message = "goal joint " + std::to_string(j + 1) + " = " + std::to_string(goal_rad[j]) +
-                       " rad is outside its limits [" + std::to_string(impl_->q_min[j]) + ", " +
-                       std::to_string(impl_->q_max[j]) + "]";
-      return result;
-    }
-  const std::vector<Contact> goal_contacts = scene_->contacts(goal_rad, false);
-  if (!goal_contacts.empty())
-  {
-    result.status = PlanStatus::InvalidGoal;
-    result.message = "goal state in collision: " + describeContacts(goal_contacts);
+  std::vector<Contact> goal_contacts;
+  if (!admissibleState("goal", goal_rad, impl_->q_min, impl_->q_max, *scene_, PlanStatus::InvalidGoal, goal_contacts,
+                       result))
     return result;
-  }
   auto goal = std::make_shared<ob::GoalState>(impl_->si);
   ob::ScopedState<> state(impl_->si);
   fromVector(goal_rad, state.get());
@@ -340,22 +356,9 @@ PlanResult MotionPlanner::solve(const Vector6d& start_rad, const std::shared_ptr
   std::lock_guard<std::mutex> lock(impl_->plan_mutex);
   const ob::SpaceInformationPtr& si = impl_->si;
   PlanResult result;
-  for (int j = 0; j < 6; ++j)
-    if (start_rad[j] < impl_->q_min[j] || start_rad[j] > impl_->q_max[j])
-    {
-      result.status = PlanStatus::InvalidStart;
-      result.message = "start joint " + std::to_string(j + 1) + " = " + std::to_string(start_rad[j]) +
-                       " rad is outside its limits [" + std::to_string(impl_->q_min[j]) + ", " +
-                       std::to_string(impl_->q_max[j]) + "]";
-      return result;
-    }
-  result.start_contacts = scene_->contacts(start_rad, false);
-  if (!result.start_contacts.empty())
-  {
-    result.status = PlanStatus::InvalidStart;
-    result.message = "start state in collision: " + describeContacts(result.start_contacts);
+  if (!admissibleState("start", start_rad, impl_->q_min, impl_->q_max, *scene_, PlanStatus::InvalidStart,
+                       result.start_contacts, result))
     return result;
-  }
 
   // Reuse the planner (and its roadmap) only while nothing that changes validity has changed.
   const detail::PlannerRegistry& registry = detail::PlannerRegistry::instance();

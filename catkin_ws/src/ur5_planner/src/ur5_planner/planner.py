@@ -20,7 +20,7 @@ from .exceptions import InvalidInputError, NoIkError
 from .parameterization import TrajectoryParameterization
 from .plan_types import (_FROM_CORE, MOTION_CHECKS, JointGoal, PlannerConfig, PlanResult, PlanStatus,  # noqa: F401
                          PoseGoal, check_planner, is_roadmap_planner, planner_names, planner_params)
-from .scene import PlanningScene, _q
+from .scene import PlanningScene, _call, _q
 from .timing import Trajectory, densify
 
 TCP_LINK = "tcp"
@@ -52,7 +52,7 @@ class MotionPlanner(TrajectoryParameterization):
     def ik(self, base_T_tcp) -> np.ndarray:
         """All IK solutions (k, 6) of a TCP pose within the joint limits, FK-verified, collisions not checked."""
         spec = PoseGoal(base_T_tcp, (0.0, 0.0, 0.0), (0.0, 0.0, 0.0)).to_core()
-        solutions, _ = self._call(self.core.goal_solutions, spec, 1)
+        solutions, _ = _call(self.core.goal_solutions, spec, 1)
         return np.asarray(solutions).reshape(-1, 6)
 
     # ---- planning ----
@@ -77,12 +77,12 @@ class MotionPlanner(TrajectoryParameterization):
 
     def _plan_once(self, start, goal, name, settings) -> PlanResult:
         if isinstance(goal, JointGoal):
-            core_result = self._call(self.core.plan_to_joints, start, _q(goal.q_rad, "JointGoal.q_rad"), name,
-                                     settings)
+            core_result = _call(self.core.plan_to_joints, start, _q(goal.q_rad, "JointGoal.q_rad"), name,
+                                settings)
         elif isinstance(goal, PoseGoal):
             if not self.core.has_ik():
                 raise NoIkError("pose goals need ur5_dynamics' IK; this build has none")
-            core_result = self._call(self.core.plan_to_pose, start, goal.to_core(), name, settings)
+            core_result = _call(self.core.plan_to_pose, start, goal.to_core(), name, settings)
         else:
             raise InvalidInputError(f"goal must be a JointGoal or a PoseGoal, got {type(goal).__name__}")
         result = PlanResult(
@@ -107,7 +107,7 @@ class MotionPlanner(TrajectoryParameterization):
         Q = np.ascontiguousarray(np.asarray(q_rad, dtype=float))
         if Q.ndim != 2 or Q.shape[1] != 6 or len(Q) < 1:
             raise InvalidInputError(f"check_path: expected an (N >= 1, 6) array, got shape {Q.shape}")
-        return bool(self._call(self.core.check_path, Q)[0])
+        return bool(_call(self.core.check_path, Q)[0])
 
     def trajectory_is_valid(self, trajectory: Trajectory) -> bool:
         """The trajectory is collision-free between and at its samples: certified on the piecewise-linear
@@ -125,7 +125,7 @@ class MotionPlanner(TrajectoryParameterization):
 
     def goal_solutions(self, goal: PoseGoal, yaw_samples: int = 73) -> Tuple[np.ndarray, np.ndarray]:
         """IK solutions of a pose goal on a yaw grid over its z tolerance, and which are collision-free."""
-        solutions, valid = self._call(self.core.goal_solutions, goal.to_core(), int(yaw_samples))
+        solutions, valid = _call(self.core.goal_solutions, goal.to_core(), int(yaw_samples))
         return np.asarray(solutions).reshape(-1, 6), np.asarray(valid, dtype=bool)
 
     def clear_roadmaps(self) -> None:
@@ -151,10 +151,3 @@ class MotionPlanner(TrajectoryParameterization):
         if s.planning_attempts < 1:
             raise InvalidInputError(f"planning_attempts must be >= 1, got {s.planning_attempts}")
         return s
-
-    @staticmethod
-    def _call(function, *args):
-        try:
-            return function(*args)
-        except ValueError as error:
-            raise InvalidInputError(str(error)) from error

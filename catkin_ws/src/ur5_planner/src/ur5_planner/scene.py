@@ -48,6 +48,14 @@ class SceneConfig:
             raise ValueError("never_colliding_samples must be >= 0")
 
 
+def _call(function, *args):
+    """function(*args) of the C++ core, its ValueError (pybind11's std::invalid_argument) as InvalidInputError."""
+    try:
+        return function(*args)
+    except ValueError as error:
+        raise InvalidInputError(str(error)) from error
+
+
 def _q(q_rad, what: str = "q_rad") -> np.ndarray:
     q = np.asarray(q_rad, dtype=float)
     if q.shape != (6,):
@@ -123,8 +131,8 @@ class PlanningScene:
         self.add_shapes(name, world_T_obj, parse_model_shapes(urdf_path))
 
     def add_shapes(self, name: str, world_T_obj, shapes: Sequence[Shape]) -> None:
-        self._call(self.core.add_object, name, _pose(world_T_obj, f"add {name!r}: world_T_obj"),
-                   [s.to_core() for s in shapes])
+        _call(self.core.add_object, name, _pose(world_T_obj, f"add {name!r}: world_T_obj"),
+              [s.to_core() for s in shapes])
         if name == self.config.base_support:
             self.core.set_allowed_collision("link0", name, True)
 
@@ -138,10 +146,10 @@ class PlanningScene:
         self.add_shapes(name, world_T_obj, [Shape("sphere", (float(radius_m),))])
 
     def move_object(self, name: str, world_T_obj) -> None:
-        self._call(self.core.move_object, name, _pose(world_T_obj, f"move {name!r}: world_T_obj"))
+        _call(self.core.move_object, name, _pose(world_T_obj, f"move {name!r}: world_T_obj"))
 
     def remove_object(self, name: str) -> None:
-        self._call(self.core.remove_object, name)
+        _call(self.core.remove_object, name)
 
     def object_names(self) -> List[str]:
         return list(self.core.object_names())
@@ -149,7 +157,7 @@ class PlanningScene:
     def object_pose(self, name: str, q_rad=None) -> np.ndarray:
         """world_T_obj (attached objects: at configuration q_rad)."""
         q = _q(HOME_Q_RAD if q_rad is None else q_rad)
-        return np.asarray(self._call(self.core.object_pose, name, q))
+        return np.asarray(_call(self.core.object_pose, name, q))
 
     # ---- grasping ----
     def attach(self, name: str, q_rad, link: str = "tcp", touch_links: Sequence[str] = GRIPPER_LINKS,
@@ -162,19 +170,19 @@ class PlanningScene:
             pose = self.object_pose(name)
             pose[2, 3] += lift
             self.move_object(name, pose)
-        self._call(self.core.attach_object, name, link, q, list(touch_links))
+        _call(self.core.attach_object, name, link, q, list(touch_links))
 
     def detach(self, name: str, q_rad) -> np.ndarray:
         """Release an attached object at its pose for q_rad; returns that world_T_obj."""
         q = _q(q_rad)
-        self._call(self.core.detach_object, name, q)
+        _call(self.core.detach_object, name, q)
         return self.object_pose(name)
 
     def attached_objects(self) -> List[str]:
         return list(self.core.attached_object_names())
 
     def allow_collision(self, first: str, second: str, allowed: bool = True) -> None:
-        self._call(self.core.set_allowed_collision, first, second, bool(allowed))
+        _call(self.core.set_allowed_collision, first, second, bool(allowed))
 
     def allowed_pairs(self) -> List[Tuple[str, str, str]]:
         return [(p.first, p.second, p.reason) for p in self.core.allowed_pairs()]
@@ -184,7 +192,7 @@ class PlanningScene:
         """Both finger joints (wsg50.FINGER_JOINT_NAMES) at opening_m (0 closed .. wsg50.STROKE_M open)."""
         for joint in FINGER_JOINTS:
             if joint in self.robot.passive_joints:
-                self._call(self.core.set_passive_joint, joint, float(opening_m))
+                _call(self.core.set_passive_joint, joint, float(opening_m))
 
     @property
     def world_T_base(self) -> np.ndarray:
@@ -219,9 +227,3 @@ class PlanningScene:
         poses = self.core.link_poses(_q(q_rad))
         return {name: np.asarray(T) for name, T in zip(self.robot.link_names, poses)}
 
-    @staticmethod
-    def _call(function, *args):
-        try:
-            return function(*args)
-        except ValueError as error:
-            raise InvalidInputError(str(error)) from error

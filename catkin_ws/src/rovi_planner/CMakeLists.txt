@@ -1,8 +1,6 @@
 cmake_minimum_required(VERSION 3.10)
 project(rovi_planner)
 
-set(CMAKE_CXX_STANDARD 17)
-set(CMAKE_CXX_STANDARD_REQUIRED ON)
 if(NOT CMAKE_BUILD_TYPE)
   set(CMAKE_BUILD_TYPE Release)
 endif()
@@ -10,7 +8,6 @@ endif()
 find_package(catkin REQUIRED)
 find_package(orocos_kdl REQUIRED)
 find_package(Eigen3 REQUIRED)
-find_package(pybind11 CONFIG REQUIRED)
 
 catkin_python_setup()
 
@@ -23,11 +20,13 @@ catkin_package(
 # C++ core: KDL trajectories, no ROS and no Python. Its header needs only Eigen (KDL is forward-declared).
 add_library(${PROJECT_NAME}_core src/core/cartesian_trajectory.cpp src/core/joint_selection.cpp)
 target_include_directories(${PROJECT_NAME}_core PUBLIC include)
+target_compile_features(${PROJECT_NAME}_core PUBLIC cxx_std_17)  # PUBLIC: what links the core (_core) is C++17 too
 target_include_directories(${PROJECT_NAME}_core SYSTEM PRIVATE ${orocos_kdl_INCLUDE_DIRS})
 target_link_libraries(${PROJECT_NAME}_core PUBLIC Eigen3::Eigen PRIVATE ${orocos_kdl_LIBRARIES})
 target_compile_options(${PROJECT_NAME}_core PRIVATE -Wall -Wextra)
 
 # Private extension module rovi_planner._core (pybind11::module + pybind11_extension = pybind11_add_module).
+find_package(pybind11 CONFIG REQUIRED)
 add_library(_core MODULE src/bindings/rovi_planner_py.cpp)
 target_link_libraries(_core PRIVATE ${PROJECT_NAME}_core pybind11::module)
 pybind11_extension(_core)

@@ -1,8 +1,6 @@
 cmake_minimum_required(VERSION 3.10)
 project(ur5_dynamics)
 
-set(CMAKE_CXX_STANDARD 17)
-set(CMAKE_CXX_STANDARD_REQUIRED ON)
 if(NOT CMAKE_BUILD_TYPE)
   set(CMAKE_BUILD_TYPE Release)
 endif()
@@ -26,6 +24,7 @@ catkin_package(
 # C++ core: analytic kinematics and KDL dynamics; no ROS and no Python.
 add_library(${PROJECT_NAME}_core src/core/ur5_dynamics.cpp src/core/ur5_kinematics.cpp)
 target_include_directories(${PROJECT_NAME}_core PUBLIC include)
+target_compile_features(${PROJECT_NAME}_core PUBLIC cxx_std_17)  # PUBLIC: what links the core (_core) is C++17 too
 target_include_directories(${PROJECT_NAME}_core SYSTEM PRIVATE ${orocos_kdl_INCLUDE_DIRS} ${KDL_PARSER_INCLUDE_DIR})
 target_link_libraries(${PROJECT_NAME}_core PUBLIC Eigen3::Eigen PRIVATE ${orocos_kdl_LIBRARIES} ${KDL_PARSER_LIBRARY})
 target_compile_options(${PROJECT_NAME}_core PRIVATE -Wall -Wextra)

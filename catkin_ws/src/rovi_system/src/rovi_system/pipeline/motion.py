@@ -147,15 +147,10 @@ class MotionGenerator:
         return MotionResult(result.status, result.message, self._resample(trajectory), elapsed, result.planner)
 
     def _resample(self, trajectory) -> JointTrajectorySamples:
-        """Every k-th sample of the planner's 1 kHz trajectory (the controller interpolates quintically), the
-        t = 0 sample dropped (the controller starts from its current state) and the last one kept."""
-        t = np.asarray(trajectory.t_s)
-        step = max(1, int(round(self.motion.trajectory_dt_s / max(t[1] - t[0], 1e-9)))) if len(t) > 1 else 1
-        index = np.arange(step, len(t), step)
-        if len(index) == 0 or index[-1] != len(t) - 1:
-            index = np.append(index, len(t) - 1)
-        return JointTrajectorySamples(t[index], np.asarray(trajectory.q_rad)[index],
-                                      np.asarray(trajectory.qd_rad_s)[index], np.asarray(trajectory.qdd_rad_s2)[index])
+        """The samples of the planner's 1 kHz trajectory that the controller gets (ur5_controllers' one rule)."""
+        from ur5_controllers.trajectory import resample_for_controller  # pylint: disable=import-outside-toplevel
+        return JointTrajectorySamples(*resample_for_controller(trajectory.t_s, trajectory.q_rad, trajectory.qd_rad_s,
+                                                               trajectory.qdd_rad_s2, self.motion.trajectory_dt_s))
 
     def line(self, q_start, world_T_tcp_goal: np.ndarray, check_collisions: bool = True) -> MotionResult:
         """A straight TCP line from the TCP at ``q_start`` to ``world_T_tcp_goal`` (KDL trapezoidal profile, IK at

@@ -18,6 +18,8 @@ import wsg50
 from ros_utils import transforms as tf
 from ros_utils.sim_client import Sim, SimClientError, Ur5, Wsg50
 
+from bullet_sim import ARM_CONTROLLER, GRIPPER_CONTROLLER
+
 TOPICS = ["/clock", "/joint_states", "/bullet_sim/model_states", "/tf_static", "/tf",
           "/ur5_joint_position_controller/state", "/ur5_joint_position_controller/follow_joint_trajectory/status",
           "/camera/image_raw", "/camera/camera_info", "/kinect/color/image_raw", "/kinect/depth/image_raw",
@@ -85,8 +87,8 @@ class CheckWorkcell(unittest.TestCase):
         self.assertNotIn("milk2", self.sim.model_names())
 
     def test_arm_trajectory_action_and_gripper(self):
-        ur5 = Ur5(ur5_description.ARM_JOINT_NAMES)
-        wsg = Wsg50(wsg50.FINGER_JOINT_NAMES, wsg50.jaw_gap_m)
+        ur5 = Ur5(ur5_description.ARM_JOINT_NAMES, "/" + ARM_CONTROLLER)
+        wsg = Wsg50(wsg50.FINGER_JOINT_NAMES, wsg50.jaw_gap_m, "/" + GRIPPER_CONTROLLER)
         traj = JointTrajectory(joint_names=list(ur5_description.ARM_JOINT_NAMES))
         q1 = list(np.add(HOME, [0.1, -0.1, 0.1, 0.0, 0.0, 0.2]))
         traj.points = [JointTrajectoryPoint(positions=q1, velocities=[0.0] * 6, time_from_start=rospy.Duration(1.0))]

@@ -37,8 +37,8 @@ def test_robot_clients_take_their_joint_names_from_the_caller():
     from ros_utils.sim_client import Ur5, Wsg50
     for bad in ((), ("joint1", "joint1")):
         with pytest.raises(ValueError, match="Ur5: joint_names"):
-            Ur5(bad)
+            Ur5(bad, "/arm")
     with pytest.raises(ValueError, match="Wsg50: need two finger joint names"):
-        Wsg50(("joint_r",), lambda q_r, q_l: q_r + q_l)
+        Wsg50(("joint_r",), lambda q_r, q_l: q_r + q_l, "/gripper")
     with pytest.raises(ValueError, match="callable jaw_gap_m"):
-        Wsg50(("joint_r", "joint_l"), 0.002)
+        Wsg50(("joint_r", "joint_l"), 0.002, "/gripper")

@@ -5,8 +5,8 @@
     sim.set_pose("milk1", world_T_milk @ tf.translation(0.01))
     img = sim.camera().get_img()       # (480, 640, 3) uint8, freshly rendered
     cloud = sim.kinect().get_cloud()   # (N, 3) in kinect_optical_frame
-    Ur5(ur5_description.ARM_JOINT_NAMES).command_setpoint(q, block=True)
-    Wsg50(wsg50.FINGER_JOINT_NAMES, wsg50.jaw_gap_m).grasp(block=True)
+    Ur5(ur5_description.ARM_JOINT_NAMES, "/" + bullet_sim.ARM_CONTROLLER).command_setpoint(q, block=True)
+    Wsg50(wsg50.FINGER_JOINT_NAMES, wsg50.jaw_gap_m, "/" + bullet_sim.GRIPPER_CONTROLLER).grasp(block=True)
 
 Poses are 4x4 ``world_T_model`` numpy arrays. Failures raise :class:`SimClientError` with the node's message.
 The robot's joint names (and the jaw-gap rule) are constructor arguments: ros_utils sits below the robot's
@@ -214,12 +214,13 @@ def _joint_names(names, what):
 
 
 class Ur5:
-    """The arm: set-points on /ur5_joint_position_controller/command and trajectories through its action.
+    """The arm: set-points on <controller>/command and trajectories through its action.
 
-    joint_names: the arm's joints in command order (ur5_description.ARM_JOINT_NAMES).
+    joint_names: the arm's joints in command order (ur5_description.ARM_JOINT_NAMES); controller: the arm
+    controller's namespace ("/" + bullet_sim.ARM_CONTROLLER for the simulator).
     """
 
-    def __init__(self, joint_names, controller="/ur5_joint_position_controller"):
+    def __init__(self, joint_names, controller):
         from trajectory_msgs.msg import JointTrajectoryPoint
         self.joint_names = _joint_names(joint_names, "Ur5")
         self._point_cls = JointTrajectoryPoint
@@ -263,17 +264,17 @@ class Ur5:
 
 
 class Wsg50:
-    """The gripper: effort on /wsg50_joint_effort_controller/command (negative closes).
+    """The gripper: effort on <controller>/command (negative closes).
 
     joint_names: the two finger joints (wsg50.FINGER_JOINT_NAMES); jaw_gap_m: (q_r_m, q_l_m) -> the gap between the
-    pads, m (wsg50.jaw_gap_m).
+    pads, m (wsg50.jaw_gap_m); controller: its namespace ("/" + bullet_sim.GRIPPER_CONTROLLER for the simulator).
     """
 
     GRASP_EFFORT_N = -10.0
     RELEASE_EFFORT_N = 10.0
     SETTLE_S = 2.0
 
-    def __init__(self, joint_names, jaw_gap_m, controller="/wsg50_joint_effort_controller"):
+    def __init__(self, joint_names, jaw_gap_m, controller):
         self.joint_names = _joint_names(joint_names, "Wsg50")
         if len(self.joint_names) != 2 or not callable(jaw_gap_m):
             raise ValueError(f"Wsg50: need two finger joint names and a callable jaw_gap_m, got "

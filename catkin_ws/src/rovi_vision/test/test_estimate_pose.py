@@ -39,7 +39,7 @@ def test_recovers_a_synthetically_transformed_model_cloud():
     x, y, yaw = 0.33, 1.08, -1.2 + math.pi  # yaw outside the canonical range on purpose
     T = synthetic.object_pose(x, y, yaw)
     world = model @ T[:3, :3].T + T[:3, 3]
-    viewpoint = np.array(synthetic.KINECT_XYZ_M)
+    viewpoint = synthetic.kinect_world_T_optical()[:3, 3]
     centre = T[:3, 3] + T[:3, :3] @ np.array([0, 0, 0.1])
     visible = ((world - centre) * (viewpoint - world)).sum(1) > 0  # convex: the half facing the sensor
     visible &= world[:, 2] > synthetic.PAD_TOP_Z_M + 0.002  # the bottom is on the table

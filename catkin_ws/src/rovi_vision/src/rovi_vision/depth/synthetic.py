@@ -16,10 +16,6 @@ import numpy as np
 
 from ros_utils import transforms
 
-#: Kinect link pose in the world (spec §2) and the optical-to-link rotation L.
-KINECT_XYZ_M = (0.4, 1.96, 1.28)
-KINECT_RPY_RAD = (0.014188, 0.690494, -1.570168)
-LINK_R_OPTICAL = np.array([[0.0, 0.0, 1.0], [-1.0, 0.0, 0.0], [0.0, -1.0, 0.0]])
 TABLE_TOP_Z_M = 0.740
 PAD_TOP_Z_M = 0.750
 #: (x_min, x_max, y_min, y_max, z) of the horizontal table surfaces.
@@ -30,12 +26,10 @@ TABLE_SURFACES = (
 )
 
 
-def kinect_world_T_optical() -> np.ndarray:
-    """world_T_kinect_optical (4,4): the Kinect link pose times the optical-frame rotation."""
-    world_T_link = transforms.make_transform(KINECT_XYZ_M, rpy=KINECT_RPY_RAD)
-    link_T_optical = np.eye(4)
-    link_T_optical[:3, :3] = LINK_R_OPTICAL
-    return world_T_link @ link_T_optical
+def kinect_world_T_optical(world=None) -> np.ndarray:
+    """world_T_kinect_optical (4,4) as the world file places the Kinect (``rovi_models.load_world()``; spec §2)."""
+    import rovi_models  # pylint: disable=import-outside-toplevel
+    return (world or rovi_models.load_world()).sensor("kinect").world_T_optical()
 
 
 @dataclasses.dataclass(frozen=True)

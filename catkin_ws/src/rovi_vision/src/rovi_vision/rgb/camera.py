@@ -14,16 +14,6 @@ from ros_utils import transforms as tf
 
 from .exceptions import LinemodParamError
 
-# Gazebo camera link (x forward, y left, z up) -> optical frame (z forward, x right, y down).
-LINK_R_OPTICAL = np.array([[0.0, 0.0, 1.0], [-1.0, 0.0, 0.0], [0.0, -1.0, 0.0]])
-
-TOP_CAMERA_XYZ_M = (0.4, 1.0, 1.70)
-TOP_CAMERA_RPY_RAD = (0.0, 1.57, -1.570168)
-TOP_CAMERA_SIZE_PX = (640, 480)
-TOP_CAMERA_HFOV_RAD = 1.2
-TOP_CAMERA_CLIP_M = (0.02, 300.0)
-
-
 @dataclasses.dataclass(frozen=True)
 class PinholeCamera:
     """An undistorted pinhole camera: intrinsics [px] and its pose in the world."""
@@ -93,12 +83,13 @@ class PinholeCamera:
         return c + s[:, None] * rays_w
 
 
-def top_camera() -> PinholeCamera:
-    """The workcell's top camera: (0.4, 1.0, 1.70), rpy (0, 1.57, -1.570168), 640x480, hfov 1.2 rad (f = 467.74 px)."""
-    world_T_link = tf.make_transform(TOP_CAMERA_XYZ_M, rpy=TOP_CAMERA_RPY_RAD)
-    link_T_optical = tf.make_transform(R=LINK_R_OPTICAL)
-    w, h = TOP_CAMERA_SIZE_PX
-    return PinholeCamera.from_hfov(w, h, TOP_CAMERA_HFOV_RAD, world_T_link @ link_T_optical, *TOP_CAMERA_CLIP_M)
+def top_camera(world=None) -> PinholeCamera:
+    """The workcell's top camera as the world file places it (``rovi_models.load_world()``, or ``world``): spec §2,
+    640x480, hfov 1.2 rad, f = 467.74 px."""
+    import rovi_models  # pylint: disable=import-outside-toplevel
+    sensor = (world or rovi_models.load_world()).sensor("camera")
+    return PinholeCamera.from_hfov(sensor.width, sensor.height, sensor.hfov_rad, sensor.world_T_optical(),
+                                   sensor.near_m, sensor.far_m)
 
 
 def look_at(eye_world, target_world, up_world=(0.0, 0.0, 1.0), roll_rad: float = 0.0) -> np.ndarray:

@@ -43,11 +43,11 @@ def test_row_values_are_formatted_by_name():
     assert all(isinstance(v, str) for v in row.values())
 
 
-def test_results_without_a_code_and_without_an_estimate():
-    result = _result(estimate=None, final_world_T_obj=None)
-    del result.failed_reason
+def test_results_without_an_estimate_leave_its_cells_empty():
+    result = _result(estimate=None, final_world_T_obj=None, failed_reason="ESTIMATE_NOT_FOUND:not_found")
     row = tr.trial_row("s", result, SimpleNamespace(world_T_obj=None))
-    assert row["failed_reason"] == "" and row["est_found"] == "" and row["pick_x_m"] == "" and row["final_x_m"] == ""
+    assert row["failed_reason"] == "ESTIMATE_NOT_FOUND:not_found"
+    assert row["est_found"] == "" and row["pick_x_m"] == "" and row["final_x_m"] == ""
 
 
 def test_format_cell():

@@ -108,7 +108,7 @@ def run_demo(args, extra_sink: Optional[Callable[[PhaseEvent], None]] = None, wo
     TrialLog(log_path, COLUMNS).append(trial_row(scenario.name, result, scene))
     summary = {"scenario": scenario.name, "estimator": result.estimator, "diagnosis_only": label != "",
                "success": result.success, "failed_phase": result.failed_phase,
-               "failed_reason": getattr(result, "failed_reason", ""), "message": result.message,
+               "failed_reason": result.failed_reason, "message": result.message,
                "xy_error_m": result.xy_error_m, "tilt_rad": result.tilt_rad,
                "estimate_xy_error_m": result.estimate_xy_error_m, "grasp_width_m": result.grasp_width_m,
                "robot_obstacle_contacts": result.contact_count, "wall_s": result.wall_s, "sim_s": result.sim_s,

@@ -58,7 +58,7 @@ def trial_row(scenario_name: str, result, scene) -> Dict[str, str]:
         "scenario": scenario_name, "trial": result.trial,
         "estimator": result.estimator if result.estimator != "ground_truth" else "ground_truth (diagnosis)",
         "success": result.success, "failed_phase": result.failed_phase,
-        "failed_reason": getattr(result, "failed_reason", ""), "message": result.message.replace("\n", " "),
+        "failed_reason": result.failed_reason, "message": result.message.replace("\n", " "),
         "pick_x_m": float(pick[0, 3]) if pick is not None else None,
         "pick_y_m": float(pick[1, 3]) if pick is not None else None,
         "pick_yaw_rad": tf.yaw_of(pick) if pick is not None else None,

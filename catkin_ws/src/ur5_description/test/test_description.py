@@ -11,6 +11,7 @@ import numpy as np
 import pytest
 
 import ur5_description
+import wsg50
 
 ARM_LINKS = ["world", "link0", "link1", "link2", "link3", "link4", "link5", "link6", "ee", "tcp"]
 GRIPPER_LINKS = ["wsg50_base", "wsg50_slider_l", "wsg50_slider_r", "wsg50_finger_l", "wsg50_finger_r",
@@ -29,7 +30,7 @@ def test_joint_limits_read_from_the_urdf(default_xml):
     assert committed == ur5_description.joint_limits(ur5_description.ARM_JOINT_NAMES, urdf=default_xml)
     assert committed.lower == (-np.pi,) * 6 and committed.upper == (np.pi,) * 6
     assert committed.velocity == (np.pi,) * 6 and committed.effort == (112.0,) * 3 + (28.0,) * 3
-    fingers = ur5_description.joint_limits(ur5_description.FINGER_JOINT_NAMES)
+    fingers = ur5_description.joint_limits(wsg50.FINGER_JOINT_NAMES)
     assert (fingers.lower, fingers.upper) == ((0.0, 0.0), (0.05, 0.05))
     with pytest.raises(ValueError, match="joint_tcp"):
         ur5_description.joint_limits(["joint1", "joint_tcp"])

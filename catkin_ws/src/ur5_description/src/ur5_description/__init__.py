@@ -17,7 +17,7 @@ from typing import Dict, NamedTuple, Sequence, Tuple
 from ros_utils.packages import package_root
 
 __all__ = ["PACKAGE_PATH", "XACRO_PATH", "URDF_PATH", "ROBOT_CONFIG_PATH", "END_EFFECTORS", "DEFAULT_BASE_XYZ",
-           "DEFAULT_BASE_YAW", "ARM_JOINT_NAMES", "FINGER_JOINT_NAMES", "HOME_Q_RAD", "BASE_LINK", "FLANGE_LINK",
+           "DEFAULT_BASE_YAW", "ARM_JOINT_NAMES", "HOME_Q_RAD", "BASE_LINK", "FLANGE_LINK",
            "TCP_LINK", "JointLimits", "joint_limits", "urdf_xml"]
 
 
@@ -49,7 +49,6 @@ TCP_LINK = str(_ROBOT["tcp_link"])
 del _ROBOT
 
 
-from wsg50 import FINGER_JOINT_NAMES  # noqa: E402  (the gripper's own metadata; re-exported for convenience)
 
 
 class JointLimits(NamedTuple):

@@ -57,6 +57,18 @@ def test_command_buffer_hands_over_the_latest_value_once():
     assert buf.read() == (2, False)
 
 
+def test_command_buffer_sequence_numbers_tell_a_writer_whether_its_value_was_taken():
+    buf = CommandBuffer(0)
+    assert buf.current_seq == 0 and not buf.has_pending
+    first = buf.write("a")
+    second = buf.write("b")                 # replaces "a" before the loop read it
+    assert second > first and buf.has_pending and buf.current_seq < first
+    assert buf.read() == ("b", True) and buf.current_seq == second
+    third = buf.write("c")
+    buf.reset("idle")                        # a reset supersedes every earlier write
+    assert buf.read() == ("idle", False) and buf.current_seq > third
+
+
 def test_hardware_interface_checks_its_joints():
     hw = FakeHardware()
     assert hw.handle("j1").position == 1.0

@@ -35,6 +35,10 @@ class CommandBuffer:
 
     ``read()`` returns ``(value, is_new)``: the latest written value and whether it arrived since the last read.
     The lock is held only for a reference swap, so a writer never blocks the loop for long.
+
+    Every write gets a sequence number (``write`` returns it; 1, 2, ... in the order the loop sees them) and
+    ``current_seq`` is the number of the value the loop read last, so a writer can tell whether the loop has taken
+    its command (``current_seq == seq``), not yet (``<``) or a later one (``>``). ``reset`` counts as a write.
     """
 
     def __init__(self, initial=None):
@@ -42,23 +46,40 @@ class CommandBuffer:
         self._pending = None
         self._has_pending = False
         self._current = initial
+        self._seq = 0               # the last sequence number handed out
+        self._pending_seq = 0
+        self.current_seq = 0        # the sequence number of the value returned by the last read
 
     def write(self, value):
+        """Queue ``value`` (replacing an unread one); returns its sequence number."""
         with self._lock:
+            self._seq += 1
             self._pending = value
+            self._pending_seq = self._seq
             self._has_pending = True
+            return self._seq
+
+    @property
+    def has_pending(self):
+        """True when a value was written since the last read (a plain attribute read, for the loop's fast path)."""
+        return self._has_pending
 
     def read(self):
         if not self._has_pending:          # a plain attribute read: no lock on the fast path
             return self._current, False
         with self._lock:
             self._current, self._pending = self._pending, None
+            self.current_seq = self._pending_seq
             self._has_pending = False
         return self._current, True
 
     def reset(self, value=None):
+        """Drop any unread value and make ``value`` current, under a new sequence number (earlier writers see
+        that they were superseded)."""
         with self._lock:
+            self._seq += 1
             self._pending, self._has_pending, self._current = None, False, value
+            self.current_seq = self._pending_seq = self._seq
 
 
 class Controller:

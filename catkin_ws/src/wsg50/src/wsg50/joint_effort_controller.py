@@ -1,4 +1,5 @@
-"""JointEffortController: one effort command [N] for both WSG50 jaws, rate limited, with a centring coupling.
+"""JointEffortController: one effort command [N] for both WSG50 jaws, rate limited, with a centring coupling, and a
+width mode (``command_width``: target gap, speed, max force; see ``wsg50.width_control``) that makes that effort.
 
 Each cycle the applied effort u moves toward the commanded effort by at most ``effort_rate_max_n_per_s`` · dt
 (the real period, not a hard-coded 1 ms), so a full grasp/release swing of 20 N takes 0.4 s. Both jaws get u
@@ -8,15 +9,39 @@ centre, as the real WSG50's single drive does:
     τ_r = u − k (q_r − q_l) − c (q̇_r − q̇_l),   τ_l = u + k (q_r − q_l) + c (q̇_r − q̇_l)
 
 The coupling is internal (it sums to zero), so the net squeeze on a held object is still |u|.
+
+Effort mode (``command``, ``grasp``, ``release``) is what the in-process pipeline uses; width mode is what a
+GripperCommand action or the WSG50 driver's move/grasp/release services ask for. Either kind of command replaces the
+other. :meth:`JointEffortController.status` reports the gap, the applied effort and, in width mode, reached/stalled.
 """
 import math
 from dataclasses import dataclass, field
+from typing import NamedTuple
 
 import numpy as np
 
 from rovi_control.controller_interface import CommandBuffer, Controller
 
-from . import FINGER_JOINT_NAMES
+from . import FINGER_JOINT_NAMES, MIN_GAP_M, STROKE_M, jaw_gap_m
+from .width_control import WidthControlConfig, WidthServo
+
+EFFORT_MODE = "effort"
+WIDTH_MODE = "width"
+
+
+class GripperStatus(NamedTuple):
+    """The gripper after one control cycle. ``command_id``: the last command the loop has taken (the value
+    ``command``/``command_width`` returned); target, reached and stalled belong to a width command (NaN/False in
+    effort mode)."""
+    command_id: int
+    mode: str
+    t_s: float
+    gap_m: float
+    gap_velocity_mps: float
+    effort_n: float              # applied per-jaw effort (positive opens)
+    target_m: float
+    reached: bool
+    stalled: bool
 
 
 @dataclass
@@ -29,6 +54,11 @@ class JointEffortControllerConfig:
     symmetry_stiffness_n_per_m: float = 2000.0
     symmetry_damping_n_s_per_m: float = 20.0
     effort_limit_n: float = 0.0          # <= 0: the URDF effort limit of the joints
+    width: WidthControlConfig = field(default_factory=WidthControlConfig)
+    # ROS names, used only by wsg50.ros_interface: the GripperCommand action (relative names are under the
+    # controller's name) and the namespace of the WSG50-driver-shaped services move/grasp/release
+    action_ns: str = "gripper_cmd"
+    driver_ns: str = "/wsg_50_driver"
 
     def validate(self):
         if len(self.joint_names) != 2 or len(set(self.joint_names)) != 2:
@@ -49,46 +79,109 @@ class JointEffortController(Controller):
         self.effort_limit_n = urdf_limit if cfg.effort_limit_n <= 0 else min(cfg.effort_limit_n, urdf_limit)
         if abs(cfg.initial_effort_n) > self.effort_limit_n:
             return False, f"initial_effort_n {cfg.initial_effort_n} exceeds the effort limit {self.effort_limit_n}"
-        self._cmd = CommandBuffer(cfg.initial_effort_n)
-        self._target = cfg.initial_effort_n
-        self.applied_effort_n = cfg.initial_effort_n
+        if cfg.width.default_force_n > self.effort_limit_n:
+            return False, (f"width/default_force_n {cfg.width.default_force_n} exceeds the effort limit "
+                           f"{self.effort_limit_n}")
+        self.min_gap_m, self.max_gap_m = MIN_GAP_M, MIN_GAP_M + 2.0 * STROKE_M
+        self._servo = WidthServo(cfg.width)
+        self._cmd = CommandBuffer()
         self._k_sym = float(cfg.symmetry_stiffness_n_per_m)
         self._d_sym = float(cfg.symmetry_damping_n_s_per_m)
+        self._reset_effort_mode(0.0)
         return True, ""
 
+    def _reset_effort_mode(self, t_s):
+        self._cmd.reset()
+        self._mode = EFFORT_MODE
+        self._target = self.config.initial_effort_n
+        self.applied_effort_n = self.config.initial_effort_n
+        self._command_id = self._cmd.current_seq
+        self._status = GripperStatus(self._command_id, EFFORT_MODE, t_s, math.nan, 0.0, self.applied_effort_n,
+                                     math.nan, False, False)
+
     def command(self, effort_n):
-        """Set the effort [N] for both jaws (negative closes); clamped to the effort limit. Any thread."""
+        """Set the effort [N] for both jaws (negative closes); clamped to the effort limit. Any thread.
+        Returns the command id."""
         e = float(effort_n)
         if not math.isfinite(e):
             raise ValueError(f"{self.name}: effort must be finite, got {effort_n!r}")
-        self._cmd.write(max(-self.effort_limit_n, min(self.effort_limit_n, e)))
+        return self._cmd.write((EFFORT_MODE, max(-self.effort_limit_n, min(self.effort_limit_n, e))))
+
+    def command_width(self, target_gap_m, speed_mps=0.0, max_force_n=0.0):
+        """Move the jaws to the pad-to-pad gap ``target_gap_m`` [m] at ``speed_mps`` [m/s], squeezing or pushing
+        with at most ``max_force_n`` [N] per jaw (0: the configured defaults). Any thread; returns the command id.
+        Raises ValueError naming the value when it is out of range."""
+        w = self.config.width
+        target, speed, force = float(target_gap_m), float(speed_mps), float(max_force_n)
+        speed = w.default_speed_mps if speed == 0.0 else speed
+        force = w.default_force_n if force == 0.0 else force
+        if not (math.isfinite(target) and self.min_gap_m - 1e-9 <= target <= self.max_gap_m + 1e-9):
+            raise ValueError(f"{self.name}: target gap {target_gap_m!r} m is outside "
+                             f"[{self.min_gap_m}, {self.max_gap_m}] m")
+        if not (math.isfinite(speed) and 0.0 < speed <= w.max_speed_mps):
+            raise ValueError(f"{self.name}: speed {speed_mps!r} m/s is outside (0, {w.max_speed_mps}] m/s")
+        if not (math.isfinite(force) and 0.0 < force <= self.effort_limit_n):
+            raise ValueError(f"{self.name}: max force {max_force_n!r} N is outside (0, {self.effort_limit_n}] N")
+        target = min(max(target, self.min_gap_m), self.max_gap_m)
+        return self._cmd.write((WIDTH_MODE, (target, speed, force)))
+
+    def grasp_part(self, width_m, speed_mps=0.0, force_n=0.0):
+        """Close on a part about ``width_m`` [m] wide (as the WSG50's grasp command) with ``force_n`` [N] per jaw
+        (0: the default): the target lies ``width/grasp_overtravel_m`` (at least 2 force / kp) inside the part, so
+        the PD saturates there and the jaws stall on it with that force. Reached instead of stalled means no part
+        was there. Returns the command id."""
+        w, cfg = float(width_m), self.config.width
+        if not math.isfinite(w):
+            raise ValueError(f"{self.name}: grasp width must be finite, got {width_m!r}")
+        force = cfg.default_force_n if float(force_n) == 0.0 else float(force_n)
+        overtravel = max(cfg.grasp_overtravel_m, 2.0 * abs(force) / cfg.kp_n_per_m)
+        return self.command_width(max(self.min_gap_m, w - overtravel), speed_mps, force_n)
+
+    def status(self):
+        """The :class:`GripperStatus` after the last control cycle. Any thread."""
+        return self._status
 
     def grasp(self):
-        self.command(self.config.grasp_effort_n)
+        """Effort mode: squeeze with ``grasp_effort_n``. Returns the command id."""
+        return self.command(self.config.grasp_effort_n)
 
     def release(self):
-        self.command(self.config.release_effort_n)
+        """Effort mode: open with ``release_effort_n``. Returns the command id."""
+        return self.command(self.config.release_effort_n)
 
     @property
     def commanded_effort_n(self):
         return self._target
 
     def _starting(self, t_s):
-        self._cmd.reset(self.config.initial_effort_n)
-        self._target = self.config.initial_effort_n
-        self.applied_effort_n = self.config.initial_effort_n
+        self._reset_effort_mode(t_s)
 
     def _stopping(self, t_s):
         self._g.set_command(0.0)
 
-    def _update(self, t_s, dt_s):
-        value, new = self._cmd.read()
-        if new:
+    def _take_command(self, gap_m, t_s):
+        (mode, value), _ = self._cmd.read()
+        self._command_id, self._mode = self._cmd.current_seq, mode
+        if mode == EFFORT_MODE:
             self._target = value
+        else:
+            self._servo.start(gap_m, *value)
+
+    def _update(self, t_s, dt_s):
+        q0, q1 = self._g.position.tolist()        # Python floats: cheaper than numpy scalars in this loop
+        qd0, qd1 = self._g.velocity.tolist()
+        gap, gap_velocity = jaw_gap_m(q0, q1), qd0 + qd1
+        if self._cmd.has_pending:
+            self._take_command(gap, t_s)
+        width_mode = self._mode == WIDTH_MODE
+        if width_mode:
+            self._target = self._servo.force(gap, gap_velocity, self.applied_effort_n, dt_s)
         step = self.config.effort_rate_max_n_per_s * dt_s
         u = self.applied_effort_n + max(-step, min(step, self._target - self.applied_effort_n))
         self.applied_effort_n = u
-        q0, q1 = self._g.position.tolist()        # Python floats: cheaper than numpy scalars in this loop
-        qd0, qd1 = self._g.velocity.tolist()
         coupling = self._k_sym * (q0 - q1) + self._d_sym * (qd0 - qd1)
         self._g.set_command((u - coupling, u + coupling))
+        s = self._servo
+        self._status = GripperStatus(self._command_id, self._mode, t_s, gap, gap_velocity, u,
+                                     s.target_m if width_mode else math.nan, width_mode and s.reached,
+                                     width_mode and s.stalled)

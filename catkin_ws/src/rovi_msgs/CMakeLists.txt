@@ -11,6 +11,7 @@ add_message_files(DIRECTORY msg FILES
   ModelStates.msg
   PhaseEvent.msg
   PoseEstimate.msg
+  SceneObject.msg
 )
 
 add_service_files(DIRECTORY srv FILES
@@ -22,6 +23,8 @@ add_service_files(DIRECTORY srv FILES
   GetWorldProperties.srv
   PlanTrajectory.srv
   SetModelState.srv
+  SetPlanningScene.srv
+  SetSensorNoise.srv
   SpawnModel.srv
   Step.srv
 )

@@ -18,6 +18,8 @@
   <exec_depend>rospy</exec_depend>
   <exec_depend>rovi_msgs</exec_depend>
   <exec_depend>trajectory_msgs</exec_depend>
+  <exec_depend>sensor_msgs</exec_depend>
+  <exec_depend>geometry_msgs</exec_depend>
   <exec_depend>ros_utils</exec_depend>
   <exec_depend>rovi_models</exec_depend>
   <exec_depend>ur5_description</exec_depend>

@@ -1,5 +1,6 @@
 # planner_node parameters (private namespace): ur5_planner.PlannerConfig under planner/, SceneConfig under scene/.
-scene_source: world          # world: models/worlds/workcell.world; sim: bullet_sim's model states
+# The scene's objects, padding and finger opening come from the client (~set_planning_scene); these are the
+# defaults until then. The pipeline launches the node with its own config instead (planner.launch config:=...).
 planner:
   planner: PRM
   max_planning_time_s: 1.0

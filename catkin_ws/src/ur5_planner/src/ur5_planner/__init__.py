@@ -5,10 +5,13 @@
 - ``MotionPlanner`` (``planner.py``): OMPL planners by name, joint or TCP-pose goals, ``PlanResult`` with a
   ``PlanStatus``, the path and a time-parameterised ``Trajectory`` (``timing.py``);
 - ``get_tcp_given_pose`` and the grasps ``T_SIDE`` / ``T_TOP`` (``grasp.py``); ``reachability`` (report §3.1).
-No rospy here: the ROS conversions live in ``ur5_planner.ros_adapter``.
+- ``scene_state``: a scene as plain data (``snapshot`` / ``apply``), to copy it into the planner node.
+No rospy here: the ROS conversions live in ``ur5_planner.ros_adapter``, the node in ``ros_planner_node`` and its
+client (``RemotePlanner``) in ``ros_client``.
 """
-from .exceptions import InvalidInputError, NoIkError, UnknownPlannerError, UrdfError, Ur5PlannerError
-from .scene import GRIPPER_LINKS, HOME_Q_RAD, PlanningScene, SceneConfig
+from .exceptions import (InvalidInputError, NoIkError, PlannerUnavailableError, UnknownPlannerError, UrdfError,
+                         Ur5PlannerError)
+from .scene import GRIPPER_LINKS, HOME_Q_RAD, Attachment, PlanningScene, SceneConfig
 from .planner import (JointGoal, MotionPlanner, PlannerConfig, PlanResult, PlanStatus, PoseGoal, check_planner,
                       is_roadmap_planner, planner_names, planner_params)
 from .timing import Trajectory, blend_corners, linear_trajectory, time_parameterize, time_parameterize_dense

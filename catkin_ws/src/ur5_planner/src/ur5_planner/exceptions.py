@@ -19,3 +19,7 @@ class UrdfError(InvalidInputError):
 
 class NoIkError(Ur5PlannerError, RuntimeError):
     """A pose goal was requested but the package was built without ur5_dynamics' analytic IK."""
+
+
+class PlannerUnavailableError(Ur5PlannerError, RuntimeError):
+    """The planner node cannot be reached (no service, or the call failed): ur5_planner.ros_client."""

@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import re
 from dataclasses import dataclass
-from typing import Iterable, List, Optional, Sequence, Tuple
+from typing import Dict, Iterable, List, Optional, Sequence, Tuple
 
 import numpy as np
 import ur5_description
@@ -46,6 +46,14 @@ class SceneConfig:
             raise ValueError(f"finger_opening_m must be in [0, {wsg50.STROKE_M:g}], got {self.finger_opening_m}")
         if self.never_colliding_samples < 0:
             raise ValueError("never_colliding_samples must be >= 0")
+
+
+@dataclass(frozen=True)
+class Attachment:
+    """How an object is attached: to ``link`` at the arm configuration ``q_rad``, touchable by ``touch_links``."""
+    link: str
+    touch_links: Tuple[str, ...]
+    q_rad: np.ndarray
 
 
 def _call(function, *args):
@@ -96,6 +104,10 @@ class PlanningScene:
         self.core.compute_self_collision_rules(HOME_Q_RAD, self.config.never_colliding_samples,
                                                self.config.self_collision_seed, self.robot.q_min_rad,
                                                self.robot.q_max_rad)
+        # What the core does not keep but a copy of the scene needs (scene_state.snapshot): each object's model
+        # type (None: added as shapes) and each attachment (link, touch links, the q it was attached at).
+        self._model_types: Dict[str, Optional[str]] = {}
+        self._attachments: Dict[str, Attachment] = {}
 
     # ---- construction from the workcell ----
     @classmethod
@@ -129,10 +141,12 @@ class PlanningScene:
         except ValueError as error:
             raise InvalidInputError(f"add_model {name!r}: {error}") from error
         self.add_shapes(name, world_T_obj, parse_model_shapes(urdf_path))
+        self._model_types[name] = model_type
 
     def add_shapes(self, name: str, world_T_obj, shapes: Sequence[Shape]) -> None:
         _call(self.core.add_object, name, _pose(world_T_obj, f"add {name!r}: world_T_obj"),
               [s.to_core() for s in shapes])
+        self._model_types[name] = None
         if name == self.config.base_support:
             self.core.set_allowed_collision("link0", name, True)
 
@@ -150,6 +164,8 @@ class PlanningScene:
 
     def remove_object(self, name: str) -> None:
         _call(self.core.remove_object, name)
+        self._model_types.pop(name, None)
+        self._attachments.pop(name, None)
 
     def object_names(self) -> List[str]:
         return list(self.core.object_names())
@@ -171,15 +187,29 @@ class PlanningScene:
             pose[2, 3] += lift
             self.move_object(name, pose)
         _call(self.core.attach_object, name, link, q, list(touch_links))
+        self._attachments[name] = Attachment(link, tuple(touch_links), q.copy())
 
     def detach(self, name: str, q_rad) -> np.ndarray:
         """Release an attached object at its pose for q_rad; returns that world_T_obj."""
         q = _q(q_rad)
         _call(self.core.detach_object, name, q)
+        self._attachments.pop(name, None)
         return self.object_pose(name)
 
     def attached_objects(self) -> List[str]:
         return list(self.core.attached_object_names())
+
+    def model_type(self, name: str) -> Optional[str]:
+        """The model type an object was added with (add_model), None for one added as shapes."""
+        if name not in self._model_types:
+            raise InvalidInputError(f"model_type: unknown object {name!r}; objects: {self.object_names()}")
+        return self._model_types[name]
+
+    def attachment(self, name: str) -> Attachment:
+        """How the attached object ``name`` was attached (link, touch links, q)."""
+        if name not in self._attachments:
+            raise InvalidInputError(f"attachment: {name!r} is not attached; attached: {self.attached_objects()}")
+        return self._attachments[name]
 
     def allow_collision(self, first: str, second: str, allowed: bool = True) -> None:
         _call(self.core.set_allowed_collision, first, second, bool(allowed))
@@ -193,6 +223,22 @@ class PlanningScene:
         for joint in FINGER_JOINTS:
             if joint in self.robot.passive_joints:
                 _call(self.core.set_passive_joint, joint, float(opening_m))
+
+    @property
+    def finger_opening_m(self) -> float:
+        """The finger joints' opening [m] (the config's when the URDF has no finger joints)."""
+        for joint in FINGER_JOINTS:
+            if joint in self.robot.passive_joints:
+                return float(self.core.passive_joint(joint))
+        return float(self.config.finger_opening_m)
+
+    @property
+    def padding_m(self) -> float:
+        return float(self.core.padding())
+
+    def set_padding(self, padding_m: float) -> None:
+        """Robot (and attached objects) vs world padding [m]; self-collision stays unpadded."""
+        _call(self.core.set_padding, float(padding_m))
 
     @property
     def world_T_base(self) -> np.ndarray:

@@ -1,0 +1,81 @@
+"""Python client of the planner node (imports rospy: for nodes only, e.g. the orchestrator).
+
+    planner = RemotePlanner("/planner", scene=motion.scene)     # pushes the caller's scene whenever it changed
+    result = planner.plan(q_start, ur5_planner.JointGoal(q_goal))   # the same PlanResult as MotionPlanner.plan
+
+Outcomes are ``PlanResult`` statuses as in process; a malformed request raises ``InvalidInputError`` (an unknown
+planner ``UnknownPlannerError``) before anything is sent, and a node that cannot be reached ``PlannerUnavailableError``.
+"""
+from __future__ import annotations
+
+from typing import Optional, Sequence, Union
+
+from .exceptions import InvalidInputError, PlannerUnavailableError
+from .plan_types import JointGoal, PlanResult, PoseGoal, check_planner
+from .scene import PlanningScene, _q
+
+
+class RemotePlanner:
+    """``~plan`` and ``~set_planning_scene`` of the planner node under ``ns`` (waited for up to ``timeout_wall_s``).
+
+    ``scene``: if given, every ``plan`` first pushes it (``sync_scene``) when its version changed since the last
+    push, so the node plans in the caller's scene. ``joint_names``: the column order of the returned trajectories
+    (default: the node's ``~joint_names`` order, which is the arm's kinematic order)."""
+
+    def __init__(self, ns: str = "/planner", timeout_wall_s: float = 60.0, scene: Optional[PlanningScene] = None,
+                 joint_names: Optional[Sequence[str]] = None):
+        import rospy
+        from rovi_msgs.srv import PlanTrajectory, SetPlanningScene
+
+        self.ns = ns.rstrip("/")
+        self.scene = scene
+        self.joint_names = list(joint_names) if joint_names is not None else None
+        self._pushed = None            # (id(scene), version) of the last scene pushed
+        names = {"plan": f"{self.ns}/plan", "set_planning_scene": f"{self.ns}/set_planning_scene"}
+        for name in names.values():
+            try:
+                rospy.wait_for_service(name, timeout=timeout_wall_s)
+            except rospy.ROSException as error:
+                raise PlannerUnavailableError(f"RemotePlanner: no service {name} within {timeout_wall_s} s") \
+                    from error
+        self._plan = rospy.ServiceProxy(names["plan"], PlanTrajectory, persistent=False)
+        self._set_scene = rospy.ServiceProxy(names["set_planning_scene"], SetPlanningScene, persistent=False)
+
+    def _call(self, proxy, request):
+        import rospy
+
+        try:
+            return proxy(request)
+        except (rospy.ServiceException, rospy.ROSException) as error:
+            raise PlannerUnavailableError(f"RemotePlanner: {proxy.resolved_name}: {error}") from error
+
+    def sync_scene(self, scene: Optional[PlanningScene] = None, force: bool = False) -> bool:
+        """Push ``scene`` (default: the constructor's) to the node when it is another scene or its version
+        changed since the last push (or ``force``). Returns whether it pushed."""
+        from .ros_adapter import to_scene_request
+        from .scene_state import snapshot
+
+        scene = scene if scene is not None else self.scene
+        if scene is None:
+            raise InvalidInputError("sync_scene: no scene given and none set in the constructor")
+        key = (id(scene), int(scene.version))
+        if not force and key == self._pushed:
+            return False
+        reply = self._call(self._set_scene, to_scene_request(snapshot(scene)))
+        if not reply.success:
+            raise InvalidInputError(f"planner node refused the scene: {reply.message}")
+        self._pushed = key
+        return True
+
+    def plan(self, q_start, goal: Union[JointGoal, PoseGoal], planner: Optional[str] = None,
+             max_planning_time_s: Optional[float] = None, planning_attempts: Optional[int] = None) -> PlanResult:
+        """MotionPlanner.plan on the node (in the scene last pushed; the constructor's scene is pushed first)."""
+        from .ros_adapter import from_plan_response, to_plan_request
+
+        if planner:
+            check_planner(planner)
+        start = None if q_start is None else _q(q_start, "q_start")
+        request = to_plan_request(start, goal, planner, max_planning_time_s, planning_attempts)
+        if self.scene is not None:
+            self.sync_scene()
+        return from_plan_response(self._call(self._plan, request), self.joint_names)

@@ -4,3 +4,8 @@ project(ur5_controllers)
 find_package(catkin REQUIRED)
 catkin_python_setup()
 catkin_package()
+
+if(CATKIN_ENABLE_TESTING)
+  find_package(rostest REQUIRED)
+  add_rostest(test/trajectory_action.test)
+endif()

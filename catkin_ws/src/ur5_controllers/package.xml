@@ -15,6 +15,9 @@
   <exec_depend>rospy</exec_depend>
   <exec_depend>actionlib</exec_depend>
   <exec_depend>trajectory_msgs</exec_depend>
-  <exec_depend>rovi_msgs</exec_depend>
+  <exec_depend>control_msgs</exec_depend>
+  <test_depend>rostest</test_depend>
+  <test_depend>actionlib_msgs</test_depend>
+  <test_depend>sensor_msgs</test_depend>
   <test_depend>python3-pytest</test_depend>
 </package>

@@ -3,12 +3,16 @@
 import rospy
 from sensor_msgs.msg import JointState
 
+# One second of /joint_states at 100 Hz: a subscriber on a loaded machine (real_time_factor 0) may fall behind by
+# that much without rospy dropping a message.
+QUEUE_SIZE = 100
+
 
 class JointStatePublisher:
     """The sink of a JointStateController: publishes sensor_msgs/JointState on ``topic``, sim-time stamped."""
 
     def __init__(self, controller, context=None, topic="joint_states"):
-        self._pub = rospy.Publisher(topic, JointState, queue_size=10)
+        self._pub = rospy.Publisher(topic, JointState, queue_size=QUEUE_SIZE)
         controller.set_sink(self)
 
     def __call__(self, t_s, names, position, velocity, effort):

@@ -77,6 +77,9 @@ class JointPositionControllerConfig:
     goal_time: float = 0.5                     # [s] allowed past the trajectory end to meet goal tolerances
     stopped_velocity_tolerance: float = 0.05   # [rad/s] at the goal; <= 0 disables
     constraints: dict = field(default_factory=dict)  # {joint: {trajectory: .., goal: ..}}
+    # ROS names (used only by ur5_controllers.ros_interface): the namespace of follow_joint_trajectory, state and
+    # command; "" = the controller's name (e.g. "scaled_pos_joint_traj_controller" for ur_robot_driver's names)
+    ros_namespace: str = ""
 
     def validate(self):
         if len(self.joint_names) == 0 or len(set(self.joint_names)) != len(self.joint_names):

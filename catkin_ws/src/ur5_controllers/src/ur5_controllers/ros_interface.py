@@ -1,13 +1,29 @@
-"""The ROS interface of the UR5 JointPositionController (imports rospy: loaded only by a ROS node, through
-``JointPositionController.ros_interface``)."""
+"""The ROS interface of the UR5 JointPositionController, with ros_control's joint_trajectory_controller names and
+control_msgs semantics (imports rospy: loaded only by a ROS node, through ``JointPositionController.ros_interface``).
+
+Under the controller's ``ros_namespace`` (default: its name):
+
+- ``follow_joint_trajectory`` (control_msgs/FollowJointTrajectory action). The goal's joints may come in any order
+  (mapped by name); ``path_tolerance``/``goal_tolerance`` per joint: 0 = the controller's default, < 0 = no check
+  (position path tolerances; goal position and velocity tolerances); ``goal_time_tolerance`` 0 = the default
+  ``goal_time``; ``trajectory.header.stamp`` is the start time (0 = now; a stamp whose trajectory has already ended
+  gives OLD_HEADER_TIMESTAMP). Result codes: SUCCESSFUL, INVALID_GOAL, INVALID_JOINTS, OLD_HEADER_TIMESTAMP,
+  PATH_TOLERANCE_VIOLATED, GOAL_TOLERANCE_VIOLATED; a cancel or a newer goal preempts. Feedback: desired, actual,
+  error.
+- ``state`` (control_msgs/JointTrajectoryControllerState) at the controller's state rate in sim time.
+- ``command`` (trajectory_msgs/JointTrajectoryPoint): a set-point, positions in the controller's joint order.
+"""
 import actionlib
 import numpy as np
 import rospy
+from control_msgs.msg import (FollowJointTrajectoryAction, FollowJointTrajectoryFeedback,
+                              FollowJointTrajectoryResult, JointTrajectoryControllerState)
 from trajectory_msgs.msg import JointTrajectoryPoint
 
-import rovi_msgs.msg as rm
-
 from . import trajectory as tj
+
+# One second of states at 100 Hz: a subscriber on a loaded machine may fall behind by that much without a loss.
+STATE_QUEUE_SIZE = 100
 
 
 def _point(q, qd=None, qdd=None, effort=None, t_s=0.0):
@@ -16,89 +32,111 @@ def _point(q, qd=None, qdd=None, effort=None, t_s=0.0):
                                 effort=[] if effort is None else list(effort), time_from_start=rospy.Duration(t_s))
 
 
-class TrajectoryControllerRos:
-    """ROS interface of a JointPositionController.
+def ros_namespace(controller):
+    """The namespace of a controller's ROS names: its ``ros_namespace`` config, or its name."""
+    return controller.config.ros_namespace or controller.name
 
-    - ``<name>/command`` (trajectory_msgs/JointTrajectoryPoint): a set-point, positions in the controller's order;
-    - ``<name>/follow_joint_trajectory`` (rovi_msgs/FollowJointTrajectory action);
-    - ``<name>/state`` (rovi_msgs/FollowJointTrajectoryFeedback) at the controller's state rate.
-    """
+
+def tolerances(joint_names, tolerance_msgs, field, default):
+    """Per-joint tolerances in the controller's order ``joint_names`` from control_msgs/JointTolerance messages:
+    0 keeps ``default``, < 0 disables the check (0 in the result). Raises TrajectoryError(INVALID_JOINTS) for a
+    joint the controller does not have."""
+    out = np.array(default, dtype=float)
+    for tol in tolerance_msgs:
+        if tol.name not in joint_names:
+            raise tj.TrajectoryError(tj.INVALID_JOINTS, f"{field} tolerance for unknown joint '{tol.name}' "
+                                                        f"(the controller has {list(joint_names)})")
+        v = float(getattr(tol, field))
+        i = joint_names.index(tol.name)
+        out[i] = out[i] if v == 0 else (v if v > 0 else 0.0)
+    return out
+
+
+class TrajectoryControllerRos:
+    """ROS interface of a JointPositionController (see the module docstring for its names and semantics)."""
 
     def __init__(self, controller, context, feedback_period_s=0.05):
         self._c = controller
         self._context = context
-        self._feedback_period_s = feedback_period_s
-        self._state_pub = rospy.Publisher(f"{controller.name}/state", rm.FollowJointTrajectoryFeedback, queue_size=1)
+        self._feedback_period_s = feedback_period_s    # wall time between feedback messages of a running goal
+        ns = ros_namespace(controller)
+        self._state_pub = rospy.Publisher(f"{ns}/state", JointTrajectoryControllerState,
+                                          queue_size=STATE_QUEUE_SIZE)
         controller.set_state_sink(self._publish_state)
-        self._sub = rospy.Subscriber(f"{controller.name}/command", JointTrajectoryPoint, self._setpoint,
+        self._sub = rospy.Subscriber(f"{ns}/command", JointTrajectoryPoint, self._setpoint,
                                      queue_size=1, tcp_nodelay=True)
-        self._server = actionlib.SimpleActionServer(f"{controller.name}/follow_joint_trajectory",
-                                                    rm.FollowJointTrajectoryAction, execute_cb=self._execute,
-                                                    auto_start=False)
+        self._server = actionlib.SimpleActionServer(f"{ns}/follow_joint_trajectory", FollowJointTrajectoryAction,
+                                                    execute_cb=self._execute, auto_start=False)
         self._server.start()
 
-    def _feedback(self, s):
-        fb = rm.FollowJointTrajectoryFeedback(joint_names=list(s.joint_names))
-        fb.header.stamp = rospy.Time.from_sec(s.t_s)
-        fb.desired = _point(s.desired_position, s.desired_velocity, s.desired_acceleration)
-        fb.actual = _point(s.actual_position, s.actual_velocity, effort=s.effort)
-        fb.error = _point(s.desired_position - s.actual_position, s.desired_velocity - s.actual_velocity)
-        return fb
+    @staticmethod
+    def _fill(msg, s):
+        msg.header.stamp = rospy.Time.from_sec(s.t_s)
+        msg.joint_names = list(s.joint_names)
+        msg.desired = _point(s.desired_position, s.desired_velocity, s.desired_acceleration)
+        msg.actual = _point(s.actual_position, s.actual_velocity, effort=s.effort)
+        msg.error = _point(s.desired_position - s.actual_position, s.desired_velocity - s.actual_velocity)
+        return msg
 
     def _publish_state(self, sample):
         if self._state_pub.get_num_connections() > 0:
-            self._state_pub.publish(self._feedback(sample))
+            self._state_pub.publish(self._fill(JointTrajectoryControllerState(), sample))
 
     def _setpoint(self, msg):
         try:
             self._c.command_setpoint(msg.positions, msg.velocities, msg.accelerations)
         except ValueError as e:
-            rospy.logwarn_throttle(1.0, str(e))
+            rospy.logwarn_throttle(1.0, f"{self._c.name}/command: {e}")
 
-    def _tolerances(self, tolerances, field, default):
-        out = np.array(default, dtype=float)
-        for tol in tolerances:
-            if tol.name not in self._c.joint_names:
-                raise ValueError(f"tolerance for unknown joint '{tol.name}'")
-            v = getattr(tol, field)
-            i = self._c.joint_names.index(tol.name)
-            out[i] = out[i] if v == 0 else (v if v > 0 else 0.0)   # 0: default; < 0: no check
-        return out
+    def _goal(self, goal_msg):
+        """The controller's TrajectoryGoal for a control_msgs goal; raises TrajectoryError with its code."""
+        c = self._c
+        traj = goal_msg.trajectory
+        pts = traj.points
+        trajectory = c.validate_trajectory(traj.joint_names, [p.time_from_start.to_sec() for p in pts],
+                                           [p.positions for p in pts], [p.velocities for p in pts],
+                                           [p.accelerations for p in pts])
+        stamp = traj.header.stamp.to_sec()
+        now = self._context.now_s()
+        if stamp > 0.0 and stamp + trajectory.duration_s < now:
+            raise tj.TrajectoryError(tj.OLD_HEADER_TIMESTAMP, f"the trajectory (start {stamp:.3f} s, duration "
+                                                              f"{trajectory.duration_s:.3f} s) ended before now "
+                                                              f"({now:.3f} s)")
+        names = c.joint_names
+        ignored = [t.name for t in goal_msg.path_tolerance if t.velocity != 0 or t.acceleration != 0]
+        ignored += [t.name for t in goal_msg.goal_tolerance if t.acceleration != 0]
+        if ignored:
+            rospy.logwarn(f"{c.name}: path velocity/acceleration and goal acceleration tolerances are not checked "
+                          f"(joints {sorted(set(ignored))})")
+        goal_time_s = goal_msg.goal_time_tolerance.to_sec()
+        if goal_time_s < 0.0:
+            raise tj.TrajectoryError(tj.INVALID_GOAL, f"goal_time_tolerance must be >= 0, got {goal_time_s} s")
+        return c.make_goal(
+            trajectory,
+            tolerances(names, goal_msg.path_tolerance, "position", c.path_tolerance),
+            tolerances(names, goal_msg.goal_tolerance, "position", c.goal_tolerance),
+            tolerances(names, goal_msg.goal_tolerance, "velocity",
+                       np.full(len(names), c.config.stopped_velocity_tolerance)),
+            goal_time_s or c.config.goal_time,
+            start_time_s=stamp if stamp > 0.0 else None)
 
     def _execute(self, goal_msg):
-        c, result = self._c, rm.FollowJointTrajectoryResult()
-        traj = goal_msg.trajectory
+        result = FollowJointTrajectoryResult()
         try:
-            pts = traj.points
-            trajectory = c.validate_trajectory(traj.joint_names, [p.time_from_start.to_sec() for p in pts],
-                                               [p.positions for p in pts], [p.velocities for p in pts],
-                                               [p.accelerations for p in pts])
-            stamp = traj.header.stamp.to_sec()
-            now = self._context.now_s()
-            if stamp > 0.0 and stamp + trajectory.duration_s < now:
-                raise tj.TrajectoryError(tj.OLD_HEADER_TIMESTAMP, f"the trajectory ended before now ({now:.3f} s)")
-            default_goal_t = c.config.goal_time
-            goal = c.make_goal(
-                trajectory,
-                self._tolerances(goal_msg.path_tolerance, "position", c.path_tolerance),
-                self._tolerances(goal_msg.goal_tolerance, "position", c.goal_tolerance),
-                self._tolerances(goal_msg.goal_tolerance, "velocity",
-                                 np.full(len(c.joint_names), c.config.stopped_velocity_tolerance)),
-                goal_msg.goal_time_tolerance.to_sec() or default_goal_t,
-                start_time_s=stamp if stamp > 0.0 else None)
+            goal = self._goal(goal_msg)
         except (tj.TrajectoryError, ValueError) as e:
             result.error_code = getattr(e, "code", tj.INVALID_GOAL)
             result.error_string = str(e)
             self._server.set_aborted(result, str(e))
             return
-        c.command_trajectory(goal)
+        self._c.command_trajectory(goal)
         while not goal.done.wait(self._feedback_period_s):
             if self._server.is_preempt_requested() or rospy.is_shutdown():
                 goal.cancel()
                 goal.done.wait(2.0)
                 break
             if goal.feedback is not None:
-                self._server.publish_feedback(self._feedback(goal.feedback))
+                self._server.publish_feedback(self._fill(FollowJointTrajectoryFeedback(), goal.feedback))
         result.error_code = goal.error_code if goal.error_code not in (None, tj.PREEMPTED) else tj.SUCCESSFUL
         result.error_string = goal.error_string
         if goal.error_code == tj.SUCCESSFUL:

@@ -3,9 +3,12 @@ cloud_topic: /kinect/depth/points   # sensor_msgs/PointCloud2, any frame with a 
 image_topic: /camera/image_raw      # for method "linemod"
 world_frame: world
 tf_timeout_s: 1.0
-depth:                              # rovi_vision.DepthPoseParams overrides (defaults: include/rovi_vision/depth/params.hpp)
+input_timeout_s: 10.0               # wall clock: how long a request waits for its frame (request timeout_s = 0)
+lazy_subscribe: true                # subscribe to a sensor only while a request waits for its frame
+depth:                              # rovi_vision.DepthPoseParams overrides of attempt 0 (defaults: params.hpp)
   voxel_m: 0.01
   num_threads: 2
+depth_retry: []                     # overrides of attempts 1, 2, ... (the pipeline's vision_retry)
 linemod:                            # rovi_vision.estimators.LinemodParams
   template_folder: ~/.cache/rovi_vision/templates/milk_online
   t_pyramid: [8, 4, 2, 1]

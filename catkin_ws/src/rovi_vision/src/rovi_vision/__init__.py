@@ -11,7 +11,9 @@ from rovi_vision.depth import (SYMMETRY_ORDER, AcceptanceParams, ClusterParams, 
                                SyntheticModelSource, UprightParams, VoxelGridParams, as_cloud, canonical_pose,
                                canonical_yaw, estimate_pose, kabsch, params_from_dict, params_to_dict, preprocess,
                                replace_params, tilt_of, yaw_error, yaw_of)
-from rovi_vision.exceptions import ModelSourceError, RoviVisionError, UnknownModelError
+from rovi_vision.exceptions import (EstimatorInputError, EstimatorUnavailableError, ModelSourceError, RoviVisionError,
+                                   UnknownModelError)
 
 # The depth package's names plus the package's exceptions, in the depth list's (case-folded) order.
-__all__ = sorted([*_depth.__all__, "ModelSourceError", "RoviVisionError", "UnknownModelError"], key=str.lower)
+__all__ = sorted([*_depth.__all__, "EstimatorInputError", "EstimatorUnavailableError", "ModelSourceError",
+                  "RoviVisionError", "UnknownModelError"], key=str.lower)

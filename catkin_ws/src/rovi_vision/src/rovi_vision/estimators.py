@@ -51,6 +51,7 @@ class EstimatorResult:
     cpu_s: float                # process CPU time of the same
     rmse_m: float = math.nan    # depth: inlier RMSE
     noise_sigma_m: float = math.nan  # depth: the support plane's noise estimate
+    cloud_points: int = 0       # depth: rows of the world-frame cloud it was given
     raw: object = None          # the method's own estimate (rovi_vision.PoseEstimate, rgb.PoseEstimate)
 
     @property
@@ -107,7 +108,8 @@ class DepthEstimator:
         wall, cpu = time.perf_counter() - wall0, time.process_time() - cpu0
         return EstimatorResult(self.method, model_name, EstimateStatus[est.status], est.reason,
                                np.asarray(est.world_T_obj, float), float(est.fitness), wall, cpu,
-                               rmse_m=float(est.inlier_rmse_m), noise_sigma_m=float(est.noise_sigma_m), raw=est)
+                               rmse_m=float(est.inlier_rmse_m), noise_sigma_m=float(est.noise_sigma_m),
+                               cloud_points=int(len(cloud_xyz_world)), raw=est)
 
 
 @dataclasses.dataclass

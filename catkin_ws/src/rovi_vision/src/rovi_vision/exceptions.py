@@ -16,3 +16,16 @@ class UnknownModelError(RoviVisionError, ValueError):
 
 class ModelSourceError(RoviVisionError, RuntimeError):
     """The model source cannot provide clouds (e.g. rovi_models is not installed)."""
+
+
+class EstimatorInputError(RoviVisionError, RuntimeError):
+    """The pose-estimation node had no input for a request: ``code`` is rovi_msgs/EstimatePose's NO_INPUT (no
+    cloud or image newer than asked within the timeout) or NO_TRANSFORM (no tf to the world frame)."""
+
+    def __init__(self, code: int, message: str):
+        self.code = code
+        super().__init__(message)
+
+
+class EstimatorUnavailableError(RoviVisionError, RuntimeError):
+    """The pose-estimation node cannot be reached (no service, or the call failed): rovi_vision.ros_client."""

@@ -24,12 +24,6 @@ class TestSimWorkcellContract(contract.WorkcellContractTests, unittest.TestCase)
     def world_models(self):
         return set(self.workcell.sim.model_names())
 
-    # SimWorkcell.reset puts a kept obstacle back at its first spawn pose (reset_world after set_model_state):
-    # reported to the lead in /work/notes/requests.md; remove this override with the fix.
-    @pytest.mark.xfail(strict=True, reason="SimWorkcell.reset does not move a kept obstacle (reported)")
-    def test_reset_replaces_scene(self):
-        super().test_reset_replaces_scene()
-
 
 FAKE_CHECKS = [contract.check_world_T_base, contract.check_sim_time, contract.check_execute,
                contract.check_invalid_trajectories, contract.check_gripper]

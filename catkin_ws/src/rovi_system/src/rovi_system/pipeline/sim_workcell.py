@@ -86,9 +86,9 @@ class SimWorkcell(Workcell):
             if obstacle.name not in self._scene_models:
                 self.sim.spawn_model(obstacle.name, obstacle.model, obstacle.world_T_model, static=True)
                 self._scene_models[obstacle.name] = obstacle.model
-            else:
-                self.sim.set_model_state(obstacle.name, obstacle.world_T_model)
         self.sim.reset_world()                      # robot home, controllers restarted, models at their spawn poses
+        for obstacle in scene.obstacles:            # after the reset, which would put them back to their spawn poses
+            self.sim.set_model_state(obstacle.name, obstacle.world_T_model)
         if scene.world_T_obj is not None:
             if scene.object_name not in self._scene_models:
                 self.sim.spawn_model(scene.object_name, scene.object_model, scene.world_T_obj)

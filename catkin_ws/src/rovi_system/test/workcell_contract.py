@@ -433,9 +433,15 @@ class WorkcellContractTests:
     def world_models(self) -> Optional[Set[str]]:
         return None
 
+    last_sim_time_s = -math.inf        # across the checks too: no reset may turn the clock back
+
     def _run(self, check, *args):
         self.assertIsNotNone(self.workcell, "the harness set no workcell")
+        t0 = self.workcell.sim_time_s()
+        _assert_later(type(self).last_sim_time_s, t0, f"the checks before {check.__name__}")
         type(self).measured = dict(type(self).measured, **{check.__name__: check(self.workcell, *args)})
+        type(self).last_sim_time_s = self.workcell.sim_time_s()
+        _assert_later(t0, type(self).last_sim_time_s, check.__name__)
 
     def test_reset(self):
         self._run(check_reset, self.limits)

@@ -1,6 +1,6 @@
 """The planner node end to end on a private roscore, through ur5_planner.ros_client.RemotePlanner: the remote plan
 in the client's scene behaves as the in-process plan (same config and seed), the scene follows the client's changes
-(obstacle, attached object, detach), pose goals, /joint_states starts, joint names and bad requests."""
+(obstacle, attached object, detach, a scene pushed by someone else), pose goals, /joint_states starts, joint names and bad requests."""
 import os
 import signal
 import subprocess
@@ -84,6 +84,9 @@ def test_remote_plans_behave_as_in_process_plans_in_the_clients_scene(node):
     # a goal inside the carton: invalid in the client's scene, so at the node as well
     q_in_carton = next(q for q in np.linspace(HOME, GOAL_Q, 201) if not scene.is_valid(q))
     assert local.plan(HOME, up.JointGoal(q_in_carton)).status == up.PlanStatus.INVALID_GOAL
+    assert remote.plan(HOME, up.JointGoal(q_in_carton)).status == up.PlanStatus.INVALID_GOAL
+    # another client pushes another scene (as a restarted node would have): the client notices and pushes its own
+    assert RemotePlanner("/planner").sync_scene(up.PlanningScene.from_world())
     assert remote.plan(HOME, up.JointGoal(q_in_carton)).status == up.PlanStatus.INVALID_GOAL
 
     # an attached carton: a goal where only the held carton hits the crate is invalid, then valid once released

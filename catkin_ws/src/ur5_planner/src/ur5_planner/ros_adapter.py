@@ -92,7 +92,8 @@ def goal_from_request(req, world_T_base: np.ndarray):
                     tuple(req.orientation_tolerance_rad) or (0.001, 0.001, 3.14))
 
 
-def to_plan_response(result: PlanResult, joint_names=ARM_JOINT_NAMES, stamp=None, scene_version: int = 0):
+def to_plan_response(result: PlanResult, joint_names=ARM_JOINT_NAMES, stamp=None, scene_id: str = "",
+                     scene_version: int = 0):
     """rovi_msgs/PlanTrajectoryResponse carrying every field of a PlanResult but start_contacts (in the message)."""
     from rovi_msgs.srv import PlanTrajectoryResponse
 
@@ -103,7 +104,7 @@ def to_plan_response(result: PlanResult, joint_names=ARM_JOINT_NAMES, stamp=None
                                  simplify_time_s=result.simplify_time_s,
                                  parameterization_time_s=result.parameterization_time_s, attempts=result.attempts,
                                  roadmap_reused=result.roadmap_reused, roadmap_vertices=result.roadmap_vertices,
-                                 scene_version=int(scene_version))
+                                 scene_id=scene_id, scene_version=int(scene_version))
     res.path_q_rad = np.asarray(result.path_q_rad, dtype=float).ravel().tolist()
     if result.trajectory is not None:
         res.trajectory = to_joint_trajectory(result.trajectory, joint_names, stamp=stamp)
@@ -135,7 +136,8 @@ def to_scene_request(state: SceneState):
     from rovi_msgs.srv import SetPlanningSceneRequest
 
     req = SetPlanningSceneRequest(finger_opening_m=float(state.finger_opening_m), padding_m=float(state.padding_m),
-                                  world_T_base=tf.to_pose_msg(state.world_T_base), version=int(state.version))
+                                  world_T_base=tf.to_pose_msg(state.world_T_base), scene_id=state.scene_id,
+                                  version=int(state.version))
     for o in state.objects:
         msg = SceneObject(name=o.name, model_type=o.model_type, pose=tf.to_pose_msg(o.world_T_obj))
         if o.attachment is not None:
@@ -161,4 +163,4 @@ def from_scene_request(req) -> SceneState:
         objects.append(SceneObjectState(o.name, o.model_type, pose, attachment))
     pairs = tuple(sorted((min(a, b), max(a, b)) for a, b in zip(req.allowed_first, req.allowed_second)))
     return SceneState(tuple(objects), pairs, req.finger_opening_m, req.padding_m,
-                      tf.from_pose_msg(req.world_T_base, "world_T_base"), int(req.version))
+                      tf.from_pose_msg(req.world_T_base, "world_T_base"), int(req.version), req.scene_id)

@@ -8,6 +8,9 @@ planner ``UnknownPlannerError``) before anything is sent, and a node that cannot
 """
 from __future__ import annotations
 
+import dataclasses
+import uuid
+import weakref
 from typing import Optional, Sequence, Union
 
 from .exceptions import InvalidInputError, PlannerUnavailableError
@@ -30,7 +33,8 @@ class RemotePlanner:
         self.ns = ns.rstrip("/")
         self.scene = scene
         self.joint_names = list(joint_names) if joint_names is not None else None
-        self._pushed = None            # (id(scene), version) of the last scene pushed
+        self._pushed = (None, None)    # (weak reference to the scene, its version) of the last push
+        self._id = f"{rospy.get_name()}/{uuid.uuid4().hex[:12]}"    # this client, in the scene ids it pushes
         names = {"plan": f"{self.ns}/plan", "set_planning_scene": f"{self.ns}/set_planning_scene"}
         for name in names.values():
             try:
@@ -49,6 +53,9 @@ class RemotePlanner:
         except (rospy.ServiceException, rospy.ROSException) as error:
             raise PlannerUnavailableError(f"RemotePlanner: {proxy.resolved_name}: {error}") from error
 
+    def _scene_id(self, scene: PlanningScene) -> str:
+        return f"{self._id}/{id(scene)}"
+
     def sync_scene(self, scene: Optional[PlanningScene] = None, force: bool = False) -> bool:
         """Push ``scene`` (default: the constructor's) to the node when it is another scene or its version
         changed since the last push (or ``force``). Returns whether it pushed."""
@@ -58,13 +65,15 @@ class RemotePlanner:
         scene = scene if scene is not None else self.scene
         if scene is None:
             raise InvalidInputError("sync_scene: no scene given and none set in the constructor")
-        key = (id(scene), int(scene.version))
-        if not force and key == self._pushed:
+        pushed, version = self._pushed
+        if not force and pushed is not None and pushed() is scene and version == scene.version:
             return False
-        reply = self._call(self._set_scene, to_scene_request(snapshot(scene)))
+        version = int(scene.version)
+        state = dataclasses.replace(snapshot(scene), scene_id=self._scene_id(scene))
+        reply = self._call(self._set_scene, to_scene_request(state))
         if not reply.success:
             raise InvalidInputError(f"planner node refused the scene: {reply.message}")
-        self._pushed = key
+        self._pushed = (weakref.ref(scene), version)
         return True
 
     def plan(self, q_start, goal: Union[JointGoal, PoseGoal], planner: Optional[str] = None,
@@ -78,4 +87,10 @@ class RemotePlanner:
         request = to_plan_request(start, goal, planner, max_planning_time_s, planning_attempts)
         if self.scene is not None:
             self.sync_scene()
-        return from_plan_response(self._call(self._plan, request), self.joint_names)
+        reply = self._call(self._plan, request)
+        if self.scene is not None and (reply.scene_id, reply.scene_version) != (self._scene_id(self.scene),
+                                                                               self.scene.version):
+            # the node planned in another scene (it restarted, or another client pushed one): push ours, plan again
+            self.sync_scene(force=True)
+            reply = self._call(self._plan, request)
+        return from_plan_response(reply, self.joint_names)

@@ -28,7 +28,7 @@ class PlannerNode:
             raise ValueError(f"~joint_names: expected the 6 arm joint names, got {self.joint_names}")
         self.scene = up.PlanningScene.from_world(config=from_ros_params(up.SceneConfig, "~scene"))
         self.planner = up.MotionPlanner(self.scene, from_ros_params(up.PlannerConfig, "~planner"))
-        self.scene_version = 0          # the client's version of the scene in use (0: the world file's)
+        self.scene_key = ("", 0)        # (scene_id, version) of the client's scene in use (the world file's: "", 0)
         self.lock = threading.Lock()
         self.joint_state = None
         rospy.Subscriber("/joint_states", JointState, self._on_joint_state, queue_size=1)
@@ -64,11 +64,11 @@ class PlannerNode:
             state = from_scene_request(req)
             with self.lock:
                 apply(self.scene, state)
-                self.scene_version = state.version
+                self.scene_key = (state.scene_id, state.version)
         except (InvalidInputError, ValueError) as error:
             rospy.logwarn("planner: ~set_planning_scene refused: %s", error)
             return SetPlanningSceneResponse(success=False, message=str(error))
-        rospy.logdebug("planner: scene version %d: %s", state.version, self.scene.object_names())
+        rospy.logdebug("planner: scene %s version %d: %s", state.scene_id, state.version, self.scene.object_names())
         return SetPlanningSceneResponse(success=True, message=f"{len(state.objects)} objects")
 
     def on_plan(self, req):
@@ -85,13 +85,14 @@ class PlannerNode:
                 result = self.planner.plan(start, goal, planner=req.planner or None,
                                            max_planning_time_s=req.max_planning_time_s or None,
                                            planning_attempts=req.planning_attempts or None)
-                version = self.scene_version
+                scene_id, version = self.scene_key
         except (InvalidInputError, ValueError) as error:
             rospy.logwarn("planner: bad ~plan request: %s", error)
             return PlanTrajectoryResponse(success=False, invalid_request=True, status=int(PlanStatus.ABORT),
                                           status_name=PlanStatus.ABORT.name,
-                                          message=f"bad request: {error}", scene_version=self.scene_version)
-        return to_plan_response(result, self.joint_names, rospy.Time.now(), version)
+                                          message=f"bad request: {error}", scene_id=self.scene_key[0],
+                                          scene_version=self.scene_key[1])
+        return to_plan_response(result, self.joint_names, rospy.Time.now(), scene_id, version)
 
 
 def main() -> None:

@@ -39,6 +39,7 @@ class SceneState:
     padding_m: float
     world_T_base: np.ndarray
     version: int = 0                             # the source scene's PlanningScene.version
+    scene_id: str = ""                           # which scene this is a copy of (set by whoever sends it)
 
 
 def _key(first: str, second: str) -> Tuple[str, str]:

@@ -111,7 +111,8 @@ def test_pose_goals_joint_state_starts_and_joint_names(node):
 
     scene = _client_scene()
     local = _local(scene)
-    remote = RemotePlanner("/planner", scene=scene)
+    remote = RemotePlanner("/planner")
+    assert remote.sync_scene(scene) and not remote.sync_scene(scene)    # pushed once, then kept in sync by plan
     base_T_tcp = local.base_T_tcp(GOAL_Q)
     result = remote.plan(HOME, up.PoseGoal(base_T_tcp, (0.001,) * 3, (0.001, 0.001, 0.001)))
     _assert_free_plan(result, local, HOME)

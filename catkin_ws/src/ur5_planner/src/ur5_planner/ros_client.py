@@ -22,7 +22,8 @@ class RemotePlanner:
     """``~plan`` and ``~set_planning_scene`` of the planner node under ``ns`` (waited for up to ``timeout_wall_s``).
 
     ``scene``: if given, every ``plan`` first pushes it (``sync_scene``) when its version changed since the last
-    push, so the node plans in the caller's scene. ``joint_names``: the column order of the returned trajectories
+    push, so the node plans in the caller's scene (without it, the scene last pushed with ``sync_scene`` is kept in
+    sync the same way). ``joint_names``: the column order of the returned trajectories
     (default: the node's ``~joint_names`` order, which is the arm's kinematic order)."""
 
     def __init__(self, ns: str = "/planner", timeout_wall_s: float = 60.0, scene: Optional[PlanningScene] = None,
@@ -78,19 +79,20 @@ class RemotePlanner:
 
     def plan(self, q_start, goal: Union[JointGoal, PoseGoal], planner: Optional[str] = None,
              max_planning_time_s: Optional[float] = None, planning_attempts: Optional[int] = None) -> PlanResult:
-        """MotionPlanner.plan on the node (in the scene last pushed; the constructor's scene is pushed first)."""
+        """MotionPlanner.plan on the node, in the client's scene: the constructor's, else the one last pushed with
+        ``sync_scene``; it is pushed first when it changed, and again when the node answers from another scene."""
         from .ros_adapter import from_plan_response, to_plan_request
 
         if planner:
             check_planner(planner)
         start = None if q_start is None else _q(q_start, "q_start")
         request = to_plan_request(start, goal, planner, max_planning_time_s, planning_attempts)
-        if self.scene is not None:
-            self.sync_scene()
+        scene = self.scene if self.scene is not None else (self._pushed[0]() if self._pushed[0] else None)
+        if scene is not None:
+            self.sync_scene(scene)
         reply = self._call(self._plan, request)
-        if self.scene is not None and (reply.scene_id, reply.scene_version) != (self._scene_id(self.scene),
-                                                                               self.scene.version):
+        if scene is not None and (reply.scene_id, reply.scene_version) != (self._scene_id(scene), scene.version):
             # the node planned in another scene (it restarted, or another client pushed one): push ours, plan again
-            self.sync_scene(force=True)
+            self.sync_scene(scene, force=True)
             reply = self._call(self._plan, request)
         return from_plan_response(reply, self.joint_names)

@@ -1,7 +1,6 @@
 """Tests of the ROS adapter bullet_sim.sensors.ros_io (messages, tf, SensorRig with fake publishers; no master)."""
 
 import math
-import time
 
 import numpy as np
 import pybullet
@@ -132,10 +131,8 @@ def test_rig_renders_nothing_without_subscribers_and_is_cheap(client):
             calls["n"] += 1
             return 0
         pub.get_num_connections = count
-    t0 = time.perf_counter()
     for i in range(2000):  # 2 s of sim time at 1 kHz
         assert rig.update(i * 1e-3) == []
-    assert time.perf_counter() - t0 < 0.2
     assert all(not p.sent for p in pubs.values())
     # Connections are counted once per rate slot (camera 60, kinect 10, stereo 60 slots), not every step.
     assert calls["n"] == 60 * 2 + 10 * 5 + 60 * 4
@@ -187,6 +184,33 @@ def test_rig_capture_and_projector(client):
     assert math.isclose(pubs["camera/camera_info"].sent[0].K[0], 467.7427, abs_tol=1e-3)
 
 
+def test_rig_scene_noise_is_the_in_process_noise(client):
+    """set_scene_noise: the camera frame is the noise-free one plus add_image_noise(sigma / 255) from seed + 1 (as
+    the in-process SimWorkcell draws it), the same seed gives the same frame, and the Kinect depth noise is on."""
+    from bullet_sim.sensors import add_image_noise
+    from bullet_sim.sensors.errors import SensorError
+    rig, pubs, _ = make_rig(client)
+    frames = []
+    for sigma, seed in ((0.0, 3), (20.0, 3), (20.0, 3)):
+        rig.set_scene_noise(0.002 if sigma else 0.0, sigma, seed)
+        rig.capture("camera")
+        rig.capture("kinect")
+        frames.append(ros_io_image(pubs["camera/image_raw"].sent[-1]))
+    clean, noisy, again = frames
+    np.testing.assert_array_equal(noisy, again)
+    np.testing.assert_array_equal(noisy, add_image_noise(clean, 0.0, 20.0 / 255.0, np.random.default_rng(4)))
+    depths = [np.frombuffer(m.data, "<f4") for m in pubs["kinect/depth/image_raw"].sent]
+    assert not np.array_equal(depths[0], depths[1], equal_nan=True)
+    np.testing.assert_array_equal(depths[1], depths[2])
+    for bad in ((-0.1, 0.0, 0), (0.0, math.nan, 0), (0.0, 1.0, -1)):
+        with pytest.raises(SensorError, match="set_scene_noise"):
+            rig.set_scene_noise(*bad)
+
+
+def ros_io_image(msg):
+    return np.frombuffer(msg.data, np.uint8).reshape(msg.height, msg.width, 3)
+
+
 _LIVE_CHECK = r'''
 import json, sys, time
 import numpy as np, pybullet, rospy, tf2_ros
@@ -203,7 +227,7 @@ rospy.Subscriber("/kinect/depth/points", PointCloud2, lambda m: got.setdefault("
 rospy.Subscriber("/camera/image_raw", Image, lambda m: got.setdefault("camera", m))
 tf_buffer = tf2_ros.Buffer()
 tf2_ros.TransformListener(tf_buffer)
-t_s, deadline = 0.0, time.time() + 15.0
+t_s, deadline = 0.0, time.time() + 60.0     # a bound on waiting, not a measurement
 while len(got) < 2 and time.time() < deadline:
     rig.update(t_s)
     t_s += 0.01

@@ -168,6 +168,11 @@ class SensorRig:
         with self.lock:
             self.suite.set_projector(on)
 
+    def set_scene_noise(self, kinect_depth_sigma_m: float, camera_intensity_sigma: float, seed: int) -> None:
+        """A trial's sensor noise for the published frames (``SensorSuite.set_scene_noise``)."""
+        with self.lock:
+            self.suite.set_scene_noise(kinect_depth_sigma_m, camera_intensity_sigma, seed)
+
     @property
     def projector_on(self) -> bool:
         return self.suite.projector.enabled

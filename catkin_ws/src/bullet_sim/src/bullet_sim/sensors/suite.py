@@ -3,6 +3,7 @@
 The ROS adapter (``bullet_sim.sensors.ros_io``) decides *when* to render; this module decides *what*.
 """
 
+import dataclasses
 import math
 from dataclasses import dataclass
 from typing import Optional
@@ -85,8 +86,29 @@ class SensorSuite:
         self.kinect_noise = KinectNoise(c.kinect.noise, self.kinect.intrinsics.fx)
         self.projector = Projector(c.projector)
         self._image_rng = {name: np.random.default_rng(c.sensor(name).image_noise_seed) for name in SENSOR_NAMES}
+        # a trial's camera intensity noise (set_scene_noise), on top of the configured image noise
+        self._scene_image_sigma = 0.0
+        self._scene_image_rng = None
         self._shadow_key = None
         self._shadow_map = None
+
+    # --- a trial's noise -------------------------------------------------------------------------------------
+    def set_scene_noise(self, kinect_depth_sigma_m: float, camera_intensity_sigma: float, seed: int) -> None:
+        """A trial's sensor noise, from the next frame on: Gaussian Kinect depth noise of ``kinect_depth_sigma_m``
+        [m] (0: the Kinect noise off) and top-camera intensity noise of ``camera_intensity_sigma`` [levels of
+        0..255] (0: none beyond the configured image noise). Both sequences restart: the Kinect's from ``seed``, the
+        camera's from ``seed + 1``, so a scene and its seed give the same frames in every backend."""
+        depth_sigma, image_sigma = float(kinect_depth_sigma_m), float(camera_intensity_sigma)
+        if not (math.isfinite(depth_sigma) and depth_sigma >= 0 and math.isfinite(image_sigma) and image_sigma >= 0):
+            raise SensorError(f"set_scene_noise: need finite sigmas >= 0, got kinect_depth_sigma_m {depth_sigma!r}, "
+                              f"camera_intensity_sigma {image_sigma!r}")
+        if not isinstance(seed, (int, np.integer)) or seed < 0:
+            raise SensorError(f"set_scene_noise: need a non-negative integer seed, got {seed!r}")
+        noise = self.kinect_noise
+        noise.config = dataclasses.replace(noise.config, enabled=depth_sigma > 0, depth_sigma_m=depth_sigma)
+        noise.reset(int(seed))
+        self._scene_image_sigma = image_sigma
+        self._scene_image_rng = np.random.default_rng(int(seed) + 1)
 
     # --- projector -------------------------------------------------------------------------------------------
     def set_projector(self, on: bool) -> None:
@@ -118,7 +140,10 @@ class SensorSuite:
     def render_camera(self, stamp_s: Optional[float] = None) -> CameraImage:
         """The top camera's RGB image. ``stamp_s`` lets renders of the same instant share the projector's map."""
         frame = self._render_lit(self.camera, "camera", False, stamp_s)
-        return CameraImage(frame.rgb, self.camera.intrinsics)
+        rgb = frame.rgb
+        if self._scene_image_sigma > 0:
+            rgb = add_image_noise(rgb, 0.0, self._scene_image_sigma / 255.0, self._scene_image_rng)
+        return CameraImage(rgb, self.camera.intrinsics)
 
     def render_kinect(self, with_cloud: bool = True, stamp_s: Optional[float] = None) -> KinectFrame:
         """Kinect colour, depth (noise applied if enabled, then the range cutoff) and, optionally, the cloud."""

@@ -14,6 +14,7 @@
   <exec_depend>std_srvs</exec_depend>
   <exec_depend>tf2_ros</exec_depend>
   <exec_depend>rovi_msgs</exec_depend>
+  <exec_depend>gazebo_msgs</exec_depend>
   <exec_depend>rovi_models</exec_depend>
   <exec_depend>ur5_description</exec_depend>
   <exec_depend>ur5_dynamics</exec_depend>
@@ -29,6 +30,8 @@
   <exec_depend>python3-rospkg</exec_depend>
   <test_depend>rostest</test_depend>
   <test_depend>trajectory_msgs</test_depend>
+  <test_depend>control_msgs</test_depend>
+  <test_depend>actionlib</test_depend>
   <test_depend>python3-pytest</test_depend>
   <exec_depend>python3-opencv</exec_depend>
 </package>

@@ -1,30 +1,80 @@
 #!/usr/bin/env python3
-"""rostest checker of the headless workcell (see workcell.test)."""
+"""rostest checker of the headless workcell (see workcell.test), through the standard interfaces: gazebo_msgs services
+under /gazebo, control_msgs actions, sensor topics; no assertion on a wall-clock rate (it must hold on a loaded
+machine): wall-clock limits are generous timeouts only, everything measured is in sim time."""
 import math
 import sys
+import threading
+import time
 import unittest
 
 import numpy as np
 import rospy
 import rostest
+from gazebo_msgs.msg import ContactsState, ModelStates
+from gazebo_msgs.srv import GetModelState, GetWorldProperties, SpawnModel
 from geometry_msgs.msg import Point, Pose, Quaternion
 from rosgraph_msgs.msg import Clock
-from sensor_msgs.msg import JointState
+from sensor_msgs.msg import Image, JointState
+from std_srvs.srv import SetBool
 from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint
 
+import rovi_models
 import rovi_msgs.srv as rs
 import ur5_description
 import wsg50
 from ros_utils import transforms as tf
-from ros_utils.sim_client import Sim, SimClientError, Ur5, Wsg50
+from ros_utils.sim_client import Sim, SimClientError, Ur5, Wsg50, image_to_array
 
 from bullet_sim import ARM_CONTROLLER, GRIPPER_CONTROLLER
 
-TOPICS = ["/clock", "/joint_states", "/bullet_sim/model_states", "/tf_static", "/tf",
-          "/ur5_joint_position_controller/state", "/ur5_joint_position_controller/follow_joint_trajectory/status",
-          "/camera/image_raw", "/camera/camera_info", "/kinect/color/image_raw", "/kinect/depth/image_raw",
-          "/kinect/depth/points", "/stereo/left/image_raw", "/stereo/right/camera_info"]
+TOPICS = ["/clock", "/joint_states", "/bullet_sim/model_states", "/gazebo/model_states", "/bullet_sim/contacts",
+          "/tf_static", "/tf", "/ur5_joint_position_controller/state",
+          "/ur5_joint_position_controller/follow_joint_trajectory/status", "/camera/image_raw", "/camera/camera_info",
+          "/kinect/color/image_raw", "/kinect/depth/image_raw", "/kinect/depth/points", "/stereo/left/image_raw",
+          "/stereo/right/camera_info"]
 HOME = list(ur5_description.HOME_Q_RAD)
+WALL_TIMEOUT_S = 60.0          # only a bound on waiting for a condition, never a measurement
+
+
+class _Recorder:
+    """Every message of a topic while recording (a deep queue and tcp_nodelay: a loaded machine must not drop)."""
+
+    def __init__(self, topic, msg_class):
+        self.msgs, self._lock, self.recording = [], threading.Lock(), True
+        self._sub = rospy.Subscriber(topic, msg_class, self._cb, queue_size=1000, tcp_nodelay=True,
+                                     buff_size=2 ** 24)
+
+    def _cb(self, msg):
+        with self._lock:
+            if self.recording:
+                self.msgs.append(msg)
+
+    def count(self):
+        with self._lock:
+            return len(self.msgs)
+
+    def wait_count(self, n, what):
+        end = time.monotonic() + WALL_TIMEOUT_S
+        while self.count() < n:
+            if time.monotonic() > end or rospy.is_shutdown():
+                raise AssertionError(f"{what}: {self.count()} of {n} messages within {WALL_TIMEOUT_S} s (wall)")
+            time.sleep(0.01)
+        with self._lock:
+            return list(self.msgs)
+
+    def wait_quiet(self, quiet_s=1.0):
+        """Until no message came for ``quiet_s`` of wall time (what was in flight has arrived)."""
+        end = time.monotonic() + WALL_TIMEOUT_S
+        n, since = self.count(), time.monotonic()
+        while time.monotonic() - since < quiet_s and time.monotonic() < end:
+            time.sleep(0.05)
+            if self.count() != n:
+                n, since = self.count(), time.monotonic()
+
+    def close(self):
+        self.recording = False
+        self._sub.unregister()
 
 
 class CheckWorkcell(unittest.TestCase):
@@ -32,30 +82,61 @@ class CheckWorkcell(unittest.TestCase):
     def setUpClass(cls):
         rospy.init_node("check_workcell")
         cls.sim = Sim()
-        rospy.wait_for_service("/bullet_sim/step", timeout=60.0)
+        rospy.wait_for_service("/gazebo/get_model_state", timeout=WALL_TIMEOUT_S)
+        rospy.wait_for_service("/bullet_sim/step", timeout=WALL_TIMEOUT_S)
 
     def test_every_topic_is_advertised(self):
-        deadline = rospy.Time.now() + rospy.Duration(20.0)
+        end = time.monotonic() + WALL_TIMEOUT_S
         while True:
             advertised = {t for t, _ in rospy.get_published_topics()}
             missing = [t for t in TOPICS if t not in advertised]
-            if not missing or rospy.Time.now() > deadline:
+            if not missing or time.monotonic() > end:
                 break
-            rospy.sleep(0.1)
+            time.sleep(0.1)
         self.assertEqual(missing, [])
 
-    def test_clock_advances_and_joint_states_come_at_their_rate(self):
-        c0 = rospy.wait_for_message("/clock", Clock, timeout=20.0).clock
-        stamps = []
-        sub = rospy.Subscriber("/joint_states", JointState, lambda m: stamps.append(m.header.stamp.to_sec()),
-                               queue_size=1000)
-        rospy.sleep(2.0)                                     # sim time
-        sub.unregister()
-        c1 = rospy.wait_for_message("/clock", Clock, timeout=20.0).clock
+    def test_clock_advances_and_every_joint_state_arrives(self):
+        """Every /joint_states message arrives, one per publish period of SIM time: stamps strictly increasing,
+        spaced by exactly the period, as many as the sim time that passed gives (whatever the machine's load)."""
+        period_s = 1.0 / rospy.get_param("~joint_states_rate_hz")
+        c0 = rospy.wait_for_message("/clock", Clock, timeout=WALL_TIMEOUT_S).clock
+        recorder = _Recorder("/joint_states", JointState)
+        try:
+            recorder.wait_count(1, "/joint_states")
+            rospy.sleep(2.0)                                   # sim time
+            msgs = recorder.wait_count(int(1.5 / period_s), "/joint_states")
+        finally:
+            recorder.close()
+        c1 = rospy.wait_for_message("/clock", Clock, timeout=WALL_TIMEOUT_S).clock
         self.assertGreater((c1 - c0).to_sec(), 1.9)
-        rate = rospy.get_param("~joint_states_rate_hz")
-        self.assertGreater(len(stamps), 1.5 * rate)
-        np.testing.assert_allclose(np.median(np.diff(stamps)), 1.0 / rate, rtol=1e-3)
+        stamps = np.array([m.header.stamp.to_sec() for m in msgs])
+        spacing = np.diff(stamps)
+        self.assertTrue(np.all(spacing > 0), "stamps not strictly increasing")
+        np.testing.assert_allclose(spacing, period_s, atol=2e-9, err_msg="a /joint_states message is missing")
+        self.assertEqual(len(stamps), int(round((stamps[-1] - stamps[0]) / period_s)) + 1)
+
+    def test_gazebo_clients_work_unchanged(self):
+        """A plain gazebo_msgs client: GetModelState returns the pose of a world model; the URDF text of a model
+        spawns it (static by its <gazebo><static> block); GetWorldProperties lists it."""
+        get = rospy.ServiceProxy("/gazebo/get_model_state", GetModelState)
+        res = get("table", "world")
+        self.assertTrue(res.success, res.status_message)
+        world = rovi_models.load_world()
+        table = next(m for m in world.models if m.name == "table")
+        np.testing.assert_allclose(tf.from_pose_msg(res.pose), table.world_T_model, atol=1e-6)
+        self.assertEqual(res.header.frame_id, "world")
+        urdf = open(rovi_models.model_urdf("mug"), encoding="utf-8").read()
+        urdf = urdf.replace("</robot>", "<gazebo><static>true</static></gazebo></robot>")
+        T = tf.make_transform((0.9, 1.2, 0.76))
+        spawn = rospy.ServiceProxy("/gazebo/spawn_urdf_model", SpawnModel)
+        res = spawn("mug9", urdf, "", tf.to_pose_msg(T), "world")
+        self.assertTrue(res.success, res.status_message)
+        try:
+            self.assertIn("mug9", rospy.ServiceProxy("/gazebo/get_world_properties", GetWorldProperties)().model_names)
+            rospy.sleep(0.5)                                   # sim time: a static model does not fall
+            np.testing.assert_allclose(self.sim.get_pose("mug9"), T, atol=1e-6)
+        finally:
+            self.sim.delete("mug9")
 
     def test_services_round_trip_and_fail_cleanly(self):
         T = tf.make_transform((0.3, 1.0, 0.76), rpy=(0.0, 0.0, 0.3))
@@ -78,13 +159,67 @@ class CheckWorkcell(unittest.TestCase):
             with self.assertRaises(SimClientError) as e:
                 bad()
             self.assertTrue(str(e.exception))
-        spawn = rospy.ServiceProxy("/bullet_sim/spawn_model", rs.SpawnModel)
-        for pose in (Pose(position=Point(math.nan, 0, 0), orientation=Quaternion(0, 0, 0, 1)),
-                     Pose(position=Point(0.3, 1.0, 0.8), orientation=Quaternion(0, 0, 0, 2.0))):
-            res = spawn("milk2", "milk", pose, "")
+        spawn = rospy.ServiceProxy("/gazebo/spawn_sdf_model", SpawnModel)
+        for xml, pose in (("milk", Pose(position=Point(math.nan, 0, 0), orientation=Quaternion(0, 0, 0, 1))),
+                          ("milk", Pose(position=Point(0.3, 1.0, 0.8), orientation=Quaternion(0, 0, 0, 2.0))),
+                          ("<robot", Pose(position=Point(0.3, 1.0, 0.8), orientation=Quaternion(0, 0, 0, 1))),
+                          ("", Pose(position=Point(0.3, 1.0, 0.8), orientation=Quaternion(0, 0, 0, 1)))):
+            res = spawn("milk2", xml, "", pose, "")
             self.assertFalse(res.success)
             self.assertTrue(res.status_message)
         self.assertNotIn("milk2", self.sim.model_names())
+
+    def test_robot_contacts_are_published(self):
+        """A static carton put where the TCP is touches the robot: ~contacts names the robot link and the carton."""
+        recorder = _Recorder("/bullet_sim/contacts", ContactsState)
+        world_T_tcp = self.sim.get_pose("ur5::tcp")
+        self.sim.spawn("milk8", "milk", world_T_tcp @ tf.make_transform((0.0, 0.0, -0.05)), static=True)
+        try:
+            end = time.monotonic() + WALL_TIMEOUT_S
+            while not any(s.collision2_name.startswith("milk8::") for m in recorder.msgs for s in m.states):
+                self.assertLess(time.monotonic(), end, "no contact with milk8 on /bullet_sim/contacts")
+                time.sleep(0.05)
+        finally:
+            recorder.close()
+            self.sim.delete("milk8")
+        state = next(s for m in recorder.msgs for s in m.states if s.collision2_name.startswith("milk8::"))
+        self.assertTrue(state.collision1_name.startswith("ur5::"), state.collision1_name)
+        self.assertTrue(state.depths and all(d >= 0 for d in state.depths))
+        self.assertEqual(len(state.contact_positions), len(state.depths))
+
+    def test_sensors_publish_lazily_and_carry_the_set_noise(self):
+        """A new subscriber gets camera frames without any service call; ~set_sensor_noise's seed reproduces the
+        camera noise exactly; its sigma sets the noise's size."""
+        recorder = _Recorder("/camera/image_raw", Image)
+        try:
+            recorder.wait_count(1, "/camera/image_raw without a capture call")
+            noise = rospy.ServiceProxy("/bullet_sim/set_sensor_noise", rs.SetSensorNoise)
+            capture = rospy.ServiceProxy("/bullet_sim/capture", rs.Capture)
+            self.sim.pause()                                # the same scene for every frame
+            try:
+                recorder.wait_quiet()                       # the frames rendered before the pause are in
+                frames = []
+                for sigma in (20.0, 20.0, 0.0):
+                    res = noise(kinect_depth_sigma_m=0.001, camera_intensity_sigma=sigma, seed=7)
+                    self.assertTrue(res.success, res.status_message)
+                    n = recorder.count()
+                    self.assertTrue(capture("camera").success)
+                    frames.append(image_to_array(recorder.wait_count(n + 1, "/camera/image_raw")[n]))
+                self.assertFalse(noise(kinect_depth_sigma_m=-1.0, camera_intensity_sigma=0.0, seed=0).success)
+            finally:
+                self.sim.unpause()
+        finally:
+            recorder.close()
+        np.testing.assert_array_equal(frames[0], frames[1])
+        diff = frames[0].astype(float) - frames[2]
+        self.assertGreater(diff.std(), 5.0)                  # 20 levels, less the clipping at 0 and 255
+        self.assertLess(diff.std(), 25.0)
+
+    def test_release_contact_switches(self):
+        release = rospy.ServiceProxy("/bullet_sim/set_release_contact", SetBool)
+        for data in (True, False):
+            res = release(data)
+            self.assertTrue(res.success, res.message)
 
     def test_arm_trajectory_action_and_gripper(self):
         ur5 = Ur5(ur5_description.ARM_JOINT_NAMES, "/" + ARM_CONTROLLER)
@@ -102,6 +237,12 @@ class CheckWorkcell(unittest.TestCase):
         wsg.grasp(block=True)
         self.assertGreater(open_m, 0.09)
         self.assertLess(wsg.width(), 0.01)
+
+    def test_model_states_in_gazebo_form(self):
+        msg = rospy.wait_for_message("/gazebo/model_states", ModelStates, timeout=WALL_TIMEOUT_S)
+        self.assertIn("ur5", msg.name)
+        self.assertEqual(len(msg.name), len(msg.pose))
+        self.assertEqual(len(msg.name), len(msg.twist))
 
 
 if __name__ == "__main__":

@@ -4,17 +4,20 @@
        roslaunch rovi_system workcell.launch                       (real time, headless)
        roslaunch rovi_system workcell.launch gui:=true rviz:=true  (pybullet window and RViz)
        roslaunch rovi_system workcell.launch real_time_factor:=0   (as fast as possible, for experiments)
-     Every node uses sim time from bullet_sim's /clock. -->
+     Every node uses sim time from bullet_sim's /clock. The model services are gazebo_msgs ones under
+     $(arg gazebo_namespace) (/gazebo/get_model_state, ...), the sim-only extras under /bullet_sim. -->
 <launch>
-  <arg name="gui" default="false"/>               <!-- pybullet GUI window -->
-  <arg name="rviz" default="false"/>
-  <arg name="real_time_factor" default="1.0"/>    <!-- sim s per wall s; 0 = as fast as possible -->
-  <arg name="world" default=""/>                  <!-- SDF world; empty = models/worlds/workcell.world -->
-  <arg name="objects" default="true"/>            <!-- mug, milk, bottle, coffecan on the pick pad -->
-  <arg name="obstacles" default="true"/>          <!-- coffecan1, mug1, crate1 -->
-  <arg name="seed" default="0"/>
-  <arg name="paused" default="false"/>
-  <arg name="sensors" default="true"/>
+  <arg name="gui" default="false" doc="open the pybullet GUI window"/>
+  <arg name="rviz" default="false" doc="start RViz with config/workcell.rviz"/>
+  <arg name="real_time_factor" default="1.0" doc="sim seconds per wall second, as Gazebo's; 0 = as fast as possible"/>
+  <arg name="world" default="" doc="SDF world file; empty = models/worlds/workcell.world"/>
+  <arg name="objects" default="true" doc="spawn mug, milk, bottle and coffecan on the pick pad"/>
+  <arg name="obstacles" default="true" doc="load the world's obstacles (coffecan1, mug1, crate1)"/>
+  <arg name="seed" default="0" doc="the simulator's random seed"/>
+  <arg name="paused" default="false" doc="start with physics paused (unpause with gazebo_namespace/unpause_physics)"/>
+  <arg name="sensors" default="true" doc="simulate the cameras, Kinect and stereo pair (rendered while subscribed)"/>
+  <arg name="gazebo_namespace" default="/gazebo"
+       doc="namespace of the gazebo_msgs model services and model_states, as gazebo_ros serves them"/>
 
   <param name="/use_sim_time" value="true"/>
   <include file="$(find ur5_description)/launch/description.launch"/>
@@ -31,6 +34,7 @@
     <param name="seed" value="$(arg seed)"/>
     <param name="paused" value="$(arg paused)"/>
     <param name="sensors_enabled" value="$(arg sensors)"/>
+    <param name="gazebo_namespace" value="$(arg gazebo_namespace)"/>
   </node>
 
   <node name="robot_state_publisher" pkg="robot_state_publisher" type="robot_state_publisher">

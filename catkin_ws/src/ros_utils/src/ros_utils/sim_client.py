@@ -1,6 +1,6 @@
 """Python client of the bullet_sim node: the original's ``gazebo.h``, ``ur5.h`` and ``wsg50.h`` (needs rospy).
 
-    sim = Sim()                        # services under /bullet_sim
+    sim = Sim()                        # gazebo_msgs services under /gazebo, the sim-only ones under /bullet_sim
     world_T_milk = sim.get_pose("milk1")
     sim.set_pose("milk1", world_T_milk @ tf.translation(0.01))
     img = sim.camera().get_img()       # (480, 640, 3) uint8, freshly rendered
@@ -21,10 +21,15 @@ from sensor_msgs.msg import Image, JointState, PointCloud2
 from std_msgs.msg import Float64
 from std_srvs.srv import Empty
 
-import rovi_msgs.msg as rm
+import gazebo_msgs.msg as gm
+import gazebo_msgs.srv as gs
 import rovi_msgs.srv as rs
 
 from . import transforms as tf
+
+
+# 1 s of /joint_states at 100 Hz (the publisher's queue too): see _Latest
+JOINT_STATES_QUEUE_SIZE = 100
 
 
 class SimClientError(RuntimeError):
@@ -32,12 +37,18 @@ class SimClientError(RuntimeError):
 
 
 class _Latest:
-    """Keeps the latest message of a topic and lets callers wait for one newer than a stamp."""
+    """Keeps the latest message of a topic and lets callers wait for one newer than a stamp.
 
-    def __init__(self, topic, msg_class):
+    rospy shares one connection per topic among a process's subscribers, with the queue size (and tcp_nodelay) of
+    the first: a small-message topic (/joint_states) gets a deep queue so that another subscriber of the same
+    process that needs every message (an evaluation, a recorder) never loses one; big sensor frames keep 1.
+    """
+
+    def __init__(self, topic, msg_class, queue_size=1, tcp_nodelay=False):
         self._cond = threading.Condition()
         self._msg = None
-        self._sub = rospy.Subscriber(topic, msg_class, self._cb, queue_size=1, buff_size=2 ** 24)
+        self._sub = rospy.Subscriber(topic, msg_class, self._cb, queue_size=queue_size, buff_size=2 ** 24,
+                                     tcp_nodelay=tcp_nodelay)
         self.topic = topic
 
     def _cb(self, msg):
@@ -123,16 +134,18 @@ class Sensor:
 
 
 class Sim:
-    """The simulator services under ``ns`` (the bullet_sim node's name)."""
+    """The simulator's services: the gazebo_msgs ones under ``gazebo_ns`` (as a Gazebo client calls them), the
+    sim-only ones (step, capture) under ``ns`` (the bullet_sim node's name)."""
 
-    def __init__(self, ns="/bullet_sim", timeout_s=10.0):
+    def __init__(self, ns="/bullet_sim", gazebo_ns="/gazebo", timeout_s=10.0):
         self.ns = ns.rstrip("/")
+        self.gazebo_ns = gazebo_ns.rstrip("/")
         self.timeout_s = timeout_s
         self._proxies = {}
         self._sensors = {}
 
-    def _call(self, name, srv_class, *args, check=True):
-        full = f"{self.ns}/{name}"
+    def _call(self, name, srv_class, *args, check=True, ns=None):
+        full = f"{self.gazebo_ns if ns is None else ns}/{name}"
         if full not in self._proxies:
             try:
                 rospy.wait_for_service(full, timeout=self.timeout_s)
@@ -144,25 +157,32 @@ class Sim:
             raise SimClientError(f"{full}: {res.status_message}")
         return res
 
+    def _extra(self, name, srv_class, *args):
+        return self._call(name, srv_class, *args, ns=self.ns)
+
     def get_pose(self, name, reference_frame=""):
         """world_T_model of a model, or world_T_link for 'model::link'."""
         if "::" in name:
-            res = self._call("get_link_state", rs.GetLinkState, name, reference_frame)
+            res = self._call("get_link_state", gs.GetLinkState, name, reference_frame)
             return tf.from_pose_msg(res.link_state.pose)
-        return tf.from_pose_msg(self._call("get_model_state", rs.GetModelState, name, reference_frame).pose)
+        return tf.from_pose_msg(self._call("get_model_state", gs.GetModelState, name, reference_frame).pose)
 
     def set_pose(self, name, world_T_model):
-        state = rm.ModelState(model_name=name, pose=tf.to_pose_msg(world_T_model), reference_frame="world")
-        self._call("set_model_state", rs.SetModelState, state)
+        state = gm.ModelState(model_name=name, pose=tf.to_pose_msg(world_T_model), reference_frame="world")
+        self._call("set_model_state", gs.SetModelState, state)
 
-    def spawn(self, name, model, world_T_model):
-        self._call("spawn_model", rs.SpawnModel, name, model, tf.to_pose_msg(world_T_model), "world")
+    def spawn(self, name, model, world_T_model, static=None):
+        """Spawn model type ``model`` (a model in models/) as ``name``; ``static`` True fixes it (None: the
+        model's URDF decides). The simulator takes the model type from the URDF's robot name."""
+        xml = model if static is None else (f'<robot name="{model}"><gazebo><static>{str(bool(static)).lower()}'
+                                            f'</static></gazebo></robot>')
+        self._call("spawn_urdf_model", gs.SpawnModel, name, xml, "", tf.to_pose_msg(world_T_model), "world")
 
     def delete(self, name):
-        self._call("delete_model", rs.DeleteModel, name)
+        self._call("delete_model", gs.DeleteModel, name)
 
     def model_names(self):
-        return list(self._call("get_world_properties", rs.GetWorldProperties).model_names)
+        return list(self._call("get_world_properties", gs.GetWorldProperties).model_names)
 
     def pause(self):
         self._call("pause_physics", Empty)
@@ -172,14 +192,14 @@ class Sim:
 
     def step(self, steps=1):
         """Advance a paused simulation; returns the sim time [s]."""
-        return self._call("step", rs.Step, int(steps)).sim_time
+        return self._extra("step", rs.Step, int(steps)).sim_time
 
     def reset_world(self):
         self._call("reset_world", Empty)
 
     def capture(self, sensor):
         """Render ``sensor`` now; returns the stamp of the published frame."""
-        return self._call("capture", rs.Capture, sensor).header.stamp
+        return self._extra("capture", rs.Capture, sensor).header.stamp
 
     def _sensor(self, name, topics):
         if name not in self._sensors:
@@ -196,7 +216,7 @@ class Sim:
 
 class _JointStates:
     def __init__(self):
-        self._latest = _Latest("/joint_states", JointState)
+        self._latest = _Latest("/joint_states", JointState, queue_size=JOINT_STATES_QUEUE_SIZE, tcp_nodelay=True)
 
     def positions(self, names, timeout_s=5.0):
         msg = self._latest.wait(timeout_s=timeout_s)
@@ -249,12 +269,13 @@ class Ur5:
     def command_traj(self, trajectory, wait=True, timeout_s=60.0):
         """Execute a trajectory_msgs/JointTrajectory through the action; returns the result (error_code 0 = ok)."""
         import actionlib
+        from control_msgs.msg import FollowJointTrajectoryAction, FollowJointTrajectoryGoal
         if self._action is None:
             self._action = actionlib.SimpleActionClient(f"{self._controller}/follow_joint_trajectory",
-                                                        rm.FollowJointTrajectoryAction)
+                                                        FollowJointTrajectoryAction)
             if not self._action.wait_for_server(rospy.Duration(timeout_s)):
                 raise SimClientError(f"{self._controller}/follow_joint_trajectory is not available")
-        self._action.send_goal(rm.FollowJointTrajectoryGoal(trajectory=trajectory))
+        self._action.send_goal(FollowJointTrajectoryGoal(trajectory=trajectory))
         if not wait:
             return None
         if not self._action.wait_for_result(rospy.Duration(timeout_s)):

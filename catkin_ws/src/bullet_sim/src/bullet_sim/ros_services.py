@@ -1,0 +1,265 @@
+"""The simulator's services (imports rospy; used only by ``scripts/bullet_sim_node``).
+
+- :class:`GazeboServices`: gazebo_msgs and std_srvs services under the Gazebo namespace (``~gazebo_namespace``,
+  default ``/gazebo``), so that a Gazebo client script runs unchanged: get/set_model_state, spawn_sdf_model and
+  spawn_urdf_model, delete_model, get_world_properties, get_link_state, pause_physics, unpause_physics, reset_world.
+- :class:`SimExtras`: what Gazebo lacks, our types, under the node's private namespace: ``~step``, ``~capture``,
+  ``~set_projector``, ``~set_sensor_noise``, ``~set_release_contact``.
+
+Every callback converts the request, runs the Simulator call in the physics thread (``PhysicsLoop.call``, between
+two steps) and converts the result back. A failure is ``success=false`` with a message naming what was wrong.
+"""
+import xml.etree.ElementTree as ET
+
+import numpy as np
+import rospy
+from gazebo_msgs.msg import LinkState
+from gazebo_msgs.srv import (DeleteModel, DeleteModelResponse, GetLinkState, GetLinkStateResponse, GetModelState,
+                             GetModelStateResponse, GetWorldProperties, GetWorldPropertiesResponse, SetModelState,
+                             SetModelStateResponse, SpawnModel, SpawnModelResponse)
+from geometry_msgs.msg import Twist, Vector3
+from std_srvs.srv import Empty, EmptyResponse, SetBool, SetBoolResponse
+
+import rovi_msgs.srv as rs
+from ros_utils import transforms as tf
+
+from .exceptions import BulletSimError, ModelError
+
+WORLD_FRAMES = ("", "world", "map")       # Gazebo's names of the world frame
+
+
+def twist_msg(twist):
+    return Twist(linear=Vector3(*twist[:3]), angular=Vector3(*twist[3:]))
+
+
+def twist_array(msg):
+    return np.array([msg.linear.x, msg.linear.y, msg.linear.z, msg.angular.x, msg.angular.y, msg.angular.z])
+
+
+def parse_model_xml(model_xml, where="model_xml"):
+    """``(model type, static)`` of a SpawnModel request's ``model_xml``: the URDF (``<robot name=..>``) or SDF
+    (``<model name=..>``) text of a model in models/, whose name picks the model type, or just a model type name
+    (e.g. ``milk``). ``static``: True/False if the text has a ``<static>`` element (a URDF's ``<gazebo>`` block
+    or an SDF model's), None if not (then the model's own URDF decides). The geometry of the text is not used."""
+    text = (model_xml or "").strip()
+    if not text:
+        raise ModelError(f"{where} is empty: give the URDF or SDF of a model in models/, or its type name")
+    if not text.startswith("<"):
+        return text, None
+    try:
+        root = ET.fromstring(text)
+    except ET.ParseError as e:
+        raise ModelError(f"{where} is not valid XML: {e}") from None
+    model = root if root.tag in ("robot", "model") else root.find("model")
+    if model is None or not model.get("name"):
+        raise ModelError(f"{where}: no <robot name=...> or <sdf><model name=...> (root <{root.tag}>)")
+    flags = [e.text.strip().lower() for e in root.iter("static") if e.text]
+    if any(f not in ("true", "false", "1", "0") for f in flags):
+        raise ModelError(f"{where}: <static> must be true or false, got {flags}")
+    static = any(f in ("true", "1") for f in flags) if flags else None
+    return model.get("name"), static
+
+
+class _Base:
+    def __init__(self, loop):
+        self._loop = loop
+        self._sim = loop.sim
+
+    def _run(self, response, fn):
+        """Call fn in the physics thread; fill success/status_message of ``response``; None on failure."""
+        try:
+            result = self._loop.call(fn)
+            response.success, response.status_message = True, ""
+            return result
+        except (BulletSimError, ValueError) as e:
+            response.success, response.status_message = False, str(e)
+            rospy.logwarn_throttle(1.0, f"bullet_sim: {e}")
+            return None
+
+
+class GazeboServices(_Base):
+    """gazebo_msgs model services under ``namespace``. ``static_models``: the names of the world's static models
+    (the node knows them from the world file); spawned ones are added as they come."""
+
+    def __init__(self, loop, namespace="/gazebo", static_models=()):
+        super().__init__(loop)
+        self.static_models = set(static_models)
+        ns = namespace.rstrip("/")
+        S = rospy.Service
+        self._services = [
+            S(f"{ns}/get_model_state", GetModelState, self._get_model_state),
+            S(f"{ns}/set_model_state", SetModelState, self._set_model_state),
+            S(f"{ns}/spawn_sdf_model", SpawnModel, self._spawn),
+            S(f"{ns}/spawn_urdf_model", SpawnModel, self._spawn),
+            S(f"{ns}/delete_model", DeleteModel, self._delete),
+            S(f"{ns}/get_world_properties", GetWorldProperties, self._world_properties),
+            S(f"{ns}/get_link_state", GetLinkState, self._get_link_state),
+            S(f"{ns}/pause_physics", Empty, self._pause), S(f"{ns}/unpause_physics", Empty, self._unpause),
+            S(f"{ns}/reset_world", Empty, self._reset),
+        ]
+
+    def _reference(self, frame):
+        """world_T_ref of a reference frame: '', 'world' or 'map', a model name, or 'model::link'."""
+        if frame in WORLD_FRAMES:
+            return np.eye(4)
+        if "::" in frame:
+            model, link = frame.split("::", 1)
+            return self._sim.get_link_state(model, link)[0]
+        return self._sim.get_model_state(frame)[0]
+
+    def _spawn(self, req):
+        res = SpawnModelResponse()
+
+        def fn():
+            model_type, static = parse_model_xml(req.model_xml, f"spawn '{req.model_name}': model_xml")
+            ref_T_model = tf.from_pose_msg(req.initial_pose, f"initial_pose of '{req.model_name}'")
+            self._sim.spawn_model(req.model_name, model_type, self._reference(req.reference_frame) @ ref_T_model,
+                                  static=static)
+            if static:
+                self.static_models.add(req.model_name)
+        self._run(res, fn)
+        return res
+
+    def _delete(self, req):
+        res = DeleteModelResponse()
+        self._run(res, lambda: self._sim.delete_model(req.model_name))
+        if res.success:
+            self.static_models.discard(req.model_name)
+        return res
+
+    def _get_model_state(self, req):
+        res = GetModelStateResponse()
+
+        def fn():
+            world_T_model, twist = self._sim.get_model_state(req.model_name)
+            return tf.invert(self._reference(req.relative_entity_name)) @ world_T_model, twist, self._sim.time_s
+        out = self._run(res, fn)
+        if out is not None:
+            res.pose, res.twist = tf.to_pose_msg(out[0]), twist_msg(out[1])
+            res.header.stamp = rospy.Time.from_sec(out[2])
+            res.header.frame_id = req.relative_entity_name or "world"
+        return res
+
+    def _set_model_state(self, req):
+        res = SetModelStateResponse()
+        s = req.model_state
+
+        def fn():
+            ref_T_model = tf.from_pose_msg(s.pose, f"pose of '{s.model_name}'")
+            self._sim.set_model_state(s.model_name, self._reference(s.reference_frame) @ ref_T_model,
+                                      twist_array(s.twist))
+        self._run(res, fn)
+        return res
+
+    def _get_link_state(self, req):
+        res = GetLinkStateResponse()
+
+        def fn():
+            if "::" not in req.link_name:
+                raise ValueError(f"link_name '{req.link_name}' must be 'model::link', e.g. 'ur5::tcp'")
+            model, link = req.link_name.split("::", 1)
+            world_T_link, twist = self._sim.get_link_state(model, link)
+            return tf.invert(self._reference(req.reference_frame)) @ world_T_link, twist
+        out = self._run(res, fn)
+        if out is not None:
+            res.link_state = LinkState(link_name=req.link_name, pose=tf.to_pose_msg(out[0]),
+                                       twist=twist_msg(out[1]), reference_frame=req.reference_frame or "world")
+        return res
+
+    def _world_properties(self, req):
+        res = GetWorldPropertiesResponse()
+        out = self._run(res, lambda: (self._sim.time_s, self._sim.model_names()))
+        if out is not None:
+            res.sim_time, res.model_names = out
+            res.rendering_enabled = self._sim.config.gui
+        return res
+
+    def _pause(self, req):
+        self._loop.pause()
+        return EmptyResponse()
+
+    def _unpause(self, req):
+        self._loop.unpause()
+        return EmptyResponse()
+
+    def _reset(self, req):
+        self._loop.call(self._sim.reset_world)
+        return EmptyResponse()
+
+
+class SimExtras(_Base):
+    """The sim-only services under the node's private namespace. ``rig``: the SensorRig (None: no sensor
+    services); ``static_models``: a set of static model names (GazeboServices.static_models, kept up to date)."""
+
+    def __init__(self, loop, rig=None, static_models=frozenset()):
+        super().__init__(loop)
+        self._rig = rig
+        self._static = static_models
+        sim = self._sim
+        robot_links = sim.config.robot_links
+        # the jaw links whose friction anchor the config sets (the release switches them off)
+        self._anchored_links = [link for link, contact in robot_links.items() if contact.friction_anchor is not None]
+        S = rospy.Service
+        self._services = [S("~step", rs.Step, self._step),
+                          S("~set_release_contact", SetBool, self._release_contact)]
+        if rig is not None:
+            self._services += [S("~capture", rs.Capture, self._capture), S("~set_projector", SetBool, self._projector),
+                               S("~set_sensor_noise", rs.SetSensorNoise, self._sensor_noise)]
+
+    def _step(self, req):
+        res = rs.StepResponse()
+        try:
+            res.sim_time = self._loop.step(req.steps)
+            res.success = True
+        except BulletSimError as e:
+            res.success, res.status_message, res.sim_time = False, str(e), self._sim.time_s
+        return res
+
+    def _capture(self, req):
+        res = rs.CaptureResponse()
+        out = self._run(res, lambda: self._rig.capture(req.sensor))
+        if out is not None:
+            res.header = out
+        return res
+
+    def _projector(self, req):
+        self._loop.call(lambda: self._rig.set_projector(bool(req.data)))
+        return SetBoolResponse(success=True, message=f"projector {'on' if req.data else 'off'}")
+
+    def _sensor_noise(self, req):
+        res = rs.SetSensorNoiseResponse()
+        self._run(res, lambda: self._rig.set_scene_noise(req.kinect_depth_sigma_m, req.camera_intensity_sigma,
+                                                         int(req.seed)))
+        return res
+
+    def _anchored_models(self):
+        """The movable models whose contact settings have a friction anchor (the objects the gripper holds)."""
+        sim, contacts = self._sim, self._sim.config.model_contacts
+        robot = sim.config.robot_name
+        return [name for name in sim.model_names() if name != robot and name not in self._static
+                and getattr(contacts.get(sim.model_type(name)), "friction_anchor", None) is not None]
+
+    def _release_contact(self, req):
+        """data true (releasing): friction anchors off on the jaw links and the movable anchored models, so no
+        stale anchored contact point drags an object with the opening jaw; false: the configured settings back
+        (the carry needs the anchors), as the in-process SimWorkcell.set_release_contact does."""
+        sim, robot = self._sim, self._sim.config.robot_name
+
+        def fn():
+            models = self._anchored_models()
+            if req.data:
+                sim.set_friction_anchors(robot, False, links=self._anchored_links)
+                for name in models:
+                    sim.set_friction_anchors(name, False)
+            else:
+                sim.restore_contact_settings(robot)
+                for name in models:
+                    sim.restore_contact_settings(name)
+            return len(models)
+        try:
+            n = self._loop.call(fn)
+        except (BulletSimError, ValueError) as e:
+            return SetBoolResponse(success=False, message=str(e))
+        state = "off (releasing)" if req.data else "as configured (holding)"
+        return SetBoolResponse(success=True, message=f"friction anchors {state} on {len(self._anchored_links)} "
+                                                     f"jaw links and {n} models")

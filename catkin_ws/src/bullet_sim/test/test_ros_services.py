@@ -1,0 +1,50 @@
+"""The simulator's ROS conversions that need no master: SpawnModel's model_xml and the ~contacts message."""
+import numpy as np
+import pytest
+
+from bullet_sim import ContactPoint, ModelError
+from bullet_sim.ros_contacts import contacts_msg, robot_contact_groups
+from bullet_sim.ros_services import parse_model_xml
+
+
+@pytest.mark.parametrize("xml, expected", [
+    ("milk", ("milk", None)),
+    ('<?xml version="1.0"?>\n<robot name="mug"><link name="mug_link"/></robot>', ("mug", None)),
+    ('<robot name="mug"><link name="l"/><gazebo><static>true</static></gazebo></robot>', ("mug", True)),
+    ('<sdf version="1.6"><model name="crate"><static>false</static><link name="l"/></model></sdf>', ("crate", False)),
+    ('<sdf version="1.6"><model name="crate"><static>1</static></model></sdf>', ("crate", True)),
+])
+def test_model_xml_names_the_model_type_and_static(xml, expected):
+    assert parse_model_xml(xml) == expected
+
+
+@pytest.mark.parametrize("xml, match", [
+    ("", "empty"), ("  ", "empty"), ("<robot", "not valid XML"), ("<world/>", "no <robot name"),
+    ("<robot/>", "no <robot name"), ('<robot name="m"><gazebo><static>maybe</static></gazebo></robot>', "static"),
+])
+def test_bad_model_xml_is_a_clear_error(xml, match):
+    with pytest.raises(ModelError, match=match):
+        parse_model_xml(xml, "spawn 'm1': model_xml")
+
+
+def _point(model_a, link_a, model_b, link_b, distance_m, force_n=1.0):
+    return ContactPoint(model_a, link_a, model_b, link_b, distance_m, force_n, np.array([0.1, 0.2, 0.3]))
+
+
+def test_contacts_group_by_link_pair_and_leave_out_the_table_and_self_contacts():
+    points = [_point("ur5", "wsg50_tip_l", "milk1", "milk_link", -0.001),
+              _point("ur5", "link0", "table", "table_link", -0.0001),
+              _point("ur5", "link3", "ur5", "link5", -0.002),
+              _point("ur5", "wsg50_tip_l", "milk1", "milk_link", 0.0, 2.5),
+              _point("ur5", "link4", "crate1", "crate_link", -0.003)]
+    groups = robot_contact_groups(points, "ur5", ignore_models=("table",))
+    assert list(groups) == [("wsg50_tip_l", "milk1", "milk_link"), ("link4", "crate1", "crate_link")]
+    msg = contacts_msg(groups, "ur5", 1.25)
+    assert msg.header.stamp.to_sec() == 1.25 and msg.header.frame_id == "world"
+    first, second = msg.states
+    assert first.collision1_name == "ur5::wsg50_tip_l::collision"
+    assert first.collision2_name == "milk1::milk_link::collision"
+    assert first.depths == [0.001, 0.0] and len(first.contact_positions) == 2
+    assert first.contact_positions[0].z == 0.3 and "2.500" in first.info
+    assert second.collision2_name == "crate1::crate_link::collision" and second.depths == [0.003]
+    assert robot_contact_groups(points[1:3], "ur5", ("table",)) == {}

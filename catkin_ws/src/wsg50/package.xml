@@ -14,5 +14,11 @@
   <!-- ros_interface.py (loaded only by a ROS node) -->
   <exec_depend>rospy</exec_depend>
   <exec_depend>std_msgs</exec_depend>
+  <exec_depend>actionlib</exec_depend>
+  <exec_depend>control_msgs</exec_depend>
+  <exec_depend>wsg_50_common</exec_depend>
+  <test_depend>rostest</test_depend>
+  <test_depend>actionlib_msgs</test_depend>
+  <test_depend>sensor_msgs</test_depend>
   <test_depend>python3-pytest</test_depend>
 </package>

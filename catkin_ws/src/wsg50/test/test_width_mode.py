@@ -1,49 +1,20 @@
 """The width mode of the wsg50 JointEffortController against a tiny fake gripper: two 0.45 kg jaws with the URDF's
 damping and stroke, and optionally a stiff part between them. Asserts the ramp, reached, stalled, the force limit."""
 import math
+import sys
+from pathlib import Path
 
 import numpy as np
 import pytest
 
-from rovi_control import ControllerManager, HardwareInterface, JointLimits
+from rovi_control import ControllerManager
 
 import wsg50
 
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from fake_gripper import FakeGripper  # noqa: E402
+
 DT_S = 0.001
-JAW_MASS_KG = 0.45                  # slider + finger + pad (wsg50.xacro)
-JAW_DAMPING_N_S_PER_M = 0.4
-
-
-class FakeGripper(HardwareInterface):
-    """Both jaws integrated with semi-implicit Euler; a centred part of ``part_width_m`` pushes each pad back with a
-    stiff spring-damper. ``pad_force_n`` is the part's last reaction on the right pad (positive opens)."""
-
-    def __init__(self, part_width_m=None, gap_m=0.102):
-        names = list(wsg50.FINGER_JOINT_NAMES)
-        super().__init__(names, [JointLimits(0.0, wsg50.STROKE_M, 3.14, 150.0)] * 2, [JAW_DAMPING_N_S_PER_M] * 2)
-        self.part_width_m = part_width_m
-        self.position[:] = 0.5 * (gap_m - wsg50.MIN_GAP_M)
-        self.pad_force_n = 0.0
-
-    @property
-    def gap_m(self):
-        return wsg50.jaw_gap_m(*self.position)
-
-    def step(self, dt_s):
-        force = self.command - JAW_DAMPING_N_S_PER_M * self.velocity
-        self.pad_force_n = 0.0
-        if self.part_width_m is not None:
-            # each pad is 0.5 * MIN_GAP_M + q from the centre; the part's face at 0.5 * part width
-            depth = 0.5 * (self.part_width_m - wsg50.MIN_GAP_M) - self.position
-            reaction = np.where(depth > 0.0, 2.0e4 * depth - 50.0 * self.velocity, 0.0)
-            force = force + np.maximum(reaction, 0.0)
-            self.pad_force_n = float(max(reaction[0], 0.0))
-        self.velocity += force / JAW_MASS_KG * dt_s
-        self.position += self.velocity * dt_s
-        for i in range(2):
-            if not 0.0 <= self.position[i] <= wsg50.STROKE_M:
-                self.position[i] = min(max(self.position[i], 0.0), wsg50.STROKE_M)
-                self.velocity[i] = 0.0
 
 
 class Rig:
@@ -81,12 +52,24 @@ def test_move_ramps_at_the_speed_and_reports_reached():
     assert gaps.min() > 0.052 - 0.002 and abs(gaps[-1] - 0.052) < 0.001    # settles without a large overshoot
 
 
-def test_the_effort_rate_limit_and_the_force_limit_hold_in_width_mode():
-    rig = Rig(FakeGripper(part_width_m=0.060, gap_m=0.102), {"effort_rate_max_n_per_s": 50.0})
+def test_the_drive_rate_limit_and_the_force_limit_hold_in_width_mode():
+    rig = Rig(FakeGripper(part_width_m=0.060, gap_m=0.102), {"width": {"effort_rate_max_n_per_s": 500.0}})
     rig.c.command_width(0.002, speed_mps=0.4, max_force_n=4.0)      # into a part: the PD saturates
     efforts = np.array([s.effort_n for s in rig.run(1.0)])
-    assert np.max(np.abs(np.diff(efforts))) <= 50.0 * DT_S + 1e-12
+    assert np.max(np.abs(np.diff(efforts))) <= 500.0 * DT_S + 1e-12
     assert np.min(efforts) == pytest.approx(-4.0) and np.max(efforts) <= 4.0 + 1e-12
+
+
+def test_a_move_that_starts_against_the_open_stop_settles():
+    # effort mode's 50 N/s limit behind the PD turned exactly this into a stop-to-stop limit cycle
+    rig = Rig(FakeGripper(gap_m=0.102), {"initial_effort_n": 10.0, "effort_rate_max_n_per_s": 50.0})
+    rig.run(0.3)
+    rig.c.command_width(0.080)
+    statuses = rig.run(3.0)
+    gaps = np.array([s.gap_m for s in statuses])
+    assert statuses[-1].reached and abs(gaps[-1] - 0.080) < 0.001
+    assert gaps.min() > 0.080 - 0.002                            # no large overshoot ...
+    assert np.ptp(gaps[-1000:]) < 1e-4                           # ... and it stays
 
 
 @pytest.mark.parametrize("force_n", [5.0, 10.0])
@@ -151,7 +134,24 @@ def test_the_status_names_a_command_only_once_the_loop_has_taken_it():
     assert rig.c.status().command_id > command_id and rig.c.status().mode == "effort"
 
 
-@pytest.mark.parametrize("args, what", [((0.5,), "target gap"), ((float("nan"),), "target gap"),
+def test_targets_beyond_the_stroke_are_clamped():
+    rig = Rig(FakeGripper(gap_m=0.050))
+    rig.c.command_width(0.0)                                   # GripperCommand's "close fully"
+    assert rig.run(3.0, until=lambda s: s.reached)[-1].target_m == pytest.approx(wsg50.MIN_GAP_M)
+    rig.c.command_width(0.5)
+    last = rig.run(3.0, until=lambda s: s.reached)[-1]
+    assert last.reached and last.target_m == pytest.approx(wsg50.MIN_GAP_M + 2 * wsg50.STROKE_M)
+
+
+def test_expected_duration_bounds_an_unobstructed_move():
+    rig = Rig(FakeGripper(gap_m=0.100))
+    rig.c.command_width(0.020, 0.1, 10.0)
+    statuses = rig.run(3.0, until=lambda s: s.reached)
+    assert statuses[-1].reached
+    assert len(statuses) * DT_S <= rig.c.expected_duration_s(0.100, 0.020, 0.1, 10.0)
+
+
+@pytest.mark.parametrize("args, what", [((float("nan"),), "target gap"),
                                         ((0.05, 1.0), "speed"), ((0.05, -0.1), "speed"),
                                         ((0.05, 0.1, 500.0), "max force"), ((0.05, 0.1, -1.0), "max force")])
 def test_out_of_range_width_commands_raise_naming_the_value(args, what):

@@ -10,7 +10,8 @@ centre, as the real WSG50's single drive does:
 
 The coupling is internal (it sums to zero), so the net squeeze on a held object is still |u|.
 
-Effort mode (``command``, ``grasp``, ``release``) is what the in-process pipeline uses; width mode is what a
+Effort mode (``command``, ``grasp``, ``release``) is what the in-process pipeline uses; width mode (with the
+drive's own, faster effort rate limit: see ``wsg50.width_control``) is what a
 GripperCommand action or the WSG50 driver's move/grasp/release services ask for. Either kind of command replaces the
 other. :meth:`JointEffortController.status` reports the gap, the applied effort and, in width mode, reached/stalled.
 """
@@ -55,10 +56,12 @@ class JointEffortControllerConfig:
     symmetry_damping_n_s_per_m: float = 20.0
     effort_limit_n: float = 0.0          # <= 0: the URDF effort limit of the joints
     width: WidthControlConfig = field(default_factory=WidthControlConfig)
-    # ROS names, used only by wsg50.ros_interface: the GripperCommand action (relative names are under the
-    # controller's name) and the namespace of the WSG50-driver-shaped services move/grasp/release
-    action_ns: str = "gripper_cmd"
-    driver_ns: str = "/wsg_50_driver"
+    # used only by wsg50.ros_interface: the namespace of gripper_cmd (control_msgs/GripperCommand) and command
+    # ("" = the controller's name), that of the WSG50 driver's move/grasp/release services, and the sim time a
+    # width command may take beyond its expected duration before the action or service reports a timeout
+    ros_namespace: str = ""
+    wsg_50_namespace: str = "/wsg_50_driver"
+    command_timeout_margin_s: float = 2.0
 
     def validate(self):
         if len(self.joint_names) != 2 or len(set(self.joint_names)) != 2:
@@ -67,6 +70,8 @@ class JointEffortControllerConfig:
             raise ValueError(f"effort_rate_max_n_per_s must be > 0, got {self.effort_rate_max_n_per_s}")
         if self.symmetry_stiffness_n_per_m < 0 or self.symmetry_damping_n_s_per_m < 0:
             raise ValueError("symmetry stiffness and damping must be >= 0")
+        if self.command_timeout_margin_s < 0:
+            raise ValueError(f"command_timeout_margin_s must be >= 0, got {self.command_timeout_margin_s}")
 
 
 class JointEffortController(Controller):
@@ -84,6 +89,7 @@ class JointEffortController(Controller):
                            f"{self.effort_limit_n}")
         self.min_gap_m, self.max_gap_m = MIN_GAP_M, MIN_GAP_M + 2.0 * STROKE_M
         self._servo = WidthServo(cfg.width)
+        self._width_rate = float(cfg.width.effort_rate_max_n_per_s)
         self._cmd = CommandBuffer()
         self._k_sym = float(cfg.symmetry_stiffness_n_per_m)
         self._d_sym = float(cfg.symmetry_damping_n_s_per_m)
@@ -109,21 +115,34 @@ class JointEffortController(Controller):
 
     def command_width(self, target_gap_m, speed_mps=0.0, max_force_n=0.0):
         """Move the jaws to the pad-to-pad gap ``target_gap_m`` [m] at ``speed_mps`` [m/s], squeezing or pushing
-        with at most ``max_force_n`` [N] per jaw (0: the configured defaults). Any thread; returns the command id.
-        Raises ValueError naming the value when it is out of range."""
+        with at most ``max_force_n`` [N] per jaw (0: the configured defaults). A target beyond the stroke means
+        "as far as it goes" and is clamped to [min_gap_m, max_gap_m] (e.g. 0 closes fully). Any thread; returns the
+        command id. Raises ValueError naming the value when it is not finite or a speed/force is out of range."""
+        target, speed, force = self.width_command(target_gap_m, speed_mps, max_force_n)
+        return self._cmd.write((WIDTH_MODE, (target, speed, force)))
+
+    def width_command(self, target_gap_m, speed_mps=0.0, max_force_n=0.0):
+        """``(target_gap_m, speed_mps, max_force_n)`` as :meth:`command_width` will run it (defaults filled in,
+        target clamped); raises ValueError as it does."""
         w = self.config.width
         target, speed, force = float(target_gap_m), float(speed_mps), float(max_force_n)
         speed = w.default_speed_mps if speed == 0.0 else speed
         force = w.default_force_n if force == 0.0 else force
-        if not (math.isfinite(target) and self.min_gap_m - 1e-9 <= target <= self.max_gap_m + 1e-9):
-            raise ValueError(f"{self.name}: target gap {target_gap_m!r} m is outside "
-                             f"[{self.min_gap_m}, {self.max_gap_m}] m")
+        if not math.isfinite(target):
+            raise ValueError(f"{self.name}: target gap must be finite, got {target_gap_m!r}")
         if not (math.isfinite(speed) and 0.0 < speed <= w.max_speed_mps):
             raise ValueError(f"{self.name}: speed {speed_mps!r} m/s is outside (0, {w.max_speed_mps}] m/s")
         if not (math.isfinite(force) and 0.0 < force <= self.effort_limit_n):
             raise ValueError(f"{self.name}: max force {max_force_n!r} N is outside (0, {self.effort_limit_n}] N")
-        target = min(max(target, self.min_gap_m), self.max_gap_m)
-        return self._cmd.write((WIDTH_MODE, (target, speed, force)))
+        return min(max(target, self.min_gap_m), self.max_gap_m), speed, force
+
+    def expected_duration_s(self, from_gap_m, target_gap_m, speed_mps, max_force_n):
+        """Sim time a width command should take at most without obstruction: the travel at the speed, the
+        acceleration and braking, building up the force (at kp · speed against a part) and the stall detection."""
+        w = self.config.width
+        force_rate = min(w.effort_rate_max_n_per_s, w.kp_n_per_m * speed_mps)
+        return (abs(target_gap_m - from_gap_m) / speed_mps + speed_mps / w.acceleration_mps2
+                + 2.0 * self.effort_limit_n / w.effort_rate_max_n_per_s + max_force_n / force_rate + w.stall_time_s)
 
     def grasp_part(self, width_m, speed_mps=0.0, force_n=0.0):
         """Close on a part about ``width_m`` [m] wide (as the WSG50's grasp command) with ``force_n`` [N] per jaw
@@ -176,7 +195,7 @@ class JointEffortController(Controller):
         width_mode = self._mode == WIDTH_MODE
         if width_mode:
             self._target = self._servo.force(gap, gap_velocity, self.applied_effort_n, dt_s)
-        step = self.config.effort_rate_max_n_per_s * dt_s
+        step = (self._width_rate if width_mode else self.config.effort_rate_max_n_per_s) * dt_s
         u = self.applied_effort_n + max(-step, min(step, self._target - self.applied_effort_n))
         self.applied_effort_n = u
         coupling = self._k_sym * (q0 - q1) + self._d_sym * (qd0 - qd1)

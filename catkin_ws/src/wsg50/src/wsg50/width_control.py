@@ -7,10 +7,15 @@ setting), and a PD on the gap error whose force is saturated at the commanded ma
 The acceleration limit keeps the PD's demand smooth: the effort rate limit behind it (50 N/s) acts as a lag, and a
 set-point that starts or stops at full speed in one step drives that loop into a limit cycle.
 
-The force F is the per-jaw effort (positive opens, as in effort mode); it goes through the controller's effort rate
-limit and jaw centring like an effort command. Two outcomes, as ros_control's gripper_action_controller reports them:
+The force F is the per-jaw effort (positive opens, as in effort mode); it goes through a rate limit and the jaw
+centring like an effort command. The rate limit is the drive's own, ``effort_rate_max_n_per_s`` here (1000 N/s), not
+effort mode's 50 N/s: behind a PD that slow a limit acts as a 0.2 s lag on 0.45 kg jaws, and a move that starts
+against the open stop's 10 N swings stop to stop for ever (measured with test/fake_gripper.py). The squeeze on a part
+still builds up gently: the set-point runs into the part at the speed, so the force rises at kp · speed (50 N/s at
+the defaults). Two outcomes, as ros_control's gripper_action_controller reports them:
 
-- reached: the set-point has arrived at the target and the gap is within ``tolerance_m`` of it;
+- reached: the set-point has arrived at the target, the gap is within ``tolerance_m`` of it and its speed below
+  ``reached_velocity_mps``;
 - stalled: the gap speed stays below ``stall_velocity_mps`` while the force is saturated at F_max for
   ``stall_time_s`` (the jaws hold an object: the squeeze is F_max).
 
@@ -29,7 +34,9 @@ class WidthControlConfig:
     max_speed_mps: float = 0.42
     acceleration_mps2: float = 2.0          # of the set-point (the WSG50 allows 0.1..5 m/s²)
     default_force_n: float = 10.0           # workcell-spec 3.4: the grasp force per jaw
-    tolerance_m: float = 0.001              # |gap − target| for "reached"
+    effort_rate_max_n_per_s: float = 1000.0  # the drive's effort rate limit in width mode
+    tolerance_m: float = 0.001              # |gap − target| for "reached" ...
+    reached_velocity_mps: float = 0.01      # ... with the gap speed below this
     stall_velocity_mps: float = 0.002       # |gap speed| below this ...
     stall_time_s: float = 0.05              # ... for this long with the force saturated: "stalled"
     grasp_overtravel_m: float = 0.02        # grasp_part(width) aims this far inside the part (at least 2 F_max / kp,
@@ -37,7 +44,7 @@ class WidthControlConfig:
 
     def validate(self):
         positive = ("kp_n_per_m", "default_speed_mps", "max_speed_mps", "acceleration_mps2", "default_force_n",
-                    "tolerance_m", "stall_velocity_mps")
+                    "effort_rate_max_n_per_s", "tolerance_m", "reached_velocity_mps", "stall_velocity_mps")
         for name in positive:
             if not getattr(self, name) > 0.0:
                 raise ValueError(f"width/{name} must be > 0, got {getattr(self, name)}")
@@ -89,7 +96,8 @@ class WidthServo:
         else:
             self._stall_s = 0.0
         self.stalled = self._stall_s >= cfg.stall_time_s and self._stall_s > 0.0
-        self.reached = self.setpoint_m == self.target_m and abs(gap_m - self.target_m) <= cfg.tolerance_m
+        self.reached = (self.setpoint_m == self.target_m and abs(gap_m - self.target_m) <= cfg.tolerance_m
+                        and abs(gap_velocity_mps) < cfg.reached_velocity_mps)
         return f
 
     def _ramp(self, dt_s):

@@ -1,0 +1,111 @@
+#!/usr/bin/env python3
+"""rostest checker: control_msgs/GripperCommand and the WSG50 driver's move/grasp/release on a fake WSG50.
+
+Waits are on conditions or sim time with generous wall-clock timeouts (the machine may be loaded).
+"""
+import unittest
+
+import actionlib
+import rospy
+import rostest
+from actionlib_msgs.msg import GoalStatus
+from control_msgs.msg import GripperCommand, GripperCommandAction, GripperCommandGoal
+from sensor_msgs.msg import JointState
+from std_msgs.msg import Float64
+from wsg_50_common.srv import Move
+
+import wsg50
+
+WAIT_S = 60.0
+PART_M = 0.060
+
+
+class GripperAction(unittest.TestCase):
+    @classmethod
+    def setUpClass(cls):
+        rospy.init_node("check_gripper_action")
+        cls.joint_states = []
+        rospy.Subscriber("/joint_states", JointState, cls.joint_states.append, queue_size=1000)
+        cls.part = rospy.Publisher(rospy.get_param("~part_topic"), Float64, queue_size=1, latch=True)
+        cls.client = actionlib.SimpleActionClient(rospy.get_param("~action"), GripperCommandAction)
+        assert cls.client.wait_for_server(rospy.Duration(WAIT_S)), "no gripper_cmd server"
+        driver = rospy.get_param("~driver")
+        for name in ("move", "grasp", "release"):
+            rospy.wait_for_service(f"{driver}/{name}", WAIT_S)
+            setattr(cls, name, rospy.ServiceProxy(f"{driver}/{name}", Move))
+
+    def gap_m(self):
+        deadline = rospy.get_time() + 1.0
+        first = len(self.joint_states)
+        while len(self.joint_states) == first and rospy.get_time() < deadline:
+            rospy.sleep(0.01)                      # a state from after the command
+        js = self.joint_states[-1]
+        return wsg50.jaw_gap_m(*[js.position[js.name.index(n)] for n in wsg50.FINGER_JOINT_NAMES])
+
+    def set_part(self, width_m):
+        self.part.publish(Float64(width_m))
+        rospy.sleep(0.1)                           # sim time: the fake node has taken it
+
+    def command(self, position_m, max_effort_n):
+        self.client.send_goal(GripperCommandGoal(command=GripperCommand(position=position_m, max_effort=max_effort_n)))
+        self.assertTrue(self.client.wait_for_result(rospy.Duration(WAIT_S)), "no result")
+        return self.client.get_state(), self.client.get_result()
+
+    def test_1_action_reaches_a_gap(self):
+        self.set_part(-1.0)
+        state, result = self.command(0.080, 0.0)
+        self.assertEqual(state, GoalStatus.SUCCEEDED)
+        self.assertTrue(result.reached_goal and not result.stalled)
+        self.assertAlmostEqual(result.position, 0.080, delta=0.001)
+        self.assertAlmostEqual(self.gap_m(), 0.080, delta=0.0015)      # /joint_states says the same
+
+    def test_2_action_stalls_on_a_part_with_the_max_effort(self):
+        self.set_part(PART_M)
+        state, result = self.command(0.0, 5.0)
+        self.assertEqual(state, GoalStatus.SUCCEEDED)
+        self.assertTrue(result.stalled and not result.reached_goal)
+        self.assertAlmostEqual(result.position, PART_M, delta=0.001)
+        self.assertAlmostEqual(result.effort, -5.0, delta=0.05)       # squeezing (negative closes)
+        state, result = self.command(0.090, 0.0)
+        self.assertEqual(state, GoalStatus.SUCCEEDED)
+        self.assertTrue(result.reached_goal)
+
+    def test_3_cancel_preempts_and_holds(self):
+        self.set_part(-1.0)
+        self.client.send_goal(GripperCommandGoal(command=GripperCommand(position=0.0, max_effort=10.0)))
+        rospy.sleep(0.3)                           # sim time: part way (the default speed is 50 mm/s)
+        self.client.cancel_goal()
+        self.assertTrue(self.client.wait_for_result(rospy.Duration(WAIT_S)))
+        self.assertEqual(self.client.get_state(), GoalStatus.PREEMPTED)
+        held = self.gap_m()
+        rospy.sleep(0.5)
+        self.assertGreater(held, 0.03)
+        self.assertAlmostEqual(self.gap_m(), held, delta=0.003)
+
+    def test_4_driver_services(self):
+        self.set_part(-1.0)
+        self.assertEqual(self.move(90.0, 100.0).error, 0)
+        self.assertAlmostEqual(self.gap_m(), 0.090, delta=0.0015)
+        self.assertEqual(self.grasp(60.0, 100.0).error, 255)             # no part there
+        self.assertEqual(self.release(90.0, 0.0).error, 0)               # speed 0: the default
+        self.set_part(PART_M)
+        self.assertEqual(self.grasp(65.0, 100.0).error, 0)               # stalls on the 60 mm part
+        self.assertAlmostEqual(self.gap_m(), PART_M, delta=0.002)     # the fake part gives 1 mm at 10 N
+        self.assertEqual(self.release(90.0, 100.0).error, 0)
+        self.assertEqual(self.move(30.0, 100.0).error, 255)              # blocked by the part
+        self.assertEqual(self.move(200.0, 100.0).error, 255)             # beyond the stroke
+        self.assertEqual(self.move(80.0, 5000.0).error, 255)             # too fast
+        self.assertEqual(self.release(90.0, 100.0).error, 0)
+
+    def test_5_effort_topic_still_drives_the_jaws(self):
+        self.set_part(-1.0)
+        pub = rospy.Publisher("/wsg50_joint_effort_controller/command", Float64, queue_size=1, latch=True)
+        pub.publish(Float64(-10.0))
+        deadline = rospy.get_time() + 3.0
+        while rospy.get_time() < deadline and self.gap_m() > wsg50.MIN_GAP_M + 0.001:
+            rospy.sleep(0.05)
+        self.assertLess(self.gap_m(), wsg50.MIN_GAP_M + 0.001)
+
+
+if __name__ == "__main__":
+    rostest.rosrun("wsg50", "gripper_action", GripperAction)

@@ -2,8 +2,8 @@
 
 ``PoseEstimationNode`` serves rovi_msgs/EstimatePose on ~estimate_pose: method "ransac" (default) runs the
 DepthEstimator on a cloud of ``cloud_topic`` transformed to ``world_frame`` with tf2, with the parameter set of the
-request's attempt (``depth``, then ``depth_retry``; or the pipeline's ``vision``, ``vision_retry``) and its seed; "linemod" the LinemodEstimator on an image of
-``image_topic``. Each result is published on ~estimate, and the world-frame cloud it used on ~estimation_cloud
+request's attempt (``depth``, then ``depth_retry``; or the pipeline's ``vision``, ``vision_retry``) and its seed;
+"linemod" the LinemodEstimator on an image of ``image_topic``. Each result is published on ~estimate, and the world-frame cloud it used on ~estimation_cloud
 (only while someone subscribes, e.g. rosbag).
 
 Lazy input: a sensor that renders only while subscribed (the simulated Kinect costs ~30 ms a frame) is subscribed

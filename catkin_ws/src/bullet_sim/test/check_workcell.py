@@ -170,20 +170,27 @@ class CheckWorkcell(unittest.TestCase):
         self.assertNotIn("milk2", self.sim.model_names())
 
     def test_robot_contacts_are_published(self):
-        """A static carton put where the TCP is touches the robot: ~contacts names the robot link and the carton."""
+        """A static carton spawned at the upper arm's frame (reference_frame ur5::link2) touches it: ~contacts names
+        the robot link and the carton, with penetration depths."""
         recorder = _Recorder("/bullet_sim/contacts", ContactsState)
-        world_T_tcp = self.sim.get_pose("ur5::tcp")
-        self.sim.spawn("milk8", "milk", world_T_tcp @ tf.make_transform((0.0, 0.0, -0.05)), static=True)
+        xml = '<robot name="milk"><gazebo><static>true</static></gazebo></robot>'
+        spawn = rospy.ServiceProxy("/gazebo/spawn_urdf_model", SpawnModel)
+        res = spawn("milk8", xml, "", Pose(orientation=Quaternion(0, 0, 0, 1)), "ur5::link2")
+        self.assertTrue(res.success, res.status_message)
+
+        def seen():
+            return [s for m in list(recorder.msgs) for s in m.states if s.collision2_name.startswith("milk8::")]
         try:
             end = time.monotonic() + WALL_TIMEOUT_S
-            while not any(s.collision2_name.startswith("milk8::") for m in recorder.msgs for s in m.states):
+            while not seen():
                 self.assertLess(time.monotonic(), end, "no contact with milk8 on /bullet_sim/contacts")
-                time.sleep(0.05)
+                time.sleep(0.02)
         finally:
-            recorder.close()
             self.sim.delete("milk8")
-        state = next(s for m in recorder.msgs for s in m.states if s.collision2_name.startswith("milk8::"))
+            recorder.close()
+        state = seen()[0]
         self.assertTrue(state.collision1_name.startswith("ur5::"), state.collision1_name)
+        self.assertEqual(state.collision2_name, "milk8::milk_link::collision")
         self.assertTrue(state.depths and all(d >= 0 for d in state.depths))
         self.assertEqual(len(state.contact_positions), len(state.depths))
 

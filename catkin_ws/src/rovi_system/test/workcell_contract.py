@@ -81,18 +81,26 @@ def world():
 
 
 def arm_goal_tolerance_rad() -> float:
-    """The arm controller's goal tolerance (the largest per joint) from bullet_sim's controllers.yaml, read as a
-    file: the ROS harness must not import the simulator."""
+    """The arm controller's goal tolerance (the largest over the joints) from bullet_sim's controllers.yaml (the
+    file workcell.launch loads, read as a file: the ROS harness must not import the simulator), through
+    ur5_controllers' own config type."""
     import rospkg
     import yaml
+    from ros_utils.params import load_config
+    from ur5_controllers.joint_position_controller import JointConstraint, JointPositionControllerConfig
 
     path = f"{rospkg.RosPack().get_path('bullet_sim')}/config/controllers.yaml"
     with open(path, encoding="utf-8") as f:
         controllers = yaml.safe_load(f)
-    arms = [c for c in controllers.values() if c.get("type") == "ur5_controllers/JointPositionController"]
+    arms = {name: c for name, c in controllers.items() if c.get("type") == "ur5_controllers/JointPositionController"}
     if len(arms) != 1:
-        raise ValueError(f"{path}: expected one ur5_controllers/JointPositionController, found {len(arms)}")
-    return max(float(c["goal"]) for c in arms[0]["constraints"].values())
+        raise ValueError(f"{path}: expected one ur5_controllers/JointPositionController, found {sorted(arms)}")
+    name, data = next(iter(arms.items()))
+    config = load_config(JointPositionControllerConfig, {k: v for k, v in data.items() if k != "type"},
+                         f"{path}: {name}")
+    goals = [config.default_constraint.goal] + [load_config(JointConstraint, c, f"{path}: {name}/constraints/{j}").goal
+                                                for j, c in config.constraints.items()]
+    return max(float(g) for g in goals)
 
 
 def table_top():
@@ -253,8 +261,8 @@ def check_reset_replaces_scene(wc, world_models: WorldModels = None, limits: Con
     _assert_scene(wc, first, limits)
     if world_first is not None:
         world_again = world_models()
-        assert world_again == world_first, (f"the world differs after going back to the first scene: "
-                                            f"+{sorted(world_again - world_first)} -{sorted(world_first - world_again)}")
+        added, gone = sorted(world_again - world_first), sorted(world_first - world_again)
+        assert world_again == world_first, f"the world differs after going back to the first scene: +{added} -{gone}"
     return measured
 
 
@@ -303,7 +311,8 @@ def check_sensors(wc, limits: ContractLimits = LIMITS) -> Dict[str, float]:
                     & (in_obj[:, :2] <= np.asarray(bbox["max"][:2]) + 0.002), axis=1) & (in_obj[:, 2] > 0.005)
     n_object = int(inside.sum())
     assert n_object >= limits.min_object_points, (
-        f"only {n_object} Kinect points inside {scene.object_name}'s footprint at {np.round(scene.world_T_obj[:3, 3], 3)}")
+        f"only {n_object} Kinect points inside {scene.object_name}'s footprint at "
+        f"{np.round(scene.world_T_obj[:3, 3], 3)}")
     top_error = float(in_obj[inside, 2].max() - bbox["max"][2])
     assert abs(top_error) <= limits.object_top_tolerance_m, (
         f"the highest Kinect point over {scene.object_name} is {top_error * 1000:.1f} mm from its top")

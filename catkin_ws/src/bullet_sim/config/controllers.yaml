@@ -14,13 +14,8 @@ ur5_joint_position_controller:
   goal_time: 0.5                         # [s] after the end of a trajectory to reach the goal tolerances
   stopped_velocity_tolerance: 0.05       # [rad/s]
   ros_namespace: ""                      # "" = the controller's name: <name>/follow_joint_trajectory, /state, /command
-  constraints:                           # [rad] path (trajectory) and goal tolerances
-    joint1: {trajectory: 0.1, goal: 0.01}
-    joint2: {trajectory: 0.1, goal: 0.01}
-    joint3: {trajectory: 0.1, goal: 0.01}
-    joint4: {trajectory: 0.1, goal: 0.01}
-    joint5: {trajectory: 0.1, goal: 0.01}
-    joint6: {trajectory: 0.1, goal: 0.01}
+  default_constraint: {trajectory: 0.1, goal: 0.01}   # [rad] path and goal tolerances of every joint ...
+  constraints: {}                        # ... unless {<joint>: {trajectory: .., goal: ..}} here says otherwise
 wsg50_joint_effort_controller:
   type: wsg50/JointEffortController
   joint_names: [joint_r, joint_l]

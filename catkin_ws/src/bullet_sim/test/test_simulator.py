@@ -202,7 +202,7 @@ def test_reset_world_restores_models_and_the_robot():
 def test_controller_names_are_those_of_controllers_yaml():
     import yaml
     from bullet_sim import config_dir
-    from bullet_sim.config import GRIPPER_OPEN_Q, HOME_Q
+    from bullet_sim.config import GRIPPER_OPEN_Q, SimConfig
     names = yaml.safe_load((config_dir() / "controllers.yaml").read_text())
     assert {ARM_CONTROLLER, GRIPPER_CONTROLLER} <= set(names)
-    assert list(HOME_Q.values()) == HOME.tolist() and set(GRIPPER_OPEN_Q.values()) == {0.05}
+    assert SimConfig().home_q_rad == HOME.tolist() and set(GRIPPER_OPEN_Q.values()) == {0.05}

@@ -79,7 +79,15 @@
     </joint>
   </xacro:macro>
 
-  <xacro:macro name="ur5_arm" params="parent *origin">
+  <!-- joint_names: the six arm joints base to flange, e.g. "joint1 joint2 joint3 joint4 joint5 joint6" (ROVI) or
+       ur_robot_driver's "shoulder_pan_joint shoulder_lift_joint elbow_joint wrist_1_joint wrist_2_joint wrist_3_joint" -->
+  <xacro:macro name="ur5_arm" params="parent joint_names *origin">
+    <xacro:property name="ur5_joints" value="${joint_names.split()}"/>
+    <xacro:if value="${len(ur5_joints) != 6 or [ur5_joints.count(n) for n in ur5_joints] != [1] * 6}">
+      <xacro:property name="ur5_joints_error"
+                      value="${xacro.fatal('ur5.xacro: joint_names must be 6 distinct names, got ' + joint_names)}"/>
+      <link name="${ur5_joints_error}"/>
+    </xacro:if>
     <joint name="world_joint" type="fixed">
       <parent link="${parent}"/>
       <child link="link0"/>
@@ -91,7 +99,7 @@
       <xacro:ur5_inertial mass="10.0" xyz="0 0 0" ixx="0.004433" iyy="0.00443333" izz="0.0072"/>
     </link>
 
-    <xacro:ur5_revolute name="joint1" parent="link0" child="link1" xyz="0 0 ${ur5_d1}" rpy="0 0 0" axis="0 0 1"
+    <xacro:ur5_revolute name="${ur5_joints[0]}" parent="link0" child="link1" xyz="0 0 ${ur5_d1}" rpy="0 0 0" axis="0 0 1"
                         effort="${ur5_tau_big}" damping="${ur5_damping_big}"/>
     <link name="link1">
       <!-- joint 1 housing (vertical) and the joint 2 motor (along y) -->
@@ -100,7 +108,7 @@
       <xacro:ur5_inertial mass="3.7" xyz="0 0.00193 -0.02561" ixx="0.0102675" iyy="0.0102675" izz="0.00666"/>
     </link>
 
-    <xacro:ur5_revolute name="joint2" parent="link1" child="link2" xyz="0 ${ur5_shoulder_offset} 0" rpy="0 ${pi/2} 0"
+    <xacro:ur5_revolute name="${ur5_joints[1]}" parent="link1" child="link2" xyz="0 ${ur5_shoulder_offset} 0" rpy="0 ${pi/2} 0"
                         axis="0 1 0" effort="${ur5_tau_big}" damping="${ur5_damping_big}"/>
     <link name="link2">
       <!-- shoulder output, upper-arm tube, elbow motor -->
@@ -110,7 +118,7 @@
       <xacro:ur5_inertial mass="8.393" xyz="0 -0.024201 0.2125" ixx="0.2268907" iyy="0.2268907" izz="0.0151074"/>
     </link>
 
-    <xacro:ur5_revolute name="joint3" parent="link2" child="link3" xyz="0 ${ur5_elbow_offset} ${-ur5_a2}" rpy="0 0 0"
+    <xacro:ur5_revolute name="${ur5_joints[2]}" parent="link2" child="link3" xyz="0 ${ur5_elbow_offset} ${-ur5_a2}" rpy="0 0 0"
                         axis="0 1 0" effort="${ur5_tau_big}" damping="${ur5_damping_big}"/>
     <link name="link3">
       <!-- elbow output, forearm tube -->
@@ -119,7 +127,7 @@
       <xacro:ur5_inertial mass="2.33" xyz="0 0.0265 0.11993" ixx="0.0494433" iyy="0.0494433" izz="0.004095"/>
     </link>
 
-    <xacro:ur5_revolute name="joint4" parent="link3" child="link4" xyz="0 0 ${-ur5_a3}" rpy="0 ${pi/2} 0"
+    <xacro:ur5_revolute name="${ur5_joints[3]}" parent="link3" child="link4" xyz="0 0 ${-ur5_a3}" rpy="0 ${pi/2} 0"
                         axis="0 1 0" effort="${ur5_tau_small}" damping="${ur5_damping_small}"/>
     <link name="link4">
       <!-- wrist 1 housing -->
@@ -127,7 +135,7 @@
       <xacro:ur5_inertial mass="1.219" xyz="0 0.110949 0.01634" ixx="0.1111728" iyy="0.1111728" izz="0.21942"/>
     </link>
 
-    <xacro:ur5_revolute name="joint5" parent="link4" child="link5" xyz="0 ${ur5_wrist2_offset} 0" rpy="0 0 0"
+    <xacro:ur5_revolute name="${ur5_joints[4]}" parent="link4" child="link5" xyz="0 ${ur5_wrist2_offset} 0" rpy="0 0 0"
                         axis="0 0 1" effort="${ur5_tau_small}" damping="${ur5_damping_small}"/>
     <link name="link5">
       <!-- wrist 2 housing -->
@@ -135,7 +143,7 @@
       <xacro:ur5_inertial mass="1.219" xyz="0 0.0018 0.11099" ixx="0.1111728" iyy="0.1111728" izz="0.21942"/>
     </link>
 
-    <xacro:ur5_revolute name="joint6" parent="link5" child="link6" xyz="0 0 ${ur5_d5}" rpy="0 0 0"
+    <xacro:ur5_revolute name="${ur5_joints[5]}" parent="link5" child="link6" xyz="0 0 ${ur5_d5}" rpy="0 0 0"
                         axis="0 1 0" effort="${ur5_tau_small}" damping="${ur5_damping_small}"/>
     <link name="link6">
       <!-- wrist 3 housing and tool flange (diameter 63 mm) -->

@@ -10,8 +10,7 @@ from ros_utils.params import load_config
 # The names of the standard controllers (the keys of config/controllers.yaml): the one place that names them.
 ARM_CONTROLLER = "ur5_joint_position_controller"
 GRIPPER_CONTROLLER = "wsg50_joint_effort_controller"
-# The robot's initial joints: the arm at home (ur5_description's robot.yaml), the jaws fully open (wsg50's stroke).
-HOME_Q = dict(zip(ur5_description.ARM_JOINT_NAMES, ur5_description.HOME_Q_RAD))
+# The jaws start fully open (wsg50's stroke); the arm at home, robot.yaml's home_q_rad by the URDF's chain order.
 GRIPPER_OPEN_Q = {name: wsg50.STROKE_M for name in wsg50.FINGER_JOINT_NAMES}
 
 _PYBULLET_NAMES = {"lateral_friction": "lateralFriction", "spinning_friction": "spinningFriction",
@@ -69,7 +68,12 @@ class SimConfig:
     objects: bool = False            # spawn the default graspable objects on the pick pad
     robot_name: str = "ur5"
     robot_base_link: str = "link0"   # the link whose pose is the robot model's pose
-    initial_joint_positions: dict = field(default_factory=lambda: {**HOME_Q, **GRIPPER_OPEN_Q})
+    # The arm's initial joints, in the URDF's chain order from robot_base_link to robot_tip_link (whatever the
+    # joints are called: ur5_description.arm_joint_names); [] = leave the arm at zero
+    home_q_rad: list = field(default_factory=lambda: list(ur5_description.HOME_Q_RAD))
+    robot_tip_link: str = ur5_description.TCP_LINK
+    # by joint name, on top of home_q_rad and the open jaws
+    initial_joint_positions: dict = field(default_factory=dict)
     solver_iterations: int = 150
     contact_breaking_threshold_m: float = 0.02   # pairs closer than this keep contact points (pybullet default)
     allow_sleeping: bool = True      # models at rest sleep (no collision/solver cost) until touched; static too
@@ -100,9 +104,40 @@ class SimConfig:
         self.model_contacts = {k: v if isinstance(v, ContactConfig)
                                else load_config(ContactConfig, v, f"model_contacts/{k}")
                                for k, v in self.model_contacts.items()}
+        if self.home_q_rad and not (len(self.home_q_rad) == 6 and all(
+                isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v) for v in self.home_q_rad)):
+            raise ValueError(f"home_q_rad must be 6 finite numbers (or empty), got {self.home_q_rad!r}")
         for k, v in self.initial_joint_positions.items():
             if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v):
                 raise ValueError(f"initial_joint_positions/{k} must be a finite number, got {v!r}")
         for k, v in self.default_objects.items():
             if not (isinstance(v, (list, tuple)) and len(v) == 3):
                 raise ValueError(f"default_objects/{k} must be [x, y, z], got {v!r}")
+
+
+def merge_config(base, override):
+    """``base`` updated by ``override`` key by key (nested mappings merged, anything else replaced), as a launch
+    file's second ``<rosparam command="load">`` does. Returns a new dict."""
+    out = dict(base)
+    for key, value in override.items():
+        if isinstance(value, dict) and isinstance(out.get(key), dict):
+            out[key] = merge_config(out[key], value)
+        else:
+            out[key] = value
+    return out
+
+
+def load_controller_configs(*overrides):
+    """config/controllers.yaml merged with the given override files (names in config/ or paths), in order."""
+    from pathlib import Path
+    import yaml
+    from .simulator import config_dir       # here, not at the top: simulator imports this module
+    here = config_dir()
+    configs = yaml.safe_load((here / "controllers.yaml").read_text())
+    for name in overrides:
+        path = Path(name) if Path(name).is_absolute() else here / name
+        try:
+            configs = merge_config(configs, yaml.safe_load(path.read_text()) or {})
+        except FileNotFoundError:
+            raise FileNotFoundError(f"controller override file {path} does not exist") from None
+    return configs

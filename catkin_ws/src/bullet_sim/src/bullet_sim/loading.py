@@ -8,9 +8,11 @@ from dataclasses import dataclass, field
 
 import numpy as np
 import pybullet
+import ur5_description
 
 from ros_utils import transforms as tf
 
+from .config import GRIPPER_OPEN_Q
 from .exceptions import BulletSimError, ModelError
 from .pybullet_hardware import RobotHardware
 from .urdf_merge import carriers_of, merge_fixed_links
@@ -122,15 +124,32 @@ class ModelLoading:
                 raise BulletSimError(f"robot_collision_disabled_links: '{link}' is not a link of the robot")
             pybullet.setCollisionFilterGroupMask(body, model.frames[link][0], 0, 0, physicsClientId=self._client)
         self.hardware = RobotHardware(self._client, body)
+        self._initial_joint_positions = self._resolve_initial_q(xml)
         self.hardware.reset(self._initial_q())
 
-    def _initial_q(self):
-        known = set(self.hardware.joint_names)
-        q = {k: v for k, v in self.config.initial_joint_positions.items() if k in known}
-        missing = set(self.config.initial_joint_positions) - known
+    def _resolve_initial_q(self, urdf_xml):
+        """Joint name -> initial position: home_q_rad by the arm chain's order (the URDF names the joints), the
+        WSG50's jaws open, then initial_joint_positions by name."""
+        cfg, known = self.config, set(self.hardware.joint_names)
+        q = {}
+        if cfg.home_q_rad:
+            try:
+                arm = ur5_description.arm_joint_names(urdf_xml, cfg.robot_base_link, cfg.robot_tip_link)
+            except ValueError as e:
+                raise BulletSimError(f"home_q_rad: {e}") from None
+            if len(arm) != len(cfg.home_q_rad):
+                raise BulletSimError(f"home_q_rad has {len(cfg.home_q_rad)} values, the chain {cfg.robot_base_link} "
+                                     f"-> {cfg.robot_tip_link} has the joints {list(arm)}")
+            q.update(zip(arm, (float(v) for v in cfg.home_q_rad)))
+        q.update({k: v for k, v in GRIPPER_OPEN_Q.items() if k in known})
+        missing = set(cfg.initial_joint_positions) - known
         if missing:
             raise BulletSimError(f"initial_joint_positions: unknown joint(s) {sorted(missing)}")
+        q.update(cfg.initial_joint_positions)
         return q
+
+    def _initial_q(self):
+        return dict(self._initial_joint_positions)
 
     def _register(self, name, model_type, body, static, initial=None):
         c = self._client

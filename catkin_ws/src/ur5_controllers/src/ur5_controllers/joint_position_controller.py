@@ -76,7 +76,10 @@ class JointPositionControllerConfig:
     state_publish_rate_hz: float = 50.0
     goal_time: float = 0.5                     # [s] allowed past the trajectory end to meet goal tolerances
     stopped_velocity_tolerance: float = 0.05   # [rad/s] at the goal; <= 0 disables
-    constraints: dict = field(default_factory=dict)  # {joint: {trajectory: .., goal: ..}}
+    # every joint's path (trajectory) and goal tolerances [rad] (<= 0 disables), unless constraints/<joint> says
+    # otherwise: {joint: {trajectory: .., goal: ..}} (so a config need not name the joints to set them)
+    default_constraint: JointConstraint = field(default_factory=JointConstraint)
+    constraints: dict = field(default_factory=dict)
     # ROS names (used only by ur5_controllers.ros_interface): the namespace of follow_joint_trajectory, state and
     # command; "" = the controller's name (e.g. "scaled_pos_joint_traj_controller" for ur_robot_driver's names)
     ros_namespace: str = ""
@@ -123,8 +126,8 @@ class JointPositionController(Controller):
             self.kd[i] = float(gains.get("d", self.kd[i]))
         if np.any(self.kp <= 0) or np.any(self.kd <= 0):
             return False, f"gains must be > 0 (kp {self.kp.tolist()}, kd {self.kd.tolist()})"
-        self.path_tolerance = np.full(n, JointConstraint.trajectory)
-        self.goal_tolerance = np.full(n, JointConstraint.goal)
+        self.path_tolerance = np.full(n, cfg.default_constraint.trajectory)
+        self.goal_tolerance = np.full(n, cfg.default_constraint.goal)
         for j, c in cfg.constraints.items():
             jc = load_config(JointConstraint, c, f"{self.name}/constraints/{j}")
             i = cfg.joint_names.index(j)

@@ -1,7 +1,8 @@
 """URDF -> kinematic tree and collision primitives (xml.etree; no ROS).
 
 ``parse_robot(urdf_xml)`` gives the robot below ``link0`` (the base frame) with its arm joints, passive joints,
-collision shapes and ``world_T_base`` (the origin of the joint from ``world`` to ``link0``).
+collision shapes and ``world_T_base`` (the origin of the joint from ``world`` to ``link0``). The arm joints are the
+URDF's chain link0 -> tcp in order (``ur5_description.arm_joint_names``), whatever the URDF calls them.
 ``parse_model_shapes(urdf_path)`` gives the collision shapes of a workcell model in its model frame.
 """
 from __future__ import annotations
@@ -19,8 +20,9 @@ from ros_utils.transforms import make_transform
 from . import _core
 from .exceptions import UrdfError
 
-ARM_JOINT_NAMES = ur5_description.ARM_JOINT_NAMES      # robot.yaml, the one source
-BASE_LINK = "link0"
+ARM_JOINT_NAMES = ur5_description.ARM_JOINT_NAMES      # robot.yaml's default names (a URDF may use others)
+BASE_LINK = ur5_description.BASE_LINK
+TIP_LINK = ur5_description.TCP_LINK
 
 
 @dataclass
@@ -59,6 +61,7 @@ class RobotDescription:
     qd_max_rad_s: np.ndarray
     passive_joints: Dict[str, Tuple[float, float]]     # name -> (lower, upper)
     link_names: List[str]
+    arm_joint_names: Tuple[str, ...] = ARM_JOINT_NAMES  # the URDF's arm joints, base to tcp (the q order)
 
     def kinematic_model(self) -> "_core.KinematicModel":
         return _core.KinematicModel(self.links)
@@ -152,10 +155,18 @@ def _tree_order(root_link: str, links, joints) -> List[str]:
 
 
 def parse_robot(urdf_xml: str, where: str = "robot URDF") -> RobotDescription:
-    """The kinematic tree below link0 with the arm joints joint1..joint6, and every link's collision shapes."""
+    """The kinematic tree below link0 with the six arm joints (the chain link0 -> tcp, in order: q[i] is the i-th),
+    and every link's collision shapes."""
     _, links, joints = _parse(urdf_xml, where)
     if BASE_LINK not in links:
         raise UrdfError(f"{where}: no link {BASE_LINK!r}")
+    try:
+        arm_names = ur5_description.arm_joint_names(urdf_xml, BASE_LINK, TIP_LINK)
+    except ValueError as error:
+        raise UrdfError(f"{where}: {error}") from error
+    if len(arm_names) != 6:
+        raise UrdfError(f"{where}: the chain {BASE_LINK!r} -> {TIP_LINK!r} has {len(arm_names)} movable joints "
+                        f"{list(arm_names)}, expected the arm's 6")
     world_T_base = np.eye(4)
     if BASE_LINK in joints:
         world_T_base = _origin(joints[BASE_LINK].find("origin"), f"{where} joint {joints[BASE_LINK].get('name')}")
@@ -186,8 +197,8 @@ def parse_robot(urdf_xml: str, where: str = "robot URDF") -> RobotDescription:
             limit = joint.find("limit")
             lower = float(limit.get("lower", -math.pi)) if limit is not None else -math.pi
             upper = float(limit.get("upper", math.pi)) if limit is not None else math.pi
-            if jname in ARM_JOINT_NAMES:
-                j = ARM_JOINT_NAMES.index(jname)
+            if jname in arm_names:
+                j = arm_names.index(jname)
                 spec.arm_index = j
                 q_min[j], q_max[j] = lower, upper
                 qd_max[j] = float(limit.get("velocity", math.pi)) if limit is not None else math.pi
@@ -198,10 +209,10 @@ def parse_robot(urdf_xml: str, where: str = "robot URDF") -> RobotDescription:
         base_dir = None
         shapes[name] = [_shape(c, f"{where} link {name!r} collision {i}", base_dir)
                         for i, c in enumerate(links[name].findall("collision"))]
-    missing = sorted(set(ARM_JOINT_NAMES) - found)
+    missing = sorted(set(arm_names) - found)
     if missing:
         raise UrdfError(f"{where}: arm joints {missing} not found below {BASE_LINK!r}")
-    return RobotDescription(specs, shapes, world_T_base, q_min, q_max, qd_max, passive, order)
+    return RobotDescription(specs, shapes, world_T_base, q_min, q_max, qd_max, passive, order, arm_names)
 
 
 def parse_model_shapes(urdf_path, where: Optional[str] = None) -> List[Shape]:

@@ -61,6 +61,9 @@ class MotionGenerator:
                                                                          dict(planner_config or {}), "planner"))
         self.base_T_world = tf.invert(self.scene.world_T_base)
         self._layout = None
+        # What makes the OMPL plans: this planner (in-process) or a client of the planner node with the same
+        # ``plan(q_start, goal)`` (rovi_system.pipeline.ros_pipeline); straight lines and checks stay here.
+        self.plan_backend = self.planner
 
     # --- scene ---------------------------------------------------------------------------------------------------
     def set_layout(self, scene: SceneSetup) -> None:
@@ -131,7 +134,7 @@ class MotionGenerator:
     def _plan(self, q_start, goal, holding: bool = False) -> MotionResult:
         import time
         t0 = time.perf_counter()
-        result = self.planner.plan(np.asarray(q_start, dtype=float), goal)
+        result = self.plan_backend.plan(np.asarray(q_start, dtype=float), goal)
         trajectory = result.trajectory
         if result.success and trajectory is not None and holding:
             m = self.motion

@@ -54,7 +54,7 @@ class Estimate:
         return tf.yaw_of(self.world_T_obj) if self.found else math.nan
 
 
-def _from_result(result, cloud_points: int = 0) -> Estimate:
+def from_estimator_result(result, cloud_points: int = 0) -> Estimate:
     return Estimate(result.method, result.model_name, result.found, result.world_T_obj, result.score,
                     result.reason or result.status.name, result.runtime_s, cloud_points, result.status)
 
@@ -90,7 +90,7 @@ class RansacEstimator(Estimator):
     def estimate_cloud(self, cloud_world: np.ndarray, model_name: str, seed: int, attempt: int = 0) -> Estimate:
         t0 = time.perf_counter()
         result = self.depth.estimate(cloud_world, model_name, attempt, seed)
-        estimate = _from_result(result, int(len(cloud_world)))
+        estimate = from_estimator_result(result, int(len(cloud_world)))
         estimate.runtime_s = time.perf_counter() - t0   # including the model's preparation on first use
         return estimate
 
@@ -127,7 +127,7 @@ class LinemodEstimator(Estimator):
 
         self.linemod.detector(model_name)  # templates built before the capture
         image_bgr = cv2.cvtColor(workcell.camera_image(), cv2.COLOR_RGB2BGR)
-        return _from_result(self.linemod.estimate(image_bgr, model_name, attempt, seed))
+        return from_estimator_result(self.linemod.estimate(image_bgr, model_name, attempt, seed))
 
 
 def make_estimator(method: str, vision_overrides: Optional[dict] = None, retry_overrides=()) -> Estimator:

@@ -8,6 +8,15 @@
   <buildtool_depend>catkin</buildtool_depend>
   <exec_depend>rospy</exec_depend>
   <exec_depend>rovi_msgs</exec_depend>
+  <exec_depend>control_msgs</exec_depend>
+  <exec_depend>gazebo_msgs</exec_depend>
+  <exec_depend>actionlib</exec_depend>
+  <exec_depend>tf2_ros</exec_depend>
+  <exec_depend>std_srvs</exec_depend>
+  <exec_depend>sensor_msgs</exec_depend>
+  <exec_depend>trajectory_msgs</exec_depend>
+  <exec_depend>rosbag</exec_depend>
+  <test_depend>rostest</test_depend>
   <exec_depend>ros_utils</exec_depend>
   <exec_depend>bullet_sim</exec_depend>
   <exec_depend>rovi_models</exec_depend>

@@ -1,18 +1,25 @@
-"""ROS side of the pipeline node (the only pipeline module that imports rospy): publishes /clock, joint states,
-the sensors at their rates (bullet_sim's SensorRig, when subscribed), the phase events, the pose estimates, the
-cloud each estimate used and the ground truth at the pick, so that ``rosbag record`` captures a whole run."""
+"""ROS side of the orchestrator node: publishes the phase events, the pose estimates, the cloud each in-process
+estimate used and the ground truth at the pick, so that ``rosbag record`` of the graph captures a whole run."""
 from __future__ import annotations
 
 import numpy as np
 import rospy
-from rosgraph_msgs.msg import Clock
-from sensor_msgs.msg import JointState
+from sensor_msgs.msg import PointCloud2, PointField
 from std_msgs.msg import Header
 
 from ros_utils import transforms as tf
-from rovi_msgs.msg import ModelState, PhaseEvent as PhaseEventMsg, PoseEstimate as PoseEstimateMsg
+from gazebo_msgs.msg import ModelState
+from rovi_msgs.msg import PhaseEvent as PhaseEventMsg, PoseEstimate as PoseEstimateMsg
 
 WORLD_FRAME = "world"
+
+
+def pointcloud2_msg(points_xyz: np.ndarray, header: Header):
+    """(N, 3) points -> an unorganised sensor_msgs/PointCloud2 with x, y, z float32 fields (little endian)."""
+    points = np.ascontiguousarray(points_xyz, dtype="<f4").reshape(-1, 3)
+    fields = [PointField(name, 4 * i, PointField.FLOAT32, 1) for i, name in enumerate("xyz")]
+    return PointCloud2(header=header, height=1, width=len(points), fields=fields, is_bigendian=False,
+                       point_step=12, row_step=12 * len(points), data=points.tobytes(), is_dense=True)
 
 
 def stamp(t_s: float) -> rospy.Time:
@@ -34,36 +41,16 @@ def estimate_msg(estimate, t_s: float) -> PoseEstimateMsg:
 
 
 class PipelinePublisher:
-    """Publishes the workcell state from the physics loop (``on_step``) and the pipeline's events."""
+    """Publishes the orchestrator's phase events, pose estimates, the cloud each in-process estimate used and,
+    labelled EVALUATION ONLY on ~ground_truth, the true pose at the pick (the simulator publishes /clock, the joint
+    states and the sensors)."""
 
-    def __init__(self, workcell, publish_rate_hz: float = 100.0, recorder=None, recorder_period_s: float = 0.2):
-        from bullet_sim.sensors import ros_io
-        from bullet_sim.sensors.ros_io import SensorRig, pointcloud2_msg
-
+    def __init__(self, workcell):
         self.workcell = workcell
-        self._pointcloud2_msg = pointcloud2_msg
-        self.clock = rospy.Publisher("/clock", Clock, queue_size=10)
-        self.joint_states = rospy.Publisher("joint_states", JointState, queue_size=10)
         self.events = rospy.Publisher("~phase_events", PhaseEventMsg, queue_size=100)
         self.estimates = rospy.Publisher("~pose_estimate", PoseEstimateMsg, queue_size=10, latch=True)
         self.ground_truth = rospy.Publisher("~ground_truth", ModelState, queue_size=10, latch=True)
-        self.cloud = rospy.Publisher("~estimation_cloud", ros_io.PointCloud2, queue_size=2, latch=True)
-        self.rig = SensorRig(workcell.sim.client_id, workcell._rig_config)
-        self.names = list(workcell.sim.hardware.joint_names)
-        self.recorder, self.recorder_period_s, self._next_frame_s = recorder, recorder_period_s, 0.0
-        workcell.frame_period_s = 1.0 / publish_rate_hz
-        workcell.frame_sink = self.on_step
-
-    def on_step(self, t_s: float) -> None:
-        self.clock.publish(Clock(clock=stamp(t_s)))
-        hw = self.workcell.sim.hardware
-        self.joint_states.publish(JointState(header=Header(stamp=stamp(t_s)), name=self.names,
-                                             position=list(hw.position), velocity=list(hw.velocity),
-                                             effort=list(hw.effort)))
-        self.rig.update(t_s)
-        if self.recorder is not None and t_s >= self._next_frame_s:
-            self._next_frame_s = t_s + self.recorder_period_s
-            self.recorder(t_s)
+        self.cloud = rospy.Publisher("~estimation_cloud", PointCloud2, queue_size=2, latch=True)
 
     def on_event(self, event) -> None:
         msg = PhaseEventMsg(header=Header(stamp=stamp(self.workcell.sim_time_s())), trial=int(event.trial),
@@ -76,8 +63,8 @@ class PipelinePublisher:
     def on_estimate(self, trial: int, estimate, cloud_world, true_world_T_obj) -> None:
         t_s = self.workcell.sim_time_s()
         if cloud_world is not None:
-            self.cloud.publish(self._pointcloud2_msg(np.asarray(cloud_world, dtype=np.float32),
-                                                     Header(stamp=stamp(t_s), frame_id=WORLD_FRAME)))
+            self.cloud.publish(pointcloud2_msg(np.asarray(cloud_world, dtype=np.float32),
+                                               Header(stamp=stamp(t_s), frame_id=WORLD_FRAME)))
         if true_world_T_obj is not None:
             self.ground_truth.publish(ModelState(model_name=f"{estimate.model_name}1",
                                                  pose=tf.to_pose_msg(true_world_T_obj), reference_frame=WORLD_FRAME))

@@ -16,6 +16,7 @@
   <arg name="seed" default="0" doc="the simulator's random seed"/>
   <arg name="paused" default="false" doc="start with physics paused (unpause with gazebo_namespace/unpause_physics)"/>
   <arg name="sensors" default="true" doc="simulate the cameras, Kinect and stereo pair (rendered while subscribed)"/>
+  <arg name="tf_rate_hz" default="30.0" doc="robot_state_publisher's /tf rate of the moving links, in sim time"/>
   <arg name="gazebo_namespace" default="/gazebo"
        doc="namespace of the gazebo_msgs model services and model_states, as gazebo_ros serves them"/>
 
@@ -37,8 +38,10 @@
     <param name="gazebo_namespace" value="$(arg gazebo_namespace)"/>
   </node>
 
+  <!-- The moving links' /tf is for viewers (RViz): 30 Hz of sim time. Each of its publications also asks the master
+       for tf_prefix (searchParam + getParam), so at a high real-time factor a higher rate loads the master. -->
   <node name="robot_state_publisher" pkg="robot_state_publisher" type="robot_state_publisher">
-    <param name="publish_frequency" value="100.0"/>
+    <param name="publish_frequency" value="$(arg tf_rate_hz)"/>
   </node>
 
   <node if="$(arg rviz)" name="rviz" pkg="rviz" type="rviz" args="-d $(find rovi_system)/config/workcell.rviz"/>

@@ -27,6 +27,7 @@ class NodeConfig:
     tf_timeout_s: float = 1.0
     input_timeout_s: float = 10.0         # wall clock: how long a request waits for its frame by default
     lazy_subscribe: bool = True
+    static_tf_only: bool = True           # the sensors are fixed frames: /tf_static alone, not every /tf message
     depth: dict = dataclasses.field(default_factory=dict)          # DepthPoseParams overrides of attempt 0
     depth_retry: List[dict] = dataclasses.field(default_factory=list)   # ... of attempts 1, 2, ...
     linemod: dict = dataclasses.field(default_factory=dict)
@@ -112,7 +113,8 @@ class PoseEstimationNode:
         self.inputs = {"ransac": LatestInput(config.cloud_topic, PointCloud2, 2 ** 24, config.lazy_subscribe),
                        "linemod": LatestInput(config.image_topic, Image, 2 ** 22, config.lazy_subscribe)}
         self.tf_buffer = tf2_ros.Buffer()
-        self.tf_listener = tf2_ros.TransformListener(self.tf_buffer)
+        from ros_utils.static_tf import transform_listener
+        self.tf_listener = transform_listener(self.tf_buffer, config.static_tf_only)
         self.pub = rospy.Publisher("~estimate", PoseEstimate, queue_size=10)
         self.cloud_pub = rospy.Publisher("~estimation_cloud", PointCloud2, queue_size=1)
         self.srv = rospy.Service("~estimate_pose", EstimatePose, self.handle)

@@ -108,7 +108,9 @@ class EffortControllerRos:
         force = c.effort_limit_n if force < 0 else force
         result = GripperCommandResult()
         try:
-            outcome, s = self._run(c.command_width, goal.command.position, 0.0, force,
+            # GripperCommand has no speed: as ros_control's gripper_action_controller, move as fast as the drive
+            # allows (the WSG50's max speed), the effort bounded by max_effort
+            outcome, s = self._run(c.command_width, goal.command.position, c.config.width.max_speed_mps, force,
                                    should_stop=self._server.is_preempt_requested,
                                    on_status=lambda s: self._server.publish_feedback(
                                        self._fill(GripperCommandFeedback(), s)))

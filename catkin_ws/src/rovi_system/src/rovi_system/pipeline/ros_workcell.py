@@ -29,6 +29,7 @@ import rospy
 import wsg50
 import ur5_description
 from ros_utils import transforms as tf
+from ros_utils.static_tf import transform_listener
 
 from .ros_io import LatestMessage, RosWorkcellError, service_proxy, wait_sim, wait_until
 from .scene import SceneSetup
@@ -50,6 +51,7 @@ class RosWorkcellConfig:
     camera_info_topic: str = "/camera/camera_info"
     world_frame: str = "world"
     base_frame: str = ur5_description.BASE_LINK
+    static_tf_only: bool = True                        # the base and sensor frames are fixed: /tf_static alone
     gazebo_namespace: str = "/gazebo"                  # "" = no model services (a real cell: reset is manual)
     sim_namespace: str = "/bullet_sim"                 # "" = no simulator extras
     contacts_topic: str = "/bullet_sim/contacts"       # gazebo_msgs/ContactsState; "" = not monitored
@@ -92,7 +94,7 @@ class RosWorkcell(Workcell):
         c.validate()
         wall = c.timeout_wall_s
         self._tf = tf2_ros.Buffer(cache_time=rospy.Duration(30.0))
-        self._tf_listener = tf2_ros.TransformListener(self._tf)
+        self._tf_listener = transform_listener(self._tf, c.static_tf_only)
         self._joint_states = LatestMessage(c.joint_states_topic, JointState)
         self._cloud = LatestMessage(c.cloud_topic, PointCloud2, lazy=True)
         self._image = LatestMessage(c.image_topic, Image, lazy=True, buff_size=2 ** 22)
@@ -183,8 +185,10 @@ class RosWorkcell(Workcell):
         for name, model, world_T in [(o.name, o.model, o.world_T_model) for o in scene.obstacles] + (
                 [(scene.object_name, scene.object_model, scene.world_T_obj)] if scene.world_T_obj is not None else []):
             if name in present and name not in self._scene_models:
-                raise RosWorkcellError(f"reset: the workcell already has a model '{name}' that this backend did not "
-                                       f"spawn (start the simulator with objects:=false obstacles:=false)")
+                # left by another client (an earlier orchestrator, the world file): replaced, so that its type
+                # and its static flag are the scene's
+                rospy.logwarn("reset: replacing the workcell's model '%s' with the scene's %s", name, model)
+                self._check(self._gazebo("delete_model", DeleteModel)(name), f"delete_model {name}")
             if name not in self._scene_models:
                 self._check(spawn(name, _model_xml(model, name in static), "", tf.to_pose_msg(world_T), "world"),
                             f"spawn_urdf_model {name} ({model})")

@@ -7,6 +7,7 @@ catkin_package()
 
 # Executables: experiments, demos and nodes. Every one answers --help.
 set(ROVI_SYSTEM_SCRIPTS
+  scripts/compare_backends
   scripts/demo_kinematics
   scripts/demo_pick_and_place
   scripts/pick_and_place
@@ -23,3 +24,9 @@ set(ROVI_SYSTEM_SCRIPTS
 catkin_install_python(PROGRAMS ${ROVI_SYSTEM_SCRIPTS} DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 
 install(DIRECTORY config launch scenarios DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
+
+if(CATKIN_ENABLE_TESTING)
+  find_package(rostest REQUIRED)
+  add_rostest(test/pick_and_place.test)
+  add_rostest(test/workcell_contract.test)
+endif()

@@ -3,9 +3,11 @@ ground truth.
 
     rosrun rovi_system replay BAG [--out CSV] [--publish]
 
-The bag comes from ``roslaunch rovi_system demo_pick_and_place.launch record:=true``: each trial's world-frame
-estimation cloud (/pick_and_place/estimation_cloud), its estimate (/pick_and_place/pose_estimate) and the true pose
-(/pick_and_place/ground_truth) are matched in recording order. With --publish (needs a roscore) the clouds and both
+The bag comes from ``roslaunch rovi_system pick_and_place.launch record:=true`` (or ``pick_and_place --backend ros
+--record BAG``): each estimate's world-frame cloud (/pose_estimation/estimation_cloud from the estimator node, or
+/pick_and_place/estimation_cloud when the orchestrator ran vision in process), its estimate
+(/pick_and_place/pose_estimate) and the true pose (/pick_and_place/ground_truth, evaluation only) are matched in
+recording order. With --publish (needs a roscore) the clouds and both
 poses are published again on /replay/cloud, /replay/estimate and /replay/recorded_estimate for RViz.
 """
 from __future__ import annotations
@@ -18,7 +20,7 @@ from pathlib import Path
 
 import numpy as np
 
-CLOUD_TOPIC = "/pick_and_place/estimation_cloud"
+CLOUD_TOPICS = ("/pose_estimation/estimation_cloud", "/pick_and_place/estimation_cloud")
 ESTIMATE_TOPIC = "/pick_and_place/pose_estimate"
 TRUTH_TOPIC = "/pick_and_place/ground_truth"
 
@@ -38,8 +40,8 @@ def read_bag(path):
     from ros_utils import transforms as tf
     clouds, estimates, truths = [], [], []
     with rosbag.Bag(str(path)) as bag:
-        for topic, msg, t in bag.read_messages(topics=[CLOUD_TOPIC, ESTIMATE_TOPIC, TRUTH_TOPIC]):
-            if topic == CLOUD_TOPIC:
+        for topic, msg, t in bag.read_messages(topics=[*CLOUD_TOPICS, ESTIMATE_TOPIC, TRUTH_TOPIC]):
+            if topic in CLOUD_TOPICS:
                 clouds.append((msg.header.stamp.to_sec(), cloud_from_msg(msg), msg))
             elif topic == ESTIMATE_TOPIC:
                 estimates.append(msg)
@@ -56,7 +58,7 @@ def replay(path, estimator=None, publish: bool = False):
 
     clouds, estimates, truths = read_bag(path)
     if not clouds:
-        raise ValueError(f"{path}: no {CLOUD_TOPIC} messages (record with record:=true)")
+        raise ValueError(f"{path}: no {' or '.join(CLOUD_TOPICS)} messages (record with record:=true)")
     config = load_pipeline_config()
     estimator = estimator or RansacEstimator(config.vision, config.vision_retry)
     pubs = _publishers() if publish else None
@@ -106,7 +108,7 @@ def _publish(pubs, cloud_msg, new, recorded, tf):
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(prog="replay", description=__doc__,
                                      formatter_class=argparse.RawDescriptionHelpFormatter)
-    parser.add_argument("bag", type=Path, help="a bag recorded with demo_pick_and_place.launch record:=true")
+    parser.add_argument("bag", type=Path, help="a bag recorded with pick_and_place.launch record:=true")
     parser.add_argument("--out", type=Path, default=None, help="write the comparison as CSV")
     parser.add_argument("--publish", action="store_true", help="republish clouds and poses for RViz (needs roscore)")
     args = parser.parse_args(argv)

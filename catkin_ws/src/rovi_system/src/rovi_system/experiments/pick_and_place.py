@@ -127,6 +127,20 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--experiment-config", dest="config", type=Path, default=None,
                         help="the same as --config (the experiment YAML)")
     parser.add_argument("-v", "--verbose", action="store_true", help="print every phase event")
+    ros = parser.add_argument_group("ROS backend (--backend ros: the trials go through the ROS graph)")
+    ros.add_argument("--backend", choices=("sim", "ros"), default="sim",
+                     help="sim: the in-process workcell (default); ros: the simulator node and the graph, over ROS")
+    ros.add_argument("--graph", choices=("auto", "attach", "start"), default="auto",
+                     help="ros backend: attach to the running graph (ROS_MASTER_URI), start one (a master of its "
+                          "own, stopped at the end), or auto: attach if a master is up, else start (default)")
+    ros.add_argument("--in-process", action="store_true",
+                     help="ros backend: call the estimator and the planner as libraries, not their nodes")
+    ros.add_argument("--real-time-factor", type=float, default=0.0,
+                     help="ros backend, a started graph: sim s per wall s (default 0: as fast as possible)")
+    ros.add_argument("--profile", type=Path, default=None,
+                     help="ros backend: the cell's names (default config/sim_cell.yaml)")
+    ros.add_argument("--record", type=Path, default=None,
+                     help="ros backend, a started graph: rosbag record the graph's topics to this bag")
 
 
 def configure(config: ExperimentConfig, args: argparse.Namespace) -> ExperimentConfig:
@@ -151,6 +165,10 @@ def configure(config: ExperimentConfig, args: argparse.Namespace) -> ExperimentC
         config.trials = 3 if args.random_poses else 2
     if args.trial is not None and args.trial < 0:
         raise ConfigError(f"--trial must be >= 0, got {args.trial}")
+    if args.real_time_factor < 0:
+        raise ConfigError(f"--real-time-factor must be >= 0, got {args.real_time_factor}")
+    if args.backend != "ros" and (args.in_process or args.profile or args.record or args.graph != "auto"):
+        raise ConfigError("--graph, --in-process, --profile and --record need --backend ros")
     missing = sorted({int(v) for v in args.missing_object.split(",") if v.strip()})
     config.campaign = Campaign(scenarios, pipeline, bool(args.random_poses), missing)
     return config
@@ -184,8 +202,17 @@ def _print_event(event) -> None:
               file=sys.stderr)
 
 
-def setup(config: ExperimentConfig, args: argparse.Namespace, out_dir: Path) -> Context:
+def setup(config: ExperimentConfig, args: argparse.Namespace, out_dir: Path):
+    if args.backend == "ros":
+        from rovi_system.experiments.pick_and_place_ros import RosContext
+        return RosContext(config, args, out_dir, event_sink=_print_event if args.verbose else None)
     return Context(config, args.seed, args.verbose)
+
+
+def finish(context, config: ExperimentConfig, rows: List[dict], out_dir: Path) -> dict:
+    """Which backend produced the rows, and (ROS) each node's RSS and CPU time at the end."""
+    report = getattr(context, "report", None)
+    return report() if callable(report) else {"backend": "in_process_sim"}
 
 
 def trial(context: Context, config: ExperimentConfig, key: dict) -> dict:
@@ -213,7 +240,7 @@ EXPERIMENT = runner.Experiment(
     name="pick_and_place", description=__doc__, config_type=ExperimentConfig,
     config_path=default_experiment_config_path(), fieldnames=FIELDS, plan=plan, setup=setup, trial=trial,
     summarize=summarize_campaign, plots=plots, add_arguments=add_arguments, configure=configure,
-    report=format_summary)
+    report=format_summary, finish=finish)
 
 
 def main(argv=None) -> int:

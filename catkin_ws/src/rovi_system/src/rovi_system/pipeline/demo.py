@@ -30,6 +30,11 @@ def build_parser(prog: str = "demo_pick_and_place") -> argparse.ArgumentParser:
     parser.add_argument("--gui", action="store_true", help="show the pybullet GUI (needs a display)")
     parser.add_argument("--no-video", action="store_true", help="do not render the GIF")
     parser.add_argument("--video-period", type=float, default=0.2, help="sim seconds between GIF frames")
+    parser.add_argument("--backend", choices=("sim", "ros"), default="sim",
+                        help="sim: the in-process workcell (default); ros: through the ROS graph (the simulator, "
+                             "estimator and planner nodes; attaches to a running master or starts one; no GIF)")
+    parser.add_argument("--real-time-factor", type=float, default=0.0,
+                        help="--backend ros, a started graph: sim s per wall s (default 0: as fast as possible)")
     return parser
 
 
@@ -81,32 +86,40 @@ def run_demo(args, extra_sink: Optional[Callable[[PhaseEvent], None]] = None, wo
     print(f"pick and place: {scenario.object} at ({scenario.pick.x:.3f}, {scenario.pick.y:.3f}) m, yaw "
           f"{math.degrees(scenario.pick.yaw):.1f} deg -> ({scenario.place.x:.3f}, {scenario.place.y:.3f}) m; "
           f"pose by {config.estimator}{label}", file=stream, flush=True)
-    owns = workcell is None
-    workcell = workcell or SimWorkcell(physics={"gui": bool(args.gui)})
-    recorder = None
-    if not args.no_video:
-        recorder = VideoRecorder(workcell.sim.client_id)
-        workcell.frame_sink = recorder
-        workcell.frame_period_s = args.video_period
-
     def sink(event):
         print_event(event, stream)
         if extra_sink is not None:
             extra_sink(event)
 
-    try:
+    graph = None
+    recorder = None
+    if args.backend == "ros":
+        from .ros_demo import ros_pipeline_for_demo
+        workcell, pipeline, graph = ros_pipeline_for_demo(args, config, out, sink)
+        owns = True
+    else:
+        owns = workcell is None
+        workcell = workcell or SimWorkcell(physics={"gui": bool(args.gui)})
+        if not args.no_video:
+            recorder = VideoRecorder(workcell.sim.client_id)
+            workcell.frame_sink = recorder
+            workcell.frame_period_s = args.video_period
         pipeline = PickAndPlace(workcell, config, event_sink=sink)
+    try:
         scene = scene_from_scenario(scenario, noise_seed=scenario.seed)
         result = pipeline.run_trial(0, scene)
     finally:
-        workcell.frame_sink = None
+        if recorder is not None:
+            workcell.frame_sink = None
         if owns:
             workcell.close()
+        if graph is not None:
+            graph.close()
     from .trial_row import COLUMNS, trial_row
     log_path = out / "trial.csv"
     log_path.unlink(missing_ok=True)
     TrialLog(log_path, COLUMNS).append(trial_row(scenario.name, result, scene))
-    summary = {"scenario": scenario.name, "estimator": result.estimator, "diagnosis_only": label != "",
+    summary = {"scenario": scenario.name, "backend": args.backend, "estimator": result.estimator, "diagnosis_only": label != "",
                "success": result.success, "failed_phase": result.failed_phase,
                "failed_reason": result.failed_reason, "message": result.message,
                "xy_error_m": result.xy_error_m, "tilt_rad": result.tilt_rad,

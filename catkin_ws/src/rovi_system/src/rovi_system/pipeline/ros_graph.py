@@ -1,0 +1,100 @@
+"""A ROS graph for the campaign commands' ROS backend: attach to a running one, or launch
+``pick_and_place.launch orchestrator:=false`` on a master of its own (a free port) and stop it afterwards.
+
+Also reads each node's RSS and CPU time (from /proc, through the pid its XML-RPC API reports), for the figures.
+"""
+from __future__ import annotations
+
+import os
+import signal
+import socket
+import subprocess
+import time
+from pathlib import Path
+from typing import Dict, Optional
+
+
+def _free_port() -> int:
+    with socket.socket() as s:
+        s.bind(("localhost", 0))
+        return s.getsockname()[1]
+
+
+def master_is_up(uri: Optional[str] = None, timeout_s: float = 1.0) -> bool:
+    import xmlrpc.client
+    uri = uri or os.environ.get("ROS_MASTER_URI", "http://localhost:11311")
+    socket.setdefaulttimeout(timeout_s)
+    try:
+        xmlrpc.client.ServerProxy(uri).getSystemState("/rovi_probe")
+        return True
+    except (OSError, xmlrpc.client.Error):
+        return False
+    finally:
+        socket.setdefaulttimeout(None)
+
+
+class LaunchedGraph:
+    """``roslaunch rovi_system pick_and_place.launch orchestrator:=false`` with ``launch_args``, on a new master.
+
+    Sets ROS_MASTER_URI in this process (before rospy.init_node). ``close()`` stops the whole process group.
+    """
+
+    def __init__(self, launch_args: Dict[str, object], log_path: Path):
+        self.port = _free_port()
+        self.uri = f"http://localhost:{self.port}"
+        os.environ["ROS_MASTER_URI"] = self.uri
+        args = [f"{k}:={str(v).lower() if isinstance(v, bool) else v}" for k, v in launch_args.items()]
+        log_path.parent.mkdir(parents=True, exist_ok=True)
+        self._log = open(log_path, "ab")
+        self.process = subprocess.Popen(["roslaunch", "-p", str(self.port), "--screen",
+                                         "rovi_system", "pick_and_place.launch", "orchestrator:=false", *args],
+                                        stdout=self._log, stderr=subprocess.STDOUT, start_new_session=True)
+        deadline = time.monotonic() + 60.0
+        while not master_is_up(self.uri):
+            if self.process.poll() is not None:
+                raise RuntimeError(f"roslaunch exited with code {self.process.returncode}; see {log_path}")
+            if time.monotonic() > deadline:
+                self.close()
+                raise RuntimeError(f"no ROS master on {self.uri} within 60 s; see {log_path}")
+            time.sleep(0.2)
+
+    def close(self) -> None:
+        if self.process.poll() is None:
+            try:
+                os.killpg(self.process.pid, signal.SIGINT)      # roslaunch stops its nodes in order
+                self.process.wait(timeout=20.0)
+            except subprocess.TimeoutExpired:
+                os.killpg(self.process.pid, signal.SIGKILL)
+                self.process.wait()
+            except ProcessLookupError:
+                pass
+        self._log.close()
+
+
+def node_usage() -> Dict[str, Dict[str, float]]:
+    """{node name: {"rss_mb", "cpu_s"}} of every node on this machine's master (needs rospy initialised)."""
+    import rosnode
+    import xmlrpc.client
+    usage = {}
+    for name in rosnode.get_node_names():
+        try:
+            api = rosnode.get_api_uri(rosnode.get_master(), name, skip_cache=True)
+            code, _, pid = xmlrpc.client.ServerProxy(api).getPid("/rovi_probe")
+        except Exception:                # a node that went away or does not answer: no figure for it
+            continue
+        if code == 1:
+            figures = _proc_usage(int(pid))
+            if figures:
+                usage[name] = figures
+    return usage
+
+
+def _proc_usage(pid: int) -> Optional[Dict[str, float]]:
+    try:
+        status = Path(f"/proc/{pid}/status").read_text()
+        stat = Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()
+    except OSError:
+        return None
+    rss_kb = next((int(line.split()[1]) for line in status.splitlines() if line.startswith("VmRSS:")), 0)
+    ticks = os.sysconf("SC_CLK_TCK")
+    return {"pid": pid, "rss_mb": rss_kb / 1024.0, "cpu_s": (int(stat[11]) + int(stat[12])) / ticks}

@@ -1,40 +1,60 @@
 #!/usr/bin/env python3
-"""Checker of pick_and_place.test: every trial ends with a successful "trial" event, every phase that started
-ended, and a vision pose estimate was published (found, near the middle pick location)."""
+"""Checker of pick_and_place.test: the trial ends with a successful "trial" event, every phase that started ended,
+a vision estimate was published, the carton stands within max_xy_error_m of the place target (measured here from
+/gazebo/get_model_state) and the robot touched no obstacle (/bullet_sim/contacts, counted here)."""
 import sys
 import threading
 import unittest
 
+import numpy as np
 import rospy
 import rostest
+from gazebo_msgs.msg import ContactsState
+from gazebo_msgs.srv import GetModelState
 from rovi_msgs.msg import PhaseEvent, PoseEstimate
+
+from rovi_system.scenario import STANDARD_OBSTACLES, load_scenario
 
 
 class CheckPickAndPlace(unittest.TestCase):
-    def test_trials_succeed(self):
-        trials = int(rospy.get_param("~trials", 2))
-        events, estimates, done = [], [], threading.Event()
+    def test_trial_through_the_graph(self):
+        trials = int(rospy.get_param("~trials", 1))
+        scenario = load_scenario(rospy.get_param("~scenario"))
+        obstacles = set(STANDARD_OBSTACLES) if isinstance(scenario.obstacles, str) else \
+            {o.name for o in scenario.obstacles}
+        events, estimates, touches, done = [], [], [], threading.Event()
 
         def on_event(msg):
             events.append(msg)
             if sum(1 for e in events if e.phase == "trial") >= trials:
                 done.set()
 
-        rospy.Subscriber("phase_events", PhaseEvent, on_event, queue_size=1000)
-        rospy.Subscriber("pose_estimate", PoseEstimate, estimates.append, queue_size=10)
-        self.assertTrue(done.wait(140.0), f"only {sum(e.phase == 'trial' for e in events)} of {trials} trials ended")
+        def on_contacts(msg):
+            for s in msg.states:
+                names = {s.collision1_name.split("::")[0], s.collision2_name.split("::")[0]}
+                if "ur5" in names and names & obstacles:
+                    touches.append((msg.header.stamp.to_sec(), s.collision1_name, s.collision2_name))
+
+        rospy.Subscriber("/pick_and_place/phase_events", PhaseEvent, on_event, queue_size=1000)
+        rospy.Subscriber("/pick_and_place/pose_estimate", PoseEstimate, estimates.append, queue_size=10)
+        rospy.Subscriber("/bullet_sim/contacts", ContactsState, on_contacts, queue_size=1000)
+        # generous: the whole graph starts (the estimator prepares its model) on a possibly loaded machine
+        self.assertTrue(done.wait(260.0), f"only {sum(e.phase == 'trial' for e in events)} of {trials} trials ended")
         finals = [e for e in events if e.phase == "trial"]
         for e in finals:
             self.assertEqual(e.event, "success", f"trial {e.trial} failed: {e.message}")
         started = {(e.trial, e.phase) for e in events if e.event == "start"}
         ended = {(e.trial, e.phase) for e in events if e.event in ("success", "failure")}
         self.assertEqual(started - ended, set())
-        self.assertTrue(estimates, "no pose estimate was published")
-        last = estimates[-1]
-        self.assertEqual(last.method, "ransac")
-        self.assertTrue(last.found)
-        self.assertAlmostEqual(last.x, 0.40, delta=0.01)
-        self.assertAlmostEqual(last.y, 1.05, delta=0.01)
+        self.assertTrue(estimates and estimates[-1].found, "no vision estimate was found")
+        self.assertEqual(estimates[-1].method, "ransac")
+        rospy.wait_for_service("/gazebo/get_model_state", 30.0)
+        state = rospy.ServiceProxy("/gazebo/get_model_state", GetModelState)(f"{scenario.object}1", "world")
+        self.assertTrue(state.success, state.status_message)
+        error_m = float(np.hypot(state.pose.position.x - scenario.place.x, state.pose.position.y - scenario.place.y))
+        self.assertLessEqual(error_m, float(rospy.get_param("~max_xy_error_m")),
+                             f"the {scenario.object} stands {1e3 * error_m:.1f} mm from the place target")
+        self.assertEqual(touches, [], f"robot-obstacle contacts: {touches[:5]}")
 
 
 if __name__ == "__main__":

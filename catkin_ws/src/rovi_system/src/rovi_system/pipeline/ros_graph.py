@@ -73,13 +73,14 @@ class LaunchedGraph:
 
 def node_usage() -> Dict[str, Dict[str, float]]:
     """{node name: {"rss_mb", "cpu_s"}} of every node on this machine's master (needs rospy initialised)."""
-    import rosnode
+    import rosgraph
     import xmlrpc.client
+    master = rosgraph.Master("/rovi_probe")
     usage = {}
-    for name in rosnode.get_node_names():
+    names = sorted({n for _, nodes in master.getSystemState()[0] + master.getSystemState()[1] for n in nodes})
+    for name in names:
         try:
-            api = rosnode.get_api_uri(rosnode.get_master(), name, skip_cache=True)
-            code, _, pid = xmlrpc.client.ServerProxy(api).getPid("/rovi_probe")
+            code, _, pid = xmlrpc.client.ServerProxy(master.lookupNode(name)).getPid("/rovi_probe")
         except Exception:                # a node that went away or does not answer: no figure for it
             continue
         if code == 1:

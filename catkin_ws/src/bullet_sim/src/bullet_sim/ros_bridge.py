@@ -16,6 +16,7 @@ from rospy.rostime import _set_rostime   # what rospy's own /clock callback call
 
 from ros_utils import transforms as tf
 from ros_utils.params import load_config
+from ros_utils.publishers import synchronous_publisher
 from rovi_control.controller_interface import ControllerContext, ros_interface_factory
 
 from .config import SimConfig
@@ -82,7 +83,7 @@ class OnStep:
     """
 
     def __init__(self, sim, cfg, rig=None):
-        self._clock = rospy.Publisher("/clock", Clock, queue_size=10)
+        self._clock = synchronous_publisher("/clock", Clock)     # no per-subscriber yield (ros_utils.publishers)
         self._own_clock = _stop_listening_to_own_clock()
         rate = cfg.clock_max_wall_rate_hz
         self._clock_min_wall_period_s = 1.0 / rate if rate > 0 else 0.0

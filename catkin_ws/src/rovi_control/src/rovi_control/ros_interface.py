@@ -3,16 +3,16 @@
 import rospy
 from sensor_msgs.msg import JointState
 
-# One second of /joint_states at 100 Hz: a subscriber on a loaded machine (real_time_factor 0) may fall behind by
-# that much without rospy dropping a message.
-QUEUE_SIZE = 100
+from ros_utils.publishers import synchronous_publisher
 
 
 class JointStatePublisher:
     """The sink of a JointStateController: publishes sensor_msgs/JointState on ``topic``, sim-time stamped."""
 
     def __init__(self, controller, context=None, topic="joint_states"):
-        self._pub = rospy.Publisher(topic, JointState, queue_size=QUEUE_SIZE)
+        # synchronous: from the physics loop, a queued publisher yields the GIL once per subscriber per message
+        # (ros_utils.publishers); and no message is dropped at this end
+        self._pub = synchronous_publisher(topic, JointState)
         controller.set_sink(self)
 
     def __call__(self, t_s, names, position, velocity, effort):

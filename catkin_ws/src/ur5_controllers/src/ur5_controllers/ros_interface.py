@@ -20,10 +20,9 @@ from control_msgs.msg import (FollowJointTrajectoryAction, FollowJointTrajectory
                               FollowJointTrajectoryResult, JointTrajectoryControllerState)
 from trajectory_msgs.msg import JointTrajectoryPoint
 
-from . import trajectory as tj
+from ros_utils.publishers import synchronous_publisher
 
-# One second of states at 100 Hz: a subscriber on a loaded machine may fall behind by that much without a loss.
-STATE_QUEUE_SIZE = 100
+from . import trajectory as tj
 
 
 def _point(q, qd=None, qdd=None, effort=None, t_s=0.0):
@@ -60,8 +59,8 @@ class TrajectoryControllerRos:
         self._context = context
         self._feedback_period_s = feedback_period_s    # wall time between feedback messages of a running goal
         ns = ros_namespace(controller)
-        self._state_pub = rospy.Publisher(f"{ns}/state", JointTrajectoryControllerState,
-                                          queue_size=STATE_QUEUE_SIZE)
+        # synchronous: published from the physics loop (see ros_utils.publishers)
+        self._state_pub = synchronous_publisher(f"{ns}/state", JointTrajectoryControllerState)
         controller.set_state_sink(self._publish_state)
         self._sub = rospy.Subscriber(f"{ns}/command", JointTrajectoryPoint, self._setpoint,
                                      queue_size=1, tcp_nodelay=True)

@@ -18,7 +18,6 @@ class PlannerNode:
         import rospy
         from ros_utils.params import from_ros_params
         from rovi_msgs.srv import PlanTrajectory, SetPlanningScene
-        from sensor_msgs.msg import JointState
 
         import ur5_planner as up
         from ur5_planner.ros_adapter import ARM_JOINT_NAMES
@@ -30,22 +29,25 @@ class PlannerNode:
         self.planner = up.MotionPlanner(self.scene, from_ros_params(up.PlannerConfig, "~planner"))
         self.scene_key = ("", 0)        # (scene_id, version) of the client's scene in use (the world file's: "", 0)
         self.lock = threading.Lock()
-        self.joint_state = None
-        rospy.Subscriber("/joint_states", JointState, self._on_joint_state, queue_size=1)
+        # /joint_states only while a request without start_q_rad waits for one: at a high real-time factor the
+        # simulator sends thousands a second, and the orchestrator always gives the start
+        self.joint_state_timeout_s = float(rospy.get_param("~joint_state_timeout_s", 5.0))
         rospy.Service("~set_planning_scene", SetPlanningScene, self.on_set_planning_scene)
         rospy.Service("~plan", PlanTrajectory, self.on_plan)
         rospy.loginfo("planner: ready (objects %s from the world file until ~set_planning_scene)",
                       self.scene.object_names())
 
-    def _on_joint_state(self, msg):
-        self.joint_state = msg        # stored only; converted when a request needs it
-
     def _current_q(self) -> np.ndarray:
+        import rospy
+        from sensor_msgs.msg import JointState
+
         from ur5_planner import InvalidInputError
 
-        msg = self.joint_state
-        if msg is None:
-            raise InvalidInputError("no /joint_states received yet and no start_q_rad given")
+        try:
+            msg = rospy.wait_for_message("/joint_states", JointState, timeout=self.joint_state_timeout_s)
+        except rospy.ROSException as error:
+            raise InvalidInputError(f"no start_q_rad given and no /joint_states within "
+                                    f"{self.joint_state_timeout_s} s") from error
         index = {n: i for i, n in enumerate(msg.name)}
         missing = [n for n in self.joint_names if n not in index]
         if missing:

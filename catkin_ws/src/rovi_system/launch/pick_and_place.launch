@@ -5,7 +5,9 @@
        planner (ur5_planner)           ~plan, ~set_planning_scene
        pick_and_place (the orchestrator: RosWorkcell over actions, topics, tf and /gazebo services)
      roslaunch rovi_system pick_and_place.launch [trials:=3] [real_time_factor:=0] [record:=true] [rviz:=true]
-     A real cell: the same graph with profile:=$(find rovi_system)/config/real_cell.yaml and no simulator. -->
+     cell:=real: every node on a real cell's names (config/real_cell.yaml: ur_robot_driver's controller and UR joint
+     names, the WSG50 driver, an openni/freenect Kinect), the simulator serving them; a real cell itself:
+     cell:=real simulator:=false. -->
 <launch>
   <arg name="scenario" default="$(find rovi_system)/scenarios/pick_location_1.yaml" doc="scenario YAML (object, pick and place poses, obstacles, noise)"/>
   <arg name="trials" default="1" doc="trials to run; the orchestrator exits when they are done"/>
@@ -19,7 +21,22 @@
   <arg name="rviz" default="false" doc="RViz with the workcell view"/>
   <arg name="simulator" default="true" doc="start the simulator (false: a real cell or a graph that is already running)"/>
   <arg name="orchestrator" default="true" doc="start the orchestrator (false: the campaign command drives the graph)"/>
-  <arg name="profile" default="$(find rovi_system)/config/sim_cell.yaml" doc="the cell's topic, action, service and joint names"/>
+  <arg name="cell" default="sim" doc="the cell's names: sim (the simulator's own) or real (config/real_cell.yaml); sets the defaults below"/>
+  <!-- true for cell:=real; any other value than sim or real stops the launch here (KeyError naming it) -->
+  <arg name="real_names" value="$(eval {'sim': False, 'real': True}[arg('cell')])"/>
+  <arg name="profile" default="$(find rovi_system)/config/$(arg cell)_cell.yaml" doc="the orchestrator's topic, action, service and joint names (default by cell)"/>
+  <arg name="arm_joint_names"
+       default="$(eval 'shoulder_pan_joint shoulder_lift_joint elbow_joint wrist_1_joint wrist_2_joint wrist_3_joint' if arg('real_names') else 'joint1 joint2 joint3 joint4 joint5 joint6')"
+       doc="the six arm joints base to flange, space separated: the robot_description's and the planner's ~joint_names (default by cell)"/>
+  <arg name="controllers_override"
+       default="$(eval find('bullet_sim') + '/config/controllers_real_names.yaml' if arg('real_names') else '')"
+       doc="the simulator's controllers YAML over bullet_sim/config/controllers.yaml; empty = none (default by cell)"/>
+  <arg name="cloud_topic" default="$(eval '/camera/depth_registered/points' if arg('real_names') else '/kinect/depth/points')"
+       doc="the Kinect cloud: the simulator's and the estimator's (default by cell)"/>
+  <arg name="image_topic" default="$(eval '/top_camera/image_raw' if arg('real_names') else '/camera/image_raw')"
+       doc="the top camera's image: the simulator's and the estimator's (default by cell)"/>
+  <arg name="camera_info_topic" default="$(eval '/top_camera/camera_info' if arg('real_names') else '/camera/camera_info')"
+       doc="the top camera's camera_info, the simulator's (default by cell)"/>
   <arg name="pipeline_config" default="$(find rovi_system)/config/pick_and_place.yaml" doc="pipeline YAML, also loaded into the estimator and planner nodes"/>
   <arg name="record" default="false" doc="rosbag record of the graph's own topics to the bag argument"/>
   <arg name="bag" default="$(env PWD)/pick_and_place.bag" doc="bag path for record:=true"/>
@@ -33,16 +50,25 @@
     <arg name="gui" value="$(arg gui)"/>
     <arg name="rviz" value="$(arg rviz)"/>
     <arg name="seed" value="$(arg seed)"/>
+    <arg name="cell" value="$(arg cell)"/>
+    <arg name="arm_joint_names" value="$(arg arm_joint_names)"/>
+    <arg name="controllers_override" value="$(arg controllers_override)"/>
+    <arg name="cloud_topic" value="$(arg cloud_topic)"/>
+    <arg name="image_topic" value="$(arg image_topic)"/>
+    <arg name="camera_info_topic" value="$(arg camera_info_topic)"/>
   </include>
 
   <node name="pose_estimation" pkg="rovi_vision" type="pose_estimation_node" output="screen">
     <rosparam command="load" file="$(find rovi_vision)/config/pose_estimation.yaml"/>
     <rosparam command="load" file="$(arg pipeline_config)"/>
+    <param name="cloud_topic" value="$(arg cloud_topic)"/>
+    <param name="image_topic" value="$(arg image_topic)"/>
   </node>
 
   <node name="planner" pkg="ur5_planner" type="planner_node" output="screen">
     <rosparam command="load" file="$(find ur5_planner)/config/planner.yaml"/>
     <rosparam command="load" file="$(arg pipeline_config)"/>
+    <rosparam param="joint_names" subst_value="true">$(eval arg('arm_joint_names').split())</rosparam>
   </node>
 
   <node if="$(arg orchestrator)" name="pick_and_place" pkg="rovi_system" type="pick_and_place_node" output="screen"

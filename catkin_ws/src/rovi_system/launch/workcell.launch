@@ -4,8 +4,12 @@
        roslaunch rovi_system workcell.launch                       (real time, headless)
        roslaunch rovi_system workcell.launch gui:=true rviz:=true  (pybullet window and RViz)
        roslaunch rovi_system workcell.launch real_time_factor:=0   (as fast as possible, for experiments)
+       roslaunch rovi_system workcell.launch cell:=real            (a real cell's names, config/real_cell.yaml)
      Every node uses sim time from bullet_sim's /clock. The model services are gazebo_msgs ones under
-     $(arg gazebo_namespace) (/gazebo/get_model_state, ...), the sim-only extras under /bullet_sim. -->
+     $(arg gazebo_namespace) (/gazebo/get_model_state, ...), the sim-only extras under /bullet_sim.
+     cell:=real serves the names of ur_robot_driver (scaled_pos_joint_traj_controller, UR joint names), the WSG50
+     driver and an openni/freenect Kinect instead of the simulator's own: the defaults of arm_joint_names,
+     controllers_override and the sensor topics follow cell; each can still be set on its own. -->
 <launch>
   <arg name="gui" default="false" doc="open the pybullet GUI window"/>
   <arg name="rviz" default="false" doc="start RViz with config/workcell.rviz"/>
@@ -19,14 +23,41 @@
   <arg name="tf_rate_hz" default="30.0" doc="robot_state_publisher's /tf rate of the moving links, in sim time"/>
   <arg name="gazebo_namespace" default="/gazebo"
        doc="namespace of the gazebo_msgs model services and model_states, as gazebo_ros serves them"/>
+  <arg name="cell" default="sim"
+       doc="whose names the simulator serves: sim (its own, config/sim_cell.yaml) or real (config/real_cell.yaml)"/>
+  <!-- true for cell:=real; any other value than sim or real stops the launch here (KeyError naming it) -->
+  <arg name="real_names" value="$(eval {'sim': False, 'real': True}[arg('cell')])"/>
+  <arg name="arm_joint_names"
+       default="$(eval 'shoulder_pan_joint shoulder_lift_joint elbow_joint wrist_1_joint wrist_2_joint wrist_3_joint' if arg('real_names') else 'joint1 joint2 joint3 joint4 joint5 joint6')"
+       doc="the robot_description's six arm joints base to flange, space separated (default by cell; the controllers must name the same)"/>
+  <arg name="controllers_override"
+       default="$(eval find('bullet_sim') + '/config/controllers_real_names.yaml' if arg('real_names') else '')"
+       doc="a controllers YAML loaded over bullet_sim/config/controllers.yaml into ~controllers (names, namespaces); empty = none (default by cell)"/>
+  <arg name="cloud_topic" default="$(eval '/camera/depth_registered/points' if arg('real_names') else '/kinect/depth/points')"
+       doc="the Kinect cloud's topic (remap of kinect/depth/points; default by cell)"/>
+  <arg name="image_topic" default="$(eval '/top_camera/image_raw' if arg('real_names') else '/camera/image_raw')"
+       doc="the top camera's image topic (remap of camera/image_raw; default by cell)"/>
+  <arg name="camera_info_topic" default="$(eval '/top_camera/camera_info' if arg('real_names') else '/camera/camera_info')"
+       doc="the top camera's camera_info topic (remap of camera/camera_info; default by cell)"/>
 
   <param name="/use_sim_time" value="true"/>
-  <include file="$(find ur5_description)/launch/description.launch"/>
+  <include file="$(find ur5_description)/launch/description.launch">
+    <arg name="arm_joint_names" value="$(arg arm_joint_names)"/>
+  </include>
   <include file="$(find wsg50)/launch/wsg50.launch"/>
 
   <node name="bullet_sim" pkg="bullet_sim" type="bullet_sim_node" output="screen" required="true">
     <rosparam command="load" file="$(find bullet_sim)/config/physics.yaml" ns="physics"/>
     <rosparam command="load" file="$(find bullet_sim)/config/controllers.yaml" ns="controllers"/>
+    <!-- merged key by key over controllers.yaml -->
+    <rosparam if="$(eval arg('controllers_override') != '')" command="load" file="$(arg controllers_override)"
+              ns="controllers"/>
+    <!-- the sensor topics under other names; the defaults are not remapped (the node publishes them relative to its
+         namespace) -->
+    <remap if="$(eval arg('cloud_topic') != '/kinect/depth/points')" from="kinect/depth/points" to="$(arg cloud_topic)"/>
+    <remap if="$(eval arg('image_topic') != '/camera/image_raw')" from="camera/image_raw" to="$(arg image_topic)"/>
+    <remap if="$(eval arg('camera_info_topic') != '/camera/camera_info')" from="camera/camera_info"
+           to="$(arg camera_info_topic)"/>
     <param name="gui" value="$(arg gui)"/>
     <param name="real_time_factor" value="$(arg real_time_factor)"/>
     <param name="world" value="$(arg world)"/>

@@ -20,13 +20,17 @@ class LatestMessage:
     """The latest message of a topic; ``wait_newer(stamp)`` waits for one stamped at or after ``stamp``.
 
     ``lazy``: subscribe only while a caller waits, as a camera driver's lazy publisher expects (the simulator
-    renders a sensor only while someone subscribes).
+    renders a sensor only while someone subscribes). ``raw``: keep the serialised bytes (rospy.AnyMsg) and decode
+    only the message that ``latest`` returns: a simulator far faster than real time sends thousands of joint
+    states a second, and decoding each would take this process's CPU (and GIL) from the pipeline.
     """
 
     # rospy gives all subscribers of a topic in one process one connection with the first one's queue: a deep
     # queue, so that another subscriber here (e.g. tf's, a recorder's) never loses messages because of this one.
-    def __init__(self, topic: str, msg_class, lazy: bool = False, buff_size: int = 2 ** 24, queue_size: int = 100):
+    def __init__(self, topic: str, msg_class, lazy: bool = False, buff_size: int = 2 ** 24, queue_size: int = 100,
+                 raw: bool = False):
         self.topic, self._class, self._buff_size = topic, msg_class, buff_size
+        self._raw = raw
         self._cond = threading.Condition()
         self._msg = None
         self._sub = None
@@ -37,7 +41,8 @@ class LatestMessage:
 
     def _subscribe(self):
         if self._sub is None:
-            self._sub = rospy.Subscriber(self.topic, self._class, self._on_msg, queue_size=self._queue_size,
+            self._sub = rospy.Subscriber(self.topic, rospy.AnyMsg if self._raw else self._class, self._on_msg,
+                                         queue_size=self._queue_size,
                                          buff_size=self._buff_size, tcp_nodelay=True)
 
     def _on_msg(self, msg):
@@ -48,7 +53,13 @@ class LatestMessage:
     @property
     def latest(self):
         with self._cond:
-            return self._msg
+            msg = self._msg
+        return self._decode(msg)
+
+    def _decode(self, msg):
+        if self._raw and msg is not None:
+            return self._class().deserialize(msg._buff)
+        return msg
 
     def wait_newer(self, stamp: Optional[rospy.Time] = None, timeout_wall_s: float = 30.0):
         """The first message stamped at or after ``stamp`` (None: any message)."""
@@ -56,7 +67,7 @@ class LatestMessage:
         end = time.monotonic() + timeout_wall_s
         try:
             with self._cond:
-                while self._msg is None or (stamp is not None and self._msg.header.stamp < stamp):
+                while self._msg is None or (stamp is not None and self._decode(self._msg).header.stamp < stamp):
                     left = end - time.monotonic()
                     if left <= 0.0:
                         raise RosWorkcellError(f"no message on {self.topic} "
@@ -65,7 +76,7 @@ class LatestMessage:
                     if rospy.is_shutdown():
                         raise RosWorkcellError(f"ROS shut down while waiting for {self.topic}")
                     self._cond.wait(min(left, 0.2))
-                return self._msg
+                return self._decode(self._msg)
         finally:
             if self._lazy:
                 self.close()

@@ -95,7 +95,7 @@ class RosWorkcell(Workcell):
         wall = c.timeout_wall_s
         self._tf = tf2_ros.Buffer(cache_time=rospy.Duration(30.0))
         self._tf_listener = transform_listener(self._tf, c.static_tf_only)
-        self._joint_states = LatestMessage(c.joint_states_topic, JointState)
+        self._joint_states = LatestMessage(c.joint_states_topic, JointState, raw=True)
         self._cloud = LatestMessage(c.cloud_topic, PointCloud2, lazy=True)
         self._image = LatestMessage(c.image_topic, Image, lazy=True, buff_size=2 ** 22)
         self._arm = actionlib.SimpleActionClient(c.arm_action, FollowJointTrajectoryAction)
@@ -106,14 +106,18 @@ class RosWorkcell(Workcell):
         self._joint_states.wait_newer(timeout_wall_s=wall)
         self._tracking_lock = threading.Lock()
         self._tracking: Optional[List[float]] = None      # max |error| per state message while executing
-        self._state_sub = rospy.Subscriber(c.arm_state_topic, JointTrajectoryControllerState, self._on_state,
+        # raw (rospy.AnyMsg): decoded only while an execution watches them (see LatestMessage)
+        self._state_class, self._contacts_class = JointTrajectoryControllerState, None
+        self._watching = False
+        self._state_sub = rospy.Subscriber(c.arm_state_topic, rospy.AnyMsg, self._on_state,
                                            queue_size=100, tcp_nodelay=True) if c.arm_state_topic else None
         self._contacts_lock = threading.Lock()
         self._contacts: List[Tuple[float, str, str, float]] = []    # (t_s, robot link, model, depth_m)
         self._contact_sub = None
         if c.contacts_topic:
             from gazebo_msgs.msg import ContactsState
-            self._contact_sub = rospy.Subscriber(c.contacts_topic, ContactsState, self._on_contacts,
+            self._contacts_class = ContactsState
+            self._contact_sub = rospy.Subscriber(c.contacts_topic, rospy.AnyMsg, self._on_contacts,
                                                  queue_size=1000, tcp_nodelay=True)
         self._services: Dict[str, object] = {}
         self._scene_models: Dict[str, str] = {}           # name -> model type of what this backend spawned
@@ -138,12 +142,18 @@ class RosWorkcell(Workcell):
             return None
         return self._service(f"{self.config.sim_namespace.rstrip('/')}/{name}", srv_class)
 
-    def _on_state(self, msg) -> None:
+    def _on_state(self, raw) -> None:
+        if self._tracking is None:
+            return
+        msg = self._state_class().deserialize(raw._buff)
         with self._tracking_lock:
             if self._tracking is not None and msg.error.positions:
                 self._tracking.append(float(np.max(np.abs(msg.error.positions))))
 
-    def _on_contacts(self, msg) -> None:
+    def _on_contacts(self, raw) -> None:
+        if not self._watching:
+            return
+        msg = self._contacts_class().deserialize(raw._buff)
         t_s = msg.header.stamp.to_sec()
         rows = []
         for state in msg.states:
@@ -268,6 +278,8 @@ class RosWorkcell(Workcell):
         t_wall0 = time.perf_counter()
         with self._tracking_lock:
             self._tracking = []
+        with self._contacts_lock:
+            self._contacts, self._watching = [], True
         t_start = rospy.get_time()
         self._arm.send_goal(goal, done_cb=lambda *_: done.set())
         deadline_sim = t_start + trajectory.duration_s + c.execute_timeout_margin_s
@@ -276,6 +288,7 @@ class RosWorkcell(Workcell):
                        c.timeout_wall_s + trajectory.duration_s, f"{c.arm_action} to finish")
         except RosWorkcellError:
             self._arm.cancel_goal()
+            self._tracking, self._watching = None, False
             raise
         t_end = rospy.get_time()
         if not done.is_set():
@@ -289,6 +302,7 @@ class RosWorkcell(Workcell):
         wait_sim(c.contact_flush_s, c.timeout_wall_s)
         with self._tracking_lock:
             errors, self._tracking = self._tracking, None
+        self._watching = False
         contacts = self._contacts_between(t_start, t_end + c.contact_flush_s, set(watch_models))
         self._counters["execute_wall_s"] += time.perf_counter() - t_wall0
         return ExecutionResult(ok, code, message, t_end - t_start, max(errors) if errors else float("nan"), contacts)

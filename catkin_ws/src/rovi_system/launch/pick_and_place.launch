@@ -7,7 +7,7 @@
      roslaunch rovi_system pick_and_place.launch [trials:=3] [real_time_factor:=0] [record:=true] [rviz:=true]
      cell:=real: every node on a real cell's names (config/real_cell.yaml: ur_robot_driver's controller and UR joint
      names, the WSG50 driver, an openni/freenect Kinect), the simulator serving them; a real cell itself:
-     cell:=real simulator:=false. -->
+     cell:=real simulator:=false (its drivers' launch files provide robot_description and robot_state_publisher). -->
 <launch>
   <arg name="scenario" default="$(find rovi_system)/scenarios/pick_location_1.yaml" doc="scenario YAML (object, pick and place poses, obstacles, noise)"/>
   <arg name="trials" default="1" doc="trials to run; the orchestrator exits when they are done"/>
@@ -22,8 +22,8 @@
   <arg name="simulator" default="true" doc="start the simulator (false: a real cell or a graph that is already running)"/>
   <arg name="orchestrator" default="true" doc="start the orchestrator (false: the campaign command drives the graph)"/>
   <arg name="cell" default="sim" doc="the cell's names: sim (the simulator's own) or real (config/real_cell.yaml); sets the defaults below"/>
-  <!-- true for cell:=real; any other value than sim or real stops the launch here (KeyError naming it) -->
-  <arg name="real_names" value="$(eval {'sim': False, 'real': True}[arg('cell')])"/>
+  <arg name="real_names" value="$(eval {'sim': False, 'real': True}[arg('cell')])"
+       doc="internal: true for cell:=real; any other cell than sim or real stops the launch here, naming it"/>
   <arg name="profile" default="$(find rovi_system)/config/$(arg cell)_cell.yaml" doc="the orchestrator's topic, action, service and joint names (default by cell)"/>
   <arg name="arm_joint_names"
        default="$(eval 'shoulder_pan_joint shoulder_lift_joint elbow_joint wrist_1_joint wrist_2_joint wrist_3_joint' if arg('real_names') else 'joint1 joint2 joint3 joint4 joint5 joint6')"

@@ -25,8 +25,8 @@
        doc="namespace of the gazebo_msgs model services and model_states, as gazebo_ros serves them"/>
   <arg name="cell" default="sim"
        doc="whose names the simulator serves: sim (its own, config/sim_cell.yaml) or real (config/real_cell.yaml)"/>
-  <!-- true for cell:=real; any other value than sim or real stops the launch here (KeyError naming it) -->
-  <arg name="real_names" value="$(eval {'sim': False, 'real': True}[arg('cell')])"/>
+  <arg name="real_names" value="$(eval {'sim': False, 'real': True}[arg('cell')])"
+       doc="internal: true for cell:=real; any other cell than sim or real stops the launch here, naming it"/>
   <arg name="arm_joint_names"
        default="$(eval 'shoulder_pan_joint shoulder_lift_joint elbow_joint wrist_1_joint wrist_2_joint wrist_3_joint' if arg('real_names') else 'joint1 joint2 joint3 joint4 joint5 joint6')"
        doc="the robot_description's six arm joints base to flange, space separated (default by cell; the controllers must name the same)"/>

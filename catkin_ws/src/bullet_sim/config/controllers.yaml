@@ -2,7 +2,7 @@
 # the class ("<package>/<ClassName>" -> <package>.<class_name>.ClassName). Other keys go to the controller's init.
 ur5_joint_state_controller:
   type: rovi_control/JointStateController
-  publish_rate_hz: 100.0                 # /joint_states, in sim time
+  publish_rate_hz: 50.0                  # /joint_states, in sim time (ros_control joint_state_controller default 50)
 ur5_joint_position_controller:
   type: ur5_controllers/JointPositionController
   joint_names: [joint1, joint2, joint3, joint4, joint5, joint6]

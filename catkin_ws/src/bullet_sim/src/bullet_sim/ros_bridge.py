@@ -36,9 +36,11 @@ class NodeConfig:
     time_step_s: float = 0.001
     clock_rate_hz: float = 250.0          # /clock in sim time (each message costs ~30 us of the step budget)
     # ... and at most this often in wall time: faster than real time, each clock message costs the same while
-    # the sim time between two grows; 0 = no cap. Every node with use_sim_time receives each one: 200 Hz keeps
-    # their waits within 5 ms of wall time while costing the simulator (measured: 17 % of its time at 500 Hz) less
-    clock_max_wall_rate_hz: float = 200.0
+    # the sim time between two grows; 0 = no cap. Every node with use_sim_time receives each one, and each wakes
+    # every thread of theirs that sleeps in sim time (rospy timers, actionlib's status): 100 Hz keeps their waits
+    # within 10 ms of wall time; measured at real_time_factor 0, 500 -> 100 Hz (with /joint_states at 50 Hz) took
+    # a pick-and-place trial through the graph from 8.9 to 7.6 s of wall time
+    clock_max_wall_rate_hz: float = 100.0
     model_states_rate_hz: float = 50.0
     gazebo_namespace: str = "/gazebo"     # the gazebo_msgs services and model_states, as gazebo_ros serves them
     contacts_check_period_s: float = 0.01  # sim time between two checks of the robot's contacts (~contacts)

@@ -12,17 +12,18 @@ from __future__ import annotations
 
 import argparse
 import json
+import subprocess
 import sys
 from pathlib import Path
 
 
 def _campaign(backend: str, args, extra) -> int:
-    from rovi_system.experiments.pick_and_place import main as pick_and_place
+    """One campaign in a process of its own (so that each backend's RSS, CPU and OMPL seeding are its own)."""
     argv = ["--out", str(args.out / backend), "--seed", str(args.seed), "--backend", backend, "--no-progress",
             *(["--trials", str(args.trials)] if args.trials else []), *(["--quick"] if args.quick else []),
             *(["--resume"] if args.resume else []), *extra]
     print(f"compare_backends: {backend}: pick_and_place {' '.join(argv)}", file=sys.stderr, flush=True)
-    return pick_and_place(argv)
+    return subprocess.run(["rosrun", "rovi_system", "pick_and_place", *argv], check=False).returncode
 
 
 def compare(sim: dict, ros: dict) -> dict:

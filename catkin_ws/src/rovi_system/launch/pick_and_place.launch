@@ -17,6 +17,7 @@
   <arg name="gt_pose" default="false" doc="DIAGNOSIS ONLY: the true object pose instead of vision (labelled)"/>
   <arg name="in_process" default="false" doc="the orchestrator calls the estimator and the planner as libraries instead of their nodes"/>
   <arg name="real_time_factor" default="1.0" doc="sim seconds per wall second; 0 = as fast as possible (campaigns)"/>
+  <arg name="sim_nice" default="0" doc="the simulator's nice value (10: at real_time_factor 0 the other nodes get the CPU first)"/>
   <arg name="gui" default="false" doc="pybullet GUI window (needs a display)"/>
   <arg name="rviz" default="false" doc="RViz with the workcell view"/>
   <arg name="simulator" default="true" doc="start the simulator (false: a real cell or a graph that is already running)"/>
@@ -45,6 +46,7 @@
 
   <include if="$(arg simulator)" file="$(find rovi_system)/launch/workcell.launch">
     <arg name="real_time_factor" value="$(arg real_time_factor)"/>
+    <arg name="sim_nice" value="$(arg sim_nice)"/>
     <arg name="objects" value="false"/>     <!-- each trial's scene spawns its own object and obstacles -->
     <arg name="obstacles" value="false"/>
     <arg name="gui" value="$(arg gui)"/>

@@ -14,6 +14,7 @@
   <arg name="gui" default="false" doc="open the pybullet GUI window"/>
   <arg name="rviz" default="false" doc="start RViz with config/workcell.rviz"/>
   <arg name="real_time_factor" default="1.0" doc="sim seconds per wall second, as Gazebo's; 0 = as fast as possible"/>
+  <arg name="sim_nice" default="0" doc="the simulator's nice value: at real_time_factor 0 it takes every free cycle, and 10 gives the other nodes the CPU first (its time then runs slower, never differently)"/>
   <arg name="world" default="" doc="SDF world file; empty = models/worlds/workcell.world"/>
   <arg name="objects" default="true" doc="spawn mug, milk, bottle and coffecan on the pick pad"/>
   <arg name="obstacles" default="true" doc="load the world's obstacles (coffecan1, mug1, crate1)"/>
@@ -46,7 +47,8 @@
   </include>
   <include file="$(find wsg50)/launch/wsg50.launch"/>
 
-  <node name="bullet_sim" pkg="bullet_sim" type="bullet_sim_node" output="screen" required="true">
+  <node name="bullet_sim" pkg="bullet_sim" type="bullet_sim_node" output="screen" required="true"
+        launch-prefix="nice -n $(arg sim_nice)">
     <rosparam command="load" file="$(find bullet_sim)/config/physics.yaml" ns="physics"/>
     <rosparam command="load" file="$(find bullet_sim)/config/controllers.yaml" ns="controllers"/>
     <!-- merged key by key over controllers.yaml -->

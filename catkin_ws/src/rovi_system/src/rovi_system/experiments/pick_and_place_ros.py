@@ -33,7 +33,10 @@ class RosContext:
             raise ValueError("--graph attach: no ROS master answers at ROS_MASTER_URI")
         self.real_time_factor = None
         if not attach:
+            # as fast as possible, the simulator takes every free cycle: niced, the pipeline's nodes get the CPU
+            # first while they think (measured: 9.1 -> 7.6 s a trial, 3 per location)
             launch_args = {"real_time_factor": args.real_time_factor, "seed": args.seed,
+                           "sim_nice": 10 if args.real_time_factor == 0 else 0,
                            "profile": Path(profile_path).resolve()}
             if args.pipeline_config:
                 launch_args["pipeline_config"] = Path(args.pipeline_config).resolve()

@@ -14,7 +14,8 @@ def ros_pipeline_for_demo(args, config, out_dir: Path, event_sink):
 
     graph = None
     if not master_is_up():
-        graph = LaunchedGraph({"real_time_factor": args.real_time_factor, "gui": bool(args.gui)},
+        graph = LaunchedGraph({"real_time_factor": args.real_time_factor, "gui": bool(args.gui),
+                               "sim_nice": 10 if args.real_time_factor == 0 else 0},
                               out_dir / "graph.log")
     rospy.init_node("demo_pick_and_place", anonymous=True, disable_signals=True)
     workcell, pipeline = build_ros_pipeline(config, event_sink=event_sink)

@@ -73,7 +73,9 @@ class GripperAction(unittest.TestCase):
     def test_3_cancel_preempts_and_holds(self):
         self.set_part(-1.0)
         self.client.send_goal(GripperCommandGoal(command=GripperCommand(position=0.0, max_effort=10.0)))
-        rospy.sleep(0.3)                           # sim time: part way (the default speed is 50 mm/s)
+        # sim time: part way (a GripperCommand moves at the WSG50's max speed, 0.42 m/s after 0.21 s at 2 m/s²:
+        # 10 mm in 0.1 s)
+        rospy.sleep(0.1)
         self.client.cancel_goal()
         self.assertTrue(self.client.wait_for_result(rospy.Duration(WAIT_S)))
         self.assertEqual(self.client.get_state(), GoalStatus.PREEMPTED)

@@ -97,13 +97,8 @@ class SimWorkcell(Workcell):
         self._gripper.command(abs(self._gripper.config.release_effort_n))
         self._scene = scene
         self.set_release_contact(True)             # the gripper opens; the next grasp sets the holding contacts
-        noise = self.sensors.kinect_noise
-        noise.config = dataclasses.replace(noise.config, enabled=scene.kinect_depth_sigma_m > 0,
-                                           depth_sigma_m=scene.kinect_depth_sigma_m)
-        noise.reset(scene.noise_seed)
-        self._image_sigma = scene.camera_intensity_sigma
-        self._image_rng = np.random.default_rng(scene.noise_seed + 1)
-        self._scene = scene
+        # the one noise rule of both backends (the ROS one sets it through ~set_sensor_noise)
+        self.sensors.set_scene_noise(scene.kinect_depth_sigma_m, scene.camera_intensity_sigma, int(scene.noise_seed))
         self._next_frame_s = self.sim.time_s
         self._step_for(self.config.reset_settle_s)
 
@@ -116,10 +111,7 @@ class SimWorkcell(Workcell):
 
     def camera_image(self) -> np.ndarray:
         t0 = time.perf_counter()
-        rgb = self.sensors.camera_rgb(stamp_s=self.sim.time_s)
-        if self._scene is not None and self._image_sigma > 0:
-            from bullet_sim.sensors import add_image_noise
-            rgb = add_image_noise(rgb, 0.0, self._image_sigma / 255.0, self._image_rng)
+        rgb = self.sensors.camera_rgb(stamp_s=self.sim.time_s)      # with the scene's noise (set_scene_noise)
         self._counters["render_wall_s"] += time.perf_counter() - t0
         return rgb
 

@@ -20,6 +20,7 @@ set(ROVI_SYSTEM_SCRIPTS
   scripts/replay
   scripts/report
   scripts/reproduce
+  scripts/soak
 )
 catkin_install_python(PROGRAMS ${ROVI_SYSTEM_SCRIPTS} DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 

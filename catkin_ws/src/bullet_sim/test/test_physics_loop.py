@@ -1,10 +1,13 @@
-"""PhysicsLoop: requests run in the physics thread, pause/step semantics and the on_pause hook."""
+"""PhysicsLoop: requests run in the physics thread, pause/step semantics and the on_pause hook, the step limit,
+stepping in chunks (requests served and shutdown noticed in the middle of a long step) and bounded waits."""
+import resource
 import threading
+import time
 
 import pytest
 
 from bullet_sim.exceptions import BulletSimError
-from bullet_sim.physics_loop import PhysicsLoop
+from bullet_sim.physics_loop import MAX_STEPS_PER_CALL, STEP_CHUNK, PhysicsLoop
 
 
 class _CountingSim:
@@ -56,6 +59,125 @@ def test_requests_run_in_the_physics_thread_and_errors_come_back(running_loop):
     assert loop.call(threading.get_ident) == loop.thread_id != threading.get_ident()
     with pytest.raises(ZeroDivisionError):
         loop.call(lambda: 1 / 0)
+
+
+@pytest.mark.parametrize("steps", [2 ** 32 - 1, MAX_STEPS_PER_CALL + 1, -1, 2.5, "10"])
+def test_a_step_beyond_the_limit_is_refused_before_anything_runs(running_loop, steps):
+    loop, sim, paused_at = running_loop
+    cpu0 = resource.getrusage(resource.RUSAGE_SELF).ru_utime
+    with pytest.raises(BulletSimError, match=r"max_steps_per_call|integer") as info:
+        loop.step(steps)
+    assert sim.steps == 0 and paused_at == []
+    if steps == 2 ** 32 - 1:
+        assert f"[0, {MAX_STEPS_PER_CALL}]" in str(info.value)
+        assert resource.getrusage(resource.RUSAGE_SELF).ru_utime - cpu0 < 1.0     # refused, not run (ms expected)
+    assert loop.step(3) == pytest.approx(0.003)        # and the loop still steps normally
+    assert loop.step(0) == pytest.approx(0.003) and sim.steps == 3
+
+
+def test_the_limit_is_a_parameter():
+    loop = PhysicsLoop(_CountingSim(), real_time_factor=0.0, paused=True, max_steps_per_call=10)
+    with pytest.raises(BulletSimError, match=r"\[0, 10\]"):
+        loop.step(11)
+    with pytest.raises(ValueError, match="max_steps_per_call"):
+        PhysicsLoop(_CountingSim(), max_steps_per_call=0)
+
+
+class _SlowSim(_CountingSim):
+    """Each step takes wall time (sleeps release the GIL), so that a long step is observably in progress."""
+
+    def step(self):
+        time.sleep(0.0005)
+        super().step()
+
+
+@pytest.fixture
+def slow_loop():
+    sim = _SlowSim()
+    stop = threading.Event()
+    loop = PhysicsLoop(sim, real_time_factor=0.0, paused=True)
+    thread = threading.Thread(target=loop.run, kwargs=dict(should_stop=stop.is_set), daemon=True)
+    thread.start()
+    yield loop, sim, stop, thread
+    loop.stop()
+    thread.join(10.0)
+
+
+def _wait_for(condition, timeout_s=30.0):
+    deadline = time.monotonic() + timeout_s
+    while not condition():
+        assert time.monotonic() < deadline, "condition not met within the (generous) timeout"
+        time.sleep(0.01)
+
+
+def test_requests_are_served_between_the_chunks_of_a_long_step(slow_loop):
+    loop, sim, _, _ = slow_loop
+    errors = []
+
+    def step():
+        try:
+            loop.step(MAX_STEPS_PER_CALL)
+        except BulletSimError as e:
+            errors.append(str(e))
+    stepper = threading.Thread(target=step, daemon=True)
+    stepper.start()
+    _wait_for(lambda: sim.steps > 0)
+    seen = loop.call(lambda: sim.steps)            # answered while the step is in progress, between two chunks
+    assert 0 < seen < MAX_STEPS_PER_CALL and seen % STEP_CHUNK == 0
+    with pytest.raises(BulletSimError, match="in progress"):
+        loop.step(1)                               # one step request at a time
+    loop.stop()
+    stepper.join(30.0)
+    assert not stepper.is_alive() and "stopped after" in errors[0]
+
+
+def test_shutdown_in_the_middle_of_a_long_step_fails_the_step_and_later_requests(slow_loop):
+    loop, sim, stop, thread = slow_loop
+    errors = []
+
+    def step():
+        try:
+            loop.step(MAX_STEPS_PER_CALL)
+        except BulletSimError as e:
+            errors.append(str(e))
+    stepper = threading.Thread(target=step, daemon=True)
+    stepper.start()
+    _wait_for(lambda: sim.steps > 0)
+    stop.set()                                     # as rospy.is_shutdown() turning true on SIGTERM
+    thread.join(30.0)
+    stepper.join(30.0)
+    assert not thread.is_alive() and not stepper.is_alive()
+    assert sim.steps < MAX_STEPS_PER_CALL
+    assert errors and "stopped after" in errors[0] and f"of {MAX_STEPS_PER_CALL} steps" in errors[0]
+    cpu0 = resource.getrusage(resource.RUSAGE_SELF).ru_utime
+    with pytest.raises(BulletSimError, match="stopped"):
+        loop.call(lambda: None, timeout_s=1000.0)   # refused at once, not after its timeout
+    with pytest.raises(BulletSimError, match="stopped"):
+        loop.step(1)
+    assert resource.getrusage(resource.RUSAGE_SELF).ru_utime - cpu0 < 1.0
+
+
+def test_unpausing_in_the_middle_of_a_step_ends_it_with_an_error(slow_loop):
+    loop, sim, _, _ = slow_loop
+    errors = []
+
+    def step():
+        try:
+            loop.step(MAX_STEPS_PER_CALL)
+        except BulletSimError as e:
+            errors.append(str(e))
+    stepper = threading.Thread(target=step, daemon=True)
+    stepper.start()
+    _wait_for(lambda: sim.steps > 0)
+    loop.unpause()
+    stepper.join(30.0)
+    assert errors and "unpaused after" in errors[0]
+
+
+def test_a_request_the_loop_never_runs_times_out_after_its_own_timeout():
+    loop = PhysicsLoop(_CountingSim(), real_time_factor=0.0, paused=True)    # no physics thread
+    with pytest.raises(BulletSimError, match="within 0.2 s"):
+        loop.call(lambda: None, timeout_s=0.2)
 
 
 def test_every_standard_controller_declares_a_ros_interface():

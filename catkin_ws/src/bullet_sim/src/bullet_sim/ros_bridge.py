@@ -20,6 +20,7 @@ from ros_utils.publishers import synchronous_publisher
 from rovi_control.controller_interface import ControllerContext, ros_interface_factory
 
 from .config import SimConfig
+from .physics_loop import MAX_STEPS_PER_CALL
 from .ros_contacts import ContactPublisher
 from .ros_services import twist_msg
 
@@ -47,6 +48,9 @@ class NodeConfig:
     # contacts with these models are not reported: the table the robot stands on, the ground
     contacts_ignore_models: list = field(default_factory=lambda: ["table", "ground_plane"])
     sensors_enabled: bool = True
+    # the most physics steps one ~step request may run (100 s of sim time at 1 kHz); larger ones are refused, so
+    # that no request holds the physics thread (and with it every service) for long
+    max_steps_per_call: int = MAX_STEPS_PER_CALL
     physics: dict = field(default_factory=dict)
     controllers: dict = field(default_factory=dict)
     sensors: dict = field(default_factory=dict)
@@ -60,6 +64,9 @@ class NodeConfig:
             raise ValueError(f"clock_max_wall_rate_hz must be >= 0, got {self.clock_max_wall_rate_hz}")
         if not self.gazebo_namespace.startswith("/"):
             raise ValueError(f"gazebo_namespace must be absolute (e.g. /gazebo), got '{self.gazebo_namespace}'")
+        if not (isinstance(self.max_steps_per_call, int) and 1 <= self.max_steps_per_call <= 10 * MAX_STEPS_PER_CALL):
+            raise ValueError(f"max_steps_per_call must be an integer in [1, {10 * MAX_STEPS_PER_CALL}], "
+                             f"got {self.max_steps_per_call!r}")
         if not self.contacts_check_period_s > 0:
             raise ValueError(f"contacts_check_period_s must be > 0, got {self.contacts_check_period_s}")
 

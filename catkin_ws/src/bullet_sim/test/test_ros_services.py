@@ -4,7 +4,7 @@ import pytest
 
 from bullet_sim import ContactPoint, ModelError
 from bullet_sim.ros_contacts import contacts_msg, robot_contact_groups
-from bullet_sim.ros_services import parse_model_xml
+from bullet_sim.ros_services import MAX_MODEL_XML_BYTES, check_pose_range, check_twist, parse_model_xml
 
 
 @pytest.mark.parametrize("xml, expected", [
@@ -25,6 +25,27 @@ def test_model_xml_names_the_model_type_and_static(xml, expected):
 def test_bad_model_xml_is_a_clear_error(xml, match):
     with pytest.raises(ModelError, match=match):
         parse_model_xml(xml, "spawn 'm1': model_xml")
+
+
+def test_model_xml_over_the_size_limit_or_with_entities_is_refused_before_parsing():
+    huge = "<robot name='m'>" + " " * MAX_MODEL_XML_BYTES + "</robot>"
+    with pytest.raises(ModelError, match=f"more than the limit of {MAX_MODEL_XML_BYTES}"):
+        parse_model_xml(huge, "spawn 'm1': model_xml")
+    bomb = ('<?xml version="1.0"?><!DOCTYPE r [<!ENTITY a "aaaaaaaaaa"><!ENTITY b "&a;&a;&a;&a;&a;&a;&a;&a;">]>'
+            '<robot name="&b;"/>')
+    with pytest.raises(ModelError, match="ENTITY"):
+        parse_model_xml(bomb, "spawn 'm1': model_xml")
+
+
+def test_poses_beyond_the_position_limit_and_bad_twists_are_refused():
+    T = np.eye(4)
+    T[0, 3] = 1e6
+    with pytest.raises(ModelError, match="beyond"):
+        check_pose_range(T, "spawn 'm1'")
+    assert check_pose_range(np.eye(4), "spawn 'm1'") is not None
+    for twist in (np.full(6, np.nan), np.array([1e9, 0, 0, 0, 0, 0])):
+        with pytest.raises(ModelError, match="twist"):
+            check_twist(twist, "set_model_state 'm1'")
 
 
 def _point(model_a, link_a, model_b, link_b, distance_m, force_n=1.0):

@@ -164,6 +164,9 @@ def test_model_round_trip_and_bad_input():
         for bad in (lambda: sim.spawn_model("milk1", "milk", T),          # taken
                     lambda: sim.spawn_model("x", "no_such_model", T),
                     lambda: sim.spawn_model("../evil", "milk", T),
+                    lambda: sim.spawn_model("m" * 65, "milk", T),                 # names: 1 to 64 of [A-Za-z0-9_]
+                    lambda: sim.spawn_model("", "milk", T),
+                    lambda: sim.spawn_model("milk-2", "milk", T),
                     lambda: sim.spawn_model("m2", "../milk", T),
                     lambda: sim.spawn_model("m2", "milk", np.full((4, 4), np.nan)),
                     lambda: sim.set_model_state("milk1", np.diag([1.0, 1.0, -1.0, 1.0])),   # a reflection

@@ -17,7 +17,7 @@ from .exceptions import BulletSimError, ModelError
 from .pybullet_hardware import RobotHardware
 from .urdf_merge import carriers_of, merge_fixed_links
 
-_NAME_RE = re.compile(r"^[A-Za-z_][A-Za-z0-9_\-]*$")
+_NAME_RE = re.compile(r"[A-Za-z0-9_]{1,64}")       # a model's name (fullmatch): also a file-name-safe label
 
 
 @dataclass
@@ -176,8 +176,9 @@ class ModelLoading:
 
         ``static`` fixes the base (None: the model's URDF decides, a massless base being static).
         """
-        if not isinstance(name, str) or not _NAME_RE.match(name):
-            raise ModelError(f"invalid model name {name!r} (letters, digits, '_' and '-', not starting with a digit)")
+        if not isinstance(name, str) or not _NAME_RE.fullmatch(name):
+            shown = name[:80] + "..." if isinstance(name, str) and len(name) > 80 else name
+            raise ModelError(f"invalid model name {shown!r}: 1 to 64 letters, digits or '_'")
         if name in self._models:
             raise ModelError(f"a model named '{name}' already exists")
         T = tf.check_rigid(world_T_model, f"spawn pose of '{name}'")

@@ -8,6 +8,8 @@
 
 Every callback converts the request, runs the Simulator call in the physics thread (``PhysicsLoop.call``, between
 two steps) and converts the result back. A failure is ``success=false`` with a message naming what was wrong.
+Requests are checked against the limits below (docs/CONTRACTS.md "Limits") before anything runs; beyond them the
+reply is ``success=false`` and nothing changes.
 """
 import xml.etree.ElementTree as ET
 
@@ -26,6 +28,9 @@ from ros_utils import transforms as tf
 from .exceptions import BulletSimError, ModelError
 
 WORLD_FRAMES = ("", "world", "map")       # Gazebo's names of the world frame
+MAX_MODEL_XML_BYTES = 1 << 20             # a spawn request's model_xml (our models' URDFs are a few kB)
+MAX_POSITION_M = 1000.0                   # |x|, |y|, |z| of a spawn or set_model_state pose (the cell is ~2 m wide)
+MAX_TWIST = 1000.0                        # |component| of a set_model_state twist [m/s, rad/s]
 
 
 def twist_msg(twist):
@@ -41,11 +46,15 @@ def parse_model_xml(model_xml, where="model_xml"):
     (``<model name=..>``) text of a model in models/, whose name picks the model type, or just a model type name
     (e.g. ``milk``). ``static``: True/False if the text has a ``<static>`` element (a URDF's ``<gazebo>`` block
     or an SDF model's), None if not (then the model's own URDF decides). The geometry of the text is not used."""
+    if len(model_xml or "") > MAX_MODEL_XML_BYTES:
+        raise ModelError(f"{where} has {len(model_xml)} characters, more than the limit of {MAX_MODEL_XML_BYTES}")
     text = (model_xml or "").strip()
     if not text:
         raise ModelError(f"{where} is empty: give the URDF or SDF of a model in models/, or its type name")
     if not text.startswith("<"):
         return text, None
+    if "<!ENTITY" in text:      # no model file needs entities; refusing them rules out entity-expansion bombs
+        raise ModelError(f"{where}: XML entity declarations (<!ENTITY) are not accepted")
     try:
         root = ET.fromstring(text)
     except ET.ParseError as e:
@@ -58,6 +67,19 @@ def parse_model_xml(model_xml, where="model_xml"):
         raise ModelError(f"{where}: <static> must be true or false, got {flags}")
     static = any(f in ("true", "1") for f in flags) if flags else None
     return model.get("name"), static
+
+
+def check_pose_range(world_T, where):
+    """Refuse a pose whose position is beyond ``MAX_POSITION_M`` (finiteness is checked by the conversion)."""
+    if np.any(np.abs(world_T[:3, 3]) > MAX_POSITION_M):
+        raise ModelError(f"{where}: position {world_T[:3, 3].tolist()} m is beyond +-{MAX_POSITION_M} m")
+    return world_T
+
+
+def check_twist(twist, where):
+    if not (np.all(np.isfinite(twist)) and np.all(np.abs(twist) <= MAX_TWIST)):
+        raise ModelError(f"{where}: twist {twist.tolist()} must be finite with |components| <= {MAX_TWIST}")
+    return twist
 
 
 class _Base:
@@ -109,12 +131,18 @@ class GazeboServices(_Base):
 
     def _spawn(self, req):
         res = SpawnModelResponse()
+        name = req.model_name[:80]                       # quoted in messages: never a huge value
+        try:        # parsed here, in the service thread: the physics thread only loads the model
+            model_type, static = parse_model_xml(req.model_xml, f"spawn '{name}': model_xml")
+            ref_T_model = tf.from_pose_msg(req.initial_pose, f"initial_pose of '{name}'")
+        except ValueError as e:
+            res.success, res.status_message = False, str(e)
+            return res
 
         def fn():
-            model_type, static = parse_model_xml(req.model_xml, f"spawn '{req.model_name}': model_xml")
-            ref_T_model = tf.from_pose_msg(req.initial_pose, f"initial_pose of '{req.model_name}'")
-            self._sim.spawn_model(req.model_name, model_type, self._reference(req.reference_frame) @ ref_T_model,
-                                  static=static)
+            world_T_model = check_pose_range(self._reference(req.reference_frame) @ ref_T_model,
+                                             f"spawn '{name}'")
+            self._sim.spawn_model(req.model_name, model_type, world_T_model, static=static)
             if static:
                 self.static_models.add(req.model_name)
         self._run(res, fn)
@@ -146,8 +174,10 @@ class GazeboServices(_Base):
 
         def fn():
             ref_T_model = tf.from_pose_msg(s.pose, f"pose of '{s.model_name}'")
-            self._sim.set_model_state(s.model_name, self._reference(s.reference_frame) @ ref_T_model,
-                                      twist_array(s.twist))
+            world_T_model = check_pose_range(self._reference(s.reference_frame) @ ref_T_model,
+                                             f"set_model_state '{s.model_name}'")
+            self._sim.set_model_state(s.model_name, world_T_model,
+                                      check_twist(twist_array(s.twist), f"set_model_state '{s.model_name}'"))
         self._run(res, fn)
         return res
 

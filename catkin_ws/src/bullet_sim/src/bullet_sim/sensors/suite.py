@@ -17,6 +17,11 @@ from bullet_sim.sensors.noise import KinectNoise, add_image_noise
 from bullet_sim.sensors.projector import Projector
 from bullet_sim.sensors.render import apply_range, depth_to_points, render, transform_points
 
+# set_scene_noise's limits: far above any scene's (a Kinect's depth noise is millimetres; 255 levels is the whole
+# intensity range), so that a typo (metres for millimetres) is refused instead of rendering noise only
+MAX_DEPTH_SIGMA_M = 0.1
+MAX_INTENSITY_SIGMA = 255.0
+
 
 @dataclass
 class CameraImage:
@@ -99,9 +104,11 @@ class SensorSuite:
         0..255] (0: none beyond the configured image noise). Both sequences restart: the Kinect's from ``seed``, the
         camera's from ``seed + 1``, so a scene and its seed give the same frames in every backend."""
         depth_sigma, image_sigma = float(kinect_depth_sigma_m), float(camera_intensity_sigma)
-        if not (math.isfinite(depth_sigma) and depth_sigma >= 0 and math.isfinite(image_sigma) and image_sigma >= 0):
-            raise SensorError(f"set_scene_noise: need finite sigmas >= 0, got kinect_depth_sigma_m {depth_sigma!r}, "
-                              f"camera_intensity_sigma {image_sigma!r}")
+        if not (math.isfinite(depth_sigma) and 0 <= depth_sigma <= MAX_DEPTH_SIGMA_M
+                and math.isfinite(image_sigma) and 0 <= image_sigma <= MAX_INTENSITY_SIGMA):
+            raise SensorError(f"set_scene_noise: need kinect_depth_sigma_m in [0, {MAX_DEPTH_SIGMA_M}] m and "
+                              f"camera_intensity_sigma in [0, {MAX_INTENSITY_SIGMA}], got {depth_sigma!r} and "
+                              f"{image_sigma!r}")
         if not isinstance(seed, (int, np.integer)) or seed < 0:
             raise SensorError(f"set_scene_noise: need a non-negative integer seed, got {seed!r}")
         noise = self.kinect_noise

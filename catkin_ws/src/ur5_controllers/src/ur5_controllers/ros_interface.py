@@ -130,7 +130,10 @@ class TrajectoryControllerRos:
             return
         self._c.command_trajectory(goal)
         while not goal.done.wait(self._feedback_period_s):
-            if self._server.is_preempt_requested() or rospy.is_shutdown():
+            if rospy.is_shutdown():         # the physics loop stops too: nobody will finish the goal
+                goal.cancel()
+                return
+            if self._server.is_preempt_requested():
                 goal.cancel()
                 goal.done.wait(2.0)
                 break

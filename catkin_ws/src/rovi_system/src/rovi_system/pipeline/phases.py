@@ -1,5 +1,6 @@
 """Phase bookkeeping: every phase is timed (wall and sim time), logged as start/success/failure events, and a
-failing trial names its phase."""
+failing trial names its phase. Only an ``Exception`` fails a phase: KeyboardInterrupt (Ctrl-C, SIGTERM through the
+runner), SystemExit and GeneratorExit pass through untouched, neither recorded nor turned into a PhaseFailure."""
 from __future__ import annotations
 
 import dataclasses
@@ -92,6 +93,8 @@ class _Phase:
         raise PhaseFailure(self.name, message, reason)
 
     def __exit__(self, exc_type, exc, tb):
+        if exc_type is not None and not issubclass(exc_type, Exception):
+            return False      # Ctrl-C, SIGTERM, SystemExit, GeneratorExit: they stop the campaign, not this trial
         wall, sim = self._elapsed()
         if exc_type is None:
             self.clock.records.append(PhaseRecord(self.name, True, wall, sim, self.attempt, self.message))

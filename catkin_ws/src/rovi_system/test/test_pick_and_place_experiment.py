@@ -21,8 +21,8 @@ def _configured(*argv):
 def test_plan_is_scenario_by_trial_and_quick_reduces_it():
     config, args = _configured("--trials", "2")
     assert pp.plan(config, args) == [{"scenario": f"pick_location_{i}", "trial": k} for i in range(3) for k in (0, 1)]
-    config, args = _configured("--trial", "40", "--scenario", "scenarios/pick_location_1.yaml")
-    assert pp.plan(config, args) == [{"scenario": "pick_location_1", "trial": 40}]   # K may lie beyond --trials
+    config, args = _configured("--trial", "1", "--trials", "2", "--scenario", "scenarios/pick_location_1.yaml")
+    assert pp.plan(config, args) == [{"scenario": "pick_location_1", "trial": k} for k in (0, 1)]  # the runner picks K
     assert _configured("--quick")[0].trials == 2 and _configured("--quick", "--random-poses")[0].trials == 3
     config, _ = _configured("--gt-pose", "--missing-object", "3,1")
     assert config.campaign.pipeline.estimator == "ground_truth" and config.campaign.missing_object_trials == [1, 3]

@@ -78,7 +78,7 @@ def make_experiment(tmp_path, yaml_text="trials: 4\nscale: 2.0\n"):
                              plan=lambda config, args: [{"trial": k} for k in range(config.trials)],
                              setup=_setup_seeded, trial=_trial, summarize=_summarize, plots=_plots,
                              add_arguments=_add_arguments, configure=_configure,
-                             report=lambda summary: f"toy: {summary['n']} rows")
+                             report=lambda summary: f"toy: {summary['n']} rows", manifest_ignore=("interrupt_at",))
 
 
 def test_rows_summary_and_plots(tmp_path, capsys):

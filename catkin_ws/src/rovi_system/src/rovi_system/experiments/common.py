@@ -1,6 +1,7 @@
-"""Helpers shared by the experiment modules: the software version stamp and JSON-safe values."""
+"""Helpers shared by the experiment modules: the software version stamp, JSON-safe values, atomic writes."""
 from __future__ import annotations
 
+import os
 import subprocess
 from pathlib import Path
 
@@ -27,3 +28,20 @@ def finite_or_none(value):
         return [finite_or_none(v) for v in value]
     return value
 
+
+
+def write_text_atomic(path, text: str) -> None:
+    """``path`` holds either its old content or all of ``text``, never a part: a temporary file beside it,
+    fsynced, renamed over it, then the folder fsynced (a killed or interrupted run leaves no half file)."""
+    path = Path(path)
+    tmp = path.with_name(f".{path.name}.tmp")
+    with tmp.open("w") as handle:
+        handle.write(text)
+        handle.flush()
+        os.fsync(handle.fileno())
+    os.replace(tmp, path)
+    fd = os.open(path.parent, os.O_RDONLY)
+    try:
+        os.fsync(fd)
+    finally:
+        os.close(fd)

@@ -12,7 +12,12 @@ Motions are deterministic functions of the arm state (straight joint lines, the 
 where OMPL is the fallback (a blocked pick approach or way home): OMPL seeds its sampler once per process
 (ompl::RNG::setSeed, config planner.seed), so there a re-run may take another, equally valid path. The physics is
 not bit-identical either: a campaign re-uses one pybullet world, and its contact caches carry over from trial to
-trial, so a re-run lands within a fraction of a millimetre of the campaign's trial, not on it.
+trial, so a trial depends a little on the trials before it: a re-run (--trial K), or the trials of a resumed
+campaign, land near the uninterrupted campaign's trial, not on it (measured: up to 1.7 mm apart in the final xy).
+Issue 17 (Monte Carlo campaigns on Ray) makes trials independent of their history, and then they match exactly.
+
+Campaigns: DIR/campaign.json records the seed, each scenario's name and file hash, the flags, the estimator and the
+resolved configs; --resume continues only that campaign (see experiments/runner.py).
 """
 from __future__ import annotations
 
@@ -163,8 +168,6 @@ def configure(config: ExperimentConfig, args: argparse.Namespace) -> ExperimentC
         config.trials = args.trials
     elif args.quick:
         config.trials = 3 if args.random_poses else 2
-    if args.trial is not None and args.trial < 0:
-        raise ConfigError(f"--trial must be >= 0, got {args.trial}")
     if args.real_time_factor < 0:
         raise ConfigError(f"--real-time-factor must be >= 0, got {args.real_time_factor}")
     if args.backend != "ros" and (args.in_process or args.profile or args.record or args.graph != "auto"):
@@ -175,9 +178,17 @@ def configure(config: ExperimentConfig, args: argparse.Namespace) -> ExperimentC
 
 
 def plan(config: ExperimentConfig, args: argparse.Namespace) -> List[dict]:
-    """Scenario by scenario, trials 0..N-1 (or just --trial K, which may lie beyond N)."""
-    indices = [args.trial] if args.trial is not None else range(config.trials)
-    return [{"scenario": s.name, "trial": k} for s in config.campaign.scenarios for k in indices]
+    """Scenario by scenario, trials 0..N-1 (--trial K picks trial K of each scenario: the runner's rule)."""
+    return [{"scenario": s.name, "trial": k} for s in config.campaign.scenarios for k in range(config.trials)]
+
+
+def manifest(config: ExperimentConfig, args: argparse.Namespace) -> dict:
+    """campaign.json's scenarios (name and the sha256 of the file's bytes) and estimator."""
+    from rovi_system.experiments.manifest import sha256_file
+    paths = [resolve_scenario_path(p) for p in args.scenario or config.scenarios]
+    return {"scenarios": [{"name": s.name, "sha256": sha256_file(p)}
+                          for s, p in zip(config.campaign.scenarios, paths)],
+            "estimator": config.campaign.pipeline.estimator, "info": {"scenario_paths": [str(p) for p in paths]}}
 
 
 class Context:
@@ -240,7 +251,8 @@ EXPERIMENT = runner.Experiment(
     name="pick_and_place", description=__doc__, config_type=ExperimentConfig,
     config_path=default_experiment_config_path(), fieldnames=FIELDS, plan=plan, setup=setup, trial=trial,
     summarize=summarize_campaign, plots=plots, add_arguments=add_arguments, configure=configure,
-    report=format_summary, finish=finish)
+    report=format_summary, finish=finish, manifest=manifest,
+    manifest_ignore=("scenario", "pipeline_config", "record"))   # the scenarios' hashes, the resolved pipeline, a bag
 
 
 def main(argv=None) -> int:

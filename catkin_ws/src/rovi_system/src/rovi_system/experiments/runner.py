@@ -4,19 +4,27 @@ An experiment is an ``Experiment``: a config dataclass (loaded from its YAML, va
 keys in order), a trial function (one key -> one or more rows of trials.csv), a summary function (rows read back
 by field name -> summary fields) and optional plots. ``main(EXPERIMENT, argv)`` does the rest:
 
-- ``--out DIR`` (required), ``--seed N`` (0), ``--config YAML`` (default: the experiment's), ``--resume``,
-  ``--trial K``, ``--quick``, ``--no-plots``, ``--no-progress``, ``--quiet``, plus the experiment's own flags
-  (``add_arguments``); ``configure`` applies them to the config, which is then validated again;
-- DIR/trials.csv is a ``TrialLog``: each row is appended and fsynced as its trial ends, so a killed run loses
+- ``--out DIR`` (required), ``--seed N`` (0, 0 <= N < 2**32: numpy's SeedSequence and OMPL take a uint32),
+  ``--config YAML`` (default: the experiment's), ``--resume``, ``--trial K``, ``--quick``, ``--no-plots``,
+  ``--no-progress``, ``--quiet``, plus the experiment's own flags (``add_arguments``); ``configure`` applies them to
+  the config, which is then validated again;
+- DIR/campaign.json (``manifest``) is written before the first trial: seed, scenarios and their hashes, flags,
+  estimator, resolved config, plan and header. ``--resume`` refuses a campaign that differs in any of them (exit 2,
+  naming the field) and a folder with rows but no campaign.json;
+- DIR/trials.csv is a ``TrialLog``: a trial's rows are appended and fsynced as it ends, so a killed run loses
   only the trial in flight, and ``--resume`` skips the trials already recorded. A key is recorded when a row
-  matches it on every key field that is also a column (usually just "trial");
-- ``--trial K`` re-runs the keys whose "trial" is K into DIR/trial_K.csv and DIR/summary_trial_K.json (no plots);
+  matches it on every key field that is also a column (usually just "trial"). Resume checks every row: a torn
+  last row is dropped and its trial re-run, a malformed row before it is exit 2 naming its line;
+- ``--trial K`` (K in the plan) re-runs the keys whose "trial" is K into DIR/trial_K.csv and DIR/summary_trial_K.json
+  (no plots; campaign.json and trials.csv are left as they are);
 - DIR/summary.json = {experiment, config, seed, software_version, load_average {start, end}, wall_s, argv, quick,
   **summarize(config, rows, meta), **finish(context, config, rows, DIR)}, NaN written as null; ``meta`` holds
   experiment, seed, args (the argparse namespace), out_dir, csv, only_trial, quick and trials_this_run;
 - a trial's row values are written with ``str`` (None as ""): format them in the trial if the digits matter;
-- exit code 2 with "<name>: error: ..." on bad input (nothing is started, DIR is not created), 130 on Ctrl-C,
-  0 otherwise.
+- exit code 2 with "<name>: error: ..." on bad input (nothing is started; DIR is not created for a bad seed,
+  config or flag), 0 otherwise. Ctrl-C or SIGTERM (``stop_signals``): the trial in flight is not recorded, no
+  summary or plots are written, the message says where the rows are, exit 130; a second one while the workcell
+  closes exits at once (after the context's ``abort()``, if it has one).
 """
 from __future__ import annotations
 
@@ -34,8 +42,12 @@ from typing import Any, Callable, Dict, List, Optional, Sequence, Union
 import numpy as np
 
 from ros_utils.params import ConfigError, load_config, load_yaml_config, to_dict
-from rovi_system.experiments.common import finite_or_none, software_version
+from rovi_system.experiments import manifest
+from rovi_system.experiments.common import finite_or_none, software_version, write_text_atomic
+from rovi_system.experiments.stop_signals import EXIT_CODE as INTERRUPTED_EXIT_CODE, StopSignals
 from rovi_system.trial_log import TrialLog
+
+SEED_LIMIT = 2 ** 32            # seeds are uint32: numpy's SeedSequence words, ompl::RNG::setSeed
 
 
 @dataclasses.dataclass
@@ -54,10 +66,14 @@ class Experiment:
     configure: Optional[Callable[[Any, argparse.Namespace], Any]] = None
     report: Optional[Callable[[dict], str]] = None
     finish: Optional[Callable[[Any, Any, List[dict], Path], dict]] = None
+    # campaign.json's experiment fields: {"scenarios": [{name, sha256}], "estimator": str, "info": {...}}
+    manifest: Optional[Callable[[Any, argparse.Namespace], dict]] = None
+    manifest_ignore: Sequence[str] = ()     # dests of flags that change no row (beyond manifest.NOT_FLAGS)
 
 
 class InputError(ValueError):
-    """Bad command-line input found by the runner (an unknown --trial, a plan without keys)."""
+    """Bad command-line input found by the runner (a seed out of range, an unknown --trial, a plan without keys,
+    an --out that cannot be written, a --resume of another campaign)."""
 
 
 def trial_rng(seed: int, *key: int) -> np.random.Generator:
@@ -83,7 +99,7 @@ def build_parser(experiment: Experiment) -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog=experiment.name, description=experiment.description,
                                      formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--out", type=Path, required=True, help="output folder (trials.csv, summary.json, plots)")
-    parser.add_argument("--seed", type=int, default=0, help="campaign seed (default 0)")
+    parser.add_argument("--seed", type=int, default=0, help="campaign seed, 0 <= N < 2**32 (default 0)")
     parser.add_argument("--config", type=Path, default=None,
                         help=f"experiment YAML (default {experiment.config_path or 'the built-in defaults'})")
     parser.add_argument("--resume", action="store_true", help="continue an interrupted run in --out")
@@ -147,22 +163,85 @@ def _label(key: dict) -> str:
     return " ".join(f"{k}={v}" for k, v in key.items())
 
 
+def _trial_numbers(keys: List[dict]) -> str:
+    trials = sorted({int(key["trial"]) for key in keys})
+    if trials == list(range(trials[0], trials[-1] + 1)):
+        return f"{trials[0]}..{trials[-1]}"
+    return ", ".join(map(str, trials[:10])) + (", ..." if len(trials) > 10 else "")
+
+
 def _prepare(experiment: Experiment, args: argparse.Namespace):
-    """Config, the keys to run and the file names; raises ValueError / ConfigError on bad input."""
+    """Config, the whole plan and the keys to run; raises ValueError / ConfigError / OSError on bad input."""
+    if not 0 <= args.seed < SEED_LIMIT:
+        raise InputError(f"--seed {args.seed}: must be in 0..{SEED_LIMIT - 1} (seeds are uint32)")
     config = load_experiment_config(experiment, args.config)
     if experiment.configure is not None:
         config = experiment.configure(config, args) or config
         validate = getattr(config, "validate", None)
         if callable(validate):
             validate()
-    keys = list(experiment.plan(config, args))
-    if any("trial" not in key for key in keys):
-        raise InputError("every planned trial key needs a 'trial' field")
-    if args.trial is not None:
-        keys = [key for key in keys if int(key["trial"]) == args.trial]
+    plan = list(experiment.plan(config, args))
+    if not plan or any("trial" not in key for key in plan):
+        raise InputError("the plan must have trials, and every planned trial key needs a 'trial' field")
+    keys = plan
+    if args.trial is not None:            # the plan's range is the rule: --trial re-runs a trial of the campaign
+        keys = [key for key in plan if int(key["trial"]) == args.trial]
         if not keys:
-            raise InputError(f"--trial {args.trial} is not in the plan")
-    return config, keys
+            raise InputError(f"--trial {args.trial}: the plan has trials {_trial_numbers(plan)}")
+    return config, plan, keys
+
+
+def _key_types(plan: List[dict], fieldnames: Sequence[str]) -> Dict[str, type]:
+    """The type each key field that is a column must parse as in a recorded row (int, float or str)."""
+    types: Dict[str, type] = {}
+    for field, value in plan[0].items():
+        if field in fieldnames:
+            is_int = isinstance(value, (int, np.integer)) and not isinstance(value, bool)
+            types[field] = int if is_int else float if isinstance(value, (float, np.floating)) else str
+    return types
+
+
+def _writable_out(out: Path) -> None:
+    """Create --out (with its parents) and prove a file can be written in it; InputError naming the path."""
+    if out.exists() and not out.is_dir():
+        raise InputError(f"--out {out}: exists and is not a folder")
+    try:
+        out.mkdir(parents=True, exist_ok=True)
+        probe = out / f".write_probe.{os.getpid()}"
+        probe.write_bytes(b"")
+        probe.unlink()
+    except OSError as error:
+        raise InputError(f"--out {out}: cannot create or write it ({error.strerror or error})") from error
+
+
+def _manifest_now(experiment: Experiment, config, args: argparse.Namespace, plan: List[dict], argv) -> dict:
+    hook = experiment.manifest(config, args) if experiment.manifest is not None else {}
+    flags = manifest.flag_values(args, experiment.manifest_ignore)
+    return manifest.build(experiment.name, args.seed, to_dict(config), flags, plan, experiment.fieldnames, hook,
+                          {"software_version": software_version(), "argv": list(argv)})
+
+
+def _open_campaign(experiment: Experiment, args: argparse.Namespace, out: Path, now: dict) -> None:
+    """Write DIR/campaign.json for a new campaign, or check it against ``now`` for --resume (and --trial)."""
+    path = out / manifest.FILE_NAME
+    if args.trial is not None:            # a re-run of one trial changes neither campaign.json nor trials.csv
+        found = manifest.differences(manifest.read(path), now) if path.exists() else []
+        if found:
+            print(f"{experiment.name}: note: this re-run of trial {args.trial} differs from the campaign in {out}: "
+                  f"{manifest.describe(found[0])}", file=sys.stderr)
+        return
+    csv_path = out / "trials.csv"
+    has_rows = csv_path.exists() and TrialLog.has_rows(csv_path)
+    if has_rows and not args.resume:
+        raise FileExistsError(f"{csv_path} exists: pass --resume to continue it, or choose another --out")
+    if has_rows:
+        if not path.exists():
+            raise InputError(f"cannot resume {out}: it has rows but no {manifest.FILE_NAME} (a run from before "
+                             f"campaign manifests), so nothing says which seed, scenarios and flags made them; "
+                             f"start anew with another --out")
+        manifest.check(manifest.read(path), now, out)
+        return
+    manifest.write(path, now)             # a new campaign (or one that never recorded a row)
 
 
 def _close(context) -> None:
@@ -171,65 +250,91 @@ def _close(context) -> None:
         close()
 
 
+def _error(experiment: Experiment, error: BaseException) -> int:
+    print(f"{experiment.name}: error: {error}", file=sys.stderr)
+    return 2
+
+
 def main(experiment: Experiment, argv=None) -> int:
     """Run (or resume) ``experiment`` with the command line ``argv``; returns the exit code."""
     parser = build_parser(experiment)
     args = parser.parse_args(argv)
+    with StopSignals(experiment.name) as stop:
+        try:
+            return _run(experiment, args, list(sys.argv[1:] if argv is None else argv), stop)
+        except KeyboardInterrupt:         # before the first trial: configuring or starting the workcell
+            print(f"\n{experiment.name}: stopped by {stop.signal_name} before the first trial; no row was recorded",
+                  file=sys.stderr)
+            return INTERRUPTED_EXIT_CODE
+
+
+def _run(experiment: Experiment, args: argparse.Namespace, argv: List[str], stop: StopSignals) -> int:
     start_load = list(os.getloadavg())
     t_start = time.perf_counter()
     single = args.trial is not None
     csv_name = f"trial_{args.trial}.csv" if single else "trials.csv"
     summary_name = f"summary_trial_{args.trial}.json" if single else "summary.json"
+    out = Path(args.out)
     try:
-        config, keys = _prepare(experiment, args)
-        out = Path(args.out)
+        config, plan, keys = _prepare(experiment, args)
+        _writable_out(out)
+        _open_campaign(experiment, args, out, _manifest_now(experiment, config, args, plan, argv))
         if single:
             (out / csv_name).unlink(missing_ok=True)     # a re-run of one trial replaces its previous re-run
-        elif not args.resume and (out / csv_name).exists() and (out / csv_name).stat().st_size > 0:
-            raise FileExistsError(f"{out / csv_name} exists: pass --resume to continue it, or choose another --out")
+        log = TrialLog(out / csv_name, experiment.fieldnames, resume=args.resume and not single,
+                       key_types=_key_types(plan, experiment.fieldnames))
+    except (ConfigError, ValueError, FileExistsError, OSError) as error:
+        return _error(experiment, error)
+    if log.dropped is not None:
+        print(f"{experiment.name}: dropped the torn last row of {log.path} (line {log.dropped[0]}: "
+              f"{log.dropped[1]}); its trial runs again", file=sys.stderr)
+    try:
         context = experiment.setup(config, args, out)
     except (ConfigError, ValueError, FileExistsError) as error:
-        print(f"{experiment.name}: error: {error}", file=sys.stderr)
-        return 2
-    try:
-        log = TrialLog(out / csv_name, experiment.fieldnames, resume=args.resume and not single)
-    except (ValueError, FileExistsError) as error:
-        _close(context)
-        print(f"{experiment.name}: error: {error}", file=sys.stderr)
-        return 2
+        return _error(experiment, error)
     recorded = log.rows()
     todo = [key for key in keys if not _is_recorded(key, recorded, experiment.fieldnames)]
     bar = Progress(len(todo), enabled=not (args.quiet or args.no_progress) and sys.stderr.isatty())
-    extra: Dict[str, Any] = {}
     try:
-        for key in todo:
-            produced = experiment.trial(context, config, key)
-            rows = [produced] if isinstance(produced, dict) else list(produced)
-            for row in rows:
-                log.append(row)
-            bar.update(all(_row_ok(r) for r in rows), _label(key))
-        rows = log.rows()
-        if experiment.finish is not None and not single:
-            extra = experiment.finish(context, config, rows, out) or {}
-    except KeyboardInterrupt:
-        print(f"\n{experiment.name}: interrupted; {len(log.rows())} rows are in {log.path} (--resume continues)",
-              file=sys.stderr)
-        return 130
+        try:
+            for key in todo:
+                produced = experiment.trial(context, config, key)
+                rows = [produced] if isinstance(produced, dict) else list(produced)
+                with stop.deferred():     # all of a trial's rows, or none of them
+                    log.append_rows(rows)
+                bar.update(all(_row_ok(r) for r in rows), _label(key))
+            summary = _summary(experiment, context, config, args, log, out, argv, start_load, t_start, len(todo))
+            if experiment.plots is not None and not args.no_plots and not single:
+                experiment.plots(config, log.rows(), out)
+            with stop.deferred():
+                write_text_atomic(out / summary_name, json.dumps(finite_or_none(summary), indent=2, default=str))
+        except KeyboardInterrupt:
+            again = f"--trial {args.trial} re-runs it" if single else "--resume continues the campaign"
+            print(f"\n{experiment.name}: stopped by {stop.signal_name}: the trial in flight is not recorded and no "
+                  f"summary is written; {len(log.rows())} rows are in {log.path} ({again}); closing (press Ctrl-C "
+                  f"again to exit at once)", file=sys.stderr)
+            return INTERRUPTED_EXIT_CODE
     finally:
+        stop.shutting_down(getattr(context, "abort", None))
         _close(context)
-    meta = {"experiment": experiment.name, "seed": args.seed, "args": args, "out_dir": out, "csv": csv_name,
-            "only_trial": args.trial, "quick": args.quick, "trials_this_run": len(todo)}
-    summary = {"experiment": experiment.name, "config": to_dict(config), "seed": args.seed,
-               "software_version": software_version(),
-               "load_average": {"start": start_load, "end": list(os.getloadavg())},
-               "wall_s": time.perf_counter() - t_start, "argv": list(sys.argv[1:] if argv is None else argv),
-               "quick": args.quick}
-    summary.update(experiment.summarize(config, rows, meta))
-    summary.update(extra)
-    (out / summary_name).write_text(json.dumps(finite_or_none(summary), indent=2, default=str))
-    if experiment.plots is not None and not args.no_plots and not single:
-        experiment.plots(config, rows, out)
     if experiment.report is not None and not args.quiet:
         print(experiment.report(summary))
     print(f"results in {out}")
     return 0
+
+
+def _summary(experiment: Experiment, context, config, args, log: TrialLog, out: Path, argv, start_load, t_start,
+             trials_this_run: int) -> dict:
+    rows = log.rows()
+    single = args.trial is not None
+    extra = (experiment.finish(context, config, rows, out) or {}) if experiment.finish is not None and not single \
+        else {}
+    meta = {"experiment": experiment.name, "seed": args.seed, "args": args, "out_dir": out, "csv": log.path.name,
+            "only_trial": args.trial, "quick": args.quick, "trials_this_run": trials_this_run}
+    summary = {"experiment": experiment.name, "config": to_dict(config), "seed": args.seed,
+               "software_version": software_version(),
+               "load_average": {"start": start_load, "end": list(os.getloadavg())},
+               "wall_s": time.perf_counter() - t_start, "argv": list(argv), "quick": args.quick}
+    summary.update(experiment.summarize(config, rows, meta))
+    summary.update(extra)
+    return summary

@@ -31,6 +31,8 @@ def summarize_rows(rows) -> dict:
     low, high = wilson_interval(len(ok), n) if n else (None, None)
     wall = [number(r, "wall_s") for r in rows]
     rss = [number(r, "rss_mb") for r in rows]
+    fds = [number(r, "open_fds") for r in rows if r.get("open_fds")]        # older trials.csv: no such columns
+    threads = [number(r, "threads") for r in rows if r.get("threads")]
     return {
         "trials": n, "successes": len(ok), "success_rate": len(ok) / n if n else None,
         "wilson95": [low, high],
@@ -50,7 +52,9 @@ def summarize_rows(rows) -> dict:
         "rss_mb": {"first": rss[0] if rss else None, "last": rss[-1] if rss else None,
                    "max": max(rss) if rss else None,
                    "growth_after_first_10": ((rss[-1] - rss[min(9, len(rss) - 1)]) / rss[min(9, len(rss) - 1)])
-                   if len(rss) > 10 else None},
+                   if len(rss) > 10 else None,
+                   "open_fds": {"first": fds[0] if fds else None, "last": fds[-1] if fds else None},
+                   "threads": {"first": threads[0] if threads else None, "last": threads[-1] if threads else None}},
     }
 
 

@@ -53,6 +53,7 @@ class TrialResult:
     phases: List[PhaseRecord]
     wall_s: float
     sim_s: float
+    planning_wall_s: float = math.nan  # wall time making the trial's motions (plans, lines, the carry) [s]
 
     @property
     def contact_count(self) -> int:
@@ -480,4 +481,5 @@ class PickAndPlace:
                        f"{math.degrees(tilt):.1f} deg")
         return TrialResult(trial, success, failed, reason, message, self.estimator.method, estimate, true_pick, final,
                            xy_error, tilt, est_xy, est_yaw, grasp_width, float(stats["max_tracking_error_rad"]),
-                           list(stats["contacts"]), clock.records, time.perf_counter() - t0, wc.sim_time_s() - s0)
+                           list(stats["contacts"]), clock.records, time.perf_counter() - t0, wc.sim_time_s() - s0,
+                           float(stats["planning_wall_s"]))

@@ -3,11 +3,15 @@
 ``COLUMNS`` is the header; ``trial_row(scenario_name, result, scene)`` fills it from a ``TrialResult``. Empty cells
 mean "not measured" (None, NaN); booleans are "1"/"0"; floats keep 6 significant digits. ``failed_reason`` is the
 failure's code (a status name, "" on success) beside the human ``message``: branch on the code, never the text.
+``planning_wall_s`` is the wall time spent making the trial's motions (OMPL plans, joint and TCP lines, the carry
+chosen; the grasp and place selection's checks are in t_compute_grasp_s / t_compute_place_s). ``rss_mb``,
+``open_fds`` and ``threads`` are this process's, read from /proc as the row is made (for soaks).
 """
 from __future__ import annotations
 
 import math
-from typing import Dict, Tuple
+import os
+from typing import Dict, Optional, Tuple
 
 import numpy as np
 
@@ -17,20 +21,40 @@ COLUMNS: Tuple[str, ...] = tuple(
     ["scenario", "trial", "estimator", "success", "failed_phase", "failed_reason", "message", "pick_x_m", "pick_y_m",
      "pick_yaw_rad", "est_found", "est_x_m", "est_y_m", "est_yaw_rad", "est_xy_error_m", "est_yaw_error_rad",
      "est_fitness", "final_x_m", "final_y_m", "xy_error_m", "tilt_rad", "grasp_width_m",
-     "max_tracking_error_rad", "contacts", "contact_detail", "wall_s", "sim_s", "planning_wall_s", "rss_mb"]
+     "max_tracking_error_rad", "contacts", "contact_detail", "wall_s", "sim_s", "planning_wall_s", "rss_mb",
+     "open_fds", "threads"]
     + [f"t_{phase}_s" for phase in PHASES])
+
+
+def _proc_status(field: str) -> Optional[int]:
+    """The first number of ``field`` in /proc/self/status (Linux); None where unknown."""
+    try:
+        with open("/proc/self/status") as handle:
+            for line in handle:
+                if line.startswith(field + ":"):
+                    return int(line.split()[1])
+    except (OSError, ValueError, IndexError):
+        pass
+    return None
 
 
 def rss_mb() -> float:
     """Resident set size of this process [MiB] (Linux /proc); NaN where unknown."""
+    kb = _proc_status("VmRSS")
+    return kb / 1024.0 if kb is not None else math.nan
+
+
+def threads() -> Optional[int]:
+    """Threads of this process, native ones included (threading.active_count() sees Python's only)."""
+    return _proc_status("Threads")
+
+
+def open_fds() -> Optional[int]:
+    """Open file descriptors of this process (Linux /proc/self/fd); None where unknown."""
     try:
-        with open("/proc/self/status") as handle:
-            for line in handle:
-                if line.startswith("VmRSS:"):
-                    return int(line.split()[1]) / 1024.0
+        return len(os.listdir("/proc/self/fd")) - 1        # less the one listdir opens to read the folder
     except OSError:
-        pass
-    return math.nan
+        return None
 
 
 def _fmt(value, digits: int = 6) -> str:
@@ -72,7 +96,8 @@ def trial_row(scenario_name: str, result, scene) -> Dict[str, str]:
         "xy_error_m": result.xy_error_m, "tilt_rad": result.tilt_rad, "grasp_width_m": result.grasp_width_m,
         "max_tracking_error_rad": result.max_tracking_error_rad, "contacts": result.contact_count,
         "contact_detail": ";".join(sorted({f"{c.robot_link}-{c.model}" for c in result.contacts})),
-        "wall_s": result.wall_s, "sim_s": result.sim_s, "rss_mb": rss_mb(),
+        "wall_s": result.wall_s, "sim_s": result.sim_s, "planning_wall_s": getattr(result, "planning_wall_s", None),
+        "rss_mb": rss_mb(), "open_fds": open_fds(), "threads": threads(),
     }
     for record in result.phases:
         key = f"t_{record.phase}_s"

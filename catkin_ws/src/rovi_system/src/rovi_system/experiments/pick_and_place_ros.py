@@ -15,11 +15,8 @@ class RosContext:
     """What ``trial`` uses (scenarios, seed, pipeline), on the ROS graph; ``report`` gives the summary's fields."""
 
     def __init__(self, config, args: argparse.Namespace, out_dir: Path, event_sink=None):
-        import rospy
-
         from rovi_system.pipeline.orchestrator import package_path
-        from rovi_system.pipeline.ros_graph import LaunchedGraph, master_is_up
-        from rovi_system.pipeline.ros_pipeline import build_ros_pipeline
+        from rovi_system.pipeline.ros_graph import master_is_up
         from rovi_system.pipeline.ros_workcell import load_profile
 
         self.seed = args.seed
@@ -32,6 +29,18 @@ class RosContext:
         if args.graph == "attach" and not master_is_up():
             raise ValueError("--graph attach: no ROS master answers at ROS_MASTER_URI")
         self.real_time_factor = None
+        try:
+            self._start(config, args, out_dir, event_sink, attach, profile, profile_path)
+        except BaseException:            # an error or Ctrl-C while the graph starts: stop what was started
+            if self.graph is not None:
+                self.graph.close()
+            raise
+
+    def _start(self, config, args, out_dir: Path, event_sink, attach: bool, profile, profile_path) -> None:
+        import rospy
+
+        from rovi_system.pipeline.ros_graph import LaunchedGraph
+        from rovi_system.pipeline.ros_pipeline import build_ros_pipeline
         if not attach:
             # as fast as possible, the simulator takes every free cycle: niced, the pipeline's nodes get the CPU
             # first while they think (measured: 9.1 -> 7.6 s a trial, 3 per location)
@@ -57,6 +66,11 @@ class RosContext:
                 "in_process_nodes": self.in_process, "profile": self.profile,
                 "real_time_factor": self.real_time_factor, "graph_startup_wall_s": self.startup_wall_s,
                 "nodes": node_usage(), "workcell_stats": self.workcell.stats()}
+
+    def abort(self) -> None:
+        """A second Ctrl-C while closing: ask the graph to stop, do not wait (the runner exits at once)."""
+        if self.graph is not None:
+            self.graph.abort()
 
     def close(self) -> None:
         import rospy

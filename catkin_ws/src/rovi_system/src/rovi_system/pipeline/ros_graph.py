@@ -33,10 +33,25 @@ def master_is_up(uri: Optional[str] = None, timeout_s: float = 1.0) -> bool:
         socket.setdefaulttimeout(None)
 
 
+#: roslaunch's own escalation for a node that ignores SIGINT: 15 s, then SIGTERM and 2 s (roslaunch.nodeprocess)
+CLOSE_TIMEOUT_S = 30.0
+
+
+def _parent_death_signal() -> list:
+    """A command prefix that makes the child get SIGTERM when this process dies, however it dies (a second Ctrl-C's
+    os._exit, SIGKILL): roslaunch then stops its nodes itself. setpriv is util-linux; without it, no prefix."""
+    import shutil
+    setpriv = shutil.which("setpriv")
+    return [setpriv, "--pdeathsig", "TERM"] if setpriv else []
+
+
 class LaunchedGraph:
     """``roslaunch rovi_system pick_and_place.launch orchestrator:=false`` with ``launch_args``, on a new master.
 
-    Sets ROS_MASTER_URI in this process (before rospy.init_node). ``close()`` stops the whole process group.
+    Sets ROS_MASTER_URI in this process (before rospy.init_node). roslaunch runs in a session of its own (a
+    terminal's Ctrl-C reaches this process only, which then stops the graph in order) and gets SIGTERM if this
+    process dies first (its parent-death signal: the thread that starts it must live as long as the graph).
+    ``close()`` stops it and waits; ``abort()`` only asks it to stop, for a process about to exit at once.
     """
 
     def __init__(self, launch_args: Dict[str, object], log_path: Path):
@@ -46,29 +61,42 @@ class LaunchedGraph:
         args = [f"{k}:={str(v).lower() if isinstance(v, bool) else v}" for k, v in launch_args.items()]
         log_path.parent.mkdir(parents=True, exist_ok=True)
         self._log = open(log_path, "ab")
-        self.process = subprocess.Popen(["roslaunch", "-p", str(self.port), "--screen",
+        self.process = subprocess.Popen([*_parent_death_signal(), "roslaunch", "-p", str(self.port), "--screen",
                                          "rovi_system", "pick_and_place.launch", "orchestrator:=false", *args],
                                         stdout=self._log, stderr=subprocess.STDOUT, start_new_session=True)
-        deadline = time.monotonic() + 60.0
-        while not master_is_up(self.uri):
-            if self.process.poll() is not None:
-                raise RuntimeError(f"roslaunch exited with code {self.process.returncode}; see {log_path}")
-            if time.monotonic() > deadline:
-                self.close()
-                raise RuntimeError(f"no ROS master on {self.uri} within 60 s; see {log_path}")
-            time.sleep(0.2)
+        try:
+            deadline = time.monotonic() + 60.0
+            while not master_is_up(self.uri):
+                if self.process.poll() is not None:
+                    raise RuntimeError(f"roslaunch exited with code {self.process.returncode}; see {log_path}")
+                if time.monotonic() > deadline:
+                    raise RuntimeError(f"no ROS master on {self.uri} within 60 s; see {log_path}")
+                time.sleep(0.2)
+        except BaseException:            # Ctrl-C while it starts included: never leave the graph behind
+            self.close()
+            raise
+
+    def abort(self) -> None:
+        """Ask roslaunch to stop its nodes (SIGINT), without waiting: for a process that exits right after."""
+        try:
+            if self.process.poll() is None:
+                os.killpg(self.process.pid, signal.SIGINT)
+        except ProcessLookupError:
+            pass
 
     def close(self) -> None:
+        """Stop the graph: SIGINT (roslaunch stops its nodes in order, escalating itself), wait, then SIGKILL."""
         if self.process.poll() is None:
             try:
-                os.killpg(self.process.pid, signal.SIGINT)      # roslaunch stops its nodes in order
-                self.process.wait(timeout=20.0)
+                os.killpg(self.process.pid, signal.SIGINT)
+                self.process.wait(timeout=CLOSE_TIMEOUT_S)
             except subprocess.TimeoutExpired:
                 os.killpg(self.process.pid, signal.SIGKILL)
                 self.process.wait()
             except ProcessLookupError:
                 pass
-        self._log.close()
+        if not self._log.closed:
+            self._log.close()
 
 
 def node_usage() -> Dict[str, Dict[str, float]]:

@@ -108,6 +108,37 @@ def test_goal_in_collision_or_out_of_limits_is_invalid_goal(planner):
     assert planner.plan(HOME, up.JointGoal(q)).status == up.PlanStatus.INVALID_GOAL
 
 
+@pytest.mark.parametrize("offset_rad", [0.0, 1e-9, 1e-7])
+@pytest.mark.parametrize("kind", ["joint", "pose"])
+def test_a_goal_equal_to_the_start_is_a_stationary_trajectory(planner, kind, offset_rad):
+    """Was InvalidInputError("bspline_curve ... shape (1, 6)"): now EXACT with two samples at the start, at rest."""
+    goal = up.JointGoal(HOME + offset_rad) if kind == "joint" else up.PoseGoal(planner.base_T_tcp(HOME + offset_rad))
+    result = planner.plan(HOME, goal)
+    assert result.status == up.PlanStatus.EXACT and result.success, result.message
+    assert "the goal is the start" in result.message
+    t = result.trajectory
+    assert t.method == "stationary" and len(t.t_s) == 2 and t.duration_s > 0
+    np.testing.assert_allclose(t.q_rad, [HOME, HOME], atol=1e-6)
+    assert not np.any(t.qd_rad_s) and not np.any(t.qdd_rad_s2)
+    assert planner.trajectory_is_valid(t)
+
+
+def test_a_goal_just_beyond_the_start_tolerance_is_planned_as_a_motion(planner):
+    goal = HOME + 1e-4
+    result = planner.plan(HOME, up.JointGoal(goal))
+    assert result.success and result.trajectory.method != "stationary", result.message
+    np.testing.assert_allclose(result.trajectory.q_rad[-1], goal, atol=1e-9)
+
+
+@pytest.mark.parametrize("kwargs, match", [
+    (dict(max_planning_time_s=61.0), r"\(0, 60\]"), (dict(max_planning_time_s=float("nan")), r"\(0, 60\]"),
+    (dict(max_planning_time_s=-1.0), r"\(0, 60\]"), (dict(planning_attempts=0), r"\[1, 64\]"),
+    (dict(planning_attempts=1000), r"\[1, 64\]")])
+def test_a_planning_budget_outside_its_range_is_refused(planner, kwargs, match):
+    with pytest.raises(up.InvalidInputError, match=match):
+        planner.plan(HOME, up.JointGoal(GOAL_Q), **kwargs)
+
+
 def test_unreachable_pose_fails_cleanly(planner, scene):
     far = up.PoseGoal(invert(scene.world_T_base) @ make_transform((2.5, 0.5, 1.0)))
     result = planner.plan(HOME, far, max_planning_time_s=0.2)

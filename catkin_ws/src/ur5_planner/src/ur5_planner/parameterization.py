@@ -10,7 +10,12 @@ import numpy as np
 from .plan_types import JointGoal, PlanResult, PlanStatus, PoseGoal
 from .scene import _q
 from .smoothing import bspline_curve, direct_curve, time_lower_bound
-from .timing import Trajectory, blend_corners, linear_trajectory, time_parameterize, time_parameterize_dense
+from .timing import (Trajectory, blend_corners, linear_trajectory, stationary_trajectory, time_parameterize,
+                     time_parameterize_dense)
+
+# a path whose every waypoint lies this close to its start (max-norm [rad]) is "the goal is the start": far below
+# the controllers' goal tolerances (0.01 rad), and below it there is no motion for the smoothing or TOPP-RA to time
+AT_START_TOLERANCE_RAD = 1e-6
 
 
 class _Candidates:
@@ -63,10 +68,17 @@ class TrajectoryParameterization:
         3. when neither gave a trajectory: TOPP-RA along the path with its corners blended (as wide as the
            collision check allows), TOPP-RA on splines through the resampled path, the exact straight-segment
            profile.
-        ``result.parameterization_time_s`` is the time of all of it."""
+        A path that stays within ``AT_START_TOLERANCE_RAD`` of its start (the goal is the start) gets the
+        stationary trajectory (two samples at the start, at rest) instead. ``result.parameterization_time_s`` is the
+        time of all of it."""
         t0 = time.perf_counter()
         c = self.config
         path = np.asarray(result.path_q_rad, dtype=float)
+        if len(path) >= 1 and np.max(np.abs(path - path[0])) <= AT_START_TOLERANCE_RAD:
+            result.trajectory = stationary_trajectory(path[0], c.dt_s)
+            result.message += "; the goal is the start: a stationary trajectory"
+            result.parameterization_time_s = time.perf_counter() - t0
+            return
         pool = _Candidates(self)
         if c.smoothing and len(path) >= 2:
             self._direct_candidates(path, goal, pool)

@@ -42,6 +42,17 @@ class Trajectory:
         return rv <= 1.0 + tolerance and ra <= 1.0 + tolerance
 
 
+def stationary_trajectory(q_rad, dt_s: float = 0.001) -> Trajectory:
+    """Two samples ``dt_s`` apart at ``q_rad``, at rest: the trajectory of a goal equal to the start (a
+    FollowJointTrajectory goal needs a point, and a stop at the start is what "go where you are" means)."""
+    q = np.asarray(q_rad, dtype=float).reshape(6)
+    if not np.all(np.isfinite(q)) or not dt_s > 0:
+        raise InvalidInputError(f"stationary_trajectory: need 6 finite joint values and dt_s > 0, got {q.tolist()}, "
+                                f"{dt_s!r}")
+    zeros = np.zeros((2, 6))
+    return Trajectory(np.array([0.0, float(dt_s)]), np.stack([q, q]), zeros, zeros.copy(), "stationary")
+
+
 def _limits(value, what: str) -> np.ndarray:
     array = np.broadcast_to(np.asarray(value, dtype=float), (6,)).copy()
     if not np.all(np.isfinite(array)) or np.any(array <= 0):

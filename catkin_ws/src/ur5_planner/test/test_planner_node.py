@@ -141,3 +141,32 @@ def test_pose_goals_joint_state_starts_and_joint_names(node):
         remote.plan(HOME, up.JointGoal(GOAL_Q), planner="NoSuchPlanner")
     with pytest.raises(up.InvalidInputError):
         remote.plan(HOME[:5], up.JointGoal(GOAL_Q))
+
+
+def test_goal_equal_to_start_and_out_of_range_requests_over_the_wire(node):
+    """The node returns the library's stationary trajectory for goal == start, and invalid_request (with the
+    range in the message) for a planning budget or q outside its limits; its scene is untouched by either."""
+    from rovi_msgs.srv import PlanTrajectory, SetPlanningScene
+    from ur5_planner.ros_adapter import to_scene_request
+    from ur5_planner.scene_state import snapshot
+
+    plan = rospy.ServiceProxy("/planner/plan", PlanTrajectory)
+    same = plan(start_q_rad=HOME.tolist(), goal_q_rad=HOME.tolist())
+    assert same.success and same.status == up.PlanStatus.EXACT, same.message
+    assert same.trajectory_method == "stationary" and len(same.trajectory.points) == 2
+    np.testing.assert_allclose(same.trajectory.points[-1].positions, HOME, atol=1e-9)
+    scene_key = (same.scene_id, same.scene_version)
+    for kwargs, match in ((dict(max_planning_time_s=1e9), "(0, 60]"), (dict(max_planning_time_s=float("nan")),
+                                                                          "(0, 60]"),
+                          (dict(planning_attempts=100000), "[1, 64]"),
+                          (dict(start_q_rad=[float("nan")] * 6), "NaN"), (dict(goal_q_rad=[0.0] * 7), "6 joint")):
+        request = dict(start_q_rad=HOME.tolist(), goal_q_rad=GOAL_Q.tolist())
+        request.update(kwargs)
+        reply = plan(**request)
+        assert reply.invalid_request and not reply.success and match in reply.message, (kwargs, reply.message)
+        assert (reply.scene_id, reply.scene_version) == scene_key
+    req = to_scene_request(snapshot(_client_scene()))
+    req.objects[0].name = "x" * 100_000
+    refused = rospy.ServiceProxy("/planner/set_planning_scene", SetPlanningScene)(req)
+    assert not refused.success and "1 to 64 letters" in refused.message and len(refused.message) < 400
+    assert (plan(start_q_rad=HOME.tolist(), goal_q_rad=HOME.tolist()).scene_version) == scene_key[1]

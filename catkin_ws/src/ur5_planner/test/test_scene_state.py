@@ -100,3 +100,21 @@ def test_objects_added_as_shapes_cannot_be_copied():
     assert scene.model_type("wall") is None
     with pytest.raises(up.InvalidInputError, match="wall"):
         scene_state.snapshot(scene)
+
+
+@pytest.mark.parametrize("change, match", [
+    (lambda req: req.objects.extend([req.objects[0]] * 300), "more than the limit of 256"),
+    (lambda req: setattr(req.objects[0], "name", "../../etc/passwd"), "1 to 64 letters"),
+    (lambda req: setattr(req.objects[0], "name", "x" * 200_000), "1 to 64 letters"),
+    (lambda req: setattr(req.objects[0].pose.position, "x", float("nan")), "NaN|finite"),
+    (lambda req: (req.allowed_first.extend(["a"] * 5000), req.allowed_second.extend(["b"] * 5000)),
+     "allowed pairs, more than the limit of 4096")])
+def test_a_scene_request_beyond_its_limits_is_refused_with_a_short_message(change, match):
+    pytest.importorskip("rovi_msgs.srv")
+    from ur5_planner.ros_adapter import from_scene_request, to_scene_request
+
+    req = to_scene_request(scene_state.snapshot(_client_scene()))
+    change(req)
+    with pytest.raises(ValueError, match=match) as info:       # InvalidInputError, TransformError: both ValueError
+        from_scene_request(req)
+    assert len(str(info.value)) < 400

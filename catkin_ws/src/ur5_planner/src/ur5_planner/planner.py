@@ -23,6 +23,9 @@ from .plan_types import (_FROM_CORE, MOTION_CHECKS, JointGoal, PlannerConfig, Pl
 from .scene import PlanningScene, _call, _q
 from .timing import Trajectory, densify
 
+# a request's planning budget (docs/CONTRACTS.md "Limits"): a plan holds the planner (and its caller) this long
+MAX_PLANNING_TIME_S = 60.0
+MAX_PLANNING_ATTEMPTS = 64
 TCP_LINK = "tcp"
 EE_LINK = "ee"
 _check_planner = check_planner
@@ -146,8 +149,10 @@ class MotionPlanner(TrajectoryParameterization):
         s.goal_approach_states = int(c.goal_approach_states)
         s.params = {str(k): str(v).lower() if isinstance(v, bool) else str(v)
                     for k, v in c.planner_params.get(name, {}).items()}
-        if not (math.isfinite(s.max_planning_time_s) and s.max_planning_time_s > 0):
-            raise InvalidInputError(f"max_planning_time_s must be finite and > 0, got {s.max_planning_time_s}")
-        if s.planning_attempts < 1:
-            raise InvalidInputError(f"planning_attempts must be >= 1, got {s.planning_attempts}")
+        if not (math.isfinite(s.max_planning_time_s) and 0 < s.max_planning_time_s <= MAX_PLANNING_TIME_S):
+            raise InvalidInputError(f"max_planning_time_s must be in (0, {MAX_PLANNING_TIME_S:g}] s, got "
+                                    f"{s.max_planning_time_s}")
+        if not 1 <= s.planning_attempts <= MAX_PLANNING_ATTEMPTS:
+            raise InvalidInputError(f"planning_attempts must be in [1, {MAX_PLANNING_ATTEMPTS}], got "
+                                    f"{s.planning_attempts}")
         return s

@@ -3,6 +3,7 @@ no rospy, no master needed). The node (``ros_planner_node``) and the client (``r
 ends read and write the same fields."""
 from __future__ import annotations
 
+import re
 from typing import Optional, Sequence
 
 import numpy as np
@@ -17,6 +18,11 @@ from .timing import Trajectory
 
 ARM_JOINT_NAMES = ur5_description.ARM_JOINT_NAMES      # robot.yaml, the one source
 BASE_FRAME = "link0"
+# ~set_planning_scene's limits (docs/CONTRACTS.md "Limits"): a cell has a handful of objects; each one costs
+# collision checks in every plan, so a scene beyond these is a client's bug, refused before anything changes
+MAX_SCENE_OBJECTS = 256
+MAX_ALLOWED_PAIRS = 4096
+OBJECT_NAME_RE = re.compile(r"[A-Za-z0-9_]{1,64}")
 
 
 def to_joint_trajectory(trajectory: Trajectory, joint_names=ARM_JOINT_NAMES, frame_id: str = "world",
@@ -151,7 +157,16 @@ def to_scene_request(state: SceneState):
 
 
 def from_scene_request(req) -> SceneState:
-    """The SceneState of a SetPlanningSceneRequest (InvalidInputError for malformed fields)."""
+    """The SceneState of a SetPlanningSceneRequest (InvalidInputError for malformed fields or a scene beyond
+    ``MAX_SCENE_OBJECTS`` objects, ``MAX_ALLOWED_PAIRS`` pairs or object names not ``[A-Za-z0-9_]{1,64}``)."""
+    if len(req.objects) > MAX_SCENE_OBJECTS:
+        raise InvalidInputError(f"{len(req.objects)} objects, more than the limit of {MAX_SCENE_OBJECTS}")
+    if len(req.allowed_first) > MAX_ALLOWED_PAIRS:
+        raise InvalidInputError(f"{len(req.allowed_first)} allowed pairs, more than the limit of {MAX_ALLOWED_PAIRS}")
+    for o in req.objects:
+        if not OBJECT_NAME_RE.fullmatch(o.name):
+            shown = o.name[:80] + "..." if len(o.name) > 80 else o.name
+            raise InvalidInputError(f"object name {shown!r}: 1 to 64 letters, digits or '_'")
     if len(req.allowed_first) != len(req.allowed_second):
         raise InvalidInputError(f"allowed_first has {len(req.allowed_first)} names, allowed_second "
                                 f"{len(req.allowed_second)}")

@@ -4,7 +4,7 @@ from __future__ import annotations
 from typing import Dict, Tuple
 
 import numpy as np
-import yaml
+from ros_utils.params import ConfigError, load_yaml_file
 
 from .exceptions import ModelFileError, UnknownModelError
 from .mesh import read_obj
@@ -16,9 +16,9 @@ def model_info(name: str) -> Dict:
     """models/<name>/model.yaml as a dict (mass, inertia, friction, symmetry, dimensions, sensor data)."""
     path = model_path(name) / "model.yaml"
     try:
-        info = yaml.safe_load(path.read_text())
-    except (OSError, yaml.YAMLError) as error:
-        raise ModelFileError(f"cannot read {path}: {error}") from error
+        info = load_yaml_file(path, what="model metadata file")
+    except ConfigError as error:
+        raise ModelFileError(str(error)) from error
     if not isinstance(info, dict) or info.get("name") != name:
         raise ModelFileError(f"{path}: not the metadata of model {name!r}")
     return info

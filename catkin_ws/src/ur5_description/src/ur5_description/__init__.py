@@ -18,6 +18,7 @@ from pathlib import Path
 from typing import Dict, NamedTuple, Sequence, Tuple
 
 from ros_utils.packages import package_root
+from ros_utils.params import load_yaml_file
 
 __all__ = ["PACKAGE_PATH", "XACRO_PATH", "URDF_PATH", "ROBOT_CONFIG_PATH", "END_EFFECTORS", "DEFAULT_BASE_XYZ",
            "DEFAULT_BASE_YAW", "ARM_JOINT_NAMES", "UR_ARM_JOINT_NAMES", "HOME_Q_RAD", "BASE_LINK",
@@ -35,9 +36,7 @@ ROBOT_CONFIG_PATH: Path = PACKAGE_PATH / "config" / "robot.yaml"
 
 
 def _robot_config() -> dict:
-    import yaml  # pylint: disable=import-outside-toplevel
-    with open(ROBOT_CONFIG_PATH, encoding="utf-8") as handle:
-        data = yaml.safe_load(handle)
+    data = load_yaml_file(ROBOT_CONFIG_PATH, what="robot config")
     for key in ("arm_joint_names", "ur_arm_joint_names", "home_q_rad"):
         if len(data[key]) != 6 or (key != "home_q_rad" and len(set(data[key])) != 6):
             raise ValueError(f"{ROBOT_CONFIG_PATH}: {key} needs 6 (distinct) entries, got {data[key]}")

@@ -10,6 +10,7 @@ from pathlib import Path
 
 import numpy as np
 from ros_utils.packages import package_root
+from ros_utils.params import load_yaml_file
 
 __all__ = ["PACKAGE_PATH", "CONFIG_PATH", "load_config", "EE_T_TCP", "FINGER_JOINT_NAMES", "STROKE_M",
            "MIN_GAP_M", "jaw_gap_m"]
@@ -21,9 +22,7 @@ CONFIG_PATH: Path = PACKAGE_PATH / "config" / "wsg50.yaml"
 
 def load_config(path: Path = CONFIG_PATH) -> dict:
     """Parse the gripper YAML (default config/wsg50.yaml) into a dict."""
-    import yaml  # pylint: disable=import-outside-toplevel
-    with open(path, encoding="utf-8") as handle:
-        return yaml.safe_load(handle)
+    return load_yaml_file(path, what="gripper config")
 
 
 _CONFIG = load_config()

@@ -123,6 +123,25 @@ class TrajectoryAction(unittest.TestCase):
         moved = np.abs(self.q_now(self.names) - q).max()
         self.assertTrue(0.0 < moved < 0.3 - 0.01, f"moved {moved} rad: neither started nor stopped early")
 
+    def test_7_goals_beyond_the_limits_are_refused_and_the_arm_stays(self):
+        """docs/CONTRACTS.md "Limits": at most 100000 points lasting at most 3600 s, starting within 3600 s, finite
+        values and tolerances; each refusal names the limit or the first bad point, and nothing moves."""
+        q = self.q_now(self.names)
+        many = [(1e-3 * (k + 1), q) for k in range(100001)]
+        nan_q = q.copy()
+        nan_q[2] = float("nan")
+        far = rospy.Time.now() + rospy.Duration(4000.0)
+        nan_tol = [JointTolerance(name=self.names[0], position=float("nan"))]
+        for points, kwargs, match in ((many, {}, "limit of 100000"), ([(3601.0, q)], {}, "limit of 3600 s"),
+                                      ([(1.0, nan_q)], {}, "NaN or inf: point 0"),
+                                      ([(1.0, q)], dict(stamp=far), "more than 3600 s after now"),
+                                      ([(1.0, q)], dict(path_tol=nan_tol), "must be finite")):
+            state, result = self.send(self.names, points, **kwargs)
+            self.assertEqual((state, result.error_code), (GoalStatus.ABORTED, R.INVALID_GOAL), result.error_string)
+            self.assertIn(match, result.error_string)
+            self.assertLess(len(result.error_string), 400)
+            np.testing.assert_allclose(self.q_now(self.names), q, atol=0.01)
+
     def test_6_state_is_stamped_in_sim_time(self):
         stamps = [m.header.stamp.to_sec() for m in self.states[-50:]]
         self.assertTrue(np.all(np.diff(stamps) > 0))

@@ -72,6 +72,35 @@ def test_invalid_trajectories(names, times, pos, vel, code):
     assert e.value.code == code and str(e.value)
 
 
+def _points(K, last_t_s=None):
+    t = np.arange(1, K + 1) * 1e-3
+    if last_t_s is not None:
+        t[-1] = last_t_s
+    return t, np.zeros((K, 2)), [[]] * K
+
+
+@pytest.mark.parametrize("case, match", [
+    ("too_many", "100001 points, more than the limit of 100000"),
+    ("too_long", "lasts 3600.5 s, more than the limit of 3600 s"),
+    ("nan_time", "point 5 has nan s"),
+    ("not_monotone", "point 7 has 0.006 s after 0.007 s"),
+    ("nan_position", "point 3, b = nan"),
+])
+def test_goal_size_duration_and_nan_limits_name_the_first_bad_point(case, match):
+    t, P, V = _points(tj.MAX_POINTS + 1 if case == "too_many" else 10, 3600.5 if case == "too_long" else None)
+    if case == "nan_time":
+        t[5] = np.nan
+    if case == "not_monotone":
+        t[7] = 0.006
+    if case == "nan_position":
+        P[3, 1] = np.nan
+    with pytest.raises(tj.TrajectoryError, match=match) as e:
+        tj.trajectory_from_points(NAMES, t, P, V, V, NAMES, LO, HI, VMAX)
+    assert e.value.code == tj.INVALID_GOAL and len(str(e.value)) < 200    # never the whole list quoted back
+    t, P, V = _points(tj.MAX_POINTS, 3600.0)                                  # the limits themselves pass
+    assert tj.trajectory_from_points(NAMES, t, P, V, V, NAMES, LO, HI, VMAX).duration_s == 3600.0
+
+
 def test_resample_for_controller_keeps_every_kth_and_the_last():
     from ur5_controllers.trajectory import resample_for_controller
     t = np.arange(0, 1001) * 0.001                       # a 1 kHz trajectory of 1 s

@@ -13,6 +13,8 @@ Under the controller's ``ros_namespace`` (default: its name):
 - ``state`` (control_msgs/JointTrajectoryControllerState) at the controller's state rate in sim time.
 - ``command`` (trajectory_msgs/JointTrajectoryPoint): a set-point, positions in the controller's joint order.
 """
+import math
+
 import actionlib
 import numpy as np
 import rospy
@@ -39,13 +41,15 @@ def ros_namespace(controller):
 def tolerances(joint_names, tolerance_msgs, field, default):
     """Per-joint tolerances in the controller's order ``joint_names`` from control_msgs/JointTolerance messages:
     0 keeps ``default``, < 0 disables the check (0 in the result). Raises TrajectoryError(INVALID_JOINTS) for a
-    joint the controller does not have."""
+    joint the controller does not have, TrajectoryError(INVALID_GOAL) for a tolerance that is not finite."""
     out = np.array(default, dtype=float)
     for tol in tolerance_msgs:
         if tol.name not in joint_names:
             raise tj.TrajectoryError(tj.INVALID_JOINTS, f"{field} tolerance for unknown joint '{tol.name}' "
                                                         f"(the controller has {list(joint_names)})")
         v = float(getattr(tol, field))
+        if not math.isfinite(v):
+            raise tj.TrajectoryError(tj.INVALID_GOAL, f"{field} tolerance of '{tol.name}' must be finite, got {v}")
         i = joint_names.index(tol.name)
         out[i] = out[i] if v == 0 else (v if v > 0 else 0.0)
     return out
@@ -92,11 +96,17 @@ class TrajectoryControllerRos:
         c = self._c
         traj = goal_msg.trajectory
         pts = traj.points
+        if len(pts) > tj.MAX_POINTS:      # before converting them
+            raise tj.TrajectoryError(tj.INVALID_GOAL, f"the trajectory has {len(pts)} points, more than the limit "
+                                                      f"of {tj.MAX_POINTS}")
         trajectory = c.validate_trajectory(traj.joint_names, [p.time_from_start.to_sec() for p in pts],
                                            [p.positions for p in pts], [p.velocities for p in pts],
                                            [p.accelerations for p in pts])
         stamp = traj.header.stamp.to_sec()
         now = self._context.now_s()
+        if stamp > now + tj.MAX_DURATION_S:
+            raise tj.TrajectoryError(tj.INVALID_GOAL, f"the trajectory starts at {stamp:.3f} s, more than "
+                                                      f"{tj.MAX_DURATION_S:g} s after now ({now:.3f} s)")
         if stamp > 0.0 and stamp + trajectory.duration_s < now:
             raise tj.TrajectoryError(tj.OLD_HEADER_TIMESTAMP, f"the trajectory (start {stamp:.3f} s, duration "
                                                               f"{trajectory.duration_s:.3f} s) ended before now "
@@ -108,8 +118,9 @@ class TrajectoryControllerRos:
             rospy.logwarn(f"{c.name}: path velocity/acceleration and goal acceleration tolerances are not checked "
                           f"(joints {sorted(set(ignored))})")
         goal_time_s = goal_msg.goal_time_tolerance.to_sec()
-        if goal_time_s < 0.0:
-            raise tj.TrajectoryError(tj.INVALID_GOAL, f"goal_time_tolerance must be >= 0, got {goal_time_s} s")
+        if not 0.0 <= goal_time_s <= tj.MAX_DURATION_S:
+            raise tj.TrajectoryError(tj.INVALID_GOAL, f"goal_time_tolerance must be in [0, {tj.MAX_DURATION_S:g}] s, "
+                                                      f"got {goal_time_s} s")
         return c.make_goal(
             trajectory,
             tolerances(names, goal_msg.path_tolerance, "position", c.path_tolerance),

@@ -17,6 +17,10 @@ GOAL_TOLERANCE_VIOLATED = -5
 PREEMPTED = -100            # not a control_msgs code: the goal was replaced or cancelled (action status PREEMPTED)
 
 LIMIT_MARGIN = 1e-9
+# A goal's limits (docs/CONTRACTS.md "Limits"): a planner's trajectory has a few thousand points and lasts seconds;
+# beyond these a goal is a client's bug (and would cost the controller memory and the action server its thread)
+MAX_POINTS = 100_000
+MAX_DURATION_S = 3600.0
 
 
 class TrajectoryError(ValueError):
@@ -153,19 +157,31 @@ def trajectory_from_points(joint_names, times_s, positions, velocities, accelera
     K = len(times_s)
     if K == 0:
         raise TrajectoryError(INVALID_GOAL, "the trajectory has no points")
+    if K > MAX_POINTS:
+        raise TrajectoryError(INVALID_GOAL, f"the trajectory has {K} points, more than the limit of {MAX_POINTS}")
     t = np.asarray(times_s, dtype=float)
-    if not np.all(np.isfinite(t)) or t[0] < 0.0 or np.any(np.diff(t) <= 0.0):
-        raise TrajectoryError(INVALID_GOAL, f"time_from_start must be >= 0 and strictly increasing, got {t.tolist()}")
+    bad = np.flatnonzero(~np.isfinite(t) | (np.diff(t, prepend=-np.inf) <= 0.0) | (t < 0.0))
+    if len(bad):        # name the first bad point, never the whole list
+        k = int(bad[0])
+        raise TrajectoryError(INVALID_GOAL, f"time_from_start must be finite, >= 0 and strictly increasing: point "
+                                            f"{k} has {t[k]!r} s" + (f" after {t[k - 1]!r} s" if k else ""))
+    if t[-1] > MAX_DURATION_S:
+        raise TrajectoryError(INVALID_GOAL, f"the trajectory lasts {t[-1]:.1f} s, more than the limit of "
+                                            f"{MAX_DURATION_S:g} s")
 
     def matrix(rows, what, required):
         given = [len(r) for r in rows]
         if not required and all(g == 0 for g in given):
             return None
-        if any(g != n for g in given):
-            raise TrajectoryError(INVALID_GOAL, f"every point needs {n} {what} (got lengths {given})")
+        wrong = [k for k, g in enumerate(given) if g != n]
+        if wrong:
+            raise TrajectoryError(INVALID_GOAL, f"every point needs {n} {what}: point {wrong[0]} has "
+                                                f"{given[wrong[0]]} ({len(wrong)} points wrong)")
         M = np.asarray(rows, dtype=float)[:, perm]
         if not np.all(np.isfinite(M)):
-            raise TrajectoryError(INVALID_GOAL, f"{what} contain NaN or inf")
+            k, j = np.argwhere(~np.isfinite(M))[0]
+            raise TrajectoryError(INVALID_GOAL, f"{what} contain NaN or inf: point {k}, {expected_names[j]} = "
+                                                f"{M[k, j]!r}")
         return M
 
     P = matrix(positions, "positions", True)

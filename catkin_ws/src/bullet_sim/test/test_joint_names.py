@@ -23,7 +23,8 @@ def test_the_real_names_override():
     assert tuple(arm["joint_names"]) == UR and arm["ros_namespace"] == "scaled_pos_joint_traj_controller"
     assert configs[GRIPPER_CONTROLLER]["wsg_50_namespace"] == "/wsg_50_driver"
     assert arm["kp"] == load_controller_configs()[ARM_CONTROLLER]["kp"]     # everything else as controllers.yaml
-    with pytest.raises(FileNotFoundError, match="no_such.yaml"):
+    from ros_utils.params import ConfigError
+    with pytest.raises(ConfigError, match="no_such.yaml"):
         load_controller_configs("no_such.yaml")
 
 

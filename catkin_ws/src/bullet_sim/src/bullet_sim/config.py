@@ -128,16 +128,14 @@ def merge_config(base, override):
 
 
 def load_controller_configs(*overrides):
-    """config/controllers.yaml merged with the given override files (names in config/ or paths), in order."""
+    """config/controllers.yaml merged with the given override files (names in config/ or paths), in order, each
+    read by the safe loader (ros_utils.params.load_yaml_file: a missing or unsafe file is a ConfigError)."""
     from pathlib import Path
-    import yaml
+    from ros_utils.params import load_yaml_file
     from .simulator import config_dir       # here, not at the top: simulator imports this module
     here = config_dir()
-    configs = yaml.safe_load((here / "controllers.yaml").read_text())
+    configs = load_yaml_file(here / "controllers.yaml")
     for name in overrides:
         path = Path(name) if Path(name).is_absolute() else here / name
-        try:
-            configs = merge_config(configs, yaml.safe_load(path.read_text()) or {})
-        except FileNotFoundError:
-            raise FileNotFoundError(f"controller override file {path} does not exist") from None
+        configs = merge_config(configs, load_yaml_file(path, what="controller override file") or {})
     return configs

@@ -247,11 +247,11 @@ def load_workcell(physics=None, controllers=None, robot_description=None, world=
     """The standard workcell Simulator: config/physics.yaml (updated by ``physics``), config/controllers.yaml (or
     ``controllers``), the UR5 + WSG50 from ``ur5_description.urdf_xml()`` (or ``robot_description``), and the
     default world (or ``world``, see Simulator)."""
-    import yaml
-    data = yaml.safe_load((config_dir() / "physics.yaml").read_text()) or {}
+    from ros_utils.params import load_yaml_file
+    data = load_yaml_file(config_dir() / "physics.yaml") or {}
     data.update(physics or {})
     if controllers is None:
-        controllers = yaml.safe_load((config_dir() / "controllers.yaml").read_text())
+        controllers = load_yaml_file(config_dir() / "controllers.yaml")
     if robot_description is None:
         import ur5_description
         robot_description = ur5_description.urdf_xml()

@@ -99,6 +99,24 @@ class GripperAction(unittest.TestCase):
         self.assertEqual(self.move(80.0, 5000.0).error, 255)             # too fast
         self.assertEqual(self.release(90.0, 100.0).error, 0)
 
+    def test_6_commands_beyond_the_limits_are_refused_and_the_jaws_stay(self):
+        """docs/CONTRACTS.md "Limits": the action's position in [0, max gap] and finite, max_effort at most the
+        effort limit and finite; the driver services' width in [0, max gap] mm and speed up to the max speed."""
+        self.set_part(-1.0)
+        state, _ = self.command(0.070, 0.0)
+        self.assertEqual(state, GoalStatus.SUCCEEDED)
+        gap = self.gap_m()
+        for position, effort in ((0.2, 0.0), (-0.01, 0.0), (float("nan"), 0.0), (0.05, 1e6), (0.05, float("nan"))):
+            state, result = self.command(position, effort)
+            self.assertEqual(state, GoalStatus.ABORTED, (position, effort))
+            self.assertIn("outside", self.client.get_goal_status_text())
+            self.assertAlmostEqual(self.gap_m(), gap, delta=0.0015)
+        for call, width_mm, speed_mm_s in ((self.move, float("nan"), 100.0), (self.move, -5.0, 100.0),
+                                           (self.grasp, 500.0, 100.0), (self.release, 90.0, float("inf")),
+                                           (self.release, 90.0, -10.0)):
+            self.assertEqual(call(width_mm, speed_mm_s).error, 255, (call, width_mm, speed_mm_s))
+            self.assertAlmostEqual(self.gap_m(), gap, delta=0.0015)
+
     def test_5_effort_topic_still_drives_the_jaws(self):
         self.set_part(-1.0)
         pub = rospy.Publisher("/wsg50_joint_effort_controller/command", Float64, queue_size=1, latch=True)

@@ -3,8 +3,9 @@
 
 Under the controller's ``ros_namespace`` (default: its name), as ros_control's gripper_action_controller:
 
-- ``gripper_cmd`` (control_msgs/GripperCommand action): ``command.position`` = jaw gap [m] (clamped to the stroke:
-  0 closes fully), ``command.max_effort`` [N] per jaw (0: the configured default force; < 0: the effort limit).
+- ``gripper_cmd`` (control_msgs/GripperCommand action): ``command.position`` = jaw gap [m] in [0, max gap] (0 up to
+  the min gap closes fully; beyond the max gap or not finite: aborted), ``command.max_effort`` [N] per jaw (0: the
+  configured default force; < 0: the effort limit; above the limit or not finite: aborted).
   Succeeds when the gap is reached or the jaws stall on an object (``result.stalled``), aborts on a timeout (sim
   time: the expected duration + ``command_timeout_margin_s``) or a bad command, is preempted by a cancel or a newer
   command. Feedback and result: position (gap), effort (applied per-jaw effort, positive opens), stalled,
@@ -108,6 +109,10 @@ class EffortControllerRos:
         force = c.effort_limit_n if force < 0 else force
         result = GripperCommandResult()
         try:
+            position = goal.command.position
+            if not (math.isfinite(position) and 0.0 <= position <= c.max_gap_m + 1e-9):
+                raise ValueError(f"{c.name}: command.position {position!r} m is outside the stroke [0, "
+                                 f"{c.max_gap_m:.4f}] m (0 .. {c.min_gap_m:.4f} m closes fully)")
             # GripperCommand has no speed: as ros_control's gripper_action_controller, move as fast as the drive
             # allows (the WSG50's max speed), the effort bounded by max_effort
             outcome, s = self._run(c.command_width, goal.command.position, c.config.width.max_speed_mps, force,

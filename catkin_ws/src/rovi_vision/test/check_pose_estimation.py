@@ -127,6 +127,21 @@ class TestPoseEstimationNode(unittest.TestCase):
             self.estimator.estimate("milk", "ransac", seed=0, newer_than_s=rospy.get_time() + 1000.0, timeout_s=1.0)
         self.assertEqual(caught.exception.code, EstimatePoseResponse.NO_INPUT)
 
+    def test_4_malformed_requests_are_service_errors_naming_the_limit(self):
+        """docs/CONTRACTS.md "Limits": refused before any wait, and the node still estimates afterwards."""
+        from rovi_msgs.srv import EstimatePose
+        call = rospy.ServiceProxy(f"{self.node}/estimate_pose", EstimatePose)
+        for request, match in ((dict(timeout_s=1e9), "timeout_s"), (dict(timeout_s=float("nan")), "timeout_s"),
+                               (dict(timeout_s=-1.0), "timeout_s"), (dict(attempt=-1), "attempt"),
+                               (dict(model_name="m" * 100_000), "more than 64"), (dict(method="x" * 65), "method")):
+            kwargs = dict(model_name="milk", method="ransac", seed=0)
+            kwargs.update(request)
+            with self.assertRaises(rospy.ServiceException) as caught:
+                call(**kwargs)
+            self.assertIn(match, str(caught.exception))
+            self.assertLess(len(str(caught.exception)), 400)
+        self._check_found(self.estimator.estimate("milk", "ransac", seed=3, newer_than_s=rospy.get_time()))
+
 
 if __name__ == "__main__":
     rostest.rosrun("rovi_vision", "check_pose_estimation", TestPoseEstimationNode, sys.argv)

@@ -6,6 +6,11 @@ request's attempt (``depth``, then ``depth_retry``; or the pipeline's ``vision``
 "linemod" the LinemodEstimator on an image of ``image_topic``. Each result is published on ~estimate, and the world-frame cloud it used on ~estimation_cloud
 (only while someone subscribes, e.g. rosbag).
 
+Limits (docs/CONTRACTS.md "Limits"): a request with ``timeout_s`` not in [0, ``MAX_INPUT_TIMEOUT_S``], a negative
+``attempt``, or a ``model_name``/``method`` longer than ``MAX_NAME_CHARS`` is malformed: the handler raises
+rospy.ServiceException (the client gets "service cannot process request: <why>") before it waits for anything, so
+no request holds the node (one estimate at a time) for longer than its bounded timeout.
+
 Lazy input: a sensor that renders only while subscribed (the simulated Kinect costs ~30 ms a frame) is subscribed
 when a request needs a frame and unsubscribed when it has it (``lazy_subscribe``, default true).
 """
@@ -15,6 +20,22 @@ import time
 from typing import List, Optional
 
 import numpy as np
+
+MAX_INPUT_TIMEOUT_S = 60.0    # a request's wait for its frame [s, wall]: the node serves one request at a time
+MAX_NAME_CHARS = 64           # model_name, method
+
+
+def request_error(req) -> Optional[str]:
+    """Why an EstimatePose request is malformed (beyond the limits above), or None."""
+    for field in ("model_name", "method"):
+        value = getattr(req, field)
+        if len(value) > MAX_NAME_CHARS:
+            return f"{field} has {len(value)} characters, more than {MAX_NAME_CHARS} ({value[:40]!r}...)"
+    if not 0.0 <= req.timeout_s <= MAX_INPUT_TIMEOUT_S:      # NaN fails too
+        return f"timeout_s {req.timeout_s!r} is outside [0, {MAX_INPUT_TIMEOUT_S:g}] s (0: the node's default)"
+    if req.attempt < 0:
+        return f"attempt {req.attempt} must be >= 0 (the pipeline's retry index)"
+    return None
 
 
 @dataclasses.dataclass
@@ -138,6 +159,12 @@ class PoseEstimationNode:
         return points @ world_T_cloud[:3, :3].T + world_T_cloud[:3, 3] if len(points) else points
 
     def handle(self, req):
+        import rospy
+
+        error = request_error(req)
+        if error is not None:             # before the lock: a malformed request never waits behind others
+            rospy.logwarn_throttle(5.0, f"pose_estimation: malformed request: {error}")
+            raise rospy.ServiceException(error)
         with self.lock:      # one estimate at a time: the estimators are not shared between threads
             return self._handle(req)
 

@@ -56,3 +56,78 @@ def test_bad_files(tmp_path):
     (tmp_path / "list.yaml").write_text(yaml.safe_dump([1, 2]))
     with pytest.raises(ScenarioError, match="mapping"):
         load_scenario(tmp_path / "list.yaml")
+
+
+# --- issue 12: names, seeds and files are refused before anything starts, briefly -------------------------------
+MESSAGE_LIMIT = 1024
+
+
+def refused(data, where="s.yaml") -> str:
+    with pytest.raises(ScenarioError) as error:
+        scenario_from_dict(data, where)
+    message = str(error.value)
+    assert message.startswith(where) and len(message) < MESSAGE_LIMIT, message[:2000]
+    return message
+
+
+def test_a_200_kB_scenario_name_is_refused_briefly():
+    message = refused(dict(GOOD, name="x" * 200_000))
+    assert "field 'name'" in message and "not a valid name" in message and "200000 characters" in message
+
+
+@pytest.mark.parametrize("name", ["pick location", "../x", "a,b", "é"])
+def test_scenario_names_are_plain(name):
+    assert "field 'name'" in refused(dict(GOOD, name=name))
+
+
+@pytest.mark.parametrize("seed", [-1, 2 ** 32, 1.5, True, "1"], ids=["minus_1", "2_pow_32", "float", "bool", "str"])
+def test_out_of_range_seeds_are_refused(seed):
+    assert "'seed'" in refused(dict(GOOD, seed=seed))
+
+
+def test_seed_range_ends_pass():
+    for seed in (0, 2 ** 32 - 1):
+        assert scenario_from_dict(dict(GOOD, seed=seed)).seed == seed
+
+
+@pytest.mark.parametrize("name, field", [("../../etc/passwd", "obstacles[0].name"), ("mug/2", "obstacles[0].name"),
+                                         ("x" * 65, "obstacles[0].name")])
+def test_obstacle_names_are_plain(name, field):
+    obstacles = [{"name": name, "model": "mug", "xyz": [0.3, 0.2, 0.74]}]
+    message = refused(dict(GOOD, obstacles=obstacles))
+    assert f"field '{field}'" in message and "not a valid name" in message
+
+
+def test_obstacle_model_names_are_plain():
+    obstacles = [{"name": "mug2", "model": "../mug", "xyz": [0.3, 0.2, 0.74]}]
+    assert "field 'obstacles[0].model'" in refused(dict(GOOD, obstacles=obstacles))
+
+
+def test_a_directory_as_the_scenario_is_refused(tmp_path):
+    folder = tmp_path / "scenario.yaml"
+    folder.mkdir()
+    with pytest.raises(ScenarioError, match="scenario file is a directory, not a regular file"):
+        load_scenario(folder)
+
+
+def test_hostile_scenario_files_are_refused(tmp_path):
+    bomb = tmp_path / "bomb.yaml"
+    bomb.write_text('a: &a ["lol","lol","lol","lol","lol","lol","lol","lol","lol","lol"]\n' + "".join(
+        f"{b}: &{b} [{', '.join([f'*{a}'] * 10)}]\n" for a, b in zip("abcdefgh", "bcdefghi")))
+    with pytest.raises(ScenarioError, match="aliases expand") as error:
+        load_scenario(bomb)
+    assert len(str(error.value)) < MESSAGE_LIMIT
+    big = tmp_path / "big.yaml"
+    with big.open("w") as handle:
+        handle.truncate(50 * 2 ** 20)
+    with pytest.raises(ScenarioError, match="more than the limit"):
+        load_scenario(big)
+
+
+def test_a_file_stem_that_is_no_name_is_refused_when_the_scenario_has_none(tmp_path):
+    path = tmp_path / "pick-location.yaml"
+    path.write_text(yaml.safe_dump(GOOD))
+    with pytest.raises(ScenarioError, match=r"field 'name'.*the file's stem"):
+        load_scenario(path)
+    path.write_text(yaml.safe_dump(dict(GOOD, name="pick_location")))
+    assert load_scenario(path).name == "pick_location"

@@ -11,7 +11,11 @@ A scenario is a YAML file (see ``scenarios/``)::
     seed: 1
 
 ``load_scenario`` validates everything before anything starts and raises ``ScenarioError`` naming
-the file and the field; the command-line tools turn that into exit code 2.
+the file and the field; the command-line tools turn that into exit code 2. The file is read by the safe loader
+(``ros_utils.params.load_yaml_file``); the names (``name``, obstacle names and models) are plain names
+(``check_name``: [A-Za-z0-9_], 1 to 64), the seed is in [0, 2**32), and the scene must be possible: footprints
+(``rovi_system.footprint``, from the models' metadata) on their pads and the table, obstacles clear of the object,
+the place target, the robot's base and each other, and named apart from the object and the world's fixed models.
 """
 from __future__ import annotations
 
@@ -20,9 +24,13 @@ import math
 from pathlib import Path
 from typing import List, Tuple, Union
 
-import yaml
+import numpy as np
 
-from ros_utils.params import ConfigError, load_config
+from ros_utils import transforms as tf
+from ros_utils.params import ConfigError, check_name, check_seed, load_config, load_yaml_file, short_repr, short_text
+
+from rovi_system.footprint import (ROBOT_BASE_RADIUS_M, Footprint, FootprintError, Placed, footprint_of, gap_m,
+                                   margin_inside_m, yaw_of)
 
 # Workcell areas in the world frame (workcell-spec §1.2), as (x_min, x_max, y_min, y_max) [m].
 PICK_AREA_XY = (0.0, 0.80, 0.9018, 1.20)
@@ -79,69 +87,157 @@ class Scenario:
     noise: Noise = dataclasses.field(default_factory=Noise)
 
 
-def _inside(x: float, y: float, area, margin: float = 0.0) -> bool:
+# More would not fit on the table; the pairwise checks are quadratic in the count.
+MAX_OBSTACLES = 64
+# Between obstacle footprints, and between an obstacle and the object, the place target or the robot's base [m].
+CLEARANCE_M = 0.005
+# bullet_sim's name for its floor (loading.py); the other fixed names come from the world file
+GROUND_PLANE_NAME = "ground_plane"
+
+
+def object_instance_name(model: str) -> str:
+    """The name the graspable object is spawned as (pipeline.scene, the orchestrator's ground truth)."""
+    return f"{model}1"
+
+
+def _inside(x: float, y: float, area) -> bool:
     x_min, x_max, y_min, y_max = area
-    return x_min + margin <= x <= x_max - margin and y_min + margin <= y <= y_max - margin
+    return x_min <= x <= x_max and y_min <= y <= y_max
+
+
+def _area_text(area) -> str:
+    return f"x [{area[0]}, {area[1]}] × y [{area[2]}, {area[3]}]"
 
 
 def footprint_radius_m(model: str) -> float:
-    """Half the diagonal of the object's footprint, from its model metadata (0 if unknown)."""
+    """The radius of the circle that holds the model's footprint at any yaw [m], from its metadata (models/<model>/
+    model.yaml's dimensions); FootprintError (a ValueError) if the metadata give none."""
+    return footprint_of(model).bounding_radius_m
+
+
+def reserved_names(world) -> set:
+    """Names an obstacle must not take: every graspable object's instance, and the world's fixed models (the table),
+    the robot, the sensors and the simulator's floor. The standard obstacles' names stay free: a scenario's own
+    obstacle list replaces them."""
+    names = {object_instance_name(model) for model in GRASPABLE_OBJECTS}
+    names |= {m.name for m in world.models if m.name not in STANDARD_OBSTACLES}
+    names |= {world.robot.name, GROUND_PLANE_NAME} | {sensor.name for sensor in world.sensors}
+    return names
+
+
+def _fail(where: str, field: str, message: str):
+    raise ScenarioError(f"{where}: field '{field}': {message}")
+
+
+def _footprint(model: str, where: str, field: str) -> Footprint:
     try:
-        import rovi_models
-
-        info = rovi_models.model_info(model)
-    except Exception:  # metadata missing: check the centre only
-        return 0.0
-    dims = info.get("dimensions", {}) if isinstance(info, dict) else {}
-    if "diameter" in dims:
-        return float(dims["diameter"]) / 2.0
-    if "x" in dims and "y" in dims:
-        return math.hypot(float(dims["x"]), float(dims["y"])) / 2.0
-    return 0.0
+        return footprint_of(model)
+    except FootprintError as error:
+        _fail(where, field, str(error))
 
 
-def validate_scenario(scenario: Scenario, where: str, known_models=None) -> Scenario:
-    """Check the scenario's semantics; raise ScenarioError naming ``where`` and the field."""
-    if scenario.object not in GRASPABLE_OBJECTS:
-        raise ScenarioError(f"{where}: field 'object': unknown graspable object {scenario.object!r}; "
-                            f"known: {list(GRASPABLE_OBJECTS)}")
-    if not math.isfinite(scenario.pick.yaw):
-        raise ScenarioError(f"{where}: field 'pick.yaw' must be finite")
-    margin = footprint_radius_m(scenario.object)
-    if not _inside(scenario.pick.x, scenario.pick.y, TABLE_XY):
-        raise ScenarioError(f"{where}: field 'pick': ({scenario.pick.x}, {scenario.pick.y}) is off the table "
-                            f"(x in [{TABLE_XY[0]}, {TABLE_XY[1]}], y in [{TABLE_XY[2]}, {TABLE_XY[3]}])")
-    if not _inside(scenario.pick.x, scenario.pick.y, PICK_AREA_XY, margin):
-        raise ScenarioError(f"{where}: field 'pick': ({scenario.pick.x}, {scenario.pick.y}) is outside the pick "
-                            f"area x [{PICK_AREA_XY[0]}, {PICK_AREA_XY[1]}] × y [{PICK_AREA_XY[2]}, "
-                            f"{PICK_AREA_XY[3]}] (less the object's footprint radius {margin:.3f} m)")
-    if not _inside(scenario.place.x, scenario.place.y, PLACE_AREA_XY):
-        raise ScenarioError(f"{where}: field 'place': ({scenario.place.x}, {scenario.place.y}) is outside the "
-                            f"place area x [{PLACE_AREA_XY[0]}, {PLACE_AREA_XY[1]}] × y [{PLACE_AREA_XY[2]}, "
-                            f"{PLACE_AREA_XY[3]}]")
+def _check_clear(where: str, field: str, name: str, placed: Placed, other: Placed, what: str):
+    gap = gap_m(placed, other)
+    if gap < CLEARANCE_M:
+        centres = math.hypot(placed.x - other.x, placed.y - other.y)
+        _fail(where, field, f"{name} overlaps {what} (gap {gap:+.3f} m between the footprints, need >= "
+                            f"{CLEARANCE_M} m; centres {centres:.3f} m apart)")
+
+
+def _check_names_and_seed(scenario: Scenario, where: str):
+    try:
+        check_seed(scenario.seed, "seed", where)
+        if scenario.name:
+            check_name(scenario.name, "name", where)
+        if isinstance(scenario.obstacles, list):
+            for index, obstacle in enumerate(scenario.obstacles):
+                check_name(obstacle.name, f"obstacles[{index}].name", where)
+                check_name(obstacle.model, f"obstacles[{index}].model", where)
+    except ConfigError as error:
+        raise ScenarioError(str(error)) from error
+
+
+def _obstacles(scenario: Scenario, where: str, world, known_models):
+    """(field, name, model, x, y, yaw) of each obstacle; the standard ones from the world file."""
     if isinstance(scenario.obstacles, str):
         if scenario.obstacles != "standard":
-            raise ScenarioError(f"{where}: field 'obstacles': expected 'standard' or a list, got "
-                                f"{scenario.obstacles!r}")
-    else:
-        names = set()
-        for index, obstacle in enumerate(scenario.obstacles):
-            if known_models is not None and obstacle.model not in known_models:
-                raise ScenarioError(f"{where}: field 'obstacles[{index}].model': unknown model {obstacle.model!r}; "
-                                    f"known: {sorted(known_models)}")
-            if obstacle.name in names:
-                raise ScenarioError(f"{where}: field 'obstacles[{index}].name': duplicate name {obstacle.name!r}")
-            names.add(obstacle.name)
-            if not _inside(obstacle.xyz[0], obstacle.xyz[1], TABLE_XY):
-                raise ScenarioError(f"{where}: field 'obstacles[{index}].xyz': {list(obstacle.xyz)} is off the table")
+            _fail(where, "obstacles", f"expected 'standard' or a list, got {short_repr(scenario.obstacles)}")
+        by_name = {m.name: m for m in world.models}
+        missing = [n for n in STANDARD_OBSTACLES if n not in by_name]
+        if missing:
+            _fail(where, "obstacles", f"'standard', but the world {short_text(world.path)} lacks {missing}")
+        return [(f"obstacles (standard {n})", n, by_name[n].type, float(by_name[n].world_T_model[0][3]),
+                 float(by_name[n].world_T_model[1][3]), yaw_of(by_name[n].world_T_model)) for n in STANDARD_OBSTACLES]
+    reserved, names, out = reserved_names(world), set(), []
+    for index, obstacle in enumerate(scenario.obstacles):
+        field = f"obstacles[{index}]"
+        if known_models is not None and obstacle.model not in known_models:
+            _fail(where, f"{field}.model", f"unknown model {short_repr(obstacle.model)}; known: {sorted(known_models)}")
+        if obstacle.name in names:
+            _fail(where, f"{field}.name", f"duplicate name {short_repr(obstacle.name)}")
+        if obstacle.name in reserved:
+            _fail(where, f"{field}.name", f"{short_repr(obstacle.name)} is taken (the object's instance or a fixed "
+                                          f"model of the world); taken names: {sorted(reserved)}")
+        names.add(obstacle.name)
+        world_T = tf.make_transform(obstacle.xyz, rpy=obstacle.rpy)
+        out.append((f"{field}.xyz", obstacle.name, obstacle.model, obstacle.xyz[0], obstacle.xyz[1], yaw_of(world_T)))
+    return out
+
+
+def validate_scenario(scenario: Scenario, where: str, known_models=None, world=None) -> Scenario:
+    """Check the scenario's semantics before anything starts; raise ScenarioError naming ``where`` and the field.
+
+    The object's footprint (its metadata) lies on the pick pad at the pick pose and on the place pad at the place
+    target (any yaw there); each obstacle's footprint lies on the table, ``CLEARANCE_M`` clear of the object at the
+    pick pose, of the place target, of the robot's base and of the other obstacles. ``world`` defaults to
+    rovi_models.load_world() (the standard obstacles, the robot's base, the reserved names)."""
+    _check_names_and_seed(scenario, where)
+    if scenario.object not in GRASPABLE_OBJECTS:
+        _fail(where, "object", f"unknown graspable object {short_repr(scenario.object)}; known: {list(GRASPABLE_OBJECTS)}")
+    if not math.isfinite(scenario.pick.yaw):
+        _fail(where, "pick.yaw", "must be finite")
+    footprint = _footprint(scenario.object, where, "object")
+    pick = Placed(footprint, scenario.pick.x, scenario.pick.y, scenario.pick.yaw)
+    if not _inside(pick.x, pick.y, TABLE_XY):
+        _fail(where, "pick", f"({pick.x}, {pick.y}) is off the table ({_area_text(TABLE_XY)})")
+    if margin_inside_m(pick, PICK_AREA_XY) < 0.0:
+        _fail(where, "pick", f"({pick.x}, {pick.y}) at yaw {pick.yaw:.3f} rad puts the {scenario.object}'s footprint "
+                             f"({footprint.describe()}) {-margin_inside_m(pick, PICK_AREA_XY):.3f} m over the edge of "
+                             f"the pick area {_area_text(PICK_AREA_XY)}")
+    place = Placed(Footprint(radius_m=footprint.bounding_radius_m), scenario.place.x, scenario.place.y)
+    if margin_inside_m(place, PLACE_AREA_XY) < 0.0:
+        _fail(where, "place", f"({place.x}, {place.y}) is outside the place area {_area_text(PLACE_AREA_XY)} less the "
+                              f"{scenario.object}'s footprint radius {footprint.bounding_radius_m:.3f} m")
+    if world is None:
+        import rovi_models
+
+        world = rovi_models.load_world()
+    base_T = np.asarray(world.robot.world_T_base, dtype=float)
+    base = Placed(Footprint(radius_m=ROBOT_BASE_RADIUS_M), float(base_T[0, 3]), float(base_T[1, 3]))
+    placed_obstacles = []
+    for field, name, model, x, y, yaw in _obstacles(scenario, where, world, known_models):
+        obstacle = Placed(_footprint(model, where, field.replace(".xyz", ".model")), x, y, yaw)
+        if margin_inside_m(obstacle, TABLE_XY) < 0.0:
+            _fail(where, field, f"{name} at ({x:.3f}, {y:.3f}) is off the table: its footprint "
+                                f"({obstacle.footprint.describe()}) sticks out {-margin_inside_m(obstacle, TABLE_XY):.3f} "
+                                f"m over {_area_text(TABLE_XY)}")
+        _check_clear(where, field, name, obstacle, pick, f"the {scenario.object} at the pick pose")
+        _check_clear(where, field, name, obstacle, place, "the place target")
+        _check_clear(where, field, name, obstacle, base, "the robot's base")
+        for other_name, other in placed_obstacles:
+            _check_clear(where, field, name, obstacle, other, f"obstacle {other_name}")
+        placed_obstacles.append((name, obstacle))
     return scenario
 
 
-def scenario_from_dict(data, where: str = "scenario", known_models=None) -> Scenario:
+def scenario_from_dict(data, where: str = "scenario", known_models=None, world=None) -> Scenario:
+    """A validated Scenario from a mapping (a scenario file's content); ScenarioError naming ``where`` and the field."""
     if not isinstance(data, dict):
         raise ScenarioError(f"{where}: expected a mapping at the top level, got {type(data).__name__}")
     obstacles = data.get("obstacles", "standard")
     if isinstance(obstacles, list):
+        if len(obstacles) > MAX_OBSTACLES:
+            raise ScenarioError(f"{where}: field 'obstacles': {len(obstacles)} obstacles, more than {MAX_OBSTACLES}")
         try:
             data = dict(data, obstacles=[load_config(Obstacle, o, f"{where}: field 'obstacles[{i}]'")
                                          for i, o in enumerate(obstacles)])
@@ -158,19 +254,21 @@ def scenario_from_dict(data, where: str = "scenario", known_models=None) -> Scen
             known_models = set(rovi_models.list_models())
         except ImportError:
             known_models = None
-    return validate_scenario(scenario, where, known_models)
+    return validate_scenario(scenario, where, known_models, world)
 
 
 def load_scenario(path) -> Scenario:
-    """Load and validate a scenario YAML file; raises ScenarioError (never starts anything)."""
+    """Load and validate a scenario YAML file (read by the safe loader); raises ScenarioError (never starts anything)."""
     path = Path(path)
+    where = short_text(path)
     try:
-        data = yaml.safe_load(path.read_text())
-    except FileNotFoundError as error:
-        raise ScenarioError(f"{path}: no such scenario file") from error
-    except yaml.YAMLError as error:
-        raise ScenarioError(f"{path}: invalid YAML: {error}") from error
-    scenario = scenario_from_dict(data, str(path))
+        data = load_yaml_file(path, what="scenario file")
+    except ConfigError as error:
+        raise ScenarioError(str(error)) from error
+    scenario = scenario_from_dict(data, where)
     if not scenario.name:
-        scenario.name = path.stem
+        try:
+            scenario.name = check_name(path.stem, "name", where)
+        except ConfigError as error:
+            raise ScenarioError(f"{error} (the file's stem, as the scenario has no 'name:')") from error
     return scenario

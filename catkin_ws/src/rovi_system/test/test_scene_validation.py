@@ -1,0 +1,123 @@
+"""validate_scenario refuses impossible scenes before anything starts (issue 12, item 5), and every scene we ship or
+draw still passes."""
+import itertools
+import math
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import rovi_models
+from ros_utils.params import load_yaml_file
+from rovi_system.pipeline.scene import scene_from_scenario
+from rovi_system.scenario import (GRASPABLE_OBJECTS, PICK_AREA_XY, ScenarioError, load_scenario,
+                                  object_instance_name, reserved_names, scenario_from_dict)
+
+PACKAGE = Path(__file__).resolve().parents[1]
+GOOD = {"object": "milk", "pick": {"x": 0.4, "y": 1.05, "yaw": 0.0}, "place": {"x": 0.7, "y": 0.1}, "seed": 3}
+FREE_XY = (0.30, 0.30)          # clear of the base (0.40, 0.55), the pads and each other at this spacing
+
+
+def obstacle(name="mug2", model="mug", x=FREE_XY[0], y=FREE_XY[1], yaw=0.0):
+    return {"name": name, "model": model, "xyz": [x, y, 0.74], "rpy": [0.0, 0.0, yaw]}
+
+
+def refused(data, where="scene.yaml") -> str:
+    with pytest.raises(ScenarioError) as error:
+        scenario_from_dict(data, where)
+    message = str(error.value)
+    assert message.startswith(f"{where}: field '") and len(message) < 1024, message
+    return message
+
+
+@pytest.mark.parametrize("path", sorted((PACKAGE / "scenarios").glob("*.yaml")), ids=lambda p: p.stem)
+def test_shipped_scenarios_with_the_standard_obstacles_pass(path):
+    assert load_scenario(path).obstacles == "standard"
+
+
+def test_every_experiment_scenario_loads():
+    listed = []
+    for config in sorted((PACKAGE / "config" / "experiments").glob("*.yaml")):
+        data = load_yaml_file(config) or {}
+        listed += [PACKAGE / p for p in data.get("scenarios", [])]
+    assert listed, "no experiment lists scenarios"
+    for path in listed:
+        load_scenario(path)
+
+
+def test_the_random_pick_area_passes_at_its_corners_at_every_yaw():
+    area = load_yaml_file(PACKAGE / "config" / "experiments" / "pick_and_place.yaml")["random_pick_area_m"]
+    for (x, y), yaw in itertools.product(itertools.product(area[:2], area[2:]), np.linspace(-math.pi, math.pi, 37)):
+        scenario_from_dict(dict(GOOD, pick={"x": x, "y": y, "yaw": float(yaw)}))
+
+
+@pytest.mark.parametrize("x, y", [(0.0, 1.05), (0.80, 1.05), (0.4, 1.20), (0.4, PICK_AREA_XY[2])],
+                         ids=["x_min_edge", "x_max_edge", "y_max_edge", "y_min_pad_edge"])
+def test_a_carton_centred_on_an_edge_is_refused(x, y):
+    message = refused(dict(GOOD, pick={"x": x, "y": y}))
+    assert "field 'pick'" in message and "over the edge of the pick area" in message
+
+
+def test_the_carton_footprint_follows_its_yaw():
+    # 40 mm from the pad's x_min edge: inside at yaw 0 (half width 35.5 mm), not at 45 deg (half diagonal 50.2 mm)
+    scenario_from_dict(dict(GOOD, pick={"x": 0.04, "y": 1.05, "yaw": 0.0}))
+    refused(dict(GOOD, pick={"x": 0.04, "y": 1.05, "yaw": math.pi / 4}))
+
+
+def test_a_place_target_at_the_pad_edge_is_refused():
+    assert "field 'place'" in refused(dict(GOOD, place={"x": 0.62, "y": 0.10}))
+
+
+def test_a_free_custom_obstacle_passes():
+    scenario = scenario_from_dict(dict(GOOD, obstacles=[obstacle(), obstacle("can2", "coffecan", 0.15, 0.30)]))
+    assert [o.name for o in scenario.obstacles] == ["mug2", "can2"]
+
+
+@pytest.mark.parametrize("case, obstacles, field, words", [
+    ("on_the_pick_pose", [obstacle(x=0.42, y=1.06)], "obstacles[0].xyz", "mug2 overlaps the milk at the pick pose"),
+    ("beside_the_pick_pose", [obstacle(x=0.4 + 0.0355 + 0.0707 + 0.003, y=1.05)], "obstacles[0].xyz",
+     "overlaps the milk at the pick pose"),                      # 3 mm apart: less than the clearance
+    ("on_the_place_pose", [obstacle(x=0.70, y=0.12)], "obstacles[0].xyz", "overlaps the place target"),
+    ("on_another_obstacle", [obstacle(), obstacle("can2", "coffecan", FREE_XY[0] + 0.10, FREE_XY[1])],
+     "obstacles[1].xyz", "can2 overlaps obstacle mug2"),
+    ("on_the_robot_base", [obstacle(x=0.42, y=0.58)], "obstacles[0].xyz", "overlaps the robot's base"),
+    ("crate_across_the_base", [obstacle("crate2", "crate", 0.58, 0.55)], "obstacles[0].xyz", "the robot's base"),
+    ("half_off_the_table", [obstacle(x=0.78, y=0.30)], "obstacles[0].xyz", "is off the table"),
+    ("centre_off_the_table", [obstacle(x=0.90, y=0.30)], "obstacles[0].xyz", "is off the table"),
+    ("named_like_the_object", [obstacle(name=object_instance_name("milk"))], "obstacles[0].name", "is taken"),
+    ("named_like_the_other_graspable", [obstacle(name="bottle1")], "obstacles[0].name", "is taken"),
+    ("named_table", [obstacle(name="table")], "obstacles[0].name", "is taken"),
+    ("named_like_the_robot", [obstacle(name="ur5")], "obstacles[0].name", "is taken"),
+    ("named_like_a_sensor", [obstacle(name="kinect")], "obstacles[0].name", "is taken"),
+    ("named_ground_plane", [obstacle(name="ground_plane")], "obstacles[0].name", "is taken"),
+    ("named_twice", [obstacle(), obstacle(x=0.15)], "obstacles[1].name", "duplicate name"),
+    ("a_model_without_footprint", [obstacle(model="kinect")], "obstacles[0].model", "has no footprint"),
+    ("path_as_name", [obstacle(name="../../etc/passwd")], "obstacles[0].name", "not a valid name"),
+])
+def test_impossible_obstacles_are_refused(case, obstacles, field, words):
+    message = refused(dict(GOOD, obstacles=obstacles))
+    assert f"field '{field}'" in message and words in message, message
+
+
+def test_the_overlap_message_gives_the_distances():
+    message = refused(dict(GOOD, obstacles=[obstacle(x=0.42, y=1.06)]))
+    assert "centres 0.022 m apart" in message and "need >= 0.005 m" in message
+
+
+def test_too_many_obstacles_are_refused_before_they_are_checked():
+    message = refused(dict(GOOD, obstacles=[obstacle(f"o{i}") for i in range(1000)]))
+    assert "field 'obstacles'" in message and "more than 64" in message
+
+
+def test_the_reserved_names_cover_the_world_and_the_object_instances():
+    world = rovi_models.load_world()
+    names = reserved_names(world)
+    assert {"table", "ur5", "ground_plane", "kinect", "camera"} <= names
+    assert {object_instance_name(m) for m in GRASPABLE_OBJECTS} <= names
+    assert not {"coffecan1", "mug1", "crate1"} & names      # a scenario's own list replaces the standard obstacles
+
+
+@pytest.mark.parametrize("model", GRASPABLE_OBJECTS)
+def test_the_object_instance_name_is_the_one_the_scene_spawns(model):
+    scenario = scenario_from_dict(dict(GOOD, object=model))
+    assert scene_from_scenario(scenario).object_name == object_instance_name(model)

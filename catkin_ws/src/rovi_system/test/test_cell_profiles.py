@@ -2,11 +2,10 @@
 its defaults, the real-cell profile what it serves with bullet_sim's controllers_real_names.yaml."""
 from pathlib import Path
 
-import yaml
-
 import ur5_description
 from bullet_sim import ARM_CONTROLLER, GRIPPER_CONTROLLER
 from bullet_sim.config import load_controller_configs
+from ros_utils.params import load_yaml_file
 from rovi_system.pipeline.ros_workcell import load_profile
 
 CONFIG = Path(__file__).resolve().parents[1] / "config"
@@ -29,14 +28,14 @@ def test_profiles_load_as_workcell_configs():
 
 
 def test_sim_profile_names_what_the_simulator_serves():
-    profile = yaml.safe_load((CONFIG / "sim_cell.yaml").read_text())
+    profile = load_yaml_file(CONFIG / "sim_cell.yaml")
     for key, value in served(load_controller_configs()).items():
         assert profile[key] == value, key
     assert profile["arm_joint_names"] == list(ur5_description.ARM_JOINT_NAMES)
 
 
 def test_real_cell_profile_has_the_drivers_names_and_the_override_serves_them():
-    profile = yaml.safe_load((CONFIG / "real_cell.yaml").read_text())
+    profile = load_yaml_file(CONFIG / "real_cell.yaml")
     assert profile["arm_action"] == "/scaled_pos_joint_traj_controller/follow_joint_trajectory"   # ur_robot_driver
     assert profile["arm_joint_names"] == list(ur5_description.UR_ARM_JOINT_NAMES)
     assert profile["gripper_services_ns"] == "/wsg_50_driver"                                  # the WSG50 driver

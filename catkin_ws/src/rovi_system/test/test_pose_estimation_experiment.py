@@ -11,7 +11,7 @@ import yaml
 
 import rovi_vision
 from ros_utils import transforms as tf
-from ros_utils.params import ConfigError
+from ros_utils.params import ConfigError, load_yaml_file
 from rovi_system.experiments import pose_estimation as pe
 
 TIMING = {"wall_s", "cpu_s"}
@@ -74,7 +74,7 @@ def _tiny_argv(folder, config_path, *extra):
 
 @pytest.fixture(scope="module")
 def tiny_runs(tmp_path_factory):
-    data = yaml.safe_load(pe.default_config_path().read_text())
+    data = load_yaml_file(pe.default_config_path())
     data["with_robot"] = False
     config_path = tmp_path_factory.mktemp("config") / "no_robot.yaml"
     config_path.write_text(yaml.safe_dump(data))

@@ -85,13 +85,11 @@ def arm_goal_tolerance_rad() -> float:
     file workcell.launch loads, read as a file: the ROS harness must not import the simulator), through
     ur5_controllers' own config type."""
     import rospkg
-    import yaml
-    from ros_utils.params import load_config
+    from ros_utils.params import load_config, load_yaml_file
     from ur5_controllers.joint_position_controller import JointConstraint, JointPositionControllerConfig
 
     path = f"{rospkg.RosPack().get_path('bullet_sim')}/config/controllers.yaml"
-    with open(path, encoding="utf-8") as f:
-        controllers = yaml.safe_load(f)
+    controllers = load_yaml_file(path)
     arms = {name: c for name, c in controllers.items() if c.get("type") == "ur5_controllers/JointPositionController"}
     if len(arms) != 1:
         raise ValueError(f"{path}: expected one ur5_controllers/JointPositionController, found {sorted(arms)}")

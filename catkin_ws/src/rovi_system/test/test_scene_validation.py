@@ -11,7 +11,8 @@ import rovi_models
 from ros_utils.params import load_yaml_file
 from rovi_system.pipeline.scene import scene_from_scenario
 from rovi_system.scenario import (GRASPABLE_OBJECTS, PICK_AREA_XY, ScenarioError, load_scenario,
-                                  object_instance_name, reserved_names, scenario_from_dict)
+                                  object_instance_name, reserved_names, scenario_from_dict,
+                                  validate_random_pick_area)
 
 PACKAGE = Path(__file__).resolve().parents[1]
 GOOD = {"object": "milk", "pick": {"x": 0.4, "y": 1.05, "yaw": 0.0}, "place": {"x": 0.7, "y": 0.1}, "seed": 3}
@@ -121,3 +122,32 @@ def test_the_reserved_names_cover_the_world_and_the_object_instances():
 def test_the_object_instance_name_is_the_one_the_scene_spawns(model):
     scenario = scenario_from_dict(dict(GOOD, object=model))
     assert scene_from_scenario(scenario).object_name == object_instance_name(model)
+
+
+# --- the random pick poses of --random-poses -------------------------------------------------------------------
+def experiment_area():
+    data = load_yaml_file(PACKAGE / "config" / "experiments" / "pick_and_place.yaml")
+    return data["random_pick_area_m"], data["random_pick_margin_m"]
+
+
+@pytest.mark.parametrize("path", sorted((PACKAGE / "scenarios").glob("*.yaml")), ids=lambda p: p.stem)
+def test_the_experiments_random_pick_area_is_possible_for_the_shipped_scenarios(path):
+    area, margin_m = experiment_area()
+    validate_random_pick_area(load_scenario(path), area, margin_m, str(path))
+
+
+@pytest.mark.parametrize("area, margin_m, field, words", [
+    ((0.0, 0.80, 0.90, 1.20), 0.0, "random_pick_area_m", "over the edge of the pick area"),
+    ((0.10, 0.525, 0.96, 1.14), 0.3, "random_pick_area_m", "empty once the margin"),
+])
+def test_an_impossible_random_pick_area_is_refused(area, margin_m, field, words):
+    with pytest.raises(ScenarioError, match=rf"a.yaml: field '{field}': .*{words}"):
+        validate_random_pick_area(scenario_from_dict(GOOD), area, margin_m, "a.yaml")
+
+
+def test_an_obstacle_in_the_random_pick_area_is_refused():
+    # clear of the scenario's own pick pose (0.4, 1.05), inside the area the random poses cover
+    scenario = scenario_from_dict(dict(GOOD, obstacles=[obstacle("can2", "coffecan", 0.20, 1.05)]))
+    area, margin_m = experiment_area()
+    with pytest.raises(ScenarioError, match=r"a.yaml: field 'obstacles\[0\].xyz': can2 is in the way of random pick"):
+        validate_random_pick_area(scenario, area, margin_m, "a.yaml")

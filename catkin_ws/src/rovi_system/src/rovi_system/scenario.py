@@ -230,6 +230,36 @@ def validate_scenario(scenario: Scenario, where: str, known_models=None, world=N
     return scenario
 
 
+def validate_random_pick_area(scenario: Scenario, area, margin_m: float, where: str, world=None) -> None:
+    """Check that every random pick pose of ``area`` (x_min, x_max, y_min, y_max) less ``margin_m`` (as
+    pipeline.scene.random_pick_pose draws them: any yaw) is a possible scene for ``scenario``: the object's footprint
+    on the pick pad, ``CLEARANCE_M`` clear of every obstacle. ScenarioError naming ``where`` and the field otherwise."""
+    x0, x1, y0, y1 = (float(v) for v in area)
+    x0, x1, y0, y1 = x0 + margin_m, x1 - margin_m, y0 + margin_m, y1 - margin_m
+    if not (x0 <= x1 and y0 <= y1):
+        _fail(where, "random_pick_area_m", f"empty once the margin {margin_m} m is taken off: {list(area)}")
+    radius_m = _footprint(scenario.object, where, "object").bounding_radius_m
+    # the poses' footprints sweep the area grown by the footprint radius: a rounded rectangle
+    sweep = Placed(Footprint(half_x_m=(x1 - x0) / 2.0, half_y_m=(y1 - y0) / 2.0), (x0 + x1) / 2.0,
+                   (y0 + y1) / 2.0)
+    outside = max(-(x0 - radius_m - PICK_AREA_XY[0]), (x1 + radius_m) - PICK_AREA_XY[1],
+                  -(y0 - radius_m - PICK_AREA_XY[2]), (y1 + radius_m) - PICK_AREA_XY[3])
+    if outside > 0.0:
+        _fail(where, "random_pick_area_m", f"{[x0, x1, y0, y1]} puts the {scenario.object}'s footprint (radius "
+                                           f"{radius_m:.3f} m at any yaw) {outside:.3f} m over the edge of the pick "
+                                           f"area {_area_text(PICK_AREA_XY)}")
+    if world is None:
+        import rovi_models
+
+        world = rovi_models.load_world()
+    for field, name, model, x, y, yaw in _obstacles(scenario, where, world, None):
+        obstacle = Placed(_footprint(model, where, field.replace(".xyz", ".model")), x, y, yaw)
+        gap = gap_m(obstacle, sweep) - radius_m
+        if gap < CLEARANCE_M:
+            _fail(where, field, f"{name} is in the way of random pick poses over {[x0, x1, y0, y1]} (gap {gap:+.3f} m "
+                                f"to the {scenario.object}'s footprint at some pose, need >= {CLEARANCE_M} m)")
+
+
 def scenario_from_dict(data, where: str = "scenario", known_models=None, world=None) -> Scenario:
     """A validated Scenario from a mapping (a scenario file's content); ScenarioError naming ``where`` and the field."""
     if not isinstance(data, dict):

@@ -2,6 +2,7 @@
 written, exit 130, and --resume then runs every trial exactly once; a second signal while the workcell closes exits
 at once. Every campaign is a child in its own session, its process group ended on teardown."""
 import csv
+import os
 import signal
 import sys
 import time
@@ -91,3 +92,29 @@ def test_second_sigint_while_close_hangs_exits_at_once(tmp_path, children):
     assert child.wait(timeout_s=30.0) == 130                               # ...and a second Ctrl-C exits anyway
     assert "while shutting down: exiting now" in child.stderr()
     assert [r["trial"] for r in _rows(out / "trials.csv")] == ["0"]
+
+
+def test_sigint_mid_trial_on_the_ros_backend_leaves_no_process_behind(tmp_path, children):
+    """--backend ros --graph start: the campaign's roslaunch (in a session of its own) and every node stop too."""
+    out = tmp_path / "campaign"
+    argv = [sys.executable, str(PACKAGE / "scripts" / "pick_and_place"), "--out", out, "--backend", "ros",
+            "--graph", "start", "--quick", "--trials", "2", "--scenario", "scenarios/pick_location_1.yaml",
+            "--no-plots", "--quiet", "-v"]
+    child = children([*map(str, argv)], tmp_path / "ros.err")
+    graph = set()
+    try:
+        child.wait_for(lambda: _data_rows(out / "trials.csv") >= 1 and "[trial 1] reset: success" in child.stderr(),
+                       timeout_s=600.0, what="trial 0's row and trial 1 in flight")
+        graph = fakes.descendants(child.process.pid)
+        assert len(graph) >= 5, graph                     # roslaunch, rosmaster, rosout, the nodes
+        before = fakes.sha256(out / "trials.csv")
+        child.signal(signal.SIGINT)
+        assert child.wait(timeout_s=120.0) == 130, child.stderr()
+        assert fakes.sha256(out / "trials.csv") == before
+        deadline = time.monotonic() + 60.0               # roslaunch has stopped them before the campaign exits
+        while fakes.alive(graph) and time.monotonic() < deadline:
+            time.sleep(0.2)
+        assert not fakes.alive(graph), [Path(f"/proc/{p}/cmdline").read_bytes()[:80] for p in fakes.alive(graph)]
+    finally:
+        for pid in fakes.alive(graph):                    # a failed run must not leave the graph behind either
+            os.kill(pid, signal.SIGKILL)

@@ -136,6 +136,7 @@ def test_not_a_regular_file_is_refused_naming_the_path(tmp_path, kind, expected)
     (b"a: " + b"1" * 6000 + b"\n", "invalid YAML value"),       # Python's int() refuses > 4300 digits
     (b"a: [1\n", "invalid YAML"),
     (b"a: 1\n---\nb: 2\n", "invalid YAML"),
+    (b"a: !!python/object/apply:os.system ['true']\n", "invalid YAML"),     # plain types only
 ])
 def test_bad_content_is_a_config_error(tmp_path, content, expected):
     path = tmp_path / "bad.yaml"

@@ -34,7 +34,7 @@ from rovi_system.experiments import runner
 from rovi_system.experiments.pick_and_place_summary import format_summary, summarize, write_plots
 from rovi_system.pipeline.config import PipelineConfig, load_pipeline_config, package_dir
 from rovi_system.pipeline.trial_row import COLUMNS, trial_row
-from rovi_system.scenario import Scenario, ScenarioError, load_scenario
+from rovi_system.scenario import Scenario, ScenarioError, load_scenario, validate_random_pick_area
 
 FIELDS = list(COLUMNS)       # the trials.csv header (pipeline/trial_row.py)
 
@@ -162,6 +162,10 @@ def configure(config: ExperimentConfig, args: argparse.Namespace) -> ExperimentC
         raise ScenarioError(f"scenario names must differ, got {names}")
     for s in scenarios:
         pipeline.grasp(s.object)
+    if args.random_poses:          # every pose it may draw must be a possible scene (not blamed on perception later)
+        where = str(args.config or default_experiment_config_path())
+        for s in scenarios:
+            validate_random_pick_area(s, config.random_pick_area_m, config.random_pick_margin_m, where)
     if args.trials is not None:
         if args.trials < 1:
             raise ConfigError(f"--trials must be >= 1, got {args.trials}")

@@ -41,13 +41,11 @@ from typing import Any, Callable, Dict, List, Optional, Sequence, Union
 
 import numpy as np
 
-from ros_utils.params import ConfigError, load_config, load_yaml_config, to_dict
+from ros_utils.params import SEED_LIMIT, ConfigError, load_config, load_yaml_config, to_dict
 from rovi_system.experiments import manifest
 from rovi_system.experiments.common import finite_or_none, software_version, write_text_atomic
 from rovi_system.experiments.stop_signals import EXIT_CODE as INTERRUPTED_EXIT_CODE, StopSignals
 from rovi_system.trial_log import TrialLog
-
-SEED_LIMIT = 2 ** 32            # seeds are uint32: numpy's SeedSequence words, ompl::RNG::setSeed
 
 
 @dataclasses.dataclass
@@ -173,7 +171,8 @@ def _trial_numbers(keys: List[dict]) -> str:
 def _prepare(experiment: Experiment, args: argparse.Namespace):
     """Config, the whole plan and the keys to run; raises ValueError / ConfigError / OSError on bad input."""
     if not 0 <= args.seed < SEED_LIMIT:
-        raise InputError(f"--seed {args.seed}: must be in 0..{SEED_LIMIT - 1} (seeds are uint32)")
+        raise InputError(f"--seed {args.seed}: must be in 0..{SEED_LIMIT - 1} (seeds are uint32: numpy's "
+                         f"SeedSequence, OMPL)")
     config = load_experiment_config(experiment, args.config)
     if experiment.configure is not None:
         config = experiment.configure(config, args) or config

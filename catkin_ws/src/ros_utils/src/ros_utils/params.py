@@ -26,7 +26,7 @@ from pathlib import Path
 
 import yaml
 
-# libyaml's loader when PyYAML was built with it: 1 MB of YAML in a fraction of a second, the pure-Python one ~30x slower
+# libyaml's loader when PyYAML was built with it: ~9x faster than the pure-Python one (230 kB: 0.31 vs 2.8 s CPU)
 SAFE_LOADER = getattr(yaml, "CSafeLoader", yaml.SafeLoader)
 MAX_YAML_BYTES = 1 << 20          # our largest config is 8 kB
 # libyaml's scanner costs O(depth) per token (quadratic on "[[[[..."), and the C composer recurses once per level

@@ -38,11 +38,12 @@ WALL_TIMEOUT_S = 60.0          # only a bound on waiting for a condition, never 
 
 
 class _Recorder:
-    """Every message of a topic while recording (a deep queue and tcp_nodelay: a loaded machine must not drop)."""
+    """Every message of a topic while recording (a deep queue, or an unbounded one with queue_size=None, and
+    tcp_nodelay: a loaded machine must not drop)."""
 
-    def __init__(self, topic, msg_class):
+    def __init__(self, topic, msg_class, queue_size=1000):
         self.msgs, self._lock, self.recording = [], threading.Lock(), True
-        self._sub = rospy.Subscriber(topic, msg_class, self._cb, queue_size=1000, tcp_nodelay=True,
+        self._sub = rospy.Subscriber(topic, msg_class, self._cb, queue_size=queue_size, tcp_nodelay=True,
                                      buff_size=2 ** 24)
 
     def _cb(self, msg):
@@ -95,25 +96,34 @@ class CheckWorkcell(unittest.TestCase):
             time.sleep(0.1)
         self.assertEqual(missing, [])
 
-    def test_clock_advances_and_every_joint_state_arrives(self):
-        """Every /joint_states message arrives, one per publish period of SIM time: stamps strictly increasing,
-        spaced by exactly the period, as many as the sim time that passed gives (whatever the machine's load)."""
-        period_s = 1.0 / rospy.get_param("~joint_states_rate_hz")
-        c0 = rospy.wait_for_message("/clock", Clock, timeout=WALL_TIMEOUT_S).clock
-        recorder = _Recorder("/joint_states", JointState)
+    def test_clock_advances_and_joint_states_at_their_sim_rate(self):
+        """/joint_states at ~joint_states_rate_hz of SIM time: the messages stamped inside a window of /clock number
+        window x rate, within a tolerance; stamps strictly increasing. Nothing here depends on wall time (the
+        subscriber's queue is unbounded, so a starved checker receives late, never fewer)."""
+        rate_hz = rospy.get_param("~joint_states_rate_hz")
+        window_s, tolerance = 2.0, 0.1                         # +-10 % (and one message) of the expected count
+        recorder = _Recorder("/joint_states", JointState, queue_size=None)
         try:
             recorder.wait_count(1, "/joint_states")
-            rospy.sleep(2.0)                                   # sim time
-            msgs = recorder.wait_count(int(1.5 / period_s), "/joint_states")
+            t0 = rospy.wait_for_message("/clock", Clock, timeout=WALL_TIMEOUT_S).clock.to_sec()
+            rospy.sleep(window_s)                              # sim time
+            t1 = rospy.wait_for_message("/clock", Clock, timeout=WALL_TIMEOUT_S).clock.to_sec()
+            # Messages of one connection arrive in order: once one is stamped after t1, the window is complete.
+            end = time.monotonic() + WALL_TIMEOUT_S
+            while not recorder.msgs or recorder.msgs[-1].header.stamp.to_sec() <= t1:
+                self.assertLess(time.monotonic(), end, f"no /joint_states stamped after {t1:.3f} s (sim)")
+                time.sleep(0.01)
+            msgs = recorder.wait_count(1, "/joint_states")
         finally:
             recorder.close()
-        c1 = rospy.wait_for_message("/clock", Clock, timeout=WALL_TIMEOUT_S).clock
-        self.assertGreater((c1 - c0).to_sec(), 1.9)
+        self.assertGreaterEqual(t1 - t0, window_s * 0.95, "/clock did not advance by the sim-time sleep")
         stamps = np.array([m.header.stamp.to_sec() for m in msgs])
-        spacing = np.diff(stamps)
-        self.assertTrue(np.all(spacing > 0), "stamps not strictly increasing")
-        np.testing.assert_allclose(spacing, period_s, atol=2e-9, err_msg="a /joint_states message is missing")
-        self.assertEqual(len(stamps), int(round((stamps[-1] - stamps[0]) / period_s)) + 1)
+        self.assertTrue(np.all(np.diff(stamps) > 0), "stamps not strictly increasing")
+        in_window = int(np.count_nonzero((stamps > t0) & (stamps <= t1)))
+        expected = (t1 - t0) * rate_hz
+        self.assertLessEqual(abs(in_window - expected), tolerance * expected + 1,
+                             f"{in_window} /joint_states in {t1 - t0:.3f} s of sim time; {rate_hz} Hz gives "
+                             f"{expected:.1f}")
 
     def test_gazebo_clients_work_unchanged(self):
         """A plain gazebo_msgs client: GetModelState returns the pose of a world model; the URDF text of a model

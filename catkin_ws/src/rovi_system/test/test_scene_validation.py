@@ -147,7 +147,8 @@ def test_an_impossible_random_pick_area_is_refused(area, margin_m, field, words)
 
 def test_an_obstacle_in_the_random_pick_area_is_refused():
     # clear of the scenario's own pick pose (0.4, 1.05), inside the area the random poses cover
-    scenario = scenario_from_dict(dict(GOOD, obstacles=[obstacle("can2", "coffecan", 0.20, 1.05)]))
+    scenario = scenario_from_dict(dict(GOOD, name="crowded", obstacles=[obstacle("can2", "coffecan", 0.20, 1.05)]))
     area, margin_m = experiment_area()
-    with pytest.raises(ScenarioError, match=r"a.yaml: field 'obstacles\[0\].xyz': can2 is in the way of random pick"):
+    with pytest.raises(ScenarioError, match=r"a.yaml: field 'obstacles\[0\].xyz': scenario crowded's can2 is in the way "
+                                            r"of random pick poses"):
         validate_random_pick_area(scenario, area, margin_m, "a.yaml")

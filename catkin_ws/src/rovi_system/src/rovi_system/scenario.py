@@ -256,8 +256,9 @@ def validate_random_pick_area(scenario: Scenario, area, margin_m: float, where: 
         obstacle = Placed(_footprint(model, where, field.replace(".xyz", ".model")), x, y, yaw)
         gap = gap_m(obstacle, sweep) - radius_m
         if gap < CLEARANCE_M:
-            _fail(where, field, f"{name} is in the way of random pick poses over {[x0, x1, y0, y1]} (gap {gap:+.3f} m "
-                                f"to the {scenario.object}'s footprint at some pose, need >= {CLEARANCE_M} m)")
+            _fail(where, field, f"scenario {scenario.name or '?'}'s {name} is in the way of random pick poses over "
+                                f"{[x0, x1, y0, y1]} (gap {gap:+.3f} m to the {scenario.object}'s footprint at some "
+                                f"pose, need >= {CLEARANCE_M} m)")
 
 
 def scenario_from_dict(data, where: str = "scenario", known_models=None, world=None) -> Scenario:

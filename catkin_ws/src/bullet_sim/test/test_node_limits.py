@@ -180,6 +180,8 @@ def test_a_bad_set_model_state_is_refused_and_the_model_stays(node, field, value
 
 def test_unknown_models_links_and_the_robot_are_refused(node):
     before = sorted(node.world().model_names)
+    res = node.srv("/gazebo/get_model_state", GetModelState)(model_name="x" * 200_000)
+    assert not res.success and len(res.status_message) < 500           # the name is not quoted back whole
     res = node.srv("/gazebo/delete_model", DeleteModel)(model_name="ur5")
     assert not res.success and "cannot be deleted" in res.status_message
     res = node.srv("/gazebo/set_model_state", SetModelState)(

@@ -30,6 +30,7 @@ from .exceptions import BulletSimError, ModelError
 WORLD_FRAMES = ("", "world", "map")       # Gazebo's names of the world frame
 MAX_MODEL_XML_BYTES = 1 << 20             # a spawn request's model_xml (our models' URDFs are a few kB)
 MAX_POSITION_M = 1000.0                   # |x|, |y|, |z| of a spawn or set_model_state pose (the cell is ~2 m wide)
+MAX_MESSAGE_CHARS = 400                   # a reply's status_message
 MAX_TWIST = 1000.0                        # |component| of a set_model_state twist [m/s, rad/s]
 
 
@@ -69,6 +70,12 @@ def parse_model_xml(model_xml, where="model_xml"):
     return model.get("name"), static
 
 
+def short_message(error, max_chars=MAX_MESSAGE_CHARS):
+    """An error's text for a reply, at most ``max_chars`` (a request's huge name is never quoted back whole)."""
+    text = str(error)
+    return text if len(text) <= max_chars else text[:max_chars] + f"... ({len(text)} characters)"
+
+
 def check_pose_range(world_T, where):
     """Refuse a pose whose position is beyond ``MAX_POSITION_M`` (finiteness is checked by the conversion)."""
     if np.any(np.abs(world_T[:3, 3]) > MAX_POSITION_M):
@@ -94,8 +101,8 @@ class _Base:
             response.success, response.status_message = True, ""
             return result
         except (BulletSimError, ValueError) as e:
-            response.success, response.status_message = False, str(e)
-            rospy.logwarn_throttle(1.0, f"bullet_sim: {e}")
+            response.success, response.status_message = False, short_message(e)
+            rospy.logwarn_throttle(1.0, f"bullet_sim: {response.status_message}")
             return None
 
 
@@ -136,7 +143,7 @@ class GazeboServices(_Base):
             model_type, static = parse_model_xml(req.model_xml, f"spawn '{name}': model_xml")
             ref_T_model = tf.from_pose_msg(req.initial_pose, f"initial_pose of '{name}'")
         except ValueError as e:
-            res.success, res.status_message = False, str(e)
+            res.success, res.status_message = False, short_message(e)
             return res
 
         def fn():
@@ -242,7 +249,7 @@ class SimExtras(_Base):
             res.sim_time = self._loop.step(req.steps)
             res.success = True
         except BulletSimError as e:
-            res.success, res.status_message, res.sim_time = False, str(e), self._sim.time_s
+            res.success, res.status_message, res.sim_time = False, short_message(e), self._sim.time_s
         return res
 
     def _capture(self, req):
@@ -289,7 +296,7 @@ class SimExtras(_Base):
         try:
             n = self._loop.call(fn)
         except (BulletSimError, ValueError) as e:
-            return SetBoolResponse(success=False, message=str(e))
+            return SetBoolResponse(success=False, message=short_message(e))
         state = "off (releasing)" if req.data else "as configured (holding)"
         return SetBoolResponse(success=True, message=f"friction anchors {state} on {len(self._anchored_links)} "
                                                      f"jaw links and {n} models")

@@ -71,17 +71,17 @@ class TrajectoryAction(unittest.TestCase):
     def test_2_invalid_goals_have_their_codes(self):
         q = self.q_now(self.names)
         state, result = self.send(self.names[:-1] + ["no_such_joint"], [(1.0, q)])
-        self.assertEqual((state, result.error_code), (GoalStatus.ABORTED, R.INVALID_JOINTS))
+        self.assertEqual((state, result.error_code), (GoalStatus.REJECTED, R.INVALID_JOINTS))
         state, result = self.send(self.names, [(1.0, q), (0.5, q)])
-        self.assertEqual((state, result.error_code), (GoalStatus.ABORTED, R.INVALID_GOAL))
+        self.assertEqual((state, result.error_code), (GoalStatus.REJECTED, R.INVALID_GOAL))
         state, result = self.send(self.names, [(1.0, q + 10.0)])             # outside the joint limits
-        self.assertEqual((state, result.error_code), (GoalStatus.ABORTED, R.INVALID_GOAL))
+        self.assertEqual((state, result.error_code), (GoalStatus.REJECTED, R.INVALID_GOAL))
         old = rospy.Time.from_sec(0.5)                # a 1 s trajectory that started then has ended (now > 2 s)
         state, result = self.send(self.names, [(1.0, q)], stamp=old)
-        self.assertEqual((state, result.error_code), (GoalStatus.ABORTED, R.OLD_HEADER_TIMESTAMP))
+        self.assertEqual((state, result.error_code), (GoalStatus.REJECTED, R.OLD_HEADER_TIMESTAMP))
         tol = [JointTolerance(name="no_such_joint", position=0.1)]
         state, result = self.send(self.names, [(1.0, q)], path_tol=tol)
-        self.assertEqual((state, result.error_code), (GoalStatus.ABORTED, R.INVALID_JOINTS))
+        self.assertEqual((state, result.error_code), (GoalStatus.REJECTED, R.INVALID_JOINTS))
 
     def test_3_tolerances(self):
         q = self.q_now(self.names)
@@ -137,10 +137,26 @@ class TrajectoryAction(unittest.TestCase):
                                       ([(1.0, q)], dict(stamp=far), "more than 3600 s after now"),
                                       ([(1.0, q)], dict(path_tol=nan_tol), "must be finite")):
             state, result = self.send(self.names, points, **kwargs)
-            self.assertEqual((state, result.error_code), (GoalStatus.ABORTED, R.INVALID_GOAL), result.error_string)
+            self.assertEqual((state, result.error_code), (GoalStatus.REJECTED, R.INVALID_GOAL), result.error_string)
             self.assertIn(match, result.error_string)
             self.assertLess(len(result.error_string), 400)
             np.testing.assert_allclose(self.q_now(self.names), q, atol=0.01)
+
+    def test_8_a_newer_goal_preempts_the_running_one(self):
+        q = self.q_now(self.names)
+        other = actionlib.SimpleActionClient(rospy.get_param("~action"), FollowJointTrajectoryAction)
+        self.assertTrue(other.wait_for_server(rospy.Duration(WAIT_S)))
+        goal = FollowJointTrajectoryGoal(trajectory=JointTrajectory(joint_names=self.names))
+        goal.trajectory.points.append(JointTrajectoryPoint(positions=list(q - 0.3), time_from_start=rospy.Duration(5.0)))
+        other.send_goal(goal)
+        deadline = rospy.get_time() + 0.5              # sim time
+        while rospy.get_time() < deadline and not rospy.is_shutdown():
+            rospy.sleep(0.05)
+        state, result = self.send(self.names, [(1.0, q)])
+        self.assertEqual((state, result.error_code), (GoalStatus.SUCCEEDED, R.SUCCESSFUL), result.error_string)
+        self.assertTrue(other.wait_for_result(rospy.Duration(WAIT_S)))
+        self.assertEqual(other.get_state(), GoalStatus.PREEMPTED)
+        np.testing.assert_allclose(self.q_now(self.names), q, atol=0.01)
 
     def test_6_state_is_stamped_in_sim_time(self):
         stamps = [m.header.stamp.to_sec() for m in self.states[-50:]]

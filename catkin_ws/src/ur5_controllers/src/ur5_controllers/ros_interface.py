@@ -7,17 +7,21 @@ Under the controller's ``ros_namespace`` (default: its name):
   (mapped by name); ``path_tolerance``/``goal_tolerance`` per joint: 0 = the controller's default, < 0 = no check
   (position path tolerances; goal position and velocity tolerances); ``goal_time_tolerance`` 0 = the default
   ``goal_time``; ``trajectory.header.stamp`` is the start time (0 = now; a stamp whose trajectory has already ended
-  gives OLD_HEADER_TIMESTAMP). Result codes: SUCCESSFUL, INVALID_GOAL, INVALID_JOINTS, OLD_HEADER_TIMESTAMP,
-  PATH_TOLERANCE_VIOLATED, GOAL_TOLERANCE_VIOLATED; a cancel or a newer goal preempts. Feedback: desired, actual,
-  error.
+  gives OLD_HEADER_TIMESTAMP). An invalid goal is REJECTED (as joint_trajectory_controller) with INVALID_GOAL,
+  INVALID_JOINTS or OLD_HEADER_TIMESTAMP; limits: docs/CONTRACTS.md "Limits". An accepted one ends SUCCEEDED
+  (SUCCESSFUL), ABORTED (PATH_TOLERANCE_VIOLATED, GOAL_TOLERANCE_VIOLATED) or PREEMPTED (a cancel or a newer goal).
+  Feedback: desired, actual, error.
 - ``state`` (control_msgs/JointTrajectoryControllerState) at the controller's state rate in sim time.
 - ``command`` (trajectory_msgs/JointTrajectoryPoint): a set-point, positions in the controller's joint order.
 """
 import math
+import threading
+import time
 
 import actionlib
 import numpy as np
 import rospy
+from actionlib_msgs.msg import GoalStatus
 from control_msgs.msg import (FollowJointTrajectoryAction, FollowJointTrajectoryFeedback,
                               FollowJointTrajectoryResult, JointTrajectoryControllerState)
 from trajectory_msgs.msg import JointTrajectoryPoint
@@ -68,8 +72,12 @@ class TrajectoryControllerRos:
         controller.set_state_sink(self._publish_state)
         self._sub = rospy.Subscriber(f"{ns}/command", JointTrajectoryPoint, self._setpoint,
                                      queue_size=1, tcp_nodelay=True)
-        self._server = actionlib.SimpleActionServer(f"{ns}/follow_joint_trajectory", FollowJointTrajectoryAction,
-                                                    execute_cb=self._execute, auto_start=False)
+        # an ActionServer (not the simple one): an invalid goal is REJECTED at once, as ros_control's
+        # joint_trajectory_controller does, and an accepted one runs in a watcher thread of its own
+        self._lock = threading.Lock()
+        self._current = None            # (goal handle, TrajectoryGoal) of the latest accepted goal
+        self._server = actionlib.ActionServer(f"{ns}/follow_joint_trajectory", FollowJointTrajectoryAction,
+                                              goal_cb=self._on_goal, cancel_cb=self._on_cancel, auto_start=False)
         self._server.start()
 
     @staticmethod
@@ -130,31 +138,54 @@ class TrajectoryControllerRos:
             goal_time_s or c.config.goal_time,
             start_time_s=stamp if stamp > 0.0 else None)
 
-    def _execute(self, goal_msg):
+    def _on_goal(self, handle):
+        """A new goal (the action server's goal thread): rejected with its code, or accepted, sent to the
+        controller (which preempts the running goal) and watched until it ends."""
         result = FollowJointTrajectoryResult()
         try:
-            goal = self._goal(goal_msg)
+            goal = self._goal(handle.get_goal())
         except (tj.TrajectoryError, ValueError) as e:
             result.error_code = getattr(e, "code", tj.INVALID_GOAL)
             result.error_string = str(e)
-            self._server.set_aborted(result, str(e))
+            handle.set_rejected(result, str(e))
             return
-        self._c.command_trajectory(goal)
+        with self._lock:
+            previous, self._current = self._current, (handle, goal)
+            handle.set_accepted()
+            self._c.command_trajectory(goal)
+        if previous is not None:     # if the controller never took it (replaced within one cycle), end it here
+            previous[1].finish(tj.PREEMPTED, "preempted by a new trajectory")
+        threading.Thread(target=self._watch, args=(handle, goal), daemon=True,
+                         name=f"{self._c.name}_goal").start()
+
+    def _on_cancel(self, handle):
+        with self._lock:
+            current = self._current
+        if current is not None and current[0].get_goal_id().id == handle.get_goal_id().id:
+            current[1].cancel()          # the controller stops where the desired state is and ends the goal
+
+    def _watch(self, handle, goal):
+        cancel_deadline = None
         while not goal.done.wait(self._feedback_period_s):
             if rospy.is_shutdown():         # the physics loop stops too: nobody will finish the goal
                 goal.cancel()
                 return
-            if self._server.is_preempt_requested():
-                goal.cancel()
-                goal.done.wait(2.0)
-                break
-            if goal.feedback is not None:
-                self._server.publish_feedback(self._fill(FollowJointTrajectoryFeedback(), goal.feedback))
+            status = handle.get_goal_status().status
+            if status == GoalStatus.PREEMPTING:
+                cancel_deadline = cancel_deadline or time.monotonic() + 2.0
+                if time.monotonic() > cancel_deadline:       # the controller is gone (stopped): end it here
+                    goal.finish(tj.PREEMPTED, "cancelled")
+            elif goal.feedback is not None:
+                handle.publish_feedback(self._fill(FollowJointTrajectoryFeedback(), goal.feedback))
+        with self._lock:
+            if self._current is not None and self._current[1] is goal:
+                self._current = None
+        result = FollowJointTrajectoryResult()
         result.error_code = goal.error_code if goal.error_code not in (None, tj.PREEMPTED) else tj.SUCCESSFUL
         result.error_string = goal.error_string
         if goal.error_code == tj.SUCCESSFUL:
-            self._server.set_succeeded(result)
+            handle.set_succeeded(result)
         elif goal.error_code in (None, tj.PREEMPTED):
-            self._server.set_preempted(result, goal.error_string or "preempted")
+            handle.set_canceled(result, goal.error_string or "preempted")     # ACTIVE/PREEMPTING -> PREEMPTED
         else:
-            self._server.set_aborted(result, goal.error_string)
+            handle.set_aborted(result, goal.error_string)

@@ -18,7 +18,7 @@ from ros_utils.params import (ConfigError, MAX_YAML_BYTES, SAFE_LOADER, check_na
 from ros_utils.testing import stop_process_tree
 
 # measured on the 2-core dev machine (load 2-3): each refusal takes 0.1-5 ms CPU; the whole child (Python start,
-# import yaml) 0.1 s CPU, 0.13-0.16 s wall, 29 MB RSS. The bounds are the issue's, >= 10x those.
+# import yaml) 0.1 s CPU, 0.13-0.36 s wall, 14-17 MB peak RSS (VmHWM). The bounds are the issue's, >= 6x those.
 LOAD_CPU_LIMIT_S = 1.0
 MAX_RSS_LIMIT_KB = 100 * 1024
 MESSAGE_LIMIT = 1024
@@ -45,8 +45,11 @@ CHILD = textwrap.dedent("""
         error = str(exc)
     cpu_s, wall_s = time.process_time() - cpu0, time.perf_counter() - wall0
     usage = resource.getrusage(resource.RUSAGE_SELF)
+    with open("/proc/self/status") as status:
+        hwm_kb = next(int(line.split()[1]) for line in status if line.startswith("VmHWM:"))
     print(json.dumps({"error": error, "load_cpu_s": cpu_s, "load_wall_s": wall_s,
-                      "process_cpu_s": usage.ru_utime + usage.ru_stime, "maxrss_kb": usage.ru_maxrss}))
+                      "process_cpu_s": usage.ru_utime + usage.ru_stime, "ru_maxrss_kb": usage.ru_maxrss,
+                      "peak_rss_kb": hwm_kb}))
 """)
 
 
@@ -66,7 +69,9 @@ def assert_refused_cheaply(report: dict, expected: str):
     assert report["error"] is not None and expected in report["error"], report
     assert len(report["error"]) < MESSAGE_LIMIT, report
     assert report["load_cpu_s"] < LOAD_CPU_LIMIT_S, report
-    assert report["maxrss_kb"] < MAX_RSS_LIMIT_KB, report
+    # VmHWM, the peak of this interpreter's own memory: Linux carries ru_maxrss across exec, so a child forked from a
+    # big pytest process reports at least the parent's RSS at the fork
+    assert report["peak_rss_kb"] < MAX_RSS_LIMIT_KB, report
 
 
 def test_the_c_loader_is_used_when_pyyaml_has_it():

@@ -17,7 +17,7 @@ from ros_utils.params import (ConfigError, MAX_YAML_BYTES, SAFE_LOADER, check_na
                               load_yaml_config, load_yaml_file, short_repr)
 from ros_utils.testing import stop_process_tree
 
-# measured on the 2-core dev machine (load 2-3): each refusal takes 0.1-5 ms CPU; the whole child (Python start,
+# measured on the 2-core dev machine (load 2-3): each refusal takes 0.1-8 ms CPU; the whole child (Python start,
 # import yaml) 0.1 s CPU, 0.13-0.36 s wall, 14-17 MB peak RSS (VmHWM). The bounds are the issue's, >= 6x those.
 LOAD_CPU_LIMIT_S = 1.0
 MAX_RSS_LIMIT_KB = 100 * 1024

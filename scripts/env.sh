@@ -45,8 +45,13 @@ roscore() {
 }
 # roscpp's TCPROS ports and rospy's servers bind 127.0.0.1 when ROS_IP is a 127.* address (roscpp: Transport's
 # only_localhost_allowed_; rospy: rosgraph.network.get_bind_address). ROS_HOSTNAME would take precedence: unset it.
-# roscpp's XML-RPC port (xmlrpcpp) binds every interface whatever the environment: see tests/test_loopback.py.
 export ROS_IP=127.0.0.1
 unset ROS_HOSTNAME
+# roscpp's XML-RPC port (xmlrpcpp) binds every interface whatever the environment: the ros_utils shim makes a
+# wildcard bind() a loopback one under a loopback ROS_IP (ros_utils/src/loopback_bind.c). Only once it is built.
+_rovi_shim="$_rovi_root/catkin_ws/devel/lib/librovi_loopback_bind.so"
+if [[ -f "$_rovi_shim" && " ${LD_PRELOAD:-} " != *" $_rovi_shim "* ]]; then
+  export LD_PRELOAD="$_rovi_shim${LD_PRELOAD:+ $LD_PRELOAD}"
+fi
 export PYTHONDONTWRITEBYTECODE=1
-unset _rovi_root _rovi_master_uri _rovi_port
+unset _rovi_root _rovi_master_uri _rovi_port _rovi_shim

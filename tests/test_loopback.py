@@ -5,9 +5,9 @@ scripts/env.sh, then reads the machine's listeners (``ss -ltnp``, or /proc/net/t
 missing) and keeps those owned by the launch's process tree (roslaunch setsid's its nodes: the tree is read by
 parent links), so that the machine's unrelated listeners are ignored.
 
-Known limit: roscpp's XML-RPC port (xmlrpcpp's XmlRpcSocket::bind) binds INADDR_ANY whatever ROS_IP/ROS_HOSTNAME
-say; only its TCPROS port follows ROS_IP. Those listeners (rosout, robot_state_publisher) are checked by a strict
-xfail, so the day they bind loopback the suite says so.
+roscpp's XML-RPC port goes through xmlrpcpp's XmlRpcSocket::bind, which binds INADDR_ANY whatever ROS_IP says (only
+its TCPROS port follows ROS_IP); the ros_utils shim (ros_utils/src/loopback_bind.c, preloaded by env.sh) makes that
+bind a loopback one under a loopback ROS_IP. Its own tests are at the end.
 """
 from __future__ import annotations
 
@@ -16,7 +16,9 @@ import os
 import re
 import shutil
 import signal
+import socket
 import subprocess
+import sys
 import time
 from pathlib import Path
 from urllib.parse import urlparse
@@ -140,20 +142,16 @@ def _is_roscpp_xmlrpc(graph, port: int, pid: int) -> bool:
 
 
 def test_graph_listeners_bind_loopback(graph):
-    """The master, every Python node's ports and the C++ nodes' TCPROS ports: 127.0.0.1 only."""
+    """The master, every node's XML-RPC and TCPROS ports, Python and C++: 127.0.0.1 only."""
     exposed = [f"{graph['tree'][pid]} (pid {pid}) on {host}:{port}" for host, port, pid in _ours(graph)
-               if not is_loopback(host) and not _is_roscpp_xmlrpc(graph, port, pid)]
+               if not is_loopback(host)]
     assert not exposed, "listeners of the graph not on loopback: " + "; ".join(exposed)
 
 
-@pytest.mark.xfail(strict=True, reason="xmlrpcpp's XmlRpcSocket::bind always binds INADDR_ANY/in6addr_any "
-                   "(roscpp XMLRPCManager::start); no ROS_IP/ROS_HOSTNAME value changes it")
-def test_roscpp_xmlrpc_listeners_bind_loopback(graph):
-    cpp = [(host, port, pid) for host, port, pid in _ours(graph) if _is_roscpp_xmlrpc(graph, port, pid)]
-    assert cpp, "no roscpp node's XML-RPC listener found (rosout, robot_state_publisher)"
-    exposed = [f"{graph['xmlrpc_ports'][port]} (pid {pid}) on {host}:{port}" for host, port, pid in cpp
-               if not is_loopback(host)]
-    assert not exposed, "roscpp XML-RPC listeners not on loopback: " + "; ".join(exposed)
+def test_roscpp_xmlrpc_listeners_are_among_them(graph):
+    """The check covers the C++ nodes' XML-RPC ports (xmlrpcpp binds INADDR_ANY unless the shim is preloaded)."""
+    cpp = {graph["xmlrpc_ports"][port] for _, port, pid in _ours(graph) if _is_roscpp_xmlrpc(graph, port, pid)}
+    assert cpp == {"/rosout", "/robot_state_publisher"}, cpp
 
 
 def test_proc_reading_agrees_with_ss(graph):
@@ -165,3 +163,46 @@ def test_proc_reading_agrees_with_ss(graph):
     def normalise(items):  # ss spells the wildcard "*", "0.0.0.0" or "::"
         return {(port, pid, is_loopback(host)) for host, port, pid in items}
     assert normalise(by_ss) == normalise(by_proc)
+
+
+SHIM = ROOT / "catkin_ws" / "devel" / "lib" / "librovi_loopback_bind.so"
+_BIND = """
+import json, socket, sys
+family = socket.AF_INET6 if sys.argv[1] == "6" else socket.AF_INET
+sock = socket.socket(family, socket.SOCK_STREAM)
+sock.bind(("::" if family == socket.AF_INET6 else "0.0.0.0", 0))
+print(sock.getsockname()[0])
+"""
+
+
+def _bound_host(family: str, **env_overrides) -> str:
+    """Where a wildcard bind() lands in a child with the shim preloaded and the given ROS environment."""
+    assert SHIM.exists(), f"{SHIM} is missing: build ros_utils (catkin build ros_utils)"
+    env = {k: v for k, v in os.environ.items() if k not in ("ROS_IP", "ROS_HOSTNAME")}
+    env.update(LD_PRELOAD=str(SHIM), **env_overrides)
+    child = subprocess.Popen([sys.executable, "-c", _BIND, family], env=env, stdout=subprocess.PIPE,
+                             stderr=subprocess.PIPE, text=True, start_new_session=True)
+    try:
+        out, err = child.communicate(timeout=120)
+    finally:
+        testing.stop_process_tree(child)
+    assert child.returncode == 0, err
+    return out.strip()
+
+
+@pytest.mark.parametrize("env_overrides", [{"ROS_IP": "127.0.0.1"}, {"ROS_IP": "127.0.1.1"}, {"ROS_IP": "::1"},
+                                           {"ROS_HOSTNAME": "localhost"}], ids=lambda e: "=".join(*e.items()))
+def test_shim_makes_a_wildcard_bind_loopback_under_a_loopback_ros_ip(env_overrides):
+    assert _bound_host("4", **env_overrides) == "127.0.0.1"
+
+
+@pytest.mark.parametrize("env_overrides", [{"ROS_IP": "192.0.2.1"}, {"ROS_HOSTNAME": "cell.example"}, {}],
+                         ids=["ROS_IP=192.0.2.1", "ROS_HOSTNAME=cell.example", "unset"])
+def test_shim_leaves_a_wildcard_bind_alone_otherwise(env_overrides):
+    assert _bound_host("4", **env_overrides) == "0.0.0.0"
+
+
+@pytest.mark.skipif(not socket.has_ipv6, reason="no IPv6 sockets here")
+def test_shim_makes_the_ipv6_wildcard_loopback():
+    assert _bound_host("6", ROS_IP="127.0.0.1") == "::1"
+    assert _bound_host("6", ROS_IP="192.0.2.1") == "::"

@@ -12,6 +12,8 @@ from pathlib import Path
 
 import rospy
 
+from ros_utils.params import check_seed
+
 from .config import load_pipeline_config, package_dir
 from .ros_pipeline import GraphNames, build_ros_pipeline
 from .ros_io import RosWorkcellError, wait_sim
@@ -35,6 +37,7 @@ class OrchestratorConfig:
     def validate(self):
         if self.trials < 1:
             raise ValueError(f"trials must be >= 1, got {self.trials}")
+        check_seed(self.seed, "seed", "pick_and_place_node")
 
 
 def package_path(path: str) -> Path:
@@ -46,7 +49,7 @@ def package_path(path: str) -> Path:
 def run(cfg: OrchestratorConfig) -> int:
     """Run the trials; 0 when they ran (whatever their outcome), 2 for bad input (nothing started)."""
     from rovi_system.experiments.pick_and_place import trial_scene
-    from rovi_system.scenario import ScenarioError, load_scenario
+    from rovi_system.scenario import ScenarioError, load_scenario, object_instance_name
     from ros_utils.params import ConfigError
 
     try:
@@ -67,8 +70,9 @@ def run(cfg: OrchestratorConfig) -> int:
     workcell, pipeline = build_ros_pipeline(config, profile, cfg.in_process, names, cfg.seed)
     publisher = PipelinePublisher(workcell)
     pipeline.event_sink = publisher.on_event
+    object_name = object_instance_name(scenario.object)
     pipeline.estimate_sink = lambda trial, est: publisher.on_estimate(
-        trial, est, getattr(pipeline.estimator, "last_cloud", None), workcell.ground_truth(f"{scenario.object}1"))
+        trial, est, getattr(pipeline.estimator, "last_cloud", None), workcell.ground_truth(object_name))
     log = None
     if cfg.out:
         csv_path = Path(cfg.out) / "trials.csv"

@@ -13,7 +13,7 @@ import numpy as np
 
 from ros_utils import transforms as tf
 
-from rovi_system.scenario import PICK_AREA_XY, STANDARD_OBSTACLES, Scenario
+from rovi_system.scenario import PICK_AREA_XY, STANDARD_OBSTACLES, Scenario, object_instance_name
 
 PAD_TOP_Z_M = 0.75           # the pick and place pads (spec §1.2)
 
@@ -60,7 +60,7 @@ def scene_from_scenario(scenario: Scenario, pick_xy_yaw=None, object_present: bo
     else:
         obstacles = [ModelPose(o.name, o.model, tf.make_transform(o.xyz, rpy=o.rpy)) for o in scenario.obstacles]
     world_T_obj = tf.make_transform((x, y, PAD_TOP_Z_M)) @ tf.rot_z(yaw) if object_present else None
-    return SceneSetup(f"{scenario.object}1", scenario.object, world_T_obj, obstacles,
+    return SceneSetup(object_instance_name(scenario.object), scenario.object, world_T_obj, obstacles,
                       (scenario.place.x, scenario.place.y), scenario.noise.kinect_depth_sigma_m,
                       scenario.noise.camera_intensity_sigma, noise_seed)
 

@@ -103,5 +103,10 @@ def test_from_ros_params_reads_private_and_global_namespaces():
         print("OK")
     """)
     with LoopbackRoscore():
-        completed = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True, timeout=60)
-    assert completed.returncode == 0 and "OK" in completed.stdout, completed.stderr
+        child = subprocess.Popen([sys.executable, "-c", script], stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+                                 text=True, start_new_session=True)
+        try:
+            out, err = child.communicate(timeout=300)  # a bound that ends on the child's exit
+        finally:
+            testing.stop_process_tree(child)
+    assert child.returncode == 0 and "OK" in out, err

@@ -6,7 +6,9 @@ format, experiment, seed, scenarios (name and sha256 of each scenario file's byt
 ``manifest`` hook; [] for an experiment without scenarios), flags (every command-line option that can change a row:
 argparse's dests less ``NOT_FLAGS`` and the experiment's ``manifest_ignore``; a path option is its file's sha256),
 estimator (hook; "" if none), config (the resolved experiment config, as in summary.json), config_sha256 (its
-hash), plan_size and plan_sha256 (the trial keys), fieldnames (the trials.csv header).
+hash), fieldnames (the trials.csv header). plan_size and plan_sha256 (the trial keys) are written beside them but
+not compared: the plan follows from the flags and the config, which are, and a mode that plans only the recorded
+rows (planning_sampling --summarize-only of a stopped run) must still match.
 
 ``info`` is recorded, not compared: software_version (``git describe --dirty`` names no edit of a dirty tree, so it
 cannot tell two versions apart, and refusing on it would refuse every resume after a commit; the header and the
@@ -28,8 +30,7 @@ FILE_NAME = "campaign.json"
 #: argparse dests that do not change a row: where results go, how they are shown; the seed and the config are
 #: compared as fields of their own (the config resolved, not its path)
 NOT_FLAGS = ("out", "resume", "trial", "no_plots", "no_progress", "quiet", "verbose", "seed", "config")
-COMPARED = ("format", "experiment", "seed", "scenarios", "flags", "estimator", "config", "config_sha256", "plan_size",
-            "plan_sha256", "fieldnames")
+COMPARED = ("format", "experiment", "seed", "scenarios", "flags", "estimator", "config", "config_sha256", "fieldnames")
 _QUOTE_CHARS = 120
 
 

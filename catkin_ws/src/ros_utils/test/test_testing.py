@@ -110,3 +110,11 @@ def test_from_ros_params_reads_private_and_global_namespaces():
         finally:
             testing.stop_process_tree(child)
     assert child.returncode == 0 and "OK" in out, err
+
+
+def test_stop_process_tree_on_a_child_in_our_group_signals_it_alone():
+    child = subprocess.Popen([sys.executable, "-c", "import time; time.sleep(600)"])  # no session of its own
+    assert os.getpgid(child.pid) == os.getpgid(0)
+    stopped = testing.stop_process_tree(child)               # must not signal our own group (we are alive after)
+    assert child.returncode == -signal.SIGTERM
+    assert not [identity for identity in stopped if testing.alive(identity)]

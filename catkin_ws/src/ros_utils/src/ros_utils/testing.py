@@ -102,18 +102,15 @@ def _wait_gone(identities, popen: subprocess.Popen | None, timeout_s: float) -> 
 
 def stop_process_tree(popen: subprocess.Popen, first_signal: int = signal.SIGTERM, grace_s: float = GRACE_S,
                       kill_wait_s: float = KILL_WAIT_S) -> list[tuple[int, int]]:
-    """End popen (started with start_new_session=True) and every process below it; wait for all of them.
+    """End popen (best started with start_new_session=True) and every process below it; wait for all of them.
 
-    first_signal goes to popen's group, then the root gets grace_s to stop its children itself (roslaunch does on
+    first_signal goes to popen's group (or popen alone if it leads none), then the root gets grace_s to stop its children itself (roslaunch does on
     SIGINT). What is left gets SIGTERM (each group), then SIGKILL, each followed by a wait. Returns the identities
     of the whole tree, all gone; raises RuntimeError naming the pids that survived SIGKILL.
     """
     tree = process_tree(popen.pid)
-    if popen.poll() is None:
-        try:
-            os.killpg(popen.pid, first_signal)
-        except ProcessLookupError:
-            pass
+    if popen.poll() is None and tree:
+        _signal(tree[0], first_signal)  # its group if it leads one (start_new_session=True), else it alone
     left = _wait_gone(tree[:1], popen, grace_s)
     tree = list(dict.fromkeys(tree + [i for i in process_tree(popen.pid) if i not in tree]))
     left = _wait_gone(tree, popen, 0.0 if left else grace_s / 3)

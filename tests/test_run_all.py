@@ -60,3 +60,9 @@ def test_under_load_is_announced_before_the_final_line(tmp_path):
     assert lines[-1] == "0 passed, 0 failed, 0 skipped"  # nothing ran: exit 1, but the format holds
     assert lines[-2] == "under load: the 2 CPU-bound burner processes ran beside the whole suite"
     assert process.returncode == 1
+
+
+def test_scripts_test_help_documents_under_load():
+    helped = subprocess.run([str(ROOT / "scripts" / "test"), "--help"], capture_output=True, text=True, timeout=120,
+                            start_new_session=True)  # exits before the set-up; no children
+    assert helped.returncode == 0 and "--under-load" in helped.stdout, helped.stdout + helped.stderr

@@ -211,17 +211,22 @@ class GazeboServices(_Base):
             res.rendering_enabled = self._sim.config.gui
         return res
 
-    def _pause(self, req):
-        self._loop.pause()
+    def _empty(self, fn):
+        """std_srvs/Empty has no success field: a failure (e.g. the loop shutting down) is a service error."""
+        try:
+            fn()
+        except BulletSimError as e:
+            raise rospy.ServiceException(short_message(e)) from None
         return EmptyResponse()
+
+    def _pause(self, req):
+        return self._empty(self._loop.pause)
 
     def _unpause(self, req):
-        self._loop.unpause()
-        return EmptyResponse()
+        return self._empty(self._loop.unpause)
 
     def _reset(self, req):
-        self._loop.call(self._sim.reset_world)
-        return EmptyResponse()
+        return self._empty(lambda: self._loop.call(self._sim.reset_world))
 
 
 class SimExtras(_Base):
@@ -260,7 +265,10 @@ class SimExtras(_Base):
         return res
 
     def _projector(self, req):
-        self._loop.call(lambda: self._rig.set_projector(bool(req.data)))
+        try:
+            self._loop.call(lambda: self._rig.set_projector(bool(req.data)))
+        except BulletSimError as e:
+            return SetBoolResponse(success=False, message=short_message(e))
         return SetBoolResponse(success=True, message=f"projector {'on' if req.data else 'off'}")
 
     def _sensor_noise(self, req):

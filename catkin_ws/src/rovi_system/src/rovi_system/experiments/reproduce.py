@@ -9,13 +9,16 @@ script that has it, else the reduced flags listed here. Logs go to DIR/logs/<nam
 step to DIR/reproduce.json. An experiment's exit code 1 means "ran, some target missed" (its summary says which);
 any other non-zero code is a failed step. --resume skips the steps whose summary.json exists and passes --resume
 to the others that support it.
-Exit code 0 when every step produced its summary.json, 1 when one did not, 2 for bad input.
+Exit code 0 when every step produced its summary.json, 1 when one did not, 2 for bad input. Ctrl-C (or SIGTERM)
+stops the step in flight as a Ctrl-C stops that experiment (each step runs in a session of its own and gets one
+SIGINT per Ctrl-C: the first stops it cleanly, a second at once), then reproduce stops: exit 130, --resume continues.
 """
 from __future__ import annotations
 
 import argparse
 import dataclasses
 import json
+import signal
 import subprocess
 import sys
 import time
@@ -87,11 +90,39 @@ def run_step(step: Step, out_dir: Path, cmd: List[str]) -> dict:
     log_path.parent.mkdir(parents=True, exist_ok=True)
     t0 = time.perf_counter()
     with log_path.open("w") as log:
-        rc = subprocess.run(cmd, stdout=log, stderr=subprocess.STDOUT, cwd=str(package_dir())).returncode
+        rc = _run_child(cmd, log)
     has_summary = (out_dir / step.name / "summary.json").exists()
     status = ("ok" if rc == 0 else "targets missed") if rc in (0, 1) and has_summary else "failed"
     return {"name": step.name, "command": cmd, "exit_code": rc, "status": status,
             "wall_s": time.perf_counter() - t0, "summary": has_summary, "log": str(log_path)}
+
+
+class StepInterrupted(KeyboardInterrupt):
+    """reproduce was stopped while a step ran; the step has exited with ``exit_code``."""
+
+    def __init__(self, exit_code: int):
+        super().__init__(f"the step exited with code {exit_code}")
+        self.exit_code = exit_code
+
+
+def _run_child(cmd: List[str], log) -> int:
+    """The step's exit code. The step runs in a session of its own, so a terminal's Ctrl-C reaches reproduce only,
+    which forwards one SIGINT per Ctrl-C (subprocess.run would SIGKILL it 0.25 s after the first: a ROS graph
+    half stopped); once the step has exited, StepInterrupted."""
+    process = subprocess.Popen(cmd, stdout=log, stderr=subprocess.STDOUT, cwd=str(package_dir()),
+                               start_new_session=True)
+    interrupted = False
+    while True:
+        try:
+            rc = process.wait()
+            break
+        except KeyboardInterrupt:
+            interrupted = True
+            if process.poll() is None:
+                process.send_signal(signal.SIGINT)
+    if interrupted:
+        raise StepInterrupted(rc)
+    return rc
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -138,7 +169,15 @@ def main(argv=None) -> int:
     if args.out.exists() and not args.out.is_dir():
         print(f"reproduce: error: --out {args.out} is not a folder", file=sys.stderr)
         return 2
-    outcomes = reproduce(args.out, args.seed, args.quick, args.only, args.resume)
+    previous = signal.signal(signal.SIGTERM, signal.default_int_handler)     # SIGTERM stops it as Ctrl-C does
+    try:
+        outcomes = reproduce(args.out, args.seed, args.quick, args.only, args.resume)
+    except KeyboardInterrupt as stop:
+        code = f" (the step in flight exited with code {stop.exit_code})" if isinstance(stop, StepInterrupted) else ""
+        print(f"\nreproduce: stopped{code}; --resume continues in {args.out}", file=sys.stderr)
+        return 130
+    finally:
+        signal.signal(signal.SIGTERM, previous)
     from rovi_system import report
     report_rc = report.main([str(args.out)]) if any(o.get("summary", o.get("skipped")) for o in outcomes) else 1
     failed = [o["name"] for o in outcomes if o["status"] == "failed"]

@@ -1,0 +1,50 @@
+"""reproduce stops on Ctrl-C as its step does: the step (in a session of its own) gets the SIGINT forwarded, stops
+cleanly (exit 130, its trial in flight not recorded), and then reproduce stops; nothing is left running."""
+import csv
+import os
+import signal
+import sys
+from pathlib import Path
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))   # pytest's importlib mode does not add test/
+import campaign_fakes as fakes  # noqa: E402  pylint: disable=wrong-import-position
+
+WRAPPER = """
+import sys
+from pathlib import Path
+from rovi_system.experiments import reproduce
+try:
+    reproduce.run_step(reproduce.Step("fake", "fake"), Path(sys.argv[1]), sys.argv[2:])
+except reproduce.StepInterrupted as stop:
+    print(f"step exit {stop.exit_code}", file=sys.stderr)
+    sys.exit(130)
+"""
+
+
+def _rows(path):
+    with path.open(newline="") as handle:
+        return list(csv.DictReader(handle))
+
+
+def test_ctrl_c_reaches_the_step_once_and_then_stops_reproduce(tmp_path):
+    out = tmp_path / "reproduce"
+    step_log = out / "logs" / "fake.log"
+    command = [sys.executable, "-c", WRAPPER, str(out),
+               *fakes.fake_command("--out", out / "fake", "--trials-n", 3, "--hang-from", 1)]
+    child = fakes.Child(command, tmp_path / "wrapper.err")
+    tree = set()
+    try:
+        child.wait_for(lambda: step_log.exists() and "[trial 1] start" in step_log.read_text(), what="trial 1")
+        tree = fakes.descendants(child.process.pid)
+        assert tree                                          # the step, in a session of its own
+        child.signal(signal.SIGINT)                          # what a terminal's Ctrl-C sends: reproduce only
+        assert child.wait(timeout_s=120.0) == 130, child.stderr()
+        assert "step exit 130" in child.stderr()
+        assert "stopped by SIGINT" in step_log.read_text() and "exiting now" not in step_log.read_text()
+        assert [r["trial"] for r in _rows(out / "fake" / "trials.csv")] == ["0"]
+        assert not fakes.alive(tree)
+    finally:
+        child.stop()
+        for pid in fakes.alive(tree):
+            os.kill(pid, signal.SIGKILL)
+

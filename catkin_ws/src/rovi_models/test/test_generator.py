@@ -39,11 +39,12 @@ def test_models_folder_is_small():
 
 def test_cli_help_and_errors(tmp_path):
     run = [sys.executable, "-m", "rovi_models.generate"]
-    helped = subprocess.run(run + ["--help"], capture_output=True, text=True)
+    helped = subprocess.run(run + ["--help"], capture_output=True, text=True, timeout=600)
     assert helped.returncode == 0 and "--out" in helped.stdout and "--only" in helped.stdout
-    bad = subprocess.run(run + ["--only", "spoon", "--out", str(tmp_path)], capture_output=True, text=True)
+    bad = subprocess.run(run + ["--only", "spoon", "--out", str(tmp_path)], capture_output=True, text=True, timeout=600)
     assert bad.returncode == 2 and "invalid choice" in bad.stderr
-    done = subprocess.run(run + ["--only", "milk", "--no-world", "--out", str(tmp_path)], capture_output=True, text=True)
+    done = subprocess.run(run + ["--only", "milk", "--no-world", "--out", str(tmp_path)], capture_output=True,
+                          text=True, timeout=600)
     assert done.returncode == 0, done.stderr
     assert (tmp_path / "milk" / "model.urdf").is_file() and not (tmp_path / "worlds").exists()
     with pytest.raises(ValueError, match="unknown models"):

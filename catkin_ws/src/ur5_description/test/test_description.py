@@ -54,7 +54,7 @@ def test_check_urdf_passes(tmp_path, kwargs):
     path = tmp_path / "robot.urdf"
     path.write_text(ur5_description.urdf_xml(**kwargs), encoding="utf-8")
     completed = subprocess.run(["check_urdf", str(path)], stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
-                               text=True, check=False)
+                               text=True, check=False, timeout=120)
     assert completed.returncode == 0, completed.stdout
     assert "Successfully Parsed XML" in completed.stdout
 

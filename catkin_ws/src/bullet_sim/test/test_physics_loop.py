@@ -174,6 +174,20 @@ def test_unpausing_in_the_middle_of_a_step_ends_it_with_an_error(slow_loop):
     assert errors and "unpaused after" in errors[0]
 
 
+def test_shutdown_is_noticed_while_pacing_a_very_slow_real_time_factor():
+    """At real_time_factor 1e-6 one 1 ms step is paced to 1000 s of wall time: the wait must not hide shutdown."""
+    sim = _CountingSim()
+    stop = threading.Event()
+    loop = PhysicsLoop(sim, real_time_factor=1e-6)
+    thread = threading.Thread(target=loop.run, kwargs=dict(should_stop=stop.is_set), daemon=True)
+    thread.start()
+    _wait_for(lambda: sim.steps >= 2)          # the first step sets the reference, the second waits
+    assert loop.call(lambda: sim.steps) >= 2   # a request is still served while pacing
+    stop.set()
+    thread.join(30.0)                          # a bound on waiting, not a measurement (a slice is 0.1 s)
+    assert not thread.is_alive() and sim.steps < 10
+
+
 def test_a_request_the_loop_never_runs_times_out_after_its_own_timeout():
     loop = PhysicsLoop(_CountingSim(), real_time_factor=0.0, paused=True)    # no physics thread
     with pytest.raises(BulletSimError, match="within 0.2 s"):

@@ -203,7 +203,7 @@ class PhysicsLoop:
         if self.on_step is not None:
             self.on_step(self.sim)
 
-    def _pace(self):
+    def _pace(self, should_stop):
         if self.real_time_factor <= 0.0:
             return
         now = time.monotonic()
@@ -212,11 +212,14 @@ class PhysicsLoop:
             return
         wall0, sim0 = self._pace_ref
         ahead_s = (self.sim.time_s - sim0) / self.real_time_factor - (now - wall0)
-        if ahead_s > 0.002:
+        # wait in slices: a queued request (notify) ends the wait early, and shutdown is noticed within a slice even
+        # when one step is long in wall time (a tiny real_time_factor)
+        while ahead_s > 0.002 and not self._queue and not self._stop and not should_stop():
             with self._wake:
-                self._wake.wait(ahead_s)  # a queued request wakes us early
-        elif ahead_s < -0.5:              # far behind (slower than real time): do not try to catch up
-            self._pace_ref = (now, self.sim.time_s)
+                self._wake.wait(min(ahead_s, _WAIT_SLICE_S))
+            ahead_s = (self.sim.time_s - sim0) / self.real_time_factor - (time.monotonic() - wall0)
+        if ahead_s < -0.5:                # far behind (slower than real time): do not try to catch up
+            self._pace_ref = (time.monotonic(), self.sim.time_s)
 
     def run(self, should_stop=lambda: False):
         """The loop; returns when :meth:`stop` is called or ``should_stop()`` is true (checked between steps and
@@ -237,7 +240,7 @@ class PhysicsLoop:
                             self._wake.wait(0.1)
                     continue
                 self._step_once()
-                self._pace()
+                self._pace(should_stop)
         finally:
             self._shut()
 

@@ -26,7 +26,7 @@ from geometry_msgs.msg import Pose  # noqa: E402
 
 import rovi_msgs.srv as rs  # noqa: E402
 import rospkg  # noqa: E402
-from ros_utils.testing import LoopbackRoscore  # noqa: E402
+from ros_utils.testing import LoopbackRoscore, stop_process_tree  # noqa: E402
 
 PKG = Path(__file__).resolve().parents[1]
 NODE = PKG / "scripts" / "bullet_sim_node"
@@ -53,16 +53,8 @@ def _set_params(node_params):
 
 
 def _kill_group(process):
-    for sig in (signal.SIGTERM, signal.SIGKILL):
-        try:
-            os.killpg(process.pid, sig)
-        except ProcessLookupError:
-            return
-        try:
-            process.wait(timeout=20)
-        except subprocess.TimeoutExpired:
-            continue
-    process.wait()
+    """End the process and everything below it (ros_utils.testing's one rule), waiting for all of them."""
+    stop_process_tree(process)
 
 
 def _group_gone(pgid):

@@ -248,9 +248,14 @@ def test_rig_publishes_on_a_live_master():
     import sys
     testing = pytest.importorskip("ros_utils.testing")
     with testing.LoopbackRoscore():
-        out = subprocess.run([sys.executable, "-c", _LIVE_CHECK], capture_output=True, text=True, timeout=60)
-    assert out.returncode == 0, out.stderr[-2000:]
-    result = json.loads(out.stdout.strip().splitlines()[-1])
+        child = subprocess.Popen([sys.executable, "-c", _LIVE_CHECK], stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+                                 text=True, start_new_session=True)
+        try:
+            stdout, stderr = child.communicate(timeout=300)    # ends on the child's exit; a bound, not a measurement
+        finally:
+            testing.stop_process_tree(child)
+    assert child.returncode == 0, stderr[-2000:]
+    result = json.loads(stdout.strip().splitlines()[-1])
     assert result["topics"] == ["camera", "points"]
     assert result["frame"] == "kinect_optical_frame" and result["size"] == [480, 640]
     assert result["camera_encoding"] == "rgb8" and result["tf_error"] < 1e-6

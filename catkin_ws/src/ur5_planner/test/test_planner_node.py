@@ -11,7 +11,7 @@ import numpy as np
 import pytest
 
 rospy = pytest.importorskip("rospy")
-from ros_utils.testing import LoopbackRoscore  # noqa: E402
+from ros_utils.testing import LoopbackRoscore, stop_process_tree  # noqa: E402
 from ros_utils.transforms import make_transform  # noqa: E402
 
 import ur5_planner as up  # noqa: E402
@@ -44,12 +44,7 @@ def node():
             rospy.init_node("planner_checker", anonymous=True, disable_signals=True)
             yield
         finally:
-            os.killpg(process.pid, signal.SIGINT)
-            try:
-                process.wait(timeout=20)
-            except subprocess.TimeoutExpired:
-                os.killpg(process.pid, signal.SIGKILL)
-                process.wait()
+            stop_process_tree(process, first_signal=signal.SIGINT)
 
 
 def _local(scene):

@@ -1,5 +1,5 @@
 """The node part of the simulator benchmark (imports rospy; used by ``rosrun bullet_sim benchmark``)."""
-import os
+import signal
 import subprocess
 import time
 import xmlrpc.client
@@ -9,7 +9,7 @@ import rosgraph
 import rospy
 from rosgraph_msgs.msg import Clock
 
-from ros_utils.testing import LoopbackRoscore
+from ros_utils.testing import LoopbackRoscore, stop_process_tree
 
 
 def node_rtf(measure_s):
@@ -37,6 +37,5 @@ def node_rtf(measure_s):
             rss_kb = int([ln for ln in Path(f"/proc/{pid}/status").read_text().splitlines()
                           if ln.startswith("VmRSS")][0].split()[1])
             return {"real_time_factor": rtf, "rss_mb": rss_kb / 1024.0, "clock_messages": len(window)}
-        finally:
-            os.killpg(proc.pid, 2)
-            proc.wait(30)
+        finally:        # roslaunch setsid's its nodes: end the whole tree (SIGINT first: roslaunch stops them)
+            stop_process_tree(proc, first_signal=signal.SIGINT)

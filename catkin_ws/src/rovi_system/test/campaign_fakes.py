@@ -9,12 +9,12 @@ import argparse
 import dataclasses
 import hashlib
 import os
-import signal
 import subprocess
 import sys
 import time
 from pathlib import Path
 
+from ros_utils.testing import stop_process_tree
 from rovi_system.experiments import runner
 
 HERE = Path(__file__).resolve()
@@ -72,7 +72,7 @@ def sha256(path) -> str:
 
 
 class Child:
-    """A command in a session of its own, stderr to a file; ``stop()`` ends its whole process group."""
+    """A command in a session of its own, stderr to a file; ``stop()`` ends its whole process tree."""
 
     def __init__(self, command, stderr_path: Path):
         self.stderr_path = Path(stderr_path)
@@ -100,16 +100,11 @@ class Child:
         return self.process.wait(timeout=timeout_s)
 
     def stop(self) -> None:
-        for signum, wait_s in ((signal.SIGTERM, 10.0), (signal.SIGKILL, 30.0)):
-            try:
-                os.killpg(self.process.pid, signum)
-            except ProcessLookupError:
-                break
-            try:
-                self.process.wait(timeout=wait_s)
-            except subprocess.TimeoutExpired:
-                continue
-        self._stderr.close()
+        """End the child and every process below it, in any session (ros_utils.testing.stop_process_tree)."""
+        try:
+            stop_process_tree(self.process)
+        finally:
+            self._stderr.close()
 
 
 def descendants(pid: int) -> set:

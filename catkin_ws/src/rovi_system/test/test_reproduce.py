@@ -11,6 +11,7 @@ from pathlib import Path
 
 import pytest
 
+from ros_utils.testing import stop_process_tree
 from rovi_system.experiments import reproduce as rp
 
 SCRIPTS = Path(__file__).resolve().parents[1] / "scripts"
@@ -69,9 +70,17 @@ def test_bad_arguments_exit_2(tmp_path):
 def test_quick_reproduce_of_the_fast_experiments(tmp_path):
     """Checks: every step's summary.json exists, reproduce.json records each, the report names every table."""
     out = tmp_path / "results"
-    done = subprocess.run([sys.executable, str(SCRIPTS / "reproduce"), "--out", str(out), "--quick",
-                           "--only", *FAST_STEPS], capture_output=True, text=True, timeout=300)
-    assert done.returncode == 0, done.stdout + done.stderr
+    log_path = tmp_path / "reproduce.log"
+    with log_path.open("wb") as log:
+        # reproduce starts children of its own: its whole tree is ended afterwards, whatever happens
+        child = subprocess.Popen([sys.executable, str(SCRIPTS / "reproduce"), "--out", str(out), "--quick",
+                                  "--only", *FAST_STEPS], stdout=log, stderr=subprocess.STDOUT,
+                                 start_new_session=True)
+        try:
+            returncode = child.wait(timeout=600)      # ends on the child's exit; the bound only stops a hang
+        finally:
+            stop_process_tree(child)
+    assert returncode == 0, log_path.read_text()
     report = (out / "report.md").read_text()
     for name in FAST_STEPS:
         summary = json.loads((out / name / "summary.json").read_text())

@@ -85,18 +85,15 @@ class LaunchedGraph:
             pass
 
     def close(self) -> None:
-        """Stop the graph: SIGINT (roslaunch stops its nodes in order, escalating itself), wait, then SIGKILL."""
-        if self.process.poll() is None:
-            try:
-                os.killpg(self.process.pid, signal.SIGINT)
-                self.process.wait(timeout=CLOSE_TIMEOUT_S)
-            except subprocess.TimeoutExpired:
-                os.killpg(self.process.pid, signal.SIGKILL)
-                self.process.wait()
-            except ProcessLookupError:
-                pass
-        if not self._log.closed:
-            self._log.close()
+        """Stop the graph and wait: SIGINT (roslaunch stops its nodes in order, escalating itself), then whatever
+        of the tree is left gets SIGTERM and SIGKILL. The tree is recorded from /proc first: roslaunch starts every
+        node in a session of its own, so a signal to its group never reaches them (ros_utils.testing)."""
+        from ros_utils.testing import stop_process_tree
+        try:
+            stop_process_tree(self.process, first_signal=signal.SIGINT, grace_s=CLOSE_TIMEOUT_S)
+        finally:
+            if not self._log.closed:
+                self._log.close()
 
 
 def node_usage() -> Dict[str, Dict[str, float]]:

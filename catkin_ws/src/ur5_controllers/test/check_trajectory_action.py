@@ -147,7 +147,9 @@ class TrajectoryAction(unittest.TestCase):
         other = actionlib.SimpleActionClient(rospy.get_param("~action"), FollowJointTrajectoryAction)
         self.assertTrue(other.wait_for_server(rospy.Duration(WAIT_S)))
         goal = FollowJointTrajectoryGoal(trajectory=JointTrajectory(joint_names=self.names))
-        goal.trajectory.points.append(JointTrajectoryPoint(positions=list(q - 0.3), time_from_start=rospy.Duration(5.0)))
+        # 30 s: still running when the second goal comes, even if this checker is starved for a while
+        goal.trajectory.points.append(JointTrajectoryPoint(positions=list(q - 0.3),
+                                                           time_from_start=rospy.Duration(30.0)))
         other.send_goal(goal)
         deadline = rospy.get_time() + 0.5              # sim time
         while rospy.get_time() < deadline and not rospy.is_shutdown():

@@ -6,15 +6,20 @@ after the other on the same machine, and their comparison (issue 11's benchmark;
 DIR/sim and DIR/ros are ordinary pick_and_place results folders (trials.csv, summary.json); DIR/comparison.json
 holds, per location, both success rates with their Wilson 95 % intervals and whether they overlap, the xy errors,
 the contacts, the wall time per trial of each backend and their ratio, and each ROS node's RSS and CPU time.
-EXTRA arguments go to both campaigns (e.g. --random-poses). Exit code: that of the first failing campaign, else 0.
+EXTRA arguments go to both campaigns (e.g. --random-poses). Exit code: that of the first failing campaign, else 0;
+130 on Ctrl-C or SIGTERM, which reach the campaign in flight as one SIGINT each (it stops cleanly: --resume
+continues both).
 """
 from __future__ import annotations
 
 import argparse
 import json
+import signal
 import subprocess
 import sys
 from pathlib import Path
+
+from rovi_system.experiments.stop_signals import wait_forwarding_interrupts
 
 
 def _campaign(backend: str, args, extra) -> int:
@@ -23,7 +28,11 @@ def _campaign(backend: str, args, extra) -> int:
             *(["--trials", str(args.trials)] if args.trials else []), *(["--quick"] if args.quick else []),
             *(["--resume"] if args.resume else []), *extra]
     print(f"compare_backends: {backend}: pick_and_place {' '.join(argv)}", file=sys.stderr, flush=True)
-    return subprocess.run(["rosrun", "rovi_system", "pick_and_place", *argv], check=False).returncode
+    process = subprocess.Popen(["rosrun", "rovi_system", "pick_and_place", *argv], start_new_session=True)
+    code, interrupted = wait_forwarding_interrupts(process)
+    if interrupted:
+        raise KeyboardInterrupt(f"the {backend} campaign stopped with code {code}")
+    return code
 
 
 def compare(sim: dict, ros: dict) -> dict:
@@ -58,10 +67,17 @@ def main(argv=None) -> int:
     argv = sys.argv[1:] if argv is None else list(argv)
     extra = argv[argv.index("--") + 1:] if "--" in argv else []
     args = parser.parse_args(argv[:argv.index("--")] if "--" in argv else argv)
-    for backend in ("sim", "ros"):
-        code = _campaign(backend, args, extra)
-        if code != 0:
-            return code
+    previous = signal.signal(signal.SIGTERM, signal.default_int_handler)     # SIGTERM stops it as Ctrl-C does
+    try:
+        for backend in ("sim", "ros"):
+            code = _campaign(backend, args, extra)
+            if code != 0:
+                return code
+    except KeyboardInterrupt as stop:
+        print(f"\ncompare_backends: interrupted ({stop}); --resume continues in {args.out}", file=sys.stderr)
+        return 130
+    finally:
+        signal.signal(signal.SIGTERM, previous)
     summaries = [json.loads((args.out / b / "summary.json").read_text()) for b in ("sim", "ros")]
     result = compare(*summaries)
     (args.out / "comparison.json").write_text(json.dumps(result, indent=2))

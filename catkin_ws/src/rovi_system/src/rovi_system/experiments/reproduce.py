@@ -25,6 +25,8 @@ import time
 from pathlib import Path
 from typing import Callable, Dict, List, Optional, Sequence, Tuple
 
+from rovi_system.experiments.stop_signals import wait_forwarding_interrupts
+
 
 def package_dir() -> Path:
     """rovi_system's folder (scripts/, scenarios/); not pipeline.config's, whose import pulls in the whole pipeline."""
@@ -111,15 +113,7 @@ def _run_child(cmd: List[str], log) -> int:
     half stopped); once the step has exited, StepInterrupted."""
     process = subprocess.Popen(cmd, stdout=log, stderr=subprocess.STDOUT, cwd=str(package_dir()),
                                start_new_session=True)
-    interrupted = False
-    while True:
-        try:
-            rc = process.wait()
-            break
-        except KeyboardInterrupt:
-            interrupted = True
-            if process.poll() is None:
-                process.send_signal(signal.SIGINT)
+    rc, interrupted = wait_forwarding_interrupts(process)
     if interrupted:
         raise StepInterrupted(rc)
     return rc

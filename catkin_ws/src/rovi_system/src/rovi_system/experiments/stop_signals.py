@@ -13,8 +13,9 @@ from __future__ import annotations
 import contextlib
 import os
 import signal
+import subprocess
 import threading
-from typing import Callable, Optional
+from typing import Callable, Optional, Tuple
 
 SIGNALS = (signal.SIGINT, signal.SIGTERM)
 EXIT_CODE = 130                 # what a shell reports for a Ctrl-C'd command; SIGTERM stops a campaign the same way
@@ -90,3 +91,17 @@ class StopSignals:
             except BaseException:        # noqa: BLE001  nothing may keep the process from exiting now
                 pass
         os._exit(EXIT_CODE)
+
+
+def wait_forwarding_interrupts(process: subprocess.Popen) -> Tuple[int, bool]:
+    """(exit code, interrupted) of a child started with ``start_new_session=True``: each Ctrl-C here (a
+    KeyboardInterrupt) is forwarded to it as one SIGINT and the wait goes on, so the child stops in its own clean way
+    (``subprocess.run`` would SIGKILL it 0.25 s after the first Ctrl-C)."""
+    interrupted = False
+    while True:
+        try:
+            return process.wait(), interrupted
+        except KeyboardInterrupt:
+            interrupted = True
+            if process.poll() is None:
+                process.send_signal(signal.SIGINT)

@@ -29,9 +29,12 @@ def test_quick_run_writes_summary_and_tables(tmp_path, capsys):
     assert summary["feasibility"]["status"] == "not_run"          # --quick: no feasibility study
     assert set(summary["sim_execution"]) == set(summary["config"]["sim_scenes"])
     assert "Table 3 reproduced" in capsys.readouterr().out
-    again = ["--out", str(out), "--quick", "--no-plots", "--seed", "3", "--resume", "--no-execute", "--quiet"]
-    assert pi.main(again) == 0
-    assert len(read_rows(out / "trials.csv")) == len(rows)
+    before = (out / "trials.csv").read_bytes()
+    again = ["--out", str(out), "--quick", "--no-plots", "--seed", "3", "--resume", "--quiet"]
+    assert pi.main(again + ["--no-execute"]) == 2                  # another campaign: refused, naming the flag
+    assert "field 'flags.no_execute'" in capsys.readouterr().err
+    assert pi.main(again) == 0                                     # the same one: nothing planned again
+    assert (out / "trials.csv").read_bytes() == before
 
 
 def test_bad_flag_value_is_an_input_error(tmp_path, capsys):

@@ -12,7 +12,7 @@ def test_process_sample_reads_this_process():
 
 
 def test_process_sample_of_an_exited_process_is_none():
-    child = subprocess.Popen([sys.executable, "-c", "pass"])
+    child = subprocess.Popen([sys.executable, "-c", "pass"], start_new_session=True)
     child.wait()
     assert soak.process_sample(child.pid) is None
 

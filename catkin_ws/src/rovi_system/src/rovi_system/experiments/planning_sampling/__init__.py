@@ -28,7 +28,7 @@ EXPERIMENT = runner.Experiment(
     name="planning_sampling", description=__doc__, config_type=PlanningSamplingConfig,
     config_path=default_config_path(), fieldnames=FIELDS, plan=_experiment.plan, setup=_trial.setup,
     trial=_trial.trial, summarize=summarize, plots=write_plots, add_arguments=_experiment.add_arguments,
-    configure=_experiment.configure, report=report)
+    configure=_experiment.configure, report=report, manifest_ignore=("summarize_only",))
 
 
 def main(argv=None) -> int:

@@ -21,6 +21,7 @@
   <arg name="seed" default="0" doc="the simulator's random seed"/>
   <arg name="paused" default="false" doc="start with physics paused (unpause with gazebo_namespace/unpause_physics)"/>
   <arg name="sensors" default="true" doc="simulate the cameras, Kinect and stereo pair (rendered while subscribed)"/>
+  <arg name="max_steps_per_call" default="100000" doc="the most physics steps one ~step request may run (1 ms each); larger requests are refused, so no call can hold the physics thread for long"/>
   <arg name="tf_rate_hz" default="30.0" doc="robot_state_publisher's /tf rate of the moving links, in sim time"/>
   <arg name="gazebo_namespace" default="/gazebo"
        doc="namespace of the gazebo_msgs model services and model_states, as gazebo_ros serves them"/>
@@ -69,6 +70,7 @@
     <param name="paused" value="$(arg paused)"/>
     <param name="sensors_enabled" value="$(arg sensors)"/>
     <param name="gazebo_namespace" value="$(arg gazebo_namespace)"/>
+    <param name="max_steps_per_call" value="$(arg max_steps_per_call)"/>
   </node>
 
   <!-- The moving links' /tf is for viewers (RViz): 30 Hz of sim time. Each of its publications also asks the master

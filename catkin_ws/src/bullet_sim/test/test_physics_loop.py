@@ -110,8 +110,8 @@ def _wait_for(condition, timeout_s=30.0):
         time.sleep(0.01)
 
 
-def test_requests_are_served_between_the_chunks_of_a_long_step(slow_loop):
-    loop, sim, _, _ = slow_loop
+def _start_long_step(loop, sim):
+    """A thread running the longest allowed step, started and seen stepping; (thread, the errors it raised)."""
     errors = []
 
     def step():
@@ -122,6 +122,12 @@ def test_requests_are_served_between_the_chunks_of_a_long_step(slow_loop):
     stepper = threading.Thread(target=step, daemon=True)
     stepper.start()
     _wait_for(lambda: sim.steps > 0)
+    return stepper, errors
+
+
+def test_requests_are_served_between_the_chunks_of_a_long_step(slow_loop):
+    loop, sim, _, _ = slow_loop
+    stepper, errors = _start_long_step(loop, sim)
     seen = loop.call(lambda: sim.steps)            # answered while the step is in progress, between two chunks
     assert 0 < seen < MAX_STEPS_PER_CALL and seen % STEP_CHUNK == 0
     with pytest.raises(BulletSimError, match="in progress"):
@@ -133,16 +139,7 @@ def test_requests_are_served_between_the_chunks_of_a_long_step(slow_loop):
 
 def test_shutdown_in_the_middle_of_a_long_step_fails_the_step_and_later_requests(slow_loop):
     loop, sim, stop, thread = slow_loop
-    errors = []
-
-    def step():
-        try:
-            loop.step(MAX_STEPS_PER_CALL)
-        except BulletSimError as e:
-            errors.append(str(e))
-    stepper = threading.Thread(target=step, daemon=True)
-    stepper.start()
-    _wait_for(lambda: sim.steps > 0)
+    stepper, errors = _start_long_step(loop, sim)
     stop.set()                                     # as rospy.is_shutdown() turning true on SIGTERM
     thread.join(30.0)
     stepper.join(30.0)
@@ -159,16 +156,7 @@ def test_shutdown_in_the_middle_of_a_long_step_fails_the_step_and_later_requests
 
 def test_unpausing_in_the_middle_of_a_step_ends_it_with_an_error(slow_loop):
     loop, sim, _, _ = slow_loop
-    errors = []
-
-    def step():
-        try:
-            loop.step(MAX_STEPS_PER_CALL)
-        except BulletSimError as e:
-            errors.append(str(e))
-    stepper = threading.Thread(target=step, daemon=True)
-    stepper.start()
-    _wait_for(lambda: sim.steps > 0)
+    stepper, errors = _start_long_step(loop, sim)
     loop.unpause()
     stepper.join(30.0)
     assert errors and "unpaused after" in errors[0]

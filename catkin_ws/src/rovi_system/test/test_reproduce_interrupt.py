@@ -9,10 +9,14 @@ from pathlib import Path
 sys.path.insert(0, str(Path(__file__).resolve().parent))   # pytest's importlib mode does not add test/
 import campaign_fakes as fakes  # noqa: E402  pylint: disable=wrong-import-position
 
+# The wrapper takes Ctrl-C as a terminal's foreground job does: a suite started in the background (``cmd &`` in a
+# script) passes SIGINT down as ignored, and Python then installs no KeyboardInterrupt handler of its own.
 WRAPPER = """
+import signal
 import sys
 from pathlib import Path
 from rovi_system.experiments import reproduce
+signal.signal(signal.SIGINT, signal.default_int_handler)
 try:
     reproduce.run_step(reproduce.Step("fake", "fake"), Path(sys.argv[1]), sys.argv[2:])
 except reproduce.StepInterrupted as stop:

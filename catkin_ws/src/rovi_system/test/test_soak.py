@@ -26,11 +26,28 @@ def test_count_rows_ignores_a_torn_last_line(tmp_path):
 
 def test_summary_checkpoints_growth_and_crashes(tmp_path):
     path = tmp_path / "trials.csv"
-    path.write_text("trial,success\n" + "".join(f"{k},{int(k != 1)}\n" for k in range(4)))
-    samples = [{"rows": r, "wall_s": r, "rss_mb": 100.0 + r, "threads": 9, "open_fds": 5 + r} for r in range(5)]
+    path.write_text("trial,success,rss_mb\n" + "".join(f"{k},{int(k != 1)},{200.0 + k}\n" for k in range(4)))
+    samples = [{"trial": t, "wall_s": t, "rss_mb": 100.0 + t, "threads": 9, "open_fds": 5 + t} for t in range(1, 5)]
     summary = soak.summarize(samples, path, planned=6, exit_code=-9, checkpoints=[1, 3, 10])
-    assert summary["rss_mb_at_trial"] == {"1": 101.0, "3": 103.0, "10": None}
+    assert summary["rss_mb_at_trial_end"] == {"1": 200.0, "3": 202.0, "10": None}     # the campaign's own column
+    assert summary["rss_mb_during_trial"] == {"1": 101.0, "3": 103.0, "10": None}     # the outside samples
     assert summary["rss_growth"] is None                # the run never reached trial 10
     assert summary["crashes"] == 1 and summary["missing_trials"] == 2
     assert summary["success_rate"] == 0.75
-    assert summary["start"]["rows"] == 1 and summary["end"]["open_fds"] == 9
+    assert summary["first_trial"]["trial"] == 1 and summary["last_trial"]["open_fds"] == 9
+
+
+def test_watch_keeps_one_sample_per_trial_and_none_of_the_teardown(tmp_path):
+    trials_csv = tmp_path / "trials.csv"
+    script = (f"import pathlib, time\np = pathlib.Path({str(trials_csv)!r})\np.write_text('trial\\n')\n"
+              "for k in range(3):\n    time.sleep(0.5)\n    p.write_text(p.read_text() + f'{k}\\n')\n"
+              "time.sleep(0.5)\n")
+    child = subprocess.Popen([sys.executable, "-c", script], start_new_session=True)
+    try:
+        samples = soak.watch(child, trials_csv, poll_s=0.05)
+    finally:
+        child.kill()
+        child.wait()
+    trials = [s["trial"] for s in samples]
+    assert trials and trials == sorted(set(trials))           # one sample per trial, in order
+    assert set(trials) <= {1, 2, 3}                           # not a "trial 4" sampled after the last row

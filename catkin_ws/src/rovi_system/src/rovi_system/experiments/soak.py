@@ -3,15 +3,17 @@
     rosrun rovi_system soak --out DIR [--trials-per-location 100] [--seed 0] [-- EXTRA pick_and_place ARGS]
 
 It runs ``pick_and_place --out DIR/campaign --trials N`` (the three report locations, in-process backend, so
-3 N trials in one process) as a child in its own session, and samples the child from /proc each time trials.csv
-gains a row: resident memory, threads and open file descriptors. It writes
+3 N trials in one process) as a child in its own session, and samples the child from /proc every poll period:
+resident memory, threads and open file descriptors. Of the samples taken while trial K runs (K - 1 rows
+recorded), the last is kept: it is the process in mid-trial, never in its set-up or its teardown. It writes
 
-- DIR/samples.csv: one row per sample (``rows`` = trials recorded so far, ``wall_s``, ``rss_mb``, ``threads``,
-  ``open_fds``), taken within a poll period of each new row; "start" is the sample at the first row (the workcell
-  built, one trial run), "end" the one at the last row;
+- DIR/samples.csv: one row per trial (``trial``, ``wall_s``, ``rss_mb``, ``threads``, ``open_fds``, sampled
+  during that trial);
 - DIR/soak.json: the child's exit code, crashes (1 if it ended with a non-zero code or a signal), the planned
-  trials that never got a row, the success rate, RSS at chosen trials (10, 100, 300 by default) and its growth, threads and file
-  descriptors at the start and the end, the load average and the software version.
+  trials that never got a row, the success rate, RSS at chosen trials (10, 100, 300 by default: the campaign's own
+  ``rss_mb`` column, measured as each trial ends, and the outside sample during that trial) and its growth,
+  threads and file descriptors during the first and the last trial and their maxima, the load average and the
+  software version.
 
 The child is sampled from outside, so the measurement costs it nothing. Ctrl-C (or SIGTERM) stops the child's
 whole process group and exits 130; soak.json is not written for a stopped run. Exit 0 when the campaign ended
@@ -32,7 +34,7 @@ from typing import List, Optional
 
 from rovi_system.experiments.common import software_version
 
-SAMPLE_FIELDS = ("rows", "wall_s", "rss_mb", "threads", "open_fds")
+SAMPLE_FIELDS = ("trial", "wall_s", "rss_mb", "threads", "open_fds")
 LOCATIONS = 3       # the experiment config's default scenarios: the report's three pick locations
 
 
@@ -71,43 +73,47 @@ def _stop_group(child: subprocess.Popen) -> None:
 
 
 def watch(child: subprocess.Popen, trials_csv: Path, poll_s: float = 0.2) -> List[dict]:
-    """Sample ``child`` at its start and at every new row of ``trials_csv`` until it exits."""
+    """Per trial (1-based), the last sample of ``child`` taken while that trial ran; until the child exits."""
     t0 = time.perf_counter()
-    samples: List[dict] = []
-    seen = -1
-    while True:
+    during = {}
+    while child.poll() is None:
         rows = count_rows(trials_csv)
-        alive = child.poll() is None
-        if rows != seen and alive:
-            sample = process_sample(child.pid)
-            if sample is not None:
-                samples.append({"rows": rows, "wall_s": round(time.perf_counter() - t0, 3), **sample})
-                seen = rows
-        if not alive:
-            return samples
+        sample = process_sample(child.pid)
+        if sample is not None:
+            during[rows + 1] = {"trial": rows + 1, "wall_s": round(time.perf_counter() - t0, 3), **sample}
         time.sleep(poll_s)
+    recorded = count_rows(trials_csv)
+    return [during[k] for k in sorted(during) if k <= recorded]      # not the teardown after the last row
 
 
-def at_rows(samples: List[dict], n: int) -> Optional[dict]:
-    """The first sample taken once ``n`` rows were recorded (None if the run never got there)."""
-    return next((s for s in samples if s["rows"] >= n), None)
+def at_trial(samples: List[dict], trial: int) -> Optional[dict]:
+    """The sample taken during ``trial`` (None if the run never got there)."""
+    return next((s for s in samples if s["trial"] == trial), None)
+
+
+def _number(value: str) -> Optional[float]:
+    try:
+        return float(value)
+    except (TypeError, ValueError):
+        return None
 
 
 def summarize(samples: List[dict], trials_csv: Path, planned: int, exit_code: int, checkpoints) -> dict:
     with trials_csv.open(newline="") as handle:
         rows = list(csv.DictReader(handle))
     successes = sum(r.get("success") in ("1", "True", "true") for r in rows)
-    first, last = at_rows(samples, 1) or {}, (samples[-1] if samples else {})
-    rss = {str(n): (at_rows(samples, n) or {}).get("rss_mb") for n in checkpoints}
-    base, end = rss[str(checkpoints[0])], rss[str(checkpoints[-1])]
+    first, last = (samples[0], samples[-1]) if samples else ({}, {})
+    rss_end = {str(n): _number(rows[n - 1].get("rss_mb")) if n <= len(rows) else None for n in checkpoints}
+    rss_during = {str(n): (at_trial(samples, n) or {}).get("rss_mb") for n in checkpoints}
+    base, end = rss_end[str(checkpoints[0])], rss_end[str(checkpoints[-1])]
+    keys = ("trial", "rss_mb", "threads", "open_fds")
     return {
         "exit_code": exit_code, "planned_trials": planned, "recorded_trials": len(rows),
         "crashes": int(exit_code != 0), "missing_trials": max(planned - len(rows), 0),
         "successes": successes, "success_rate": successes / len(rows) if rows else None,
-        "rss_mb_at_trial": rss,
+        "rss_mb_at_trial_end": rss_end, "rss_mb_during_trial": rss_during,
         "rss_growth": (end - base) / base if base and end else None,
-        "start": {k: first.get(k) for k in ("rows", "rss_mb", "threads", "open_fds")},
-        "end": {k: last.get(k) for k in ("rows", "rss_mb", "threads", "open_fds")},
+        "first_trial": {k: first.get(k) for k in keys}, "last_trial": {k: last.get(k) for k in keys},
         "threads_max": max((s["threads"] for s in samples), default=None),
         "open_fds_max": max((s["open_fds"] for s in samples), default=None),
     }
@@ -163,6 +169,6 @@ def main(argv=None) -> int:
                "load_average": {"start": load_start, "end": list(os.getloadavg())},
                **summarize(samples, campaign / "trials.csv", planned, child.returncode, args.checkpoints)}
     (args.out / "soak.json").write_text(json.dumps(summary, indent=2))
-    print(json.dumps({k: summary[k] for k in ("exit_code", "crashes", "success_rate", "rss_mb_at_trial",
-                                              "rss_growth", "start", "end")}, indent=2))
+    print(json.dumps({k: summary[k] for k in ("exit_code", "crashes", "success_rate", "rss_mb_at_trial_end",
+                                              "rss_growth", "first_trial", "last_trial")}, indent=2))
     return 0 if child.returncode == 0 and summary["recorded_trials"] == planned else 1

@@ -2,6 +2,8 @@
 import os
 import subprocess
 import sys
+import time
+from pathlib import Path
 
 from rovi_system.experiments import soak
 
@@ -13,6 +15,9 @@ def test_process_sample_reads_this_process():
 
 def test_process_sample_of_an_exited_process_is_none():
     child = subprocess.Popen([sys.executable, "-c", "pass"], start_new_session=True)
+    while not Path(f"/proc/{child.pid}/status").read_text().count("zombie"):
+        time.sleep(0.01)                             # exited, not yet reaped: /proc/PID/status has no VmRSS
+    assert soak.process_sample(child.pid) is None
     child.wait()
     assert soak.process_sample(child.pid) is None
 

@@ -39,13 +39,16 @@ LOCATIONS = 3       # the experiment config's default scenarios: the report's th
 
 
 def process_sample(pid: int) -> Optional[dict]:
-    """RSS [MiB], threads and open file descriptors of ``pid`` from /proc; None once it has exited."""
+    """RSS [MiB], threads and open file descriptors of ``pid`` from /proc; None once it has exited (a zombie
+    included)."""
     try:
         status = Path(f"/proc/{pid}/status").read_text()
         fds = len(os.listdir(f"/proc/{pid}/fd"))
     except (FileNotFoundError, ProcessLookupError, PermissionError):
         return None
     fields = dict(line.split(":", 1) for line in status.splitlines() if ":" in line)
+    if "VmRSS" not in fields:           # a zombie: exited, not yet reaped
+        return None
     return {"rss_mb": int(fields["VmRSS"].split()[0]) / 1024.0, "threads": int(fields["Threads"]),
             "open_fds": fds}
 

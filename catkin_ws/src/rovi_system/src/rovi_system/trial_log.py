@@ -13,6 +13,8 @@ import os
 from pathlib import Path
 from typing import Dict, List, Optional, Tuple
 
+from rovi_system.atomic_file import write_bytes_atomic
+
 
 class MalformedRowError(ValueError):
     """A row of a trials.csv that is not the last one is malformed; ``line`` is its first line (1: the header)."""
@@ -20,14 +22,6 @@ class MalformedRowError(ValueError):
     def __init__(self, message: str, line: int):
         super().__init__(message)
         self.line = line
-
-
-def _fsync_dir(folder: Path) -> None:
-    fd = os.open(folder, os.O_RDONLY)
-    try:
-        os.fsync(fd)
-    finally:
-        os.close(fd)
 
 
 def _records(data: bytes):
@@ -128,14 +122,8 @@ class TrialLog:
         return None
 
     def _truncate(self, kept: bytes) -> None:
-        """Replace the file by its first ``len(kept)`` bytes: a temporary file, fsynced, renamed over it."""
-        tmp = self.path.with_name(f".{self.path.name}.tmp")
-        with tmp.open("wb") as handle:
-            handle.write(kept)
-            handle.flush()
-            os.fsync(handle.fileno())
-        os.replace(tmp, self.path)
-        _fsync_dir(self.path.parent)
+        """Replace the file by its first ``len(kept)`` bytes, atomically."""
+        write_bytes_atomic(self.path, kept)
 
     def rows(self) -> list[dict]:
         with self.path.open(newline="") as handle:

@@ -1,11 +1,12 @@
 """Helpers shared by the experiment modules: the software version stamp, JSON-safe values, atomic writes."""
 from __future__ import annotations
 
-import os
 import subprocess
 from pathlib import Path
 
 import numpy as np
+
+from rovi_system.atomic_file import write_bytes_atomic
 
 
 def software_version() -> str:
@@ -31,17 +32,5 @@ def finite_or_none(value):
 
 
 def write_text_atomic(path, text: str) -> None:
-    """``path`` holds either its old content or all of ``text``, never a part: a temporary file beside it,
-    fsynced, renamed over it, then the folder fsynced (a killed or interrupted run leaves no half file)."""
-    path = Path(path)
-    tmp = path.with_name(f".{path.name}.tmp")
-    with tmp.open("w") as handle:
-        handle.write(text)
-        handle.flush()
-        os.fsync(handle.fileno())
-    os.replace(tmp, path)
-    fd = os.open(path.parent, os.O_RDONLY)
-    try:
-        os.fsync(fd)
-    finally:
-        os.close(fd)
+    """``path`` holds either its old content or all of ``text``, never a part (``atomic_file``)."""
+    write_bytes_atomic(path, text.encode())

@@ -33,24 +33,16 @@ from pathlib import Path
 from typing import List, Optional
 
 from rovi_system.experiments.common import software_version
+from rovi_system.proc_stats import process_stats
 
 SAMPLE_FIELDS = ("trial", "wall_s", "rss_mb", "threads", "open_fds")
 LOCATIONS = 3       # the experiment config's default scenarios: the report's three pick locations
 
 
 def process_sample(pid: int) -> Optional[dict]:
-    """RSS [MiB], threads and open file descriptors of ``pid`` from /proc; None once it has exited (a zombie
-    included)."""
-    try:
-        status = Path(f"/proc/{pid}/status").read_text()
-        fds = len(os.listdir(f"/proc/{pid}/fd"))
-    except (FileNotFoundError, ProcessLookupError, PermissionError):
-        return None
-    fields = dict(line.split(":", 1) for line in status.splitlines() if ":" in line)
-    if "VmRSS" not in fields:           # a zombie: exited, not yet reaped
-        return None
-    return {"rss_mb": int(fields["VmRSS"].split()[0]) / 1024.0, "threads": int(fields["Threads"]),
-            "open_fds": fds}
+    """RSS [MiB], threads and open file descriptors of ``pid``; None once it has exited (a zombie included)."""
+    stats = process_stats(pid)
+    return None if stats is None else {k: stats[k] for k in ("rss_mb", "threads", "open_fds")}
 
 
 def count_rows(path: Path) -> int:

@@ -13,6 +13,8 @@ import time
 from pathlib import Path
 from typing import Dict, Optional
 
+from rovi_system.proc_stats import process_stats
+
 
 def _free_port() -> int:
     with socket.socket() as s:
@@ -116,11 +118,5 @@ def node_usage() -> Dict[str, Dict[str, float]]:
 
 
 def _proc_usage(pid: int) -> Optional[Dict[str, float]]:
-    try:
-        status = Path(f"/proc/{pid}/status").read_text()
-        stat = Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()
-    except OSError:
-        return None
-    rss_kb = next((int(line.split()[1]) for line in status.splitlines() if line.startswith("VmRSS:")), 0)
-    ticks = os.sysconf("SC_CLK_TCK")
-    return {"pid": pid, "rss_mb": rss_kb / 1024.0, "cpu_s": (int(stat[11]) + int(stat[12])) / ticks}
+    stats = process_stats(pid)
+    return None if stats is None else {"pid": pid, "rss_mb": stats["rss_mb"], "cpu_s": stats["cpu_s"]}

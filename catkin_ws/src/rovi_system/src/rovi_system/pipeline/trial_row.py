@@ -5,16 +5,16 @@ mean "not measured" (None, NaN); booleans are "1"/"0"; floats keep 6 significant
 failure's code (a status name, "" on success) beside the human ``message``: branch on the code, never the text.
 ``planning_wall_s`` is the wall time spent making the trial's motions (OMPL plans, joint and TCP lines, the carry
 chosen; the grasp and place selection's checks are in t_compute_grasp_s / t_compute_place_s). ``rss_mb``,
-``open_fds`` and ``threads`` are this process's, read from /proc as the row is made (for soaks).
+``open_fds`` and ``threads`` are this process's (``proc_stats``), read as the row is made (for soaks).
 """
 from __future__ import annotations
 
 import math
-import os
-from typing import Dict, Optional, Tuple
+from typing import Dict, Tuple
 
 import numpy as np
 
+from ..proc_stats import process_stats
 from .phases import PHASES
 
 COLUMNS: Tuple[str, ...] = tuple(
@@ -24,37 +24,6 @@ COLUMNS: Tuple[str, ...] = tuple(
      "max_tracking_error_rad", "contacts", "contact_detail", "wall_s", "sim_s", "planning_wall_s", "rss_mb",
      "open_fds", "threads"]
     + [f"t_{phase}_s" for phase in PHASES])
-
-
-def _proc_status(field: str) -> Optional[int]:
-    """The first number of ``field`` in /proc/self/status (Linux); None where unknown."""
-    try:
-        with open("/proc/self/status") as handle:
-            for line in handle:
-                if line.startswith(field + ":"):
-                    return int(line.split()[1])
-    except (OSError, ValueError, IndexError):
-        pass
-    return None
-
-
-def rss_mb() -> float:
-    """Resident set size of this process [MiB] (Linux /proc); NaN where unknown."""
-    kb = _proc_status("VmRSS")
-    return kb / 1024.0 if kb is not None else math.nan
-
-
-def threads() -> Optional[int]:
-    """Threads of this process, native ones included (threading.active_count() sees Python's only)."""
-    return _proc_status("Threads")
-
-
-def open_fds() -> Optional[int]:
-    """Open file descriptors of this process (Linux /proc/self/fd); None where unknown."""
-    try:
-        return len(os.listdir("/proc/self/fd")) - 1        # less the one listdir opens to read the folder
-    except OSError:
-        return None
 
 
 def _fmt(value, digits: int = 6) -> str:
@@ -78,6 +47,7 @@ def trial_row(scenario_name: str, result, scene) -> Dict[str, str]:
     found = est is not None and est.found
     pick = scene.world_T_obj
     final = result.final_world_T_obj
+    stats = process_stats() or {}
     row = {
         "scenario": scenario_name, "trial": result.trial,
         "estimator": result.estimator if result.estimator != "ground_truth" else "ground_truth (diagnosis)",
@@ -97,7 +67,7 @@ def trial_row(scenario_name: str, result, scene) -> Dict[str, str]:
         "max_tracking_error_rad": result.max_tracking_error_rad, "contacts": result.contact_count,
         "contact_detail": ";".join(sorted({f"{c.robot_link}-{c.model}" for c in result.contacts})),
         "wall_s": result.wall_s, "sim_s": result.sim_s, "planning_wall_s": getattr(result, "planning_wall_s", None),
-        "rss_mb": rss_mb(), "open_fds": open_fds(), "threads": threads(),
+        "rss_mb": stats.get("rss_mb", math.nan), "open_fds": stats.get("open_fds"), "threads": stats.get("threads"),
     }
     for record in result.phases:
         key = f"t_{record.phase}_s"

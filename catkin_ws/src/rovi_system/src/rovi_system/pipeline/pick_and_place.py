@@ -54,6 +54,9 @@ class TrialResult:
     wall_s: float
     sim_s: float
     planning_wall_s: float = math.nan  # wall time making the trial's motions (plans, lines, the carry) [s]
+    # decided before any arm motion: no strategy has every step feasible (failed_reason "INFEASIBLE:<CODE>")
+    infeasible: bool = False
+    fallback: str = ""                 # ";"-joined status.Fallback values used, "" when the first choice worked
 
     @property
     def contact_count(self) -> int:

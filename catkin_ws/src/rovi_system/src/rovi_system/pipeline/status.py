@@ -59,6 +59,22 @@ class GraspChoice(enum.Enum):
     NO_UPRIGHT_CARRY = "NO_UPRIGHT_CARRY"  # none has one: the carry will roll the object over
 
 
+class Fallback(enum.Enum):
+    """The fallbacks a task plan may use (``TrialResult.fallback``: their values, ";"-joined)."""
+    OTHER_GRASP_FACE = "other_grasp_face"      # not the first reachable grasp face of the table
+    OTHER_PLACE_YAW = "other_place_yaw"        # not the first place candidate (yaw or roll)
+    HIGHER_LIFT = "higher_lift"                # a lift above the configured one
+    CONSTRAINED_CARRY = "constrained_carry"    # a carry planned in the joint space that keeps the object upright
+    TOP_GRASP = "top_grasp"                    # a grasp from above (the table's ``top:`` entry)
+    REGRASP = "regrasp"                        # set down on the pick pad at a better pose, then picked again
+
+
+def fallback_names(fallbacks) -> str:
+    """The ``TrialResult.fallback`` text: the values in the enum's order, ";"-joined, each once."""
+    used = set(fallbacks)
+    return ";".join(f.value for f in Fallback if f in used)
+
+
 class FailureReason(enum.Enum):
     """Why a trial failed (the first part of ``TrialResult.failed_reason``)."""
     ESTIMATE_NOT_FOUND = "ESTIMATE_NOT_FOUND"      # detail: the estimator's status
@@ -71,6 +87,7 @@ class FailureReason(enum.Enum):
     RELEASE_STUCK = "RELEASE_STUCK"                # the jaws did not open: the object is stuck between them
     OUTCOME = "OUTCOME"                            # the object ended off the target or tilted
     EXCEPTION = "EXCEPTION"                        # an unexpected error (detail: its type)
+    INFEASIBLE = "INFEASIBLE"                      # decided before any motion (detail: the Infeasible code)
 
 
 def failure_code(reason: FailureReason, detail=None) -> str:

@@ -53,3 +53,22 @@ def test_results_without_an_estimate_leave_its_cells_empty():
 def test_format_cell():
     assert tr._fmt(None) == "" and tr._fmt(float("inf")) == "" and tr._fmt(np.bool_(True)) == "1"
     assert tr._fmt(1.23456789) == "1.23457" and tr._fmt(7) == "7" and tr.format_cell is tr._fmt
+
+
+def test_infeasible_and_fallback_columns_come_from_the_result():
+    columns = list(tr.COLUMNS)
+    assert columns.index("infeasible") == columns.index("message") + 1
+    assert columns.index("fallback") == columns.index("infeasible") + 1
+    scene = SimpleNamespace(world_T_obj=np.eye(4))
+    row = tr.trial_row("s", _result(infeasible=True, fallback="", failed_phase="compute_grasp",
+                                    failed_reason="INFEASIBLE:NO_GRASP"), scene)
+    assert row["infeasible"] == "1" and row["fallback"] == "" and row["failed_reason"] == "INFEASIBLE:NO_GRASP"
+    row = tr.trial_row("s", _result(success=True, failed_reason="", fallback="other_grasp_face;higher_lift"), scene)
+    assert row["infeasible"] == "0" and row["fallback"] == "other_grasp_face;higher_lift"
+
+
+def test_results_from_before_the_infeasible_fields_give_feasible_first_choice_rows():
+    result = _result()          # a SimpleNamespace without .infeasible and .fallback
+    assert not hasattr(result, "infeasible") and not hasattr(result, "fallback")
+    row = tr.trial_row("s", result, SimpleNamespace(world_T_obj=np.eye(4)))
+    assert row["infeasible"] == "0" and row["fallback"] == ""

@@ -3,9 +3,12 @@
 ``COLUMNS`` is the header; ``trial_row(scenario_name, result, scene)`` fills it from a ``TrialResult``. Empty cells
 mean "not measured" (None, NaN); booleans are "1"/"0"; floats keep 6 significant digits. ``failed_reason`` is the
 failure's code (a status name, "" on success) beside the human ``message``: branch on the code, never the text.
-``planning_wall_s`` is the wall time spent making the trial's motions (OMPL plans, joint and TCP lines, the carry
-chosen; the grasp and place selection's checks are in t_compute_grasp_s / t_compute_place_s). ``rss_mb``,
-``open_fds`` and ``threads`` are this process's (``proc_stats``), read as the row is made (for soaks).
+``infeasible`` ("1"/"0") marks a trial the planning found impossible before any arm motion (its code in
+``failed_reason``: "INFEASIBLE:<CODE>"); ``fallback`` names the fallbacks its task plan used (``status.Fallback``
+values, ";"-joined; "" when the first choice worked). ``planning_wall_s`` is the wall time spent making the
+trial's motions (OMPL plans, joint and TCP lines, the carry chosen; the grasp and place selection's checks are in
+t_compute_grasp_s / t_compute_place_s). ``rss_mb``, ``open_fds`` and ``threads`` are this process's
+(``proc_stats``), read as the row is made (for soaks).
 """
 from __future__ import annotations
 
@@ -18,11 +21,11 @@ from ..proc_stats import process_stats
 from .phases import PHASES
 
 COLUMNS: Tuple[str, ...] = tuple(
-    ["scenario", "trial", "estimator", "success", "failed_phase", "failed_reason", "message", "pick_x_m", "pick_y_m",
-     "pick_yaw_rad", "est_found", "est_x_m", "est_y_m", "est_yaw_rad", "est_xy_error_m", "est_yaw_error_rad",
-     "est_fitness", "final_x_m", "final_y_m", "xy_error_m", "tilt_rad", "grasp_width_m",
-     "max_tracking_error_rad", "contacts", "contact_detail", "wall_s", "sim_s", "planning_wall_s", "rss_mb",
-     "open_fds", "threads"]
+    ["scenario", "trial", "estimator", "success", "failed_phase", "failed_reason", "message", "infeasible",
+     "fallback", "pick_x_m", "pick_y_m", "pick_yaw_rad", "est_found", "est_x_m", "est_y_m", "est_yaw_rad",
+     "est_xy_error_m", "est_yaw_error_rad", "est_fitness", "final_x_m", "final_y_m", "xy_error_m", "tilt_rad",
+     "grasp_width_m", "max_tracking_error_rad", "contacts", "contact_detail", "wall_s", "sim_s", "planning_wall_s",
+     "rss_mb", "open_fds", "threads"]
     + [f"t_{phase}_s" for phase in PHASES])
 
 
@@ -53,6 +56,7 @@ def trial_row(scenario_name: str, result, scene) -> Dict[str, str]:
         "estimator": result.estimator if result.estimator != "ground_truth" else "ground_truth (diagnosis)",
         "success": result.success, "failed_phase": result.failed_phase,
         "failed_reason": result.failed_reason, "message": result.message.replace("\n", " "),
+        "infeasible": bool(getattr(result, "infeasible", False)), "fallback": getattr(result, "fallback", "") or "",
         "pick_x_m": float(pick[0, 3]) if pick is not None else None,
         "pick_y_m": float(pick[1, 3]) if pick is not None else None,
         "pick_yaw_rad": tf.yaw_of(pick) if pick is not None else None,

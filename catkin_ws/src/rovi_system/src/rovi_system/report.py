@@ -47,9 +47,10 @@ def render_pick_and_place(summary: dict, folder: Path, root: Path) -> List[str]:
     kind = "random poses" if summary.get("random_poses") else "fixed pick locations"
     lines.append(f"Estimator `{summary.get('estimator')}`, {kind}, seed {summary.get('seed')}, software "
                  f"`{summary.get('software_version')}`.\n")
-    lines.append("| location | success (ours) | Wilson 95 % | original success | xy error ours [mm] | original xy "
-                 "[mm] | failures by phase | contacts | wall/trial mean / max [s] |")
-    lines.append("|---|---|---|---|---|---|---|---|---|")
+    lines.append("| location | success (ours, feasible trials) | Wilson 95 % | infeasible | original success | "
+                 "xy error ours [mm] | original xy [mm] | failures by phase | fallbacks | contacts | "
+                 "wall/trial mean / max [s] |")
+    lines.append("|---|---|---|---|---|---|---|---|---|---|---|")
     rows = list(summary["per_scenario"].items()) + [("all", summary["overall"])]
     for name, s in rows:
         lo, hi = s["wilson95"]
@@ -57,9 +58,11 @@ def render_pick_and_place(summary: dict, folder: Path, root: Path) -> List[str]:
         original = ORIGINAL_PICK_AND_PLACE.get(name, {}) if not summary.get("random_poses") else {}
         w = s["wall_per_trial_s"]
         wall = "–" if w["mean"] is None else f"{w['mean']:.2f} / {w['max']:.2f}"
-        lines.append(f"| {name} | {s['successes']}/{s['trials']} ({_pct(s['success_rate'])}) | {ci} | "
+        used = {k: v for k, v in s.get("fallbacks", {}).items() if k != "none"}   # older summaries: none
+        lines.append(f"| {name} | {s['successes']}/{s.get('feasible_trials', s['trials'])} "
+                     f"({_pct(s['success_rate'])}) | {ci} | {s.get('infeasible', 0)} | "
                      f"{original.get('success', '–')} | {_mm(s['xy_error_m_successes'])} | {original.get('xy', '–')} | "
-                     f"{s['failures_by_phase'] or '–'} | {s['robot_obstacle_contacts']} | {wall} |")
+                     f"{s['failures_by_phase'] or '–'} | {used or '–'} | {s['robot_obstacle_contacts']} | {wall} |")
     targets = summary.get("targets", {})
     if targets:
         lines.append("\n| target | goal | measured | met |")
@@ -68,6 +71,14 @@ def render_pick_and_place(summary: dict, folder: Path, root: Path) -> List[str]:
             measured = t.get("measured", t.get("measured_max"))
             lines.append(f"| {key} | {t['target']} | {json.dumps(measured, default=str)} | "
                          f"{'yes' if t['met'] else 'NO'} |")
+    infeasible = summary["overall"].get("infeasible_trials") or []
+    if infeasible:
+        lines.append("\nInfeasible trials (found before any motion, not in the success rate):\n")
+        lines.append("| scenario | trial | x [m] | y [m] | yaw [rad] | reason | why |")
+        lines.append("|---|---|---|---|---|---|---|")
+        for e in infeasible:
+            lines.append(f"| {e['scenario']} | {e['trial']} | {e['x_m']:.3f} | {e['y_m']:.3f} | {e['yaw_rad']:.2f} | "
+                         f"{e['reason']} | {e['message']} |")
     rss = summary["overall"].get("rss_mb", {})
     if rss.get("first") is not None:
         lines.append(f"\nRSS: first {rss['first']:.0f} MiB, last {rss['last']:.0f} MiB, max {rss['max']:.0f} MiB.")

@@ -1,6 +1,12 @@
 """pick_and_place results: the summary of trials.csv (per location and overall: success with its Wilson 95 %
 interval, xy errors, failures by phase, contacts, wall time, RSS; the original's numbers and the targets beside
-them), the table printed at the end and the report's Fig. 22 plots. Rows are read by field name."""
+them), the table printed at the end and the report's Fig. 22 plots. Rows are read by field name.
+
+Infeasible trials (``infeasible`` "1": the planning found no way before any arm motion) are counted apart: the
+success rate and its interval are over the feasible trials, failures by phase and reason count feasible trials
+only, and each infeasible trial is listed (scenario, trial, pose, reason). ``fallbacks`` counts the trials that
+used each fallback (a trial may use several). trials.csv files from before these columns summarize as all
+feasible, first choice."""
 from __future__ import annotations
 
 import math
@@ -18,12 +24,36 @@ def _group(rows, scenario=None):
     return [r for r in rows if scenario is None or r["scenario"] == scenario]
 
 
+def is_infeasible(row) -> bool:
+    """True for a trial found infeasible before any motion (older trials.csv files have no such column)."""
+    return row.get("infeasible") == "1"
+
+
+def _infeasible_entry(row) -> dict:
+    return {"scenario": row["scenario"], "trial": int(row["trial"]), "x_m": number(row, "pick_x_m"),
+            "y_m": number(row, "pick_y_m"), "yaw_rad": number(row, "pick_yaw_rad"),
+            "phase": row.get("failed_phase") or "", "reason": row.get("failed_reason") or "",
+            "message": row.get("message") or ""}
+
+
+def _fallback_counts(rows) -> Dict[str, int]:
+    """Trials per fallback name (the ";"-joined ``fallback`` cells); "none" counts the first-choice trials."""
+    counts: Dict[str, int] = {}
+    for r in rows:
+        names = [name for name in (r.get("fallback") or "").split(";") if name] or ["none"]
+        for name in names:
+            counts[name] = counts.get(name, 0) + 1
+    return dict(sorted(counts.items()))
+
+
 def summarize_rows(rows) -> dict:
-    n = len(rows)
-    ok = [r for r in rows if r["success"] == "1"]
+    infeasible = [r for r in rows if is_infeasible(r)]
+    feasible = [r for r in rows if not is_infeasible(r)]
+    n = len(feasible)
+    ok = [r for r in feasible if r["success"] == "1"]
     failures: Dict[str, int] = {}
     reasons: Dict[str, int] = {}
-    for r in rows:
+    for r in feasible:
         if r["success"] != "1":
             failures[r["failed_phase"] or "unknown"] = failures.get(r["failed_phase"] or "unknown", 0) + 1
             reason = r.get("failed_reason") or "unknown"        # older trials.csv files have no such column
@@ -34,8 +64,11 @@ def summarize_rows(rows) -> dict:
     fds = [number(r, "open_fds") for r in rows if r.get("open_fds")]        # older trials.csv: no such columns
     threads = [number(r, "threads") for r in rows if r.get("threads")]
     return {
-        "trials": n, "successes": len(ok), "success_rate": len(ok) / n if n else None,
-        "wilson95": [low, high],
+        "trials": len(rows), "feasible_trials": n, "successes": len(ok), "success_rate": len(ok) / n if n else None,
+        "wilson95": [low, high], "infeasible": len(infeasible),
+        "infeasible_trials": [_infeasible_entry(r) for r in infeasible],
+        "fallbacks": _fallback_counts(feasible),
+        "fallbacks_of_successes": _fallback_counts(ok),
         "xy_error_m_successes": describe(number(r, "xy_error_m") for r in ok),
         "xy_error_m_measured": describe(number(r, "xy_error_m") for r in rows),
         "estimate_xy_error_m": describe(number(r, "est_xy_error_m") for r in rows),
@@ -47,6 +80,7 @@ def summarize_rows(rows) -> dict:
         "robot_obstacle_contacts": int(sum(int(r["contacts"] or 0) for r in rows)),
         "trials_with_contacts": int(sum(1 for r in rows if int(r["contacts"] or 0) > 0)),
         "wall_per_trial_s": describe(wall),
+        "wall_per_trial_s_with_fallback": describe(number(r, "wall_s") for r in feasible if r.get("fallback")),
         "sim_per_trial_s": describe(number(r, "sim_s") for r in rows),
         "phase_wall_s": {p: describe(number(r, f"t_{p}_s") for r in rows) for p in PHASES},
         "rss_mb": {"first": rss[0] if rss else None, "last": rss[-1] if rss else None,
@@ -153,10 +187,18 @@ def write_plots(out: Path, rows, scenario_names, experiment, random_poses: bool)
     plt.close(fig)
 
 
+def _format_infeasible(entry: dict) -> str:
+    yaw = entry["yaw_rad"]
+    pose = (f"x {entry['x_m']:.3f} y {entry['y_m']:.3f} yaw {math.degrees(yaw):.0f} deg"
+            if all(isinstance(v, float) and math.isfinite(v) for v in (entry["x_m"], entry["y_m"], yaw)) else "pose ?")
+    return f"  {entry['scenario']} trial {entry['trial']}: {pose}: {entry['reason']} ({entry['message']})"
+
+
 def format_summary(summary: dict) -> str:
-    """The table printed at the end of a campaign: one line per location and one for all."""
+    """The table printed at the end of a campaign: one line per location and one for all (ok/n and the rate over
+    the feasible trials, the infeasible ones apart), then the fallbacks used and the infeasible trials."""
     lines = ["*** DIAGNOSIS ONLY: ground-truth poses, not vision ***"] if summary.get("diagnosis_only") else []
-    lines.append(f"{'scenario':<22} {'ok/n':>7} {'rate':>6} {'Wilson 95 %':>15} {'xy mean±sd [mm]':>16} "
+    lines.append(f"{'scenario':<22} {'ok/n':>7} {'rate':>6} {'Wilson 95 %':>15} {'infeas':>6} {'xy mean±sd [mm]':>16} "
                  f"{'median':>7} {'contacts':>8} {'wall mean/max [s]':>18}  failures")
     for name, s in list(summary["per_scenario"].items()) + [("all", summary["overall"])]:
         xy = s["xy_error_m_successes"]
@@ -167,6 +209,16 @@ def format_summary(summary: dict) -> str:
         med = f"{1e3 * xy['median']:.2f}" if xy["median"] is not None else "-"
         w = s["wall_per_trial_s"]
         wall = f"{w['mean']:.2f}/{w['max']:.2f}" if w["mean"] is not None else "-"
-        lines.append(f"{name:<22} {s['successes']:>3}/{s['trials']:<3} {rate:>6} {ci:>15} {xy_text:>16} {med:>7} "
-                     f"{s['robot_obstacle_contacts']:>8} {wall:>18}  {s['failures_by_phase']}")
+        n_feasible = s.get("feasible_trials", s["trials"])
+        lines.append(f"{name:<22} {s['successes']:>3}/{n_feasible:<3} {rate:>6} {ci:>15} {s.get('infeasible', 0):>6} "
+                     f"{xy_text:>16} {med:>7} {s['robot_obstacle_contacts']:>8} {wall:>18}  {s['failures_by_phase']}")
+    overall = summary["overall"]
+    used = {k: v for k, v in overall.get("fallbacks", {}).items() if k != "none"}
+    if used:
+        w = overall["wall_per_trial_s_with_fallback"]
+        wall = f"; their wall mean/max {w['mean']:.2f}/{w['max']:.2f} s" if w["mean"] is not None else ""
+        lines.append(f"fallbacks (trials using each): {used}{wall}")
+    if overall.get("infeasible_trials"):
+        lines.append(f"infeasible trials ({overall['infeasible']}, not in the rate):")
+        lines.extend(_format_infeasible(e) for e in overall["infeasible_trials"])
     return "\n".join(lines)

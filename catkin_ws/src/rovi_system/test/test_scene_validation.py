@@ -9,7 +9,8 @@ import pytest
 
 import rovi_models
 from ros_utils.params import load_yaml_file
-from rovi_system.pipeline.scene import scene_from_scenario
+from rovi_system.footprint import footprint_of
+from rovi_system.pipeline.scene import random_pose_on_area, scene_from_scenario
 from rovi_system.scenario import (GRASPABLE_OBJECTS, PICK_AREA_XY, ScenarioError, load_scenario,
                                   object_instance_name, reserved_names, scenario_from_dict,
                                   validate_random_pick_area)
@@ -31,7 +32,7 @@ def refused(data, where="scene.yaml") -> str:
     return message
 
 
-@pytest.mark.parametrize("path", sorted((PACKAGE / "scenarios").glob("*.yaml")), ids=lambda p: p.stem)
+@pytest.mark.parametrize("path", sorted((PACKAGE / "scenarios").glob("pick_location_*.yaml")), ids=lambda p: p.stem)
 def test_shipped_scenarios_with_the_standard_obstacles_pass(path):
     assert load_scenario(path).obstacles == "standard"
 
@@ -46,10 +47,14 @@ def test_every_experiment_scenario_loads():
         load_scenario(path)
 
 
-def test_the_random_pick_area_passes_at_its_corners_at_every_yaw():
-    area = load_yaml_file(PACKAGE / "config" / "experiments" / "pick_and_place.yaml")["random_pick_area_m"]
-    for (x, y), yaw in itertools.product(itertools.product(area[:2], area[2:]), np.linspace(-math.pi, math.pi, 37)):
-        scenario_from_dict(dict(GOOD, pick={"x": x, "y": y, "yaw": float(yaw)}))
+@pytest.mark.parametrize("model", GRASPABLE_OBJECTS)
+def test_every_random_pick_pose_of_the_experiment_is_a_valid_scene(model):
+    data = load_yaml_file(PACKAGE / "config" / "experiments" / "pick_and_place.yaml")
+    footprint, rng = footprint_of(model), np.random.default_rng(11)
+    for _ in range(300):
+        x, y, yaw = random_pose_on_area(rng, footprint, data["random_pick_area_m"], data["random_pick_margin_m"],
+                                        data["random_pick_origin_m"])
+        scenario_from_dict(dict(GOOD, object=model, pick={"x": x, "y": y, "yaw": yaw}))
 
 
 @pytest.mark.parametrize("x, y", [(0.0, 1.05), (0.80, 1.05), (0.4, 1.20), (0.4, PICK_AREA_XY[2])],
@@ -138,6 +143,7 @@ def test_the_experiments_random_pick_area_is_possible_for_the_shipped_scenarios(
 
 @pytest.mark.parametrize("area, margin_m, field, words", [
     ((0.0, 0.80, 0.90, 1.20), 0.0, "random_pick_area_m", "over the edge of the pick area"),
+    ((0.0, 0.80, 0.95, 1.01), 0.0, "random_pick_area_m", "no room for the milk's footprint"),
     ((0.10, 0.525, 0.96, 1.14), 0.3, "random_pick_area_m", "empty once the margin"),
 ])
 def test_an_impossible_random_pick_area_is_refused(area, margin_m, field, words):

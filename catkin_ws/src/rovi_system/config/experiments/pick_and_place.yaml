@@ -5,12 +5,33 @@ scenarios:                       # used when no --scenario is given (paths relat
   - scenarios/pick_location_0.yaml
   - scenarios/pick_location_1.yaml
   - scenarios/pick_location_2.yaml
-# --random-poses: x_min, x_max, y_min, y_max of the object origin, uniform with a random yaw. The reachable pick
-# area (rosrun rovi_system pick_area: the pipeline's grasp selection on a 0.025 m x 0.06 m x 10 deg
-# grid, planning only): every (y, yaw) has a collision-free grasp with a feasible slide-in up to x = 0.525 m; beyond,
-# behind the crate, 3-14 % of the yaws have none (x 0.55-0.70), so x_max is 0.525 (was 0.70).
-random_pick_area_m: [0.10, 0.525, 0.96, 1.14]
+# --random-poses: each trial's pose is uniform over every (x, y, yaw) that puts the object's footprint (its
+# metadata: rovi_system.footprint) fully inside random_pick_area_m [x_min, x_max, y_min, y_max] less
+# random_pick_margin_m at every edge: by default the whole pick pad (scenario.PICK_AREA_XY), issue 13.
+# random_pick_origin_m (optional) also keeps the object's origin inside a box. The old reachable strip (issue 7:
+# every (y, yaw) there has a grasp with a feasible slide-in, rosrun rovi_system pick_area) is
+#   random_pick_origin_m: [0.10, 0.525, 0.96, 1.14]
+# and with it the poses are drawn exactly as before issue 13.
+random_pick_area_m: [0.0, 0.80, 0.9018, 1.20]
 random_pick_margin_m: 0.0
+random_pick_origin_m: null
+# --random-layout (rovi_system.layout): each trial's obstacles, seeded per trial. Every zone's obstacle stands with
+# its origin uniform in x_m x y_m [m, world frame] at a uniform yaw; with extra_probability one of the extras is
+# added too. Drawn by rejection, one obstacle at a time in this order (the crate first: the biggest), so that every
+# footprint is on the table and >= 5 mm (scenario.CLEARANCE_M) clear of the pick pad, the place pad, the robot's
+# base (0.4, 0.55; radius 0.076 m) and each other. The zones: the crate anywhere in the band between the base and
+# the pick pad, left or right of the base (in front of it there is no room); the can and the mug behind and beside
+# the base (y <= 0.45, the side away from the pick pad, on the way to the place pad included); the extra mug or can
+# anywhere off the pads, between the base and the pick pad included (the issue's "one extra mug" case).
+random_layout:
+  zones:
+    - {name: crate1, model: crate, x_m: [0.13, 0.67], y_m: [0.20, 0.70]}
+    - {name: coffecan1, model: coffecan, x_m: [0.07, 0.73], y_m: [0.07, 0.45]}
+    - {name: mug1, model: mug, x_m: [0.07, 0.73], y_m: [0.07, 0.45]}
+  extras:
+    - {name: mug2, model: mug, x_m: [0.05, 0.75], y_m: [0.05, 0.85]}
+    - {name: coffecan2, model: coffecan, x_m: [0.07, 0.73], y_m: [0.07, 0.83]}
+  extra_probability: 0.5
 # The original (spec §6.3): first 30 of 50 iterations per pick location, object teleported during the approach.
 reference:
   success: [25, 28, 24]

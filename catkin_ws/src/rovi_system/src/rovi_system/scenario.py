@@ -7,7 +7,7 @@ A scenario is a YAML file (see ``scenarios/``)::
     pick: {x: 0.15, y: 1.05, yaw: 0.0}     # world frame [m, rad], on the pick pad
     place: {x: 0.70, y: 0.10}              # world frame [m], on the place pad
     obstacles: standard             # or a list of {name, model, xyz, rpy}; [] for none
-    noise: {kinect_depth_sigma_m: 0.0, camera_intensity_sigma: 0.0}
+    noise: {kinect_depth_sigma_m: 0.0, kinect_dropout_ratio: 0.0, kinect_edge_sigma_m: 0.0, camera_intensity_sigma: 0.0}
     seed: 1
 
 ``load_scenario`` validates everything before anything starts and raises ``ScenarioError`` naming
@@ -66,14 +66,27 @@ class Obstacle:
     rpy: Tuple[float, float, float] = (0.0, 0.0, 0.0)
 
 
+# The ranges of a scenario's noise (bullet_sim's SensorSuite.set_scene_noise refuses the same): far above any real
+# sensor's, so that a unit slip (millimetres for metres) is refused by name before anything starts.
+NOISE_LIMITS = {"kinect_depth_sigma_m": 0.1, "kinect_dropout_ratio": 0.9, "kinect_edge_sigma_m": 0.1,
+                "camera_intensity_sigma": 255.0}
+
+
 @dataclasses.dataclass
 class Noise:
+    """A trial's sensor noise (bullet_sim.sensors.noise): Gaussian Kinect depth noise [m]; the fraction of valid
+    Kinect depth pixels dropped (NaN in the cloud) at random; extra Gaussian depth noise [m] on the pixels at depth
+    discontinuities (object edges, where real Kinects are worst); Gaussian top-camera noise [levels of 0..255]."""
     kinect_depth_sigma_m: float = 0.0
+    kinect_dropout_ratio: float = 0.0
+    kinect_edge_sigma_m: float = 0.0
     camera_intensity_sigma: float = 0.0
 
     def validate(self):
-        if self.kinect_depth_sigma_m < 0 or self.camera_intensity_sigma < 0:
-            raise ValueError("noise sigmas must be >= 0")
+        for field, limit in NOISE_LIMITS.items():
+            value = getattr(self, field)
+            if not (math.isfinite(value) and 0.0 <= value <= limit):
+                raise ValueError(f"field '{field}': must be in [0, {limit}], got {short_repr(value)}")
 
 
 @dataclasses.dataclass
@@ -230,35 +243,54 @@ def validate_scenario(scenario: Scenario, where: str, known_models=None, world=N
     return scenario
 
 
-def validate_random_pick_area(scenario: Scenario, area, margin_m: float, where: str, world=None) -> None:
-    """Check that every random pick pose of ``area`` (x_min, x_max, y_min, y_max) less ``margin_m`` (as
-    pipeline.scene.random_pick_pose draws them: any yaw) is a possible scene for ``scenario``: the object's footprint
-    on the pick pad, ``CLEARANCE_M`` clear of every obstacle. ScenarioError naming ``where`` and the field otherwise."""
+def random_pick_sweep(footprint: Footprint, area, margin_m: float, origin_area=None):
+    """The box (x_min, x_max, y_min, y_max) [m] that holds every footprint of the random pick poses
+    (pipeline.scene.random_pose_on_area): ``area`` less ``margin_m``, cut to ``origin_area`` grown by the footprint's
+    bounding radius."""
     x0, x1, y0, y1 = (float(v) for v in area)
-    x0, x1, y0, y1 = x0 + margin_m, x1 - margin_m, y0 + margin_m, y1 - margin_m
-    if not (x0 <= x1 and y0 <= y1):
+    box = [x0 + margin_m, x1 - margin_m, y0 + margin_m, y1 - margin_m]
+    if origin_area is not None:
+        r = footprint.bounding_radius_m
+        ox0, ox1, oy0, oy1 = (float(v) for v in origin_area)
+        box = [max(box[0], ox0 - r), min(box[1], ox1 + r), max(box[2], oy0 - r), min(box[3], oy1 + r)]
+    return tuple(box)
+
+
+def validate_random_pick_area(scenario: Scenario, area, margin_m: float, where: str, world=None,
+                              origin_area=None) -> None:
+    """Check that every random pick pose (as pipeline.scene.random_pose_on_area draws them: the object's footprint
+    fully inside ``area`` (x_min, x_max, y_min, y_max) less ``margin_m``, any yaw, the origin in ``origin_area`` if
+    given) is a possible scene for ``scenario``: the area lies on the pick pad, the footprint fits in it, and every
+    obstacle is ``CLEARANCE_M`` clear of it. ScenarioError naming ``where`` and the field otherwise."""
+    x0, x1, y0, y1 = (float(v) for v in area)
+    m0, m1, n0, n1 = x0 + margin_m, x1 - margin_m, y0 + margin_m, y1 - margin_m
+    if not (m0 <= m1 and n0 <= n1):
         _fail(where, "random_pick_area_m", f"empty once the margin {margin_m} m is taken off: {list(area)}")
-    radius_m = _footprint(scenario.object, where, "object").bounding_radius_m
-    # the poses' footprints sweep the area grown by the footprint radius: a rounded rectangle
-    sweep = Placed(Footprint(half_x_m=(x1 - x0) / 2.0, half_y_m=(y1 - y0) / 2.0), (x0 + x1) / 2.0,
-                   (y0 + y1) / 2.0)
-    outside = max(-(x0 - radius_m - PICK_AREA_XY[0]), (x1 + radius_m) - PICK_AREA_XY[1],
-                  -(y0 - radius_m - PICK_AREA_XY[2]), (y1 + radius_m) - PICK_AREA_XY[3])
-    if outside > 0.0:
-        _fail(where, "random_pick_area_m", f"{[x0, x1, y0, y1]} puts the {scenario.object}'s footprint (radius "
-                                           f"{radius_m:.3f} m at any yaw) {outside:.3f} m over the edge of the pick "
+    footprint = _footprint(scenario.object, where, "object")
+    outside = max(PICK_AREA_XY[0] - m0, m1 - PICK_AREA_XY[1], PICK_AREA_XY[2] - n0, n1 - PICK_AREA_XY[3])
+    if outside > 1e-9:
+        _fail(where, "random_pick_area_m", f"{[m0, m1, n0, n1]} reaches {outside:.4f} m over the edge of the pick "
                                            f"area {_area_text(PICK_AREA_XY)}")
+    inner_m = footprint.radius_m if footprint.is_circle else min(footprint.half_x_m, footprint.half_y_m)
+    if 2 * inner_m > min(m1 - m0, n1 - n0):
+        _fail(where, "random_pick_area_m", f"{[m0, m1, n0, n1]} has no room for the {scenario.object}'s footprint "
+                                           f"({footprint.describe()})")
+    sweep = random_pick_sweep(footprint, area, margin_m, origin_area)
+    if not (sweep[0] < sweep[1] and sweep[2] < sweep[3]):
+        _fail(where, "random_pick_origin_m", f"{list(origin_area)} does not meet the area {[m0, m1, n0, n1]}")
+    sweep_placed = Placed(Footprint(half_x_m=(sweep[1] - sweep[0]) / 2.0, half_y_m=(sweep[3] - sweep[2]) / 2.0),
+                          (sweep[0] + sweep[1]) / 2.0, (sweep[2] + sweep[3]) / 2.0)
     if world is None:
         import rovi_models
 
         world = rovi_models.load_world()
     for field, name, model, x, y, yaw in _obstacles(scenario, where, world, None):
         obstacle = Placed(_footprint(model, where, field.replace(".xyz", ".model")), x, y, yaw)
-        gap = gap_m(obstacle, sweep) - radius_m
+        gap = gap_m(obstacle, sweep_placed)
         if gap < CLEARANCE_M:
             _fail(where, field, f"scenario {scenario.name or '?'}'s {name} is in the way of random pick poses over "
-                                f"{[x0, x1, y0, y1]} (gap {gap:+.3f} m to the {scenario.object}'s footprint at some "
-                                f"pose, need >= {CLEARANCE_M} m)")
+                                f"{[round(v, 4) for v in sweep]} (gap {gap:+.3f} m to the {scenario.object}'s "
+                                f"footprint at some pose, need >= {CLEARANCE_M} m)")
 
 
 def scenario_from_dict(data, where: str = "scenario", known_models=None, world=None) -> Scenario:

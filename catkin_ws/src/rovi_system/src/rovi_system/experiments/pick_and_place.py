@@ -6,8 +6,9 @@ nothing and --resume continues it. summary.json holds, per location and overall:
 95 % interval, the xy error (mean/std/median) of the successes and of every measured trial, failure counts by phase,
 robot-obstacle contacts, wall time per trial and the process RSS over the run; plots follow the report's Fig. 22.
 
-Seeding: trial K of scenario S takes its random pose and its sensor noise from SeedSequence([seed, S.seed, K]), so
---trial K re-runs exactly that scene, with the same RANSAC seed (the campaign seed; retries vary the parameters).
+Seeding: trial K of scenario S takes its random pose, its random layout and its sensor noise from
+SeedSequence([seed, S.seed, K]) (the pose from its first child, the layout from its second), so --trial K re-runs
+exactly that scene (``--trial K --print-scene`` prints it without running anything), with the same RANSAC seed (the campaign seed; retries vary the parameters).
 Motions are deterministic functions of the arm state (straight joint lines, the carry, straight TCP lines), except
 where OMPL is the fallback (a blocked pick approach or way home): OMPL seeds its sampler once per process
 (ompl::RNG::setSeed, config planner.seed), so there a re-run may take another, equally valid path. The physics is
@@ -34,7 +35,9 @@ from rovi_system.experiments import runner
 from rovi_system.experiments.pick_and_place_summary import format_summary, summarize, write_plots
 from rovi_system.pipeline.config import PipelineConfig, load_pipeline_config, package_dir
 from rovi_system.pipeline.trial_row import COLUMNS, trial_row
-from rovi_system.scenario import Scenario, ScenarioError, load_scenario, validate_random_pick_area
+from rovi_system.layout import LayoutConfig
+from rovi_system.scenario import (NOISE_LIMITS, PICK_AREA_XY, Scenario, ScenarioError, load_scenario,
+                                  validate_random_pick_area)
 
 FIELDS = list(COLUMNS)       # the trials.csv header (pipeline/trial_row.py)
 
@@ -66,6 +69,8 @@ class Campaign:
     pipeline: PipelineConfig
     random_poses: bool = False
     missing_object_trials: List[int] = dataclasses.field(default_factory=list)
+    random_layout: bool = False
+    kinect_depth_sigma_m: Optional[float] = None     # --kinect-depth-sigma: every scenario's, overridden
 
 
 @dataclasses.dataclass
@@ -73,17 +78,20 @@ class ExperimentConfig:
     reference: Reference
     trials: int = 30
     scenarios: List[str] = dataclasses.field(default_factory=list)
-    random_pick_area_m: Tuple[float, float, float, float] = (0.10, 0.525, 0.96, 1.14)   # see pick_area
+    random_pick_area_m: Tuple[float, float, float, float] = PICK_AREA_XY    # the footprint lies fully inside
     random_pick_margin_m: float = 0.0
+    random_pick_origin_m: Optional[Tuple[float, float, float, float]] = None  # and, if set, the origin inside this
+    random_layout: LayoutConfig = dataclasses.field(default_factory=LayoutConfig)
     targets: Targets = dataclasses.field(default_factory=Targets)
     campaign: Optional[Campaign] = dataclasses.field(default=None, init=False)    # set by configure()
 
     def validate(self):
         if self.trials < 1:
             raise ValueError(f"trials must be >= 1, got {self.trials}")
-        x0, x1, y0, y1 = self.random_pick_area_m
-        if not (x0 < x1 and y0 < y1):
-            raise ValueError(f"random_pick_area_m must be [x_min, x_max, y_min, y_max], got {self.random_pick_area_m}")
+        for key in ("random_pick_area_m", "random_pick_origin_m"):
+            area = getattr(self, key)
+            if area is not None and not (area[0] < area[1] and area[2] < area[3]):
+                raise ValueError(f"{key} must be [x_min, x_max, y_min, y_max], got {list(area)}")
 
 
 def default_experiment_config_path() -> Path:
@@ -95,14 +103,28 @@ def trial_seed(seed: int, scenario: Scenario, trial: int) -> np.random.SeedSeque
 
 
 def trial_scene(scenario: Scenario, trial: int, seed: int, random_poses: bool, area, margin_m: float,
-                object_present: bool = True):
-    """The scene of trial ``trial``: the scenario's pose, or a random one (uniform over ``area``, random yaw)."""
-    from rovi_system.pipeline.scene import random_pick_pose, scene_from_scenario
+                object_present: bool = True, origin_area=None, layout: Optional[LayoutConfig] = None,
+                kinect_depth_sigma_m: Optional[float] = None):
+    """The scene of trial ``trial``: the scenario's pose, or a random one (the object's footprint fully inside
+    ``area`` less ``margin_m``, default the pick pad; the origin inside ``origin_area`` if given; any yaw); the
+    scenario's obstacles, or a random layout (``layout``: rovi_system.layout); the scenario's noise, its depth sigma
+    replaced by ``kinect_depth_sigma_m`` if given. The pose, the layout and the noise each have their own stream
+    of the trial's SeedSequence: one does not move when another is switched on."""
+    from rovi_system.footprint import footprint_of
+    from rovi_system.layout import random_layout
+    from rovi_system.pipeline.scene import random_pose_on_area, scene_from_scenario
     sequence = trial_seed(seed, scenario, trial)
-    pose_rng = np.random.default_rng(sequence.spawn(1)[0])
-    pose = random_pick_pose(pose_rng, area, margin_m) if random_poses else None
+    pose_sequence, layout_sequence = sequence.spawn(2)
+    pose = None
+    if random_poses:
+        pose = random_pose_on_area(np.random.default_rng(pose_sequence), footprint_of(scenario.object), area,
+                                   margin_m, origin_area)
+    obstacles = random_layout(np.random.default_rng(layout_sequence), scenario, layout) if layout else None
     noise_seed = int(sequence.generate_state(1)[0])
-    return scene_from_scenario(scenario, pose, object_present, noise_seed)
+    scene = scene_from_scenario(scenario, pose, object_present, noise_seed, obstacles=obstacles)
+    if kinect_depth_sigma_m is not None:
+        scene.kinect_depth_sigma_m = float(kinect_depth_sigma_m)
+    return scene
 
 
 def resolve_scenario_path(path: str) -> Path:
@@ -120,7 +142,17 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--trials", type=int, default=None,
                         help="trials per scenario (default: the config's, 30; --quick: 2, or 3 random poses)")
     parser.add_argument("--random-poses", action="store_true",
-                        help="draw each trial's pick pose uniformly over the reachable pick area, with a random yaw")
+                        help="draw each trial's pick pose uniformly over every pose (any yaw) that puts the object "
+                             "fully on the pick pad (the config's random_pick_area_m and random_pick_origin_m)")
+    parser.add_argument("--random-layout", action="store_true",
+                        help="draw each trial's obstacles (seeded per trial) in the config's random_layout zones, "
+                             "clear of the pads and the robot's base, maybe with an extra mug or can")
+    parser.add_argument("--kinect-depth-sigma", dest="kinect_depth_sigma", type=float, default=None, metavar="M",
+                        help="Kinect depth noise sigma [m] for every trial, overriding every scenario's (noise "
+                             "campaigns: 0.004, 0.008, 0.012)")
+    parser.add_argument("--print-scene", action="store_true",
+                        help="print each planned trial's scene (pose, obstacles, noise; with --trial K: that "
+                             "trial's) as YAML and exit; runs nothing, writes nothing")
     parser.add_argument("--estimator", choices=("ransac", "linemod"), default=None,
                         help="pose estimation method (default: the pipeline config's, ransac)")
     parser.add_argument("--gt-pose", action="store_true",
@@ -165,7 +197,14 @@ def configure(config: ExperimentConfig, args: argparse.Namespace) -> ExperimentC
     if args.random_poses:          # every pose it may draw must be a possible scene (not blamed on perception later)
         where = str(args.config or default_experiment_config_path())
         for s in scenarios:
-            validate_random_pick_area(s, config.random_pick_area_m, config.random_pick_margin_m, where)
+            validate_random_pick_area(s, config.random_pick_area_m, config.random_pick_margin_m, where,
+                                      origin_area=config.random_pick_origin_m)
+    if args.random_layout and not config.random_layout.zones:
+        raise ConfigError(f"--random-layout: the experiment config {args.config or default_experiment_config_path()} "
+                          f"has no random_layout.zones")
+    sigma_limit = NOISE_LIMITS["kinect_depth_sigma_m"]
+    if args.kinect_depth_sigma is not None and not 0.0 <= args.kinect_depth_sigma <= sigma_limit:
+        raise ConfigError(f"--kinect-depth-sigma must be in [0, {sigma_limit}] m, got {args.kinect_depth_sigma}")
     if args.trials is not None:
         if args.trials < 1:
             raise ConfigError(f"--trials must be >= 1, got {args.trials}")
@@ -177,8 +216,19 @@ def configure(config: ExperimentConfig, args: argparse.Namespace) -> ExperimentC
     if args.backend != "ros" and (args.in_process or args.profile or args.record or args.graph != "auto"):
         raise ConfigError("--graph, --in-process, --profile and --record need --backend ros")
     missing = sorted({int(v) for v in args.missing_object.split(",") if v.strip()})
-    config.campaign = Campaign(scenarios, pipeline, bool(args.random_poses), missing)
+    config.campaign = Campaign(scenarios, pipeline, bool(args.random_poses), missing, bool(args.random_layout),
+                               args.kinect_depth_sigma)
     return config
+
+
+def campaign_scene(config: ExperimentConfig, scenario: Scenario, trial_index: int, seed: int):
+    """Trial ``trial_index``'s scene of ``scenario`` under the campaign's flags."""
+    campaign = config.campaign
+    return trial_scene(scenario, trial_index, seed, campaign.random_poses, config.random_pick_area_m,
+                       config.random_pick_margin_m, object_present=trial_index not in campaign.missing_object_trials,
+                       origin_area=config.random_pick_origin_m,
+                       layout=config.random_layout if campaign.random_layout else None,
+                       kinect_depth_sigma_m=campaign.kinect_depth_sigma_m)
 
 
 def plan(config: ExperimentConfig, args: argparse.Namespace) -> List[dict]:
@@ -232,16 +282,15 @@ def finish(context, config: ExperimentConfig, rows: List[dict], out_dir: Path) -
 
 def trial(context: Context, config: ExperimentConfig, key: dict) -> dict:
     scenario, k = context.scenarios[key["scenario"]], key["trial"]
-    campaign = config.campaign
-    scene = trial_scene(scenario, k, context.seed, campaign.random_poses, config.random_pick_area_m,
-                        config.random_pick_margin_m, object_present=k not in campaign.missing_object_trials)
+    scene = campaign_scene(config, scenario, k, context.seed)
     return trial_row(scenario.name, context.pipeline.run_trial(k, scene), scene)
 
 
 def summarize_campaign(config: ExperimentConfig, rows: List[dict], meta: dict) -> dict:
     campaign = config.campaign
     estimator = campaign.pipeline.estimator
-    fields = {"random_poses": campaign.random_poses, "trials": config.trials, "only_trial": meta["only_trial"],
+    fields = {"random_poses": campaign.random_poses, "random_layout": campaign.random_layout,
+              "kinect_depth_sigma_m": campaign.kinect_depth_sigma_m, "trials": config.trials, "only_trial": meta["only_trial"],
               "estimator": estimator, "diagnosis_only": estimator == "ground_truth", "csv": meta["csv"],
               "scenario_names": [s.name for s in campaign.scenarios]}
     return summarize(rows, fields["scenario_names"], config, campaign.random_poses, fields)
@@ -259,5 +308,44 @@ EXPERIMENT = runner.Experiment(
     manifest_ignore=("scenario", "pipeline_config", "record"))   # the scenarios' hashes, the resolved pipeline, a bag
 
 
+def describe_scene(scenario_name: str, trial_index: int, scene) -> dict:
+    """A trial's scene as plain data (world frame, m and rad): what --print-scene prints."""
+    from rovi_system.footprint import yaw_of
+    from rovi_system.layout import describe_layout
+    obj = None
+    if scene.world_T_obj is not None:
+        obj = {"name": scene.object_name, "model": scene.object_model, "x": round(float(scene.world_T_obj[0, 3]), 6),
+               "y": round(float(scene.world_T_obj[1, 3]), 6), "yaw": round(yaw_of(scene.world_T_obj), 6)}
+    return {"scenario": scenario_name, "trial": int(trial_index), "object": obj,
+            "place": [float(v) for v in scene.place_xy], "obstacles": describe_layout(scene.obstacles),
+            "noise": {"kinect_depth_sigma_m": scene.kinect_depth_sigma_m,
+                      "kinect_dropout_ratio": scene.kinect_dropout_ratio,
+                      "kinect_edge_sigma_m": scene.kinect_edge_sigma_m,
+                      "camera_intensity_sigma": scene.camera_intensity_sigma, "seed": int(scene.noise_seed)}}
+
+
+def print_scenes(argv: List[str]) -> int:
+    """--print-scene: the planned trials' scenes (or trial K's) as YAML on stdout; nothing runs, nothing is
+    written. Exit code 2 on bad input, as a campaign's."""
+    import yaml
+    if not any(a == "--out" or a.startswith("--out=") for a in argv):
+        argv = argv + ["--out", "-"]          # the runner's parser needs one; nothing is written
+    args = runner.build_parser(EXPERIMENT).parse_args(argv)
+    try:
+        config, _, keys = runner._prepare(EXPERIMENT, args)
+        scenarios = {s.name: s for s in config.campaign.scenarios}
+        scenes = [describe_scene(key["scenario"], key["trial"],
+                                 campaign_scene(config, scenarios[key["scenario"]], key["trial"], args.seed))
+                  for key in keys]
+    except (ConfigError, ValueError) as error:
+        print(f"{EXPERIMENT.name}: error: {error}", file=sys.stderr)
+        return 2
+    yaml.safe_dump(scenes, sys.stdout, sort_keys=False, default_flow_style=None, width=120)
+    return 0
+
+
 def main(argv=None) -> int:
+    argv = list(sys.argv[1:] if argv is None else argv)
+    if "--print-scene" in argv:
+        return print_scenes(argv)
     return runner.main(EXPERIMENT, argv)

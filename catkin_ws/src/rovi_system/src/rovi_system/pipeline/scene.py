@@ -7,12 +7,14 @@ object's pose only from the estimate.
 from __future__ import annotations
 
 import dataclasses
+import math
 from typing import List, Optional, Tuple
 
 import numpy as np
 
 from ros_utils import transforms as tf
 
+from rovi_system.footprint import Footprint, Placed, margin_inside_m
 from rovi_system.scenario import PICK_AREA_XY, STANDARD_OBSTACLES, Scenario, object_instance_name
 
 PAD_TOP_Z_M = 0.75           # the pick and place pads (spec §1.2)
@@ -36,6 +38,8 @@ class SceneSetup:
     kinect_depth_sigma_m: float = 0.0
     camera_intensity_sigma: float = 0.0
     noise_seed: int = 0
+    kinect_dropout_ratio: float = 0.0      # scenario.Noise; after noise_seed, so positional callers keep working
+    kinect_edge_sigma_m: float = 0.0
 
 
 def standard_obstacles(world=None) -> List[ModelPose]:
@@ -51,18 +55,56 @@ def standard_obstacles(world=None) -> List[ModelPose]:
             for n in STANDARD_OBSTACLES]
 
 
-def scene_from_scenario(scenario: Scenario, pick_xy_yaw=None, object_present: bool = True, noise_seed: int = 0,
-                        world=None) -> SceneSetup:
-    """The scene of ``scenario``, optionally with another pick pose ``(x, y, yaw)`` (random-pose trials)."""
-    x, y, yaw = pick_xy_yaw if pick_xy_yaw is not None else (scenario.pick.x, scenario.pick.y, scenario.pick.yaw)
+def scenario_obstacles(scenario: Scenario, world=None) -> List[ModelPose]:
+    """The obstacles of ``scenario`` in the world frame: the standard three, or its own list."""
     if isinstance(scenario.obstacles, str):
-        obstacles = standard_obstacles(world)
-    else:
-        obstacles = [ModelPose(o.name, o.model, tf.make_transform(o.xyz, rpy=o.rpy)) for o in scenario.obstacles]
+        return standard_obstacles(world)
+    return [ModelPose(o.name, o.model, tf.make_transform(o.xyz, rpy=o.rpy)) for o in scenario.obstacles]
+
+
+def scene_from_scenario(scenario: Scenario, pick_xy_yaw=None, object_present: bool = True, noise_seed: int = 0,
+                        world=None, obstacles: Optional[List[ModelPose]] = None) -> SceneSetup:
+    """The scene of ``scenario``, optionally with another pick pose ``(x, y, yaw)`` (random-pose trials) and other
+    obstacles (random-layout trials: rovi_system.layout)."""
+    x, y, yaw = pick_xy_yaw if pick_xy_yaw is not None else (scenario.pick.x, scenario.pick.y, scenario.pick.yaw)
+    if obstacles is None:
+        obstacles = scenario_obstacles(scenario, world)
     world_T_obj = tf.make_transform((x, y, PAD_TOP_Z_M)) @ tf.rot_z(yaw) if object_present else None
-    return SceneSetup(object_instance_name(scenario.object), scenario.object, world_T_obj, obstacles,
-                      (scenario.place.x, scenario.place.y), scenario.noise.kinect_depth_sigma_m,
-                      scenario.noise.camera_intensity_sigma, noise_seed)
+    noise = scenario.noise
+    return SceneSetup(object_instance_name(scenario.object), scenario.object, world_T_obj, list(obstacles),
+                      (scenario.place.x, scenario.place.y), noise.kinect_depth_sigma_m,
+                      noise.camera_intensity_sigma, noise_seed, noise.kinect_dropout_ratio, noise.kinect_edge_sigma_m)
+
+
+# --random-poses draws by rejection; the pad has room for the footprint at every yaw, so a draw is accepted with a
+# probability of ~0.8 (milk on the whole pad): this many failed draws mean an area with (almost) no room
+MAX_POSE_DRAWS = 10_000
+
+
+def random_pose_on_area(rng: np.random.Generator, footprint: Footprint, area=None, margin_m: float = 0.0,
+                        origin_area=None) -> Tuple[float, float, float]:
+    """(x, y, yaw) [m, m, rad] uniform over every pose that puts ``footprint`` fully inside ``area`` (x_min, x_max,
+    y_min, y_max; default the pick pad) less ``margin_m`` at every edge, yaw in [-pi, pi); with ``origin_area``,
+    only poses whose origin lies in it (the old reachable strip). Rejection sampling: x, y, yaw drawn in that order
+    from the box the origin can reach, so an ``origin_area`` that always fits draws exactly as random_pick_pose
+    did. ValueError naming the area if no pose fits."""
+    x0, x1, y0, y1 = (float(v) for v in (area if area is not None else PICK_AREA_XY))
+    x0, x1, y0, y1 = x0 + margin_m, x1 - margin_m, y0 + margin_m, y1 - margin_m
+    # the origin stays at least the footprint's smallest half extent (any yaw) inside the area
+    inner_m = footprint.radius_m if footprint.is_circle else min(footprint.half_x_m, footprint.half_y_m)
+    bx0, bx1, by0, by1 = x0 + inner_m, x1 - inner_m, y0 + inner_m, y1 - inner_m
+    if origin_area is not None:
+        ox0, ox1, oy0, oy1 = (float(v) for v in origin_area)
+        bx0, bx1, by0, by1 = max(bx0, ox0), min(bx1, ox1), max(by0, oy0), min(by1, oy1)
+    if not (bx0 <= bx1 and by0 <= by1):
+        raise ValueError(f"random_pose_on_area: no room for {footprint.describe()} in {[x0, x1, y0, y1]}"
+                         f"{'' if origin_area is None else f' with its origin in {list(origin_area)}'}")
+    for _ in range(MAX_POSE_DRAWS):
+        x, y, yaw = float(rng.uniform(bx0, bx1)), float(rng.uniform(by0, by1)), float(rng.uniform(-math.pi, math.pi))
+        if margin_inside_m(Placed(footprint, x, y, yaw), (x0, x1, y0, y1)) >= 0.0:
+            return x, y, yaw
+    raise ValueError(f"random_pose_on_area: {MAX_POSE_DRAWS} draws and none puts {footprint.describe()} inside "
+                     f"{[x0, x1, y0, y1]}")
 
 
 def random_pick_pose(rng: np.random.Generator, area=None, margin_m: float = 0.06):

@@ -10,7 +10,7 @@ from rovi_system.pipeline import MotionConfig
 from rovi_system.pipeline.config import load_pipeline_config
 from rovi_system.pipeline.grasp import grasp_candidates
 from rovi_system.pipeline.motion import MotionGenerator
-from rovi_system.pipeline.status import GraspChoice
+from rovi_system.pipeline.status import Fallback, Feasibility
 from rovi_system.pipeline.workcell import JointTrajectorySamples
 
 BASE = tf.make_transform((0.40, 0.55, 0.74))
@@ -86,12 +86,18 @@ def test_shorter_slide_in_where_the_long_one_passes_a_singularity(pipeline):
             assert np.allclose(pp.motion.planner.base_T_tcp(q), pp.motion.base_T_tcp(g.pre_pick), atol=1e-6)
 
 
-def test_grasp_choice_prefers_a_face_with_an_upright_carry_and_leaves_the_scene_as_it_was(pipeline):
+def test_task_plan_prefers_a_face_with_an_upright_carry_and_leaves_the_scene_as_it_was(pipeline):
     pp, scene = pipeline
-    grasps = _grasps(pp, scene, 0.40, 1.05, math.radians(35.0))
-    before = pp.motion.scene.object_pose(scene.object_name)
-    index, q_pre_pick, tried, choice, note = pp._choose_grasp(list(grasps), scene)
-    assert index is not None and q_pre_pick is not None
-    assert choice == GraspChoice.UPRIGHT_CARRY and note is not None and "upright carry" in note
-    assert np.allclose(pp.motion.scene.object_pose(scene.object_name), before)
+    world_T_obj = tf.make_transform((0.40, 1.05, 0.75)) @ tf.rot_z(math.radians(35.0))
+    plan = pp.plan_task(scene, world_T_obj, _Workcell().joint_positions())
+    assert plan.feasible and plan.code == Feasibility.FEASIBLE, plan.reason
+    assert plan.carry_kind == "upright" and plan.carry.success and "upright carry" in plan.reason
+    assert Fallback.ROLL_OVER_CARRY not in plan.fallbacks and plan.lift_m == pp.config.motion.lift_m
+    # the plan's joint states chain up: pre-pick -> grasp -> lift -> carry (from the lift) -> pre-place
+    assert np.allclose(pp.motion.planner.base_T_tcp(plan.q_pre_pick), pp.motion.base_T_tcp(plan.grasp.pre_pick),
+                       atol=1e-6)
+    assert np.allclose(plan.carry.trajectory.q_rad[0], plan.q_lift, atol=0.01)     # resampled: t > 0
+    assert np.allclose(plan.carry.trajectory.q_rad[-1], plan.q_pre_place)
+    upright = tf.make_transform(world_T_obj[:3, 3]) @ tf.rot_z(tf.yaw_of(world_T_obj))
+    assert np.allclose(pp.motion.scene.object_pose(scene.object_name), upright)
     assert scene.object_name not in pp.motion.scene.attached_objects()

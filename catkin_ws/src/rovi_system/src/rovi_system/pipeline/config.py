@@ -134,6 +134,28 @@ class MotionConfig:
 
 
 @dataclasses.dataclass
+class TaskPlanConfig:
+    """The task plan's search (pipeline.task_plan): the carry kinds in the order tried, and the lift's margin."""
+    carries: List[str] = dataclasses.field(default_factory=lambda: ["upright", "roll_over", "ompl"])
+    # the lift is also checked from starts this far off the planned grasp state (joint offsets, rad): the arm
+    # ends the grasp where the controller and the gripper's forces leave it, and a lift that only grazes an arm
+    # link in the plan collides from there
+    lift_start_offsets_rad: List[Tuple[float, float, float, float, float, float]] = dataclasses.field(
+        default_factory=list)
+    reason_max_chars: int = 600          # an infeasible plan's reason (every rejection), shortened
+
+    def validate(self):
+        from .task_plan import CARRY_KINDS
+        bad = [k for k in self.carries if k not in CARRY_KINDS]
+        if bad or not self.carries or len(set(self.carries)) != len(self.carries):
+            raise ValueError(f"task_plan/carries must be distinct names of {list(CARRY_KINDS)}, got {self.carries}")
+        if any(len(o) != 6 for o in self.lift_start_offsets_rad):
+            raise ValueError("task_plan/lift_start_offsets_rad: each offset needs 6 joint values")
+        if self.reason_max_chars < 40:
+            raise ValueError(f"task_plan/reason_max_chars must be >= 40, got {self.reason_max_chars}")
+
+
+@dataclasses.dataclass
 class SuccessConfig:
     """The experiment's success criterion (issue: upright, xy error <= 0.05 m)."""
     xy_tolerance_m: float = 0.05
@@ -151,6 +173,7 @@ class PipelineConfig:
     budget: BudgetConfig = dataclasses.field(default_factory=BudgetConfig)
     motion: MotionConfig = dataclasses.field(default_factory=MotionConfig)
     success: SuccessConfig = dataclasses.field(default_factory=SuccessConfig)
+    task_plan: TaskPlanConfig = dataclasses.field(default_factory=TaskPlanConfig)
     place_yaw_tolerance_rad: float = 3.14   # the object's yaw at the place is free (the original's tolerance)
 
     def validate(self):
@@ -194,5 +217,6 @@ def load_pipeline_config(path=None, overrides: Optional[dict] = None) -> Pipelin
     return config
 
 
-__all__ = ["ESTIMATORS", "GraspSpec", "BudgetConfig", "MotionConfig", "SuccessConfig", "PipelineConfig",
+__all__ = ["ESTIMATORS", "GraspSpec", "BudgetConfig", "MotionConfig", "SuccessConfig", "TaskPlanConfig",
+           "PipelineConfig",
            "default_config_path", "load_pipeline_config", "package_dir"]

@@ -1,9 +1,11 @@
 """The vision-based pick and place of one trial, phase by phase, on any ``Workcell``.
 
-reset -> estimate_pose -> compute_grasp (first
-reachable grasp of the table's kind) -> plan_pick (OMPL to the pre-pick, object in the scene) -> execute_pick ->
-approach (straight slide-in) -> grasp (by effort) -> verify_grasp (jaw gap) -> lift (object attached) -> compute_place
--> plan_place -> execute_place -> place (straight descent) -> release -> retreat (straight back) -> home.
+reset -> estimate_pose -> compute_grasp (the task plan: every step from the pre-pick to the retreat checked in the
+planning scene, ``task_plan.TaskPlanner``; none feasible: the trial is infeasible, before anything moves) ->
+plan_pick (OMPL to the pre-pick, object in the scene) -> execute_pick -> approach (straight slide-in) -> grasp (by
+effort) -> verify_grasp (jaw gap) -> lift (object attached) -> compute_place (the plan's carry re-planned from the
+measured state) -> plan_place -> execute_place -> place (straight descent) -> release -> retreat (straight back) ->
+home.
 
 The object is never moved by the pipeline: only the gripper touches it. The trial's outcome (``TrialResult``) is
 measured from the ground truth after the release, for evaluation only.
@@ -22,12 +24,13 @@ from ros_utils import transforms as tf
 from rovi_vision.estimators import EstimateStatus
 
 from .config import PipelineConfig
-from .grasp import GraspPlan, PlacePlan, grasp_candidates, place_candidates
+from .grasp import GraspPlan, PlacePlan
 from .motion import MotionGenerator, MotionResult
 from .perception import Estimate, Estimator, make_estimator
 from .phases import PhaseClock, PhaseEvent, PhaseFailure, PhaseRecord
 from .scene import SceneSetup
-from .status import FEASIBLE, Feasibility, FailureReason, GraspChoice, MotionStatus, Verdict, failure_code
+from .status import FailureReason, Fallback, failure_code, fallback_names
+from .task_plan import CARRY_FALLBACK, TaskPlan, TaskPlanner, shorten
 from .workcell import Contact, Workcell
 
 
@@ -75,6 +78,7 @@ class PickAndPlace:
         self.vision_seed = vision_seed
         self.motion = MotionGenerator(config.planner, config.motion, workcell.world_T_base())
         self.estimate_sink: Optional[Callable[[int, Estimate], None]] = None
+        self.task_planner = TaskPlanner(self.motion, config, workcell.world_T_base())
 
     # --- helpers -------------------------------------------------------------------------------------------------
     def _plan_and_execute(self, clock: PhaseClock, plan_phase: str, execute_phase: str,
@@ -161,17 +165,6 @@ class PickAndPlace:
                    failure_code(FailureReason.EXECUTION_FAILED, outcome.error_code))
 
     @staticmethod
-    def _chosen(phase, kind: str, candidates: list, index: Optional[int], tried: list, reason: FailureReason):
-        """candidates[index] (a grasp or a place), named in the phase message; the phase fails if index is None."""
-        if index is None:
-            phase.fail(f"no reachable collision-free {kind} of {len(candidates)}: {'; '.join(map(str, tried))}",
-                       failure_code(reason))
-        chosen = candidates[index]
-        phase.message = (f"{kind} {index + 1} of {len(candidates)}, approach yaw "
-                         f"{math.degrees(chosen.approach_yaw_rad):.1f} deg")
-        return chosen
-
-    @staticmethod
     def _account(outcome, stats) -> None:
         stats["max_tracking_error_rad"] = max(stats["max_tracking_error_rad"], outcome.max_tracking_error_rad)
         stats["contacts"].extend(outcome.contacts)
@@ -183,7 +176,8 @@ class PickAndPlace:
         spec = cfg.grasp(scene.object_model)
         clock = PhaseClock(trial, wc.sim_time_s, self.event_sink)
         t0, s0 = time.perf_counter(), None
-        stats: Dict[str, object] = {"planning_wall_s": 0.0, "max_tracking_error_rad": 0.0, "contacts": []}
+        stats: Dict[str, object] = {"planning_wall_s": 0.0, "max_tracking_error_rad": 0.0, "contacts": [],
+                                    "infeasible": False, "fallbacks": []}
         watch = tuple(o.name for o in scene.obstacles)
         estimate: Optional[Estimate] = None
         true_pick = None
@@ -210,18 +204,18 @@ class PickAndPlace:
                                failure_code(FailureReason.ESTIMATE_NOT_FOUND, estimate.status))
                     p.retry(f"not found ({estimate.reason})")
             with clock.phase("compute_grasp") as p:
-                upright = tf.make_transform(estimate.world_T_obj[:3, 3]) @ tf.rot_z(tf.yaw_of(estimate.world_T_obj))
-                self.motion.add_object(scene.object_name, scene.object_model, upright)
-                grasps = grasp_candidates(estimate.world_T_obj, spec, cfg.motion, wc.world_T_base())
-                index, q_pre_pick, tried, choice, carried = self._choose_grasp(grasps, scene)
-                grasp: GraspPlan = self._chosen(p, "grasp", grasps, index, tried, FailureReason.NO_GRASP)
-                p.message += "" if carried is None else f", {carried}"
+                plan = self.plan_task(scene, estimate.world_T_obj, wc.joint_positions())
+                stats["planning_wall_s"] += plan.planning_wall_s
+                stats["fallbacks"] = list(plan.fallbacks)
+                if not plan.feasible:     # decided before anything moved
+                    stats["infeasible"] = True
+                    p.fail(plan.reason, failure_code(FailureReason.INFEASIBLE, plan.code))
+                p.message = plan.reason
             self._plan_and_execute(clock, "plan_pick", "execute_pick",
-                                   lambda q: self.motion.plan_to_joints(q, q_pre_pick), watch, stats)
-            self._line(clock, "approach", grasp.grasp, watch, stats)
-            # no upright carry from this grasp: the carry will roll the object over, held by the pads alone
-            effort = cfg.motion.grasp_effort_roll_over_n if choice == GraspChoice.NO_UPRIGHT_CARRY \
-                else cfg.motion.grasp_effort_n
+                                   lambda q: self.motion.plan_to_joints(q, plan.q_pre_pick), watch, stats)
+            self._line(clock, "approach", plan.grasp.grasp, watch, stats)
+            # a carry that is not upright rolls the object over or turns it: held harder, by the pads alone
+            effort = cfg.motion.grasp_effort_n if plan.carry_kind == "upright" else cfg.motion.grasp_effort_roll_over_n
             with clock.phase("grasp") as p:
                 for attempt in range(cfg.budget.grasp_attempts):
                     wc.set_release_contact(False)
@@ -240,26 +234,14 @@ class PickAndPlace:
                            f"{1e3 * spec.width_tolerance_m:.1f} mm", failure_code(FailureReason.GRASP_VERIFICATION))
                 self.motion.attach(scene.object_name, wc.joint_positions())
             holding = cfg.motion.holding_goal_tolerance_rad
-            self._line(clock, "lift", grasp.lift, watch, stats, goal_tolerance_rad=holding)
+            self._lift(clock, plan, watch, stats, holding)
             with clock.phase("compute_place") as p:
-                places = self._place_candidates(scene, grasp)
-                candidates = [(pl.pre_place, [pl.place, pl.retreat]) for pl in places]
-                index, carry, tried = None, None, []
-                if cfg.motion.upright_carry:
-                    index, carry, tried = self.motion.select_carry(candidates, wc.joint_positions())
-                    stats["planning_wall_s"] += sum([carry.planning_time_s] if carry is not None else [])
-                if index is not None:
-                    q_pre_place = carry.trajectory.q_rad[-1]
-                else:
-                    index, q_pre_place, tried_ompl = self.motion.select_start(candidates, wc.joint_positions())
-                    tried += tried_ompl
-                place: PlacePlan = self._chosen(p, "place", places, index, tried, FailureReason.NO_PLACE)
-                p.message += f", {'upright carry' if carry is not None else 'OMPL carry'}"
+                place, carry, q_pre_place = self._replan_carry(p, plan, scene, stats)
             q_carry_start = wc.joint_positions()
             self._plan_and_execute(
                 clock, "plan_place", "execute_place",
-                lambda q: carry if carry is not None and np.allclose(q, q_carry_start) else
-                self._carry(q, place.pre_place, q_pre_place), watch, stats, holding)
+                lambda q: carry if np.allclose(q, q_carry_start) else
+                self._carry_again(q, place, q_pre_place, plan.carry_kind), watch, stats, holding)
             self._place(clock, place.place, watch, stats, holding)
             with clock.phase("release") as p:
                 gap = self._open_jaws(cfg.motion.release_open_gap_m, cfg.motion.release_timeout_s)
@@ -296,132 +278,82 @@ class PickAndPlace:
         return self._result(trial, scene, clock, stats, estimate, true_pick, grasp_width, failed, reason, message,
                             t0, s0 if s0 is not None else wc.sim_time_s())
 
-    def _place_candidates(self, scene: SceneSetup, grasp: GraspPlan) -> list:
-        """The place poses for the object held as ``grasp`` holds it (see grasp.place_candidates)."""
-        m = self.config.motion
-        r = m.place_roll_margin_rad
-        return place_candidates(scene.place_xy, tf.invert(grasp.obj_T_tcp), m, self.workcell.world_T_base(),
-                                rolls_rad=(0.0, r, -r) if r > 0 else (0.0,))
-
-    def _choose_grasp(self, grasps: List[GraspPlan], scene: SceneSetup) -> tuple:
-        """The grasp to use: of the reachable ones (a collision-free pre-pick from which the slide-in is
-        feasible), the first from whose lift an upright carry (no roll-over) reaches a place, else the first.
-
-        A square box can be taken by any of its faces, and which face decides the carry: a grasp whose only carry
-        rolls the object over (or is an OMPL plan) measured worse at the place (the box slips and turns in the
-        jaws, then jams between them or falls). Returns ``(index, q_pre_pick, tried, choice, note)``; ``index``
-        None when no grasp is reachable; ``choice`` (``GraspChoice``) says how the choice was made, ``note`` the same
-        for people (None: the first reachable one, unchecked).
-        """
-        m = self.config.motion
-        q_now = self.workcell.joint_positions()
-        reachable, tried = [], []
-        for i, g in enumerate(grasps):
-            g, q_pre_pick, why = self.reachable_grasp(g, scene.object_model, q_now)
-            if q_pre_pick is None:
-                tried.append(f"#{i}: {why}")
-            else:
-                grasps[i] = g
-                reachable.append((i, q_pre_pick))
-        if not reachable:
-            return None, None, tried, None, None
-        if not (m.upright_carry and m.grasp_by_upright_carry):
-            return reachable[0][0], reachable[0][1], tried, GraspChoice.FIRST_REACHABLE, None
-        blocked = set()                 # grasps whose slide-in or lift (object attached) is infeasible
-        for lift_m in [m.lift_m] + [h for h in m.lift_alternatives_m if h > m.lift_m]:
-            for i, q_pre_pick in reachable:
-                grasp = grasps[i]
-                if lift_m != m.lift_m:
-                    lift = grasp.lift.copy()
-                    lift[2, 3] = grasp.grasp[2, 3] + lift_m
-                    grasps[i] = grasp = dataclasses.replace(grasp, lift=lift)
-                verdict = self._upright_carry_after(grasp, q_pre_pick, scene)
-                if verdict.ok:
-                    return (i, q_pre_pick, tried, GraspChoice.UPRIGHT_CARRY,
-                            f"lift {lift_m:.2f} m, then an upright carry")
-                if lift_m == m.lift_m and verdict.code in (Feasibility.SLIDE_IN_FAILED, Feasibility.LIFT_FAILED):
-                    blocked.add(i)
-                tried.append(f"#{i}, lift {lift_m:.2f} m: {verdict.message}")
-        for i, _ in reachable:          # none has one: the usual lift, the first reachable grasp that can lift
-            lift = grasps[i].lift.copy()
-            lift[2, 3] = grasps[i].grasp[2, 3] + m.lift_m
-            grasps[i] = dataclasses.replace(grasps[i], lift=lift)
-        i, q_pre_pick = next(((i, q) for i, q in reachable if i not in blocked), reachable[0])
-        return (i, q_pre_pick, tried, GraspChoice.NO_UPRIGHT_CARRY,
-                "no grasp has an upright carry: the first reachable one that can lift")
+    # --- the task plan and its execution ---------------------------------------------------------------------------
+    def plan_task(self, scene: SceneSetup, world_T_obj: np.ndarray, q_now) -> TaskPlan:
+        """The task plan for the object estimated at ``world_T_obj`` in ``scene``'s layout, the arm at ``q_now``:
+        planning only (no physics, the workcell is not touched). Leaves the planning scene with the layout and
+        the object standing upright at the estimate."""
+        self.motion.set_layout(scene)
+        upright = tf.make_transform(world_T_obj[:3, 3]) @ tf.rot_z(tf.yaw_of(world_T_obj))
+        self.motion.add_object(scene.object_name, scene.object_model, upright)
+        return self.task_planner.plan(scene, world_T_obj, q_now)
 
     def reachable_grasp(self, grasp: GraspPlan, model: str, q_now) -> tuple:
-        """``(grasp, q_pre_pick, reason)`` as ``check_grasp``, the reason as text for people ("" if reachable)."""
-        grasp, q_pre_pick, verdict = self.check_grasp(grasp, model, q_now)
+        """``(grasp, q_pre_pick, reason)`` as ``TaskPlanner.check_grasp``, the reason as text ("" if reachable)."""
+        grasp, q_pre_pick, verdict = self.task_planner.check_grasp(grasp, model, q_now)
         return grasp, q_pre_pick, verdict.message
 
-    def check_grasp(self, grasp: GraspPlan, model: str, q_now) -> tuple:
-        """``(grasp, q_pre_pick, verdict)``: ``grasp`` with the first pre-pick distance of the lookup table
-        (``pre_pick_distance_m``, then ``pre_pick_alternatives_m``) whose pre-pick pose has a collision-free IK
-        solution from which the straight slide-in is feasible; ``q_pre_pick`` None (verdict UNREACHABLE, and why)
-        when none has. A shorter slide-in avoids the wrist singularities some longer ones pass (the line's IK then
-        jumps branch: "joint 2 moves at 15-22 rad/s"), found for the face across the base direction."""
-        spec = self.config.grasp(model)
-        reasons = []
-        for distance in [spec.pre_pick_distance_m] + [d for d in spec.pre_pick_alternatives_m
-                                                      if d != spec.pre_pick_distance_m]:
-            g = grasp
-            if distance != spec.pre_pick_distance_m:
-                pre_pick = grasp.grasp.copy()
-                pre_pick[:3, 3] -= distance * grasp.grasp[:3, 1]
-                g = dataclasses.replace(grasp, pre_pick=pre_pick)
-            index, q_pre_pick, why = self.motion.select_start([(g.pre_pick, [g.grasp])], q_now)
-            if index is not None:
-                return g, q_pre_pick, FEASIBLE
-            reasons.append(f"pre-pick {distance:.2f} m: {why[0].verdict.message if why else 'unreachable'}")
-        return grasp, None, Verdict(Feasibility.UNREACHABLE, "; ".join(reasons))
+    def _lift(self, clock: PhaseClock, plan: TaskPlan, watch, stats, holding: float) -> None:
+        """The planned lift, from the measured joints; where that line collides (the arm ended the grasp a little
+        off the plan, and the lift grazes an arm link), the plan's own line from the commanded grasp state."""
+        with clock.phase("lift") as p:
+            result = self.motion.line(self.workcell.joint_positions(), plan.grasp.lift)
+            if not result.success and "last_command_q" in stats:
+                first = result.message
+                result = self.motion.line(stats["last_command_q"], plan.grasp.lift)
+                if result.success:
+                    p.message = f"from the commanded grasp state ({first})"
+            stats["planning_wall_s"] += result.planning_time_s
+            if not result.success:
+                p.fail(result.message, failure_code(FailureReason.PLAN_FAILED, result.status))
+            stats["last_command_q"] = result.trajectory.q_rad[-1]
+            outcome = self.workcell.execute(result.trajectory, watch, holding)
+            self._account(outcome, stats)
+            if not outcome.success:
+                self._execution_failed(p, outcome)
 
-    def _upright_carry_after(self, grasp: GraspPlan, q_pre_pick, scene: SceneSetup) -> Verdict:
-        """Feasible if, holding the object as ``grasp`` would, the arm has an upright carry (no roll-over) from the
-        lift to a place of ``_place_candidates``; else why not (SLIDE_IN_FAILED, LIFT_FAILED, NO_UPRIGHT_CARRY).
-        The planning scene is left as it was."""
-        name = scene.object_name
-        scene_ = self.motion.scene
-        world_T_obj = scene_.object_pose(name)
-        approach = self.motion.line(q_pre_pick, grasp.grasp, check_collisions=False)
-        if not approach.success:
-            return Verdict(Feasibility.SLIDE_IN_FAILED, f"slide-in: {approach.message}")
-        q_grasp = approach.trajectory.q_rad[-1]
-        self.motion.attach(name, q_grasp)
-        try:
-            lift = self.motion.line(q_grasp, grasp.lift)
-            if not lift.success:
-                return Verdict(Feasibility.LIFT_FAILED, f"lift: {lift.message}")
-            places = self._place_candidates(scene, grasp)
-            index, _, _ = self.motion.select_carry([(pl.pre_place, [pl.place, pl.retreat]) for pl in places],
-                                                   lift.trajectory.q_rad[-1], allow_roll_over=False)
-            return FEASIBLE if index is not None else Verdict(Feasibility.NO_UPRIGHT_CARRY,
-                                                              "no upright carry from its lift")
-        finally:
-            self.motion.detach(name, q_grasp)
-            scene_.move_object(name, world_T_obj)
+    def _replan_carry(self, phase, plan: TaskPlan, scene: SceneSetup, stats) -> tuple:
+        """``(place, carry, q_pre_place)`` from the measured state after the lift: the plan's place and carry kind
+        first, then its other places (other_place_yaw), then the later carry kinds (their fallbacks)."""
+        tp, q_now = self.task_planner, self.workcell.joint_positions()
+        places = plan.places
+        order = [plan.place_index] + [i for i in range(len(places)) if i != plan.place_index]
+        kinds = list(self.config.task_plan.carries)
+        kinds = kinds[kinds.index(plan.carry_kind):]
+        tried = []
+        for kind in kinds:
+            for group in (order[:1], order[1:]):
+                candidates = [(places[i].pre_place, [places[i].place, places[i].retreat]) for i in group]
+                if kind == "ompl":
+                    k, q_pre_place, why = self.motion.select_start(candidates, q_now)
+                    carry = None if k is None else tp.ompl_carry(q_now, q_pre_place)
+                    if carry is not None and not carry.success:
+                        why, k = [carry.message], None
+                else:
+                    k, carry, why = tp.select_carry(candidates, q_now, roll_over=kind == "roll_over")
+                    q_pre_place = None if k is None else carry.trajectory.q_rad[-1]
+                if carry is not None:
+                    stats["planning_wall_s"] += carry.planning_time_s
+                if k is None:
+                    tried += [f"{kind}: {w}" for w in why]
+                    continue
+                used = stats["fallbacks"]
+                if group is not order[:1] and Fallback.OTHER_PLACE_YAW not in used:
+                    used.append(Fallback.OTHER_PLACE_YAW)
+                if kind != plan.carry_kind and CARRY_FALLBACK[kind] not in used:
+                    used.append(CARRY_FALLBACK[kind])
+                place = places[group[k]]
+                phase.message = (f"place {group[k] + 1} of {len(places)}, approach yaw "
+                                 f"{math.degrees(place.approach_yaw_rad):.1f} deg, {kind} carry")
+                return place, carry, q_pre_place
+        phase.fail(f"no carry from the lift to any place: {shorten(tried, self.config.task_plan.reason_max_chars)}",
+                   failure_code(FailureReason.NO_PLACE))
 
-    def _carry(self, q_rad, world_T_tcp_pre_place: np.ndarray, q_pre_place: np.ndarray) -> MotionResult:
-        """The carry to the pre-place pose: MotionGenerator.upright_carry when it can be, else an OMPL plan
-        re-timed within the holding limits, refused if it turns the object about the jaw axis by more than
-        ``carry_fallback_max_jaw_rotation_rad``."""
-        m = self.config.motion
-        messages = []
-        if m.upright_carry:
-            result = self.motion.upright_carry(q_rad, world_T_tcp_pre_place, q_pre_place)
-            if result.success:
-                return result
-            messages.append(result.message)
-        result = self.motion.plan_to_joints(q_rad, q_pre_place, holding=True)
-        if result.success:
-            turn = self.motion.jaw_axis_rotation_rad(result.trajectory.q_rad)
-            if turn <= m.carry_fallback_max_jaw_rotation_rad:
-                return result
-            result = MotionResult(MotionStatus.TURNS_OBJECT, f"the {result.method} plan turns the object "
-                                  f"{np.degrees(turn):.0f} deg about the jaw axis", None, result.planning_time_s,
-                                  result.method)
-        messages.append(result.message)
-        return MotionResult(result.status, "; ".join(messages), None, result.planning_time_s, result.method)
+    def _carry_again(self, q_rad, place: PlacePlan, q_pre_place, kind: str) -> MotionResult:
+        """The carry re-planned from ``q_rad`` (after a failed execution) to the chosen place, of the same kind."""
+        if kind == "ompl":
+            return self.task_planner.ompl_carry(q_rad, q_pre_place)
+        return self.motion.upright_carry(q_rad, place.pre_place, q_pre_place, allow_roll_over=kind == "roll_over")
 
     def _open_jaws(self, gap_m: float, timeout_s: float) -> float:
         """Command the release effort and wait until the jaw gap reaches ``gap_m`` (or ``timeout_s`` passes);
@@ -485,4 +417,5 @@ class PickAndPlace:
         return TrialResult(trial, success, failed, reason, message, self.estimator.method, estimate, true_pick, final,
                            xy_error, tilt, est_xy, est_yaw, grasp_width, float(stats["max_tracking_error_rad"]),
                            list(stats["contacts"]), clock.records, time.perf_counter() - t0, wc.sim_time_s() - s0,
-                           float(stats["planning_wall_s"]))
+                           float(stats["planning_wall_s"]), bool(stats["infeasible"]),
+                           fallback_names(stats["fallbacks"]))

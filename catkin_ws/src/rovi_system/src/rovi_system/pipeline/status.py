@@ -65,6 +65,8 @@ class Fallback(enum.Enum):
     OTHER_PLACE_YAW = "other_place_yaw"        # not the first place candidate (yaw or roll)
     HIGHER_LIFT = "higher_lift"                # a lift above the configured one
     CONSTRAINED_CARRY = "constrained_carry"    # a carry planned in the joint space that keeps the object upright
+    ROLL_OVER_CARRY = "roll_over_carry"        # no upright carry: one that rolls the object over (a full turn)
+    OMPL_CARRY = "ompl_carry"                  # no upright or roll-over carry: an OMPL plan turning it little
     TOP_GRASP = "top_grasp"                    # a grasp from above (the table's ``top:`` entry)
     REGRASP = "regrasp"                        # set down on the pick pad at a better pose, then picked again
 

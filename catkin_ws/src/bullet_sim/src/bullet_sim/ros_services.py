@@ -274,7 +274,8 @@ class SimExtras(_Base):
     def _sensor_noise(self, req):
         res = rs.SetSensorNoiseResponse()
         self._run(res, lambda: self._rig.set_scene_noise(req.kinect_depth_sigma_m, req.camera_intensity_sigma,
-                                                         int(req.seed)))
+                                                         int(req.seed), req.kinect_dropout_ratio,
+                                                         req.kinect_edge_sigma_m))
         return res
 
     def _anchored_models(self):

@@ -107,10 +107,14 @@ class CameraConfig:
 
 @dataclass
 class KinectNoiseConfig:
-    """Depth noise of the Kinect: additive Gaussian on depth, then disparity quantisation. Off by default.
+    """Depth noise of the Kinect: additive Gaussian on depth, extra Gaussian at depth edges, then disparity
+    quantisation, then dropout. Off by default.
 
     Quantisation follows the structured-light principle d = f * B / z: the disparity d [px] is rounded to multiples of
-    ``disparity_step_px`` (1/8 px on a Kinect v1), so the depth step grows as z^2 / (f B) * step.
+    ``disparity_step_px`` (1/8 px on a Kinect v1), so the depth step grows as z^2 / (f B) * step. Edge noise: real
+    Kinects are worst at silhouettes, where the projected pattern straddles two depths; a pixel is an edge when its
+    clean depth differs from a 4-neighbour's by more than ``edge_threshold_m``, or a 4-neighbour has no depth, and it
+    gets N(0, edge_sigma_m^2) on top. Dropout: each valid pixel is lost (NaN) with probability ``dropout_ratio``.
     """
 
     enabled: bool = False
@@ -119,6 +123,9 @@ class KinectNoiseConfig:
     baseline_m: float = 0.075
     disparity_step_px: float = 0.125
     seed: int = 0
+    dropout_ratio: float = 0.0
+    edge_sigma_m: float = 0.0
+    edge_threshold_m: float = 0.02
 
     def __post_init__(self):
         if not isinstance(self.enabled, bool) or not isinstance(self.quantise, bool):
@@ -129,6 +136,11 @@ class KinectNoiseConfig:
         _check_positive(self.disparity_step_px, "kinect.noise.disparity_step_px")
         if not isinstance(self.seed, (int, np.integer)) or self.seed < 0:
             raise SensorError(f"kinect.noise.seed: need a non-negative integer, got {self.seed!r}")
+        if not (math.isfinite(self.dropout_ratio) and 0.0 <= self.dropout_ratio < 1.0):
+            raise SensorError(f"kinect.noise.dropout_ratio: need a fraction in [0, 1), got {self.dropout_ratio!r}")
+        if not math.isfinite(self.edge_sigma_m) or self.edge_sigma_m < 0:
+            raise SensorError(f"kinect.noise.edge_sigma_m: need >= 0, got {self.edge_sigma_m!r}")
+        _check_positive(self.edge_threshold_m, "kinect.noise.edge_threshold_m")
 
 
 def _camera_defaults(**defaults):

@@ -168,10 +168,12 @@ class SensorRig:
         with self.lock:
             self.suite.set_projector(on)
 
-    def set_scene_noise(self, kinect_depth_sigma_m: float, camera_intensity_sigma: float, seed: int) -> None:
+    def set_scene_noise(self, kinect_depth_sigma_m: float, camera_intensity_sigma: float, seed: int,
+                        kinect_dropout_ratio: float = 0.0, kinect_edge_sigma_m: float = 0.0) -> None:
         """A trial's sensor noise for the published frames (``SensorSuite.set_scene_noise``)."""
         with self.lock:
-            self.suite.set_scene_noise(kinect_depth_sigma_m, camera_intensity_sigma, seed)
+            self.suite.set_scene_noise(kinect_depth_sigma_m, camera_intensity_sigma, seed, kinect_dropout_ratio,
+                                       kinect_edge_sigma_m)
 
     @property
     def projector_on(self) -> bool:

@@ -21,6 +21,8 @@ from bullet_sim.sensors.render import apply_range, depth_to_points, render, tran
 # intensity range), so that a typo (metres for millimetres) is refused instead of rendering noise only
 MAX_DEPTH_SIGMA_M = 0.1
 MAX_INTENSITY_SIGMA = 255.0
+MAX_DROPOUT_RATIO = 0.9           # more would leave too little of a frame to be a Kinect's
+MAX_EDGE_SIGMA_M = 0.1
 
 
 @dataclass
@@ -98,23 +100,32 @@ class SensorSuite:
         self._shadow_map = None
 
     # --- a trial's noise -------------------------------------------------------------------------------------
-    def set_scene_noise(self, kinect_depth_sigma_m: float, camera_intensity_sigma: float, seed: int) -> None:
+    def set_scene_noise(self, kinect_depth_sigma_m: float, camera_intensity_sigma: float, seed: int,
+                        kinect_dropout_ratio: float = 0.0, kinect_edge_sigma_m: float = 0.0) -> None:
         """A trial's sensor noise, from the next frame on: Gaussian Kinect depth noise of ``kinect_depth_sigma_m``
-        [m] (0: the Kinect noise off) and top-camera intensity noise of ``camera_intensity_sigma`` [levels of
-        0..255] (0: none beyond the configured image noise). Both sequences restart: the Kinect's from ``seed``, the
-        camera's from ``seed + 1``, so a scene and its seed give the same frames in every backend."""
-        depth_sigma, image_sigma = float(kinect_depth_sigma_m), float(camera_intensity_sigma)
-        if not (math.isfinite(depth_sigma) and 0 <= depth_sigma <= MAX_DEPTH_SIGMA_M
-                and math.isfinite(image_sigma) and 0 <= image_sigma <= MAX_INTENSITY_SIGMA):
-            raise SensorError(f"set_scene_noise: need kinect_depth_sigma_m in [0, {MAX_DEPTH_SIGMA_M}] m and "
-                              f"camera_intensity_sigma in [0, {MAX_INTENSITY_SIGMA}], got {depth_sigma!r} and "
-                              f"{image_sigma!r}")
+        [m], the fraction ``kinect_dropout_ratio`` of valid Kinect pixels dropped (NaN) and ``kinect_edge_sigma_m``
+        [m] more Gaussian noise at depth edges (KinectNoise; all three 0: the Kinect noise off, any of them on: the
+        configured disparity quantisation too), and top-camera intensity noise of ``camera_intensity_sigma``
+        [levels of 0..255] (0: none beyond the configured image noise). Both sequences restart: the Kinect's from
+        ``seed``, the camera's from ``seed + 1``, so a scene and its seed give the same frames in every backend.
+        SensorError naming the first value out of its range."""
+        values = {"kinect_depth_sigma_m": (kinect_depth_sigma_m, MAX_DEPTH_SIGMA_M),
+                  "camera_intensity_sigma": (camera_intensity_sigma, MAX_INTENSITY_SIGMA),
+                  "kinect_dropout_ratio": (kinect_dropout_ratio, MAX_DROPOUT_RATIO),
+                  "kinect_edge_sigma_m": (kinect_edge_sigma_m, MAX_EDGE_SIGMA_M)}
+        for name, (value, limit) in values.items():
+            if not (math.isfinite(float(value)) and 0 <= float(value) <= limit):
+                ranges = ", ".join(f"{n} in [0, {v[1]}]{' m' if n.endswith('_m') else ''}" for n, v in values.items())
+                raise SensorError(f"set_scene_noise: need {ranges}; got {name} = {value!r}")
         if not isinstance(seed, (int, np.integer)) or seed < 0:
             raise SensorError(f"set_scene_noise: need a non-negative integer seed, got {seed!r}")
+        depth_sigma, dropout, edge_sigma = (float(kinect_depth_sigma_m), float(kinect_dropout_ratio),
+                                            float(kinect_edge_sigma_m))
         noise = self.kinect_noise
-        noise.config = dataclasses.replace(noise.config, enabled=depth_sigma > 0, depth_sigma_m=depth_sigma)
+        noise.config = dataclasses.replace(noise.config, enabled=max(depth_sigma, dropout, edge_sigma) > 0,
+                                           depth_sigma_m=depth_sigma, dropout_ratio=dropout, edge_sigma_m=edge_sigma)
         noise.reset(int(seed))
-        self._scene_image_sigma = image_sigma
+        self._scene_image_sigma = float(camera_intensity_sigma)
         self._scene_image_rng = np.random.default_rng(int(seed) + 1)
 
     # --- projector -------------------------------------------------------------------------------------------

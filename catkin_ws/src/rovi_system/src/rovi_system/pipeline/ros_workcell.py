@@ -222,7 +222,9 @@ class RosWorkcell(Workcell):
         proxy = self._sim("set_sensor_noise", SetSensorNoise)
         if proxy is not None:
             self._check(proxy(kinect_depth_sigma_m=scene.kinect_depth_sigma_m,
-                              camera_intensity_sigma=scene.camera_intensity_sigma, seed=int(scene.noise_seed)),
+                              camera_intensity_sigma=scene.camera_intensity_sigma, seed=int(scene.noise_seed),
+                              kinect_dropout_ratio=scene.kinect_dropout_ratio,
+                              kinect_edge_sigma_m=scene.kinect_edge_sigma_m),
                         "set_sensor_noise")
 
     @staticmethod

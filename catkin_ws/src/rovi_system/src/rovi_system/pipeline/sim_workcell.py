@@ -98,7 +98,8 @@ class SimWorkcell(Workcell):
         self._scene = scene
         self.set_release_contact(True)             # the gripper opens; the next grasp sets the holding contacts
         # the one noise rule of both backends (the ROS one sets it through ~set_sensor_noise)
-        self.sensors.set_scene_noise(scene.kinect_depth_sigma_m, scene.camera_intensity_sigma, int(scene.noise_seed))
+        self.sensors.set_scene_noise(scene.kinect_depth_sigma_m, scene.camera_intensity_sigma, int(scene.noise_seed),
+                                     scene.kinect_dropout_ratio, scene.kinect_edge_sigma_m)
         self._next_frame_s = self.sim.time_s
         self._step_for(self.config.reset_settle_s)
 

@@ -63,6 +63,7 @@ class TaskPlan:
     carry: Optional[MotionResult] = None
     q_pre_place: Optional[np.ndarray] = None
     planning_wall_s: float = 0.0
+    tried: str = ""                        # the strategies rejected before this one, shortened ("" if none)
 
     @property
     def fallback(self) -> str:
@@ -145,6 +146,7 @@ class TaskPlanner:
                     plan.reason = (f"face {i} of {len(grasps)}, lift {lift_m:.2f} m, {kind} carry to place "
                                    f"{plan.place_index + 1} of {len(plan.places)}")
                     plan.planning_wall_s = time.perf_counter() - t0
+                    plan.tried = shorten([r[1] for r in rejections], self.config.task_plan.reason_max_chars)
                     return plan
         # the furthest steps first: they say most about why
         rejections.sort(key=lambda r: -_PROGRESS.index(r[0]))

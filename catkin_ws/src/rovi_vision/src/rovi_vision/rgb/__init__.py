@@ -6,7 +6,7 @@ from .camera import PinholeCamera, look_at, top_camera
 from .exceptions import LinemodError, LinemodParamError, TemplateCacheError
 from .linemod import (Detection, DetectorParams, LinemodDetector, LinemodModel, LinemodTrainer, PoseEstimate,
                       TrainerParams)
-from .objects import ObjectModel, milk_model, object_model
+from .objects import ObjectModel, bottle_model, milk_model, object_model
 from .render import (ObjectRenderer, PybulletObjectRenderer, PybulletWorkcellCamera, RenderParams, SceneCamera,
                      add_gaussian_noise)
 from .silhouette import ForegroundParams, RefineParams
@@ -16,7 +16,8 @@ from .templates import (GridParams, TemplateSet, ViewSphereParams, cache_key, ca
 __all__ = [
     "PinholeCamera", "look_at", "top_camera", "LinemodError", "LinemodParamError", "TemplateCacheError", "Detection",
     "DetectorParams", "LinemodDetector", "LinemodModel", "LinemodTrainer", "PoseEstimate", "TrainerParams",
-    "ObjectModel", "milk_model", "object_model", "ObjectRenderer", "PybulletObjectRenderer", "PybulletWorkcellCamera",
+    "ObjectModel", "bottle_model", "milk_model", "object_model", "ObjectRenderer", "PybulletObjectRenderer",
+    "PybulletWorkcellCamera",
     "RenderParams", "SceneCamera", "add_gaussian_noise", "ForegroundParams", "RefineParams", "GridParams",
     "TemplateSet", "ViewSphereParams", "cache_key", "cached_templates", "generate_offline", "generate_online",
     "load_template_set", "save_template_set",

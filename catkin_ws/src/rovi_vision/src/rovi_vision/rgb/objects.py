@@ -21,12 +21,15 @@ class ObjectModel:
     ``hull_obj`` are vertices (N,3) [m] whose convex hull is the object (so its silhouette in any image is the
     convex hull of their projections). ``yaw_period_rad`` is the rotational symmetry about z (pi: 180 deg).
     ``urdf`` is the model file to render, or None for the built-in textured box of the hull's extent.
+    ``continuous_yaw``: the object looks the same at every yaw (the bottle): its yaw is not observable, templates
+    need one in-plane rotation only and ``reduce_yaw`` gives 0.
     """
 
     name: str
     hull_obj: np.ndarray
     yaw_period_rad: float = 2.0 * math.pi
     urdf: Path | None = None
+    continuous_yaw: bool = False
 
     def __post_init__(self):
         hull = np.asarray(self.hull_obj, float)
@@ -50,7 +53,9 @@ class ObjectModel:
         return self.hull_obj @ T[:3, :3].T + T[:3, 3]
 
     def reduce_yaw(self, yaw_rad):
-        """Yaw reduced by the symmetry into [-period/2, period/2)."""
+        """Yaw reduced by the symmetry into [-period/2, period/2) (0 for a continuous symmetry)."""
+        if self.continuous_yaw:
+            return np.zeros_like(np.asarray(yaw_rad, float))
         p = self.yaw_period_rad
         return (np.asarray(yaw_rad, float) + p / 2.0) % p - p / 2.0
 
@@ -79,7 +84,24 @@ def milk_model(models_root: Path | None = None) -> ObjectModel:
     return ObjectModel("milk", _box_hull(a, a, MILK_HEIGHT_M), math.pi, None)
 
 
-KNOWN_OBJECTS = {"milk": milk_model}
+# The bottle's profile (radius at height, m) from models/bottle/meshes: body, shoulder, neck, cap top.
+BOTTLE_PROFILE_M = ((0.040, 0.0), (0.040, 0.128), (0.034, 0.144), (0.022, 0.160), (0.0165, 0.176), (0.0165, 0.198))
+BOTTLE_HULL_SIDES = 24       # polygon of the round profile: the silhouette within 0.4 % of the radius
+
+
+def bottle_model(models_root: Path | None = None) -> ObjectModel:
+    """The bottle: 80 mm cylinder with a shoulder and a cap to 198 mm, the same at every yaw (no print).
+
+    Uses ``models/bottle/model.urdf`` when that file exists, else the built-in box of the hull's extent.
+    """
+    root = Path(models_root) if models_root is not None else _models_root()
+    urdf = root / "bottle" / "model.urdf"
+    angles = 2.0 * math.pi * np.arange(BOTTLE_HULL_SIDES) / BOTTLE_HULL_SIDES
+    hull = np.array([[r * math.cos(a), r * math.sin(a), z] for r, z in BOTTLE_PROFILE_M for a in angles])
+    return ObjectModel("bottle", hull, 2.0 * math.pi, urdf if urdf.is_file() else None, continuous_yaw=True)
+
+
+KNOWN_OBJECTS = {"milk": milk_model, "bottle": bottle_model}
 
 
 def object_model(name: str) -> ObjectModel:

@@ -26,6 +26,7 @@ TABLE_RGB = (150, 150, 150)
 GROUND_RGB = (178, 178, 178)
 TABLE_TOP_Z_M = 0.740
 PICK_PAD_TOP_Z_M = 0.750
+PICK_PAD_XY_M = (0.0, 0.8, 0.9018, 1.2)     # x min, max, y min, max of the pick pad (rovi_system.scenario's)
 
 
 class SceneCamera(Protocol):
@@ -232,7 +233,8 @@ class PybulletWorkcellCamera(_PybulletScene):
         super().__init__(obj, render)
         self._c.add_box((-2.0, -2.0, -0.01), (3.0, 3.0, 0.0), GROUND_RGB)
         self._c.add_box((0.0, 0.0, TABLE_TOP_Z_M - 0.01), (0.8, 0.9018, TABLE_TOP_Z_M), TABLE_RGB)
-        self._c.add_box((0.0, 0.9018, PICK_PAD_TOP_Z_M - 0.01), (0.8, 1.2, PICK_PAD_TOP_Z_M), PICK_PAD_RGB)
+        x0, x1, y0, y1 = PICK_PAD_XY_M
+        self._c.add_box((x0, y0, PICK_PAD_TOP_Z_M - 0.01), (x1, y1, PICK_PAD_TOP_Z_M), PICK_PAD_RGB)
         self.set_object_pose(None)
 
     def set_object_pose(self, world_T_obj):

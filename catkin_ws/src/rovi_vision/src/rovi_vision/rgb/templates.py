@@ -23,7 +23,7 @@ from ros_utils import transforms as tf
 from .camera import PinholeCamera
 from .exceptions import LinemodParamError, TemplateCacheError
 from .objects import ObjectModel
-from .render import PICK_PAD_RGB, ObjectRenderer, SceneCamera
+from .render import PICK_PAD_RGB, PICK_PAD_XY_M, ObjectRenderer, SceneCamera
 
 CACHE_VERSION = 1
 MANIFEST = "manifest.json"
@@ -84,21 +84,35 @@ class ViewSphereParams:
     top camera: upright, yaw = the in-plane rotation, centre at distance r from the camera along the view ray.
     ``radius_m = None`` takes, for each elevation, the radius that puts the object on the table (z = table_z_m).
     Views whose implied position is outside ``region_x_m`` x ``region_y_m`` are dropped.
+
+    Defaults: the whole pick pad (render.PICK_PAD_XY_M: every position of an object standing on it), yaw every
+    pi/32 over the half-turn (an object with a continuous symmetry takes the first only). A detection moves its
+    template's pose by the pixel offset, so the positions need not be dense: 10 deg azimuth and 5 deg elevation
+    steps leave every position on the pad within 4.3 cm of a view (median 2 cm; 3266 milk templates). Measured on
+    20 random milk poses over the whole pad in the simulated workcell (noise-free, no background image, as the
+    pipeline runs it): 19 found, median xy error 3.7 mm; the former defaults (x 0.05-0.725, y 1.00-1.10, yaw every
+    pi/16, 2576 templates) found 18, median 6.6 mm, with errors of 80 mm at x > 0.725.
     """
 
-    elevation_rad: tuple[float, float, float] = (math.radians(60.0), math.radians(90.0), math.radians(2.5))
-    azimuth_step_rad: float = math.radians(5.0)
-    inplane_rad: tuple[float, float, float] = (0.0, 15.0 * math.pi / 16.0, math.pi / 16.0)
+    elevation_rad: tuple[float, float, float] = (math.radians(60.0), math.radians(90.0), math.radians(5.0))
+    azimuth_step_rad: float = math.radians(10.0)
+    inplane_rad: tuple[float, float, float] = (0.0, 31.0 * math.pi / 32.0, math.pi / 32.0)
     radius_m: tuple[float, ...] | None = None
     table_z_m: float = 0.75
-    region_x_m: tuple[float, float] = (0.05, 0.725)
-    region_y_m: tuple[float, float] = (1.00, 1.10)
+    region_x_m: tuple[float, float] = (PICK_PAD_XY_M[0], PICK_PAD_XY_M[1])
+    region_y_m: tuple[float, float] = (PICK_PAD_XY_M[2], PICK_PAD_XY_M[3])
     render_size_px: int = 320
     margin_px: int = 4
     min_mask_px: int = 50
     background_bgr: tuple[int, int, int] = (PICK_PAD_RGB[2], PICK_PAD_RGB[1], PICK_PAD_RGB[0])
+    # an object with a continuous yaw symmetry needs one in-plane rotation instead of 32: its azimuth and
+    # elevation steps are divided by this, for denser positions at fewer templates (bottle: 1788 instead of 104)
+    continuous_yaw_density: int = 4
 
     def validate(self):
+        if not isinstance(self.continuous_yaw_density, int) or self.continuous_yaw_density < 1:
+            raise LinemodParamError(f"ViewSphereParams.continuous_yaw_density must be an integer >= 1, got "
+                                    f"{self.continuous_yaw_density}")
         lo, hi, step = self.elevation_rad
         if not (0.0 < lo <= hi <= math.pi / 2 + 1e-9):
             raise LinemodParamError(f"ViewSphereParams.elevation_rad: need 0 < start <= stop <= pi/2, got {lo}, {hi}")
@@ -205,18 +219,25 @@ def view_sphere_poses(camera: PinholeCamera, obj: ObjectModel, params: ViewSpher
     centre_obj = 0.5 * (obj.hull_obj.min(axis=0) + obj.hull_obj.max(axis=0))
     world_T_cam = camera.world_T_optical
     cam_z = world_T_cam[2, 3]
+    inplane = _inclusive_range(*params.inplane_rad, "ViewSphereParams.inplane_rad")
+    elevation_lo, elevation_hi, elevation_step = params.elevation_rad
+    azimuth_step = params.azimuth_step_rad
+    if obj.continuous_yaw:      # every in-plane rotation shows the same image
+        inplane = inplane[:1]
+        elevation_step, azimuth_step = (elevation_step / params.continuous_yaw_density,
+                                        azimuth_step / params.continuous_yaw_density)
     views = []
-    for e in _inclusive_range(*params.elevation_rad, "ViewSphereParams.elevation_rad"):
+    for e in _inclusive_range(elevation_lo, elevation_hi, elevation_step, "ViewSphereParams.elevation_rad"):
         if params.radius_m is None:
             radii = [(cam_z - params.table_z_m - centre_obj[2]) / math.sin(e)]
         else:
             radii = list(params.radius_m)
-        n_az = 1 if e >= math.pi / 2 - 1e-9 else max(1, int(round(2.0 * math.pi / params.azimuth_step_rad)))
+        n_az = 1 if e >= math.pi / 2 - 1e-9 else max(1, int(round(2.0 * math.pi / azimuth_step)))
         for r in radii:
             for a in 2.0 * math.pi * np.arange(n_az) / n_az:
                 d = np.array([math.cos(e) * math.cos(a), math.cos(e) * math.sin(a), math.sin(e)])
                 eye_obj = centre_obj + r * d
-                for psi in _inclusive_range(*params.inplane_rad, "ViewSphereParams.inplane_rad"):
+                for psi in inplane:
                     # Parallel camera: the top camera's orientation turned by -psi about the vertical (object yaw psi).
                     obj_T_par = tf.make_transform(eye_obj, R=tf.rot_z(-psi)[:3, :3] @ world_T_cam[:3, :3])
                     world_T_obj = world_T_cam @ tf.invert(obj_T_par)

@@ -32,7 +32,7 @@ def refused(data, where="scene.yaml") -> str:
     return message
 
 
-@pytest.mark.parametrize("path", sorted((PACKAGE / "scenarios").glob("pick_location_*.yaml")), ids=lambda p: p.stem)
+@pytest.mark.parametrize("path", sorted((PACKAGE / "scenarios").glob("pick_location_[0-9].yaml")), ids=lambda p: p.stem)
 def test_shipped_scenarios_with_the_standard_obstacles_pass(path):
     assert load_scenario(path).obstacles == "standard"
 

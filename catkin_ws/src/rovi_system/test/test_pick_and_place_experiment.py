@@ -62,3 +62,22 @@ def test_campaign_on_the_runner_with_faked_trials(tmp_path, capsys):
     assert runner.main(experiment, argv + ["--trial", "2"]) == 0
     assert json.loads((out / "summary_trial_2.json").read_text())["overall"]["trials"] == 1
     assert runner.main(experiment, argv) == 2                                 # trials.csv exists: --resume
+
+
+def test_print_scene_prints_a_trials_scene_and_runs_nothing(tmp_path, capsys):
+    import yaml
+    out = tmp_path / "never"
+    argv = ["--scenario", "scenarios/pick_location_1.yaml", "--random-poses", "--random-layout", "--trial", "2",
+            "--kinect-depth-sigma", "0.004", "--print-scene", "--out", str(out)]
+    assert pp.main(argv) == 0
+    scenes = yaml.safe_load(capsys.readouterr().out)
+    assert not out.exists()
+    assert len(scenes) == 1 and scenes[0]["scenario"] == "pick_location_1" and scenes[0]["trial"] == 2
+    assert [o["name"] for o in scenes[0]["obstacles"]][:3] == ["crate1", "coffecan1", "mug1"]
+    assert scenes[0]["noise"]["kinect_depth_sigma_m"] == 0.004
+    again = pp.main(argv[:-2])                  # no --out needed; the same scene
+    assert again == 0 and yaml.safe_load(capsys.readouterr().out) == scenes
+    scene = pp.campaign_scene(_configured(*argv[:-3])[0], pp.load_scenario(pp.resolve_scenario_path(argv[1])), 2, 0)
+    assert scenes[0]["object"]["x"] == round(float(scene.world_T_obj[0, 3]), 6)
+    assert pp.main(["--print-scene", "--kinect-depth-sigma", "1.0"]) == 2
+    assert "--kinect-depth-sigma must be in" in capsys.readouterr().err

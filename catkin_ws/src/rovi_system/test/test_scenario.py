@@ -131,3 +131,21 @@ def test_a_file_stem_that_is_no_name_is_refused_when_the_scenario_has_none(tmp_p
         load_scenario(path)
     path.write_text(yaml.safe_dump(dict(GOOD, name="pick_location")))
     assert load_scenario(path).name == "pick_location"
+
+
+def test_noise_fields_load_and_reach_the_scene():
+    from rovi_system.pipeline.scene import scene_from_scenario
+    noise = {"kinect_depth_sigma_m": 0.008, "kinect_dropout_ratio": 0.05, "kinect_edge_sigma_m": 0.01,
+             "camera_intensity_sigma": 3.0}
+    scene = scene_from_scenario(scenario_from_dict(dict(GOOD, noise=noise)), noise_seed=4)
+    assert (scene.kinect_depth_sigma_m, scene.kinect_dropout_ratio, scene.kinect_edge_sigma_m,
+            scene.camera_intensity_sigma, scene.noise_seed) == (0.008, 0.05, 0.01, 3.0, 4)
+
+
+@pytest.mark.parametrize("field, value", [("kinect_depth_sigma_m", -0.001), ("kinect_depth_sigma_m", 8.0),
+                                          ("kinect_dropout_ratio", 1.0), ("kinect_dropout_ratio", -0.1),
+                                          ("kinect_edge_sigma_m", 0.5), ("camera_intensity_sigma", 300.0),
+                                          ("kinect_edge_sigma_m", float("nan"))])
+def test_noise_out_of_range_is_refused_naming_the_field(field, value):
+    with pytest.raises(ScenarioError, match=rf"test.yaml/noise: .*'{field}':? must be (in \[0, |finite)"):
+        scenario_from_dict(dict(GOOD, noise={field: value}), "test.yaml")

@@ -231,7 +231,7 @@ class MotionGenerator:
     #     vertical again). The place pad is reachable only with the arm reaching back over its shoulder, which
     #     changes s by pi or 2 pi from the pick (joint 4 cannot take that up within its limits).
     def upright_carry(self, q_start, world_T_tcp_goal: np.ndarray, q_goal=None, accept_end=None,
-                      allow_roll_over: Optional[bool] = None) -> MotionResult:
+                      allow_roll_over: Optional[bool] = None, only_roll_over: bool = False) -> MotionResult:
         """A carry of the held object from ``q_start`` to the TCP pose ``world_T_tcp_goal`` that never turns it
         about the jaw axis (see above) and ends with it upright.
 
@@ -240,7 +240,8 @@ class MotionGenerator:
         Paths: for an upright pair the straight line, then two-segment paths through via states (the midpoint moved
         by ``carry_via_offsets_rad`` in q2, q3, with q4 keeping s); otherwise the reconfiguring path. Those that keep
         the object within ``carry_max_tilt_rad`` of upright come first (roll-overs only if ``allow_roll_over``,
-        default ``carry_allow_roll_over``), each kind shortest in joint space first. The first collision-free path
+        default ``carry_allow_roll_over``; ``only_roll_over``: no others, where the upright ones were tried already),
+        each kind shortest in joint space first. The first collision-free path
         (the object attached) is timed within the carry limits (straight segments, trapezoidal) and re-checked:
         collision-free, upright as its kind says, turning the TCP about its jaw axis by at most
         ``carry_max_jaw_rotation_rad`` in all.
@@ -261,7 +262,7 @@ class MotionGenerator:
                     continue
                 path = np.clip(path, q_min, q_max)      # IK solutions on a limit (q6 = pi) by rounding
                 upright = self.max_tilt_rad(densify(path, 0.05)) <= m.carry_max_tilt_rad
-                if upright or allow_roll_over:
+                if (upright and not only_roll_over) or (allow_roll_over and not upright):
                     length = float(np.linalg.norm(np.diff(path, axis=0), axis=1).sum())
                     candidates.append((0 if upright else 1, length, len(candidates), path, upright))
         candidates.sort(key=lambda c: c[:3])

@@ -220,7 +220,7 @@ class TaskPlanner:
     def _carry(self, scene: SceneSetup, pick: _Pick, kind: str):
         """A ``TaskPlan`` whose carry of ``kind`` goes from the lift of ``pick`` to a place, or the Verdict why
         there is none."""
-        places = self.place_candidates(scene, pick.grasp)
+        places = self.place_candidates(scene, pick.grasp, rolls=kind == "upright")
         candidates = [(pl.pre_place, [pl.place, pl.retreat]) for pl in places]
         with _Attached(self.motion, scene.object_name, pick.q_grasp):
             carry, q_pre_place, index = None, None, None
@@ -242,12 +242,13 @@ class TaskPlanner:
                         place_index=index, place=places[index], carry_kind=kind, carry=carry, q_pre_place=q_pre_place)
 
     def select_carry(self, candidates, q_start, roll_over: bool) -> tuple:
-        """``MotionGenerator.select_carry`` of one kind only: upright carries, or (``roll_over``) roll-overs."""
+        """``MotionGenerator.select_carry`` of one kind only: upright carries, or (``roll_over``) roll-overs only
+        (the upright ones were tried first)."""
         if not roll_over:
             return self.motion.select_carry(candidates, q_start, allow_roll_over=False)
         tried = []
         for index, (start, goals) in enumerate(candidates):
-            result = self.motion.upright_carry(q_start, start, allow_roll_over=True,
+            result = self.motion.upright_carry(q_start, start, allow_roll_over=True, only_roll_over=True,
                                                accept_end=lambda q, goals=goals: self.motion._lines_from(q, goals))
             if result.success:
                 return index, result, tried
@@ -267,12 +268,13 @@ class TaskPlanner:
                             f"{np.degrees(turn):.0f} deg about the jaw axis", None, result.planning_time_s,
                             result.method)
 
-    def place_candidates(self, scene: SceneSetup, grasp: GraspPlan) -> list:
-        """The place poses for the object held as ``grasp`` holds it (see grasp.place_candidates)."""
+    def place_candidates(self, scene: SceneSetup, grasp: GraspPlan, rolls: bool = True) -> list:
+        """The place poses for the object held as ``grasp`` holds it (see grasp.place_candidates); ``rolls``: with
+        the small rolls that move q6 off its limit at the over-the-shoulder place (upright carries end there)."""
         m = self.config.motion
         r = m.place_roll_margin_rad
         return place_candidates(scene.place_xy, tf.invert(grasp.obj_T_tcp), m, self.world_T_base,
-                                rolls_rad=(0.0, r, -r) if r > 0 else (0.0,))
+                                rolls_rad=(0.0, r, -r) if r > 0 and rolls else (0.0,))
 
 
 class _Attached:

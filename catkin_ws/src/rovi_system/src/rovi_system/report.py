@@ -149,9 +149,15 @@ def render_reachability(summary: dict, folder: Path, root: Path) -> List[str]:
 
 
 def render_pick_area(summary: dict, folder: Path, root: Path) -> List[str]:
-    lines = ["| object x [m] | share of (y, yaw) with a reachable grasp |", "|---|---|"]
-    lines += [f"| {x} | {_pct(share)} |" for x, share in summary.get("share_with_a_reachable_grasp_per_x", {}).items()]
-    lines.append(f"\nEvery grid point reachable up to x = {summary.get('every_point_reachable_up_to_x_m')} m.")
+    """One line per object: the share of the pad's poses with a plan, the fallbacks, the infeasible ones by code."""
+    lines = [f"Layout `{summary.get('scenario')}`, the whole pick pad, yaw step {summary.get('yaw_step_deg')} deg.\n",
+             "| object | poses with a plan | fallbacks (poses using each) | infeasible by code | planning mean / max [s] |",
+             "|---|---|---|---|---|"]
+    for name, s in summary["per_object"].items():
+        w = s["planning_wall_s"]
+        wall = "–" if w["mean"] is None else f"{w['mean']:.2f} / {w['max']:.2f}"
+        lines.append(f"| {name} | {s['feasible']}/{s['points']} ({_pct(s['share_feasible'])}) | "
+                     f"{s['feasible_per_fallback'] or '–'} | {s['infeasible_by_code'] or '–'} | {wall} |")
     return lines
 
 

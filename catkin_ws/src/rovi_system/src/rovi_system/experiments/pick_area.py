@@ -269,7 +269,8 @@ def plot_object(model: str, rows: List[dict], path: Path) -> None:
     sc = axes[0].scatter(xy[:, 0], xy[:, 1], c=share, cmap="RdYlGn", vmin=0, vmax=1, s=90, marker="s")
     fig.colorbar(sc, ax=axes[0], label="share of yaws with a plan")
     names = sorted(set(strategy), key=lambda n: (n == "infeasible", n != "none", n))
-    colours = dict(zip(names, plt.get_cmap("tab10").colors))
+    palette = [c for i, c in enumerate(plt.get_cmap("tab10").colors) if i not in (2, 3)]   # green, red: below
+    colours = dict(zip([n for n in names if n not in ("none", "infeasible")], palette))
     colours.update({"none": "tab:green", "infeasible": "tab:red"})
     for name in names:
         pts = xy[[s == name for s in strategy]]

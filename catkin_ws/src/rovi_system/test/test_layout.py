@@ -10,11 +10,13 @@ from ros_utils.params import ConfigError, load_config, load_yaml_file
 from rovi_system.experiments import pick_and_place as pp
 from rovi_system.experiments import runner
 from rovi_system.footprint import ROBOT_BASE_RADIUS_M, Footprint, Placed, footprint_of, gap_m, margin_inside_m, yaw_of
+from rovi_system.home_clearance import HomeClearance
 from rovi_system.layout import LayoutConfig, LayoutError, random_layout
 from rovi_system.scenario import CLEARANCE_M, PICK_AREA_XY, PLACE_AREA_XY, TABLE_XY, load_scenario
 
 PACKAGE = Path(__file__).resolve().parents[1]
 WORLD = rovi_models.load_world()
+HOME = HomeClearance.of_world(WORLD)
 
 
 def shipped_config() -> LayoutConfig:
@@ -55,6 +57,7 @@ def test_every_drawn_layout_is_clear_of_the_pads_the_base_and_itself_and_keeps_t
                 assert gap_m(p, keep_out) >= CLEARANCE_M
             for other in layout[:i]:
                 assert gap_m(p, placed(other)) >= CLEARANCE_M
+            assert HOME.touching(pose.model, pose.world_T_model) == []      # the arm at home, where trials start
             yaws.append(p.yaw)
         counts[names[3] if len(names) == 4 else ""] = counts.get(names[3] if len(names) == 4 else "", 0) + 1
     # the extra comes with probability 0.5, a mug or a can equally likely; yaws are free

@@ -9,7 +9,7 @@ from ros_utils import transforms as tf
 from rovi_system.footprint import footprint_of
 from rovi_system.pipeline import MotionConfig
 from rovi_system.pipeline.scene import ModelPose, scene_from_scenario
-from rovi_system.scenario import load_scenario, scenario_from_dict
+from rovi_system.scenario import ScenarioError, load_scenario, scenario_from_dict
 
 PACKAGE = Path(__file__).resolve().parents[1]
 EXTRA_MUG = PACKAGE / "scenarios" / "pick_location_1_extra_mug.yaml"
@@ -25,9 +25,9 @@ def test_the_extra_mug_scenario_loads_with_its_four_obstacles():
 
 def test_every_obstacle_model_has_a_footprint_and_may_appear_more_than_once():
     obstacles = [{"name": f"{model}{i}", "model": model, "xyz": [x, y, 0.74], "rpy": [0, 0, 0]}
-                 for i, (model, (x, y)) in enumerate(zip(OBSTACLE_MODELS * 2, [(0.10, 0.10), (0.15, 0.75),
-                                                                               (0.26, 0.12), (0.72, 0.45),
-                                                                               (0.62, 0.74), (0.12, 0.40)]))]
+                 for i, (model, (x, y)) in enumerate(zip(OBSTACLE_MODELS * 2, [(0.45, 0.30), (0.66, 0.45),
+                                                                               (0.42, 0.10), (0.15, 0.75),
+                                                                               (0.14, 0.25), (0.40, 0.80)]))]
     for model in OBSTACLE_MODELS:
         assert footprint_of(model).bounding_radius_m > 0
     scenario = scenario_from_dict({"object": "milk", "pick": {"x": 0.4, "y": 1.05}, "place": {"x": 0.7, "y": 0.1},
@@ -63,3 +63,12 @@ def test_the_simulator_and_the_planner_get_every_obstacle(workcell):
     layout = scene_from_scenario(load_scenario(EXTRA_MUG), obstacles=scene.obstacles + [can2])
     workcell.reset(layout)
     assert np.allclose(workcell.ground_truth("coffecan2")[:2, 3], [0.12, 0.40], atol=1e-3)
+
+
+def test_an_obstacle_that_the_arm_at_home_touches_is_refused():
+    # clear of the base's cylinder (0.076 m) by 0.05 m, but under the shoulder (link2, 0.136 m off the base axis)
+    crate = {"name": "crate1", "model": "crate", "xyz": [0.15, 0.75, 0.74], "rpy": [0, 0, 0]}
+    with pytest.raises(ScenarioError, match=r"x.yaml: field 'obstacles\[0\].xyz': crate1 at \(0.150, 0.750\) touches "
+                                            r"the arm at its home configuration.*link2"):
+        scenario_from_dict({"object": "milk", "pick": {"x": 0.4, "y": 1.05}, "place": {"x": 0.7, "y": 0.1},
+                            "seed": 1, "obstacles": [crate]}, "x.yaml")

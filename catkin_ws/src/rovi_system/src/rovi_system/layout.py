@@ -7,8 +7,9 @@ uniform. The layout holds every zone's obstacle, one extra obstacle of ``config.
 them. The draw is by rejection, one obstacle at a time in the config's order (the biggest first, as it is the
 hardest to fit); an obstacle that finds no place in ``max_tries_per_obstacle`` restarts the layout. A drawn layout
 keeps every footprint (rovi_system.footprint) on the table and ``scenario.CLEARANCE_M`` clear of the pick pad, the
-place pad, the robot's base and each other, so it passes ``scenario.validate_scenario`` (checked on every draw)
-with any pick pose on the pad.
+place pad, the robot's base and each other, and clear of the arm at its home configuration
+(rovi_system.home_clearance: the shoulder reaches 0.14 m past the base's cylinder), so it passes
+``scenario.validate_scenario`` (checked on every draw) with any pick pose on the pad.
 """
 from __future__ import annotations
 
@@ -22,6 +23,7 @@ from ros_utils.params import check_name
 
 from rovi_system.footprint import (ROBOT_BASE_RADIUS_M, Footprint, Placed, footprint_of, gap_m, margin_inside_m,
                                    yaw_of)
+from rovi_system.home_clearance import HomeClearance
 from rovi_system.pipeline.scene import ModelPose, scenario_obstacles
 from rovi_system.scenario import (CLEARANCE_M, PICK_AREA_XY, PLACE_AREA_XY, TABLE_XY, Obstacle, Scenario,
                                   validate_scenario)
@@ -98,19 +100,24 @@ def _fits(placed: Placed, others: List[Placed]) -> bool:
     return margin_inside_m(placed, TABLE_XY) >= 0.0 and all(gap_m(placed, o) >= CLEARANCE_M for o in others)
 
 
-def _draw_one(rng: np.random.Generator, zone: Zone, footprint: Footprint, others: List[Placed],
-              tries: int) -> Optional[Placed]:
+def _pose(zone: Zone, placed: Placed, z_m: float) -> ModelPose:
+    return ModelPose(zone.name, zone.model, tf.make_transform((placed.x, placed.y, z_m), rpy=(0.0, 0.0, placed.yaw)))
+
+
+def _draw_one(rng: np.random.Generator, zone: Zone, footprint: Footprint, others: List[Placed], tries: int,
+              z_m: float, home: HomeClearance) -> Optional[Placed]:
     for _ in range(tries):
         placed = Placed(footprint, float(rng.uniform(*zone.x_m)), float(rng.uniform(*zone.y_m)),
                         float(rng.uniform(-np.pi, np.pi)))
-        if _fits(placed, others):
+        if _fits(placed, others) and not home.touching(zone.model, _pose(zone, placed, z_m).world_T_model):
             return placed
     return None
 
 
 def random_layout(rng: np.random.Generator, scenario: Scenario, config: LayoutConfig, world=None) -> List[ModelPose]:
     """The obstacles of one random layout (world frame), drawn from ``rng``: the zones' obstacles, maybe one
-    extra, the scenario's obstacles without a zone. LayoutError if ``config.max_layouts`` restarts found none."""
+    extra, the scenario's obstacles without a zone (these must be clear of the arm at home themselves: scenario
+    validation checked them). LayoutError if ``config.max_layouts`` restarts found none."""
     if world is None:
         import rovi_models
 
@@ -123,32 +130,30 @@ def random_layout(rng: np.random.Generator, scenario: Scenario, config: LayoutCo
     if config.extras and rng.random() < config.extra_probability:
         zones.append(config.extras[int(rng.integers(len(config.extras)))])
     footprints = [footprint_of(z.model) for z in zones]
-    z_m = table_top_z_m(world)
+    z_m, home = table_top_z_m(world), HomeClearance.of_world(world)
     keep_outs = _keep_outs(world) + fixed_placed
     for _ in range(config.max_layouts):
         drawn: List[Placed] = []
         for zone, footprint in zip(zones, footprints):
-            placed = _draw_one(rng, zone, footprint, keep_outs + drawn, config.max_tries_per_obstacle)
+            placed = _draw_one(rng, zone, footprint, keep_outs + drawn, config.max_tries_per_obstacle, z_m, home)
             if placed is None:
                 break
             drawn.append(placed)
         else:
-            poses = [ModelPose(z.name, z.model, tf.make_transform((p.x, p.y, z_m), rpy=(0.0, 0.0, p.yaw)))
-                     for z, p in zip(zones, drawn)]
-            layout = poses + fixed
-            _check(scenario, layout, world)
+            layout = [_pose(z, p, z_m) for z, p in zip(zones, drawn)] + fixed
+            _check(scenario, layout, world, home)
             return layout
     raise LayoutError(f"random_layout: no layout of {[z.name for z in zones]} fits in {config.max_layouts} tries "
                       f"(zones too small or crowded for the clearances of {CLEARANCE_M} m)")
 
 
-def _check(scenario: Scenario, layout: List[ModelPose], world) -> None:
+def _check(scenario: Scenario, layout: List[ModelPose], world, home: HomeClearance) -> None:
     """The scenario's own validation of the drawn layout (the pick pose at the pad's centre: the layout keeps the
     whole pad clear, so any pick pose there passes too)."""
     obstacles = [Obstacle(o.name, o.model, tuple(float(v) for v in o.world_T_model[:3, 3]),
                           tuple(float(v) for v in tf.matrix_to_rpy(o.world_T_model[:3, :3])))
                  for o in layout]
-    validate_scenario(dataclasses.replace(scenario, obstacles=obstacles), "random_layout", world=world)
+    validate_scenario(dataclasses.replace(scenario, obstacles=obstacles), "random_layout", world=world, home=home)
 
 
 def describe_layout(layout: List[ModelPose]) -> List[dict]:

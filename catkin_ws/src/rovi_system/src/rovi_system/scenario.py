@@ -15,7 +15,7 @@ the file and the field; the command-line tools turn that into exit code 2. The f
 (``ros_utils.params.load_yaml_file``); the names (``name``, obstacle names and models) are plain names
 (``check_name``: [A-Za-z0-9_], 1 to 64), the seed is in [0, 2**32), and the scene must be possible: footprints
 (``rovi_system.footprint``, from the models' metadata) on their pads and the table, obstacles clear of the object,
-the place target, the robot's base and each other, and named apart from the object and the world's fixed models.
+the place target, the robot's base, the arm at home and each other, and named apart from the object and the world's fixed models.
 """
 from __future__ import annotations
 
@@ -171,7 +171,7 @@ def _check_names_and_seed(scenario: Scenario, where: str):
 
 
 def _obstacles(scenario: Scenario, where: str, world, known_models):
-    """(field, name, model, x, y, yaw) of each obstacle; the standard ones from the world file."""
+    """(field, name, model, x, y, yaw, z, rpy) of each obstacle; the standard ones from the world file."""
     if isinstance(scenario.obstacles, str):
         if scenario.obstacles != "standard":
             _fail(where, "obstacles", f"expected 'standard' or a list, got {short_repr(scenario.obstacles)}")
@@ -180,7 +180,9 @@ def _obstacles(scenario: Scenario, where: str, world, known_models):
         if missing:
             _fail(where, "obstacles", f"'standard', but the world {short_text(world.path)} lacks {missing}")
         return [(f"obstacles (standard {n})", n, by_name[n].type, float(by_name[n].world_T_model[0][3]),
-                 float(by_name[n].world_T_model[1][3]), yaw_of(by_name[n].world_T_model)) for n in STANDARD_OBSTACLES]
+                 float(by_name[n].world_T_model[1][3]), yaw_of(by_name[n].world_T_model),
+                 float(by_name[n].world_T_model[2][3]), tuple(tf.matrix_to_rpy(
+                     np.asarray(by_name[n].world_T_model, dtype=float)[:3, :3]))) for n in STANDARD_OBSTACLES]
     reserved, names, out = reserved_names(world), set(), []
     for index, obstacle in enumerate(scenario.obstacles):
         field = f"obstacles[{index}]"
@@ -193,17 +195,20 @@ def _obstacles(scenario: Scenario, where: str, world, known_models):
                                           f"model of the world); taken names: {sorted(reserved)}")
         names.add(obstacle.name)
         world_T = tf.make_transform(obstacle.xyz, rpy=obstacle.rpy)
-        out.append((f"{field}.xyz", obstacle.name, obstacle.model, obstacle.xyz[0], obstacle.xyz[1], yaw_of(world_T)))
+        out.append((f"{field}.xyz", obstacle.name, obstacle.model, obstacle.xyz[0], obstacle.xyz[1], yaw_of(world_T),
+                    obstacle.xyz[2], tuple(obstacle.rpy)))
     return out
 
 
-def validate_scenario(scenario: Scenario, where: str, known_models=None, world=None) -> Scenario:
+def validate_scenario(scenario: Scenario, where: str, known_models=None, world=None, home=None) -> Scenario:
     """Check the scenario's semantics before anything starts; raise ScenarioError naming ``where`` and the field.
 
     The object's footprint (its metadata) lies on the pick pad at the pick pose and on the place pad at the place
     target (any yaw there); each obstacle's footprint lies on the table, ``CLEARANCE_M`` clear of the object at the
-    pick pose, of the place target, of the robot's base and of the other obstacles. ``world`` defaults to
-    rovi_models.load_world() (the standard obstacles, the robot's base, the reserved names)."""
+    pick pose, of the place target, of the robot's base and of the other obstacles, and clear of the arm at its
+    home configuration (rovi_system.home_clearance). ``world`` defaults to
+    rovi_models.load_world() (the standard obstacles, the robot's base, the reserved names); ``home`` (a
+    home_clearance.HomeClearance of that world) is built when needed unless given."""
     _check_names_and_seed(scenario, where)
     if scenario.object not in GRASPABLE_OBJECTS:
         _fail(where, "object", f"unknown graspable object {short_repr(scenario.object)}; known: {list(GRASPABLE_OBJECTS)}")
@@ -227,8 +232,8 @@ def validate_scenario(scenario: Scenario, where: str, known_models=None, world=N
         world = rovi_models.load_world()
     base_T = np.asarray(world.robot.world_T_base, dtype=float)
     base = Placed(Footprint(radius_m=ROBOT_BASE_RADIUS_M), float(base_T[0, 3]), float(base_T[1, 3]))
-    placed_obstacles = []
-    for field, name, model, x, y, yaw in _obstacles(scenario, where, world, known_models):
+    placed_obstacles, home = [], None
+    for field, name, model, x, y, yaw, z, rpy in _obstacles(scenario, where, world, known_models):
         obstacle = Placed(_footprint(model, where, field.replace(".xyz", ".model")), x, y, yaw)
         if margin_inside_m(obstacle, TABLE_XY) < 0.0:
             _fail(where, field, f"{name} at ({x:.3f}, {y:.3f}) is off the table: its footprint "
@@ -240,6 +245,15 @@ def validate_scenario(scenario: Scenario, where: str, known_models=None, world=N
         for other_name, other in placed_obstacles:
             _check_clear(where, field, name, obstacle, other, f"obstacle {other_name}")
         placed_obstacles.append((name, obstacle))
+        if home is None:
+            from rovi_system.home_clearance import HomeClearance
+
+            home = HomeClearance.of_world(world)
+        touching = home.touching(model, tf.make_transform((x, y, z), rpy=rpy))
+        if touching:
+            _fail(where, field, f"{name} at ({x:.3f}, {y:.3f}) touches the arm at its home configuration, where every "
+                                f"trial starts: {[link for link, _ in touching]} (ur5_planner's collision geometry, "
+                                f"padded)")
     return scenario
 
 
@@ -284,7 +298,7 @@ def validate_random_pick_area(scenario: Scenario, area, margin_m: float, where: 
         import rovi_models
 
         world = rovi_models.load_world()
-    for field, name, model, x, y, yaw in _obstacles(scenario, where, world, None):
+    for field, name, model, x, y, yaw, _, _ in _obstacles(scenario, where, world, None):
         obstacle = Placed(_footprint(model, where, field.replace(".xyz", ".model")), x, y, yaw)
         gap = gap_m(obstacle, sweep_placed)
         if gap < CLEARANCE_M:

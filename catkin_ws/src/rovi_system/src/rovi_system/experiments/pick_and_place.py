@@ -8,7 +8,8 @@ robot-obstacle contacts, wall time per trial and the process RSS over the run; p
 
 Seeding: trial K of scenario S takes its random pose, its random layout and its sensor noise from
 SeedSequence([seed, S.seed, K]) (the pose from its first child, the layout from its second), so --trial K re-runs
-exactly that scene (``--trial K --print-scene`` prints it without running anything), with the same RANSAC seed (the campaign seed; retries vary the parameters).
+exactly that scene (``--trial K --print-scene`` prints it without running anything), with the same RANSAC seed
+(the campaign seed; retries vary the parameters).
 Motions are deterministic functions of the arm state (straight joint lines, the carry, straight TCP lines), except
 where OMPL is the fallback (a blocked pick approach or way home): OMPL seeds its sampler once per process
 (ompl::RNG::setSeed, config planner.seed), so there a re-run may take another, equally valid path. The physics is
@@ -290,7 +291,8 @@ def summarize_campaign(config: ExperimentConfig, rows: List[dict], meta: dict) -
     campaign = config.campaign
     estimator = campaign.pipeline.estimator
     fields = {"random_poses": campaign.random_poses, "random_layout": campaign.random_layout,
-              "kinect_depth_sigma_m": campaign.kinect_depth_sigma_m, "trials": config.trials, "only_trial": meta["only_trial"],
+              "kinect_depth_sigma_m": campaign.kinect_depth_sigma_m, "trials": config.trials,
+              "only_trial": meta["only_trial"],
               "estimator": estimator, "diagnosis_only": estimator == "ground_truth", "csv": meta["csv"],
               "scenario_names": [s.name for s in campaign.scenarios]}
     return summarize(rows, fields["scenario_names"], config, campaign.random_poses, fields)
@@ -305,7 +307,8 @@ EXPERIMENT = runner.Experiment(
     config_path=default_experiment_config_path(), fieldnames=FIELDS, plan=plan, setup=setup, trial=trial,
     summarize=summarize_campaign, plots=plots, add_arguments=add_arguments, configure=configure,
     report=format_summary, finish=finish, manifest=manifest,
-    manifest_ignore=("scenario", "pipeline_config", "record"))   # the scenarios' hashes, the resolved pipeline, a bag
+    # the scenarios' hashes, the resolved pipeline, a bag; --print-scene runs nothing
+    manifest_ignore=("scenario", "pipeline_config", "record", "print_scene"))
 
 
 def describe_scene(scenario_name: str, trial_index: int, scene) -> dict:

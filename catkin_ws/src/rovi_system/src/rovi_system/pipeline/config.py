@@ -135,20 +135,31 @@ class MotionConfig:
 
 @dataclasses.dataclass
 class TaskPlanConfig:
-    """The task plan's search (pipeline.task_plan): the carry kinds in the order tried, and the lift's margin."""
-    carries: List[str] = dataclasses.field(default_factory=lambda: ["upright", "roll_over", "ompl"])
+    """The task plan's search (pipeline.task_plan): the strategies in the order tried, the lift's margin and the
+    regrasp's set-down targets."""
+    strategies: List[str] = dataclasses.field(default_factory=lambda: ["upright", "regrasp", "roll_over", "ompl"])
     # the lift is also checked from starts this far off the planned grasp state (joint offsets, rad): the arm
     # ends the grasp where the controller and the gripper's forces leave it, and a lift that only grazes an arm
     # link in the plan collides from there
     lift_start_offsets_rad: List[Tuple[float, float, float, float, float, float]] = dataclasses.field(
         default_factory=list)
     reason_max_chars: int = 600          # an infeasible plan's reason (every rejection), shortened
+    # regrasp: set-down positions on the pick pad (object xy; the report's locations 0 and 1 and two nearer the
+    # robot), each approached at the grasp's yaw, a quarter turn either way and a half turn
+    regrasp_targets_xy_m: List[Tuple[float, float]] = dataclasses.field(default_factory=lambda: [
+        (0.40, 1.05), (0.25, 1.05), (0.40, 0.98), (0.15, 1.05)])
+    regrasp_min_move_m: float = 0.05     # a set-down nearer than this to where the object stands is no move
+    regrasp_lift_m: float = 0.05         # the regrasp's lift and set-down height: it only moves along the pad
+    regrasp_max_second_plans: int = 6    # second picks planned per grasp face (each a full task plan)
 
     def validate(self):
-        from .task_plan import CARRY_KINDS
-        bad = [k for k in self.carries if k not in CARRY_KINDS]
-        if bad or not self.carries or len(set(self.carries)) != len(self.carries):
-            raise ValueError(f"task_plan/carries must be distinct names of {list(CARRY_KINDS)}, got {self.carries}")
+        from .task_plan import STRATEGIES
+        s = self.strategies
+        if not s or len(set(s)) != len(s) or any(k not in STRATEGIES for k in s):
+            raise ValueError(f"task_plan/strategies must be distinct names of {list(STRATEGIES)}, got {s}")
+        if self.regrasp_min_move_m < 0 or self.regrasp_max_second_plans < 1 or self.regrasp_lift_m <= 0:
+            raise ValueError("task_plan: regrasp_min_move_m must be >= 0, regrasp_max_second_plans >= 1 and "
+                             "regrasp_lift_m > 0")
         if any(len(o) != 6 for o in self.lift_start_offsets_rad):
             raise ValueError("task_plan/lift_start_offsets_rad: each offset needs 6 joint values")
         if self.reason_max_chars < 40:

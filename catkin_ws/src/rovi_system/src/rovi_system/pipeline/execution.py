@@ -18,7 +18,7 @@ from .motion import MotionGenerator, MotionResult
 from .phases import PhaseClock
 from .scene import SceneSetup
 from .status import FailureReason, Fallback, failure_code
-from .task_plan import CARRY_FALLBACK, TaskPlan, TaskPlanner, shorten
+from .task_plan import CARRY_FALLBACK, CARRY_KINDS, TaskPlan, TaskPlanner, shorten
 from .workcell import Workcell
 
 
@@ -227,8 +227,8 @@ class LegExecutor:
             phase.message = f"the plan's {plan.carry_kind} carry to place {plan.place_index + 1} of {len(places)}"
             return plan.place, carry, plan.q_pre_place
         order = [plan.place_index] + [i for i in range(len(places)) if i != plan.place_index]
-        kinds = list(self.config.task_plan.carries)
-        kinds = kinds[kinds.index(plan.carry_kind):]
+        kinds = [k for k in self.config.task_plan.strategies if k in CARRY_KINDS]
+        kinds = kinds[kinds.index(plan.carry_kind):] if plan.carry_kind in kinds else [plan.carry_kind]
         tried = []
         for kind in kinds:
             for group in (order[:1], order[1:]):

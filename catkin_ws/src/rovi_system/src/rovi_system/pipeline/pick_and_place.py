@@ -110,6 +110,19 @@ class PickAndPlace:
                     stats["infeasible"] = True
                     p.fail(plan.reason, failure_code(FailureReason.INFEASIBLE, plan.code))
                 p.message = plan.reason
+            if plan.regrasp is not None:     # set it down on the pick pad, look again, plan the pick again
+                self.legs.pick(clock, plan, scene, spec, watch, stats)
+                self.legs.put_down(clock, plan, scene, watch, stats)
+                again = self._estimate(clock, trial, scene, stats, "regrasp_estimate")
+                with clock.phase("compute_grasp") as p:
+                    plan = self.plan_task(scene, again.world_T_obj, wc.joint_positions(),
+                                          strategies=[k for k in cfg.task_plan.strategies if k != "regrasp"])
+                    stats["planning_wall_s"] += plan.planning_wall_s
+                    if not plan.feasible:    # the arm has moved: a failure, not an infeasible trial
+                        p.fail(f"after the regrasp's set-down: {plan.reason}",
+                               failure_code(FailureReason.NO_GRASP, plan.code))
+                    stats["fallbacks"] += [f for f in plan.fallbacks if f not in stats["fallbacks"]]
+                    p.message = f"after the set-down: {plan.reason}"
             self.legs.pick(clock, plan, scene, spec, watch, stats)
             self.legs.put_down(clock, plan, scene, watch, stats)
             self.legs.go_home(clock, home, watch, stats)
@@ -139,14 +152,14 @@ class PickAndPlace:
                 p.retry(f"not found ({estimate.reason})")
 
     # --- the task plan -------------------------------------------------------------------------------------------
-    def plan_task(self, scene: SceneSetup, world_T_obj: np.ndarray, q_now) -> TaskPlan:
-        """The task plan for the object estimated at ``world_T_obj`` in ``scene``'s layout, the arm at ``q_now``:
-        planning only (no physics, the workcell is not touched). Leaves the planning scene with the layout and
-        the object standing upright at the estimate."""
+    def plan_task(self, scene: SceneSetup, world_T_obj: np.ndarray, q_now, strategies=None) -> TaskPlan:
+        """The task plan for the object estimated at ``world_T_obj`` in ``scene``'s layout, the arm at ``q_now``
+        (``strategies``: default ``config.task_plan.strategies``): planning only (no physics, the workcell is not
+        touched). Leaves the planning scene with the layout and the object standing upright at the estimate."""
         self.motion.set_layout(scene)
         upright = tf.make_transform(world_T_obj[:3, 3]) @ tf.rot_z(tf.yaw_of(world_T_obj))
         self.motion.add_object(scene.object_name, scene.object_model, upright)
-        return self.task_planner.plan(scene, world_T_obj, q_now)
+        return self.task_planner.plan(scene, world_T_obj, q_now, strategies)
 
     def reachable_grasp(self, grasp: GraspPlan, model: str, q_now) -> tuple:
         """``(grasp, q_pre_pick, reason)`` as ``TaskPlanner.check_grasp``, the reason as text ("" if reachable)."""

@@ -7,8 +7,9 @@ to a place, the place descent and the retreat. The order, cheapest and best-meas
 
 1. an upright carry (never turns the object about the jaw axis), over the lifts (configured one first, then the
    higher ones), the reachable grasp faces and the place yaws;
-2. a roll-over carry (a full turn about the approach axis, held by the pads' normal forces);
-3. an OMPL carry that turns the object little about the jaw axis.
+2. a regrasp (``regrasp``): set the object down on the pick pad where the second pick has an upright carry;
+3. a roll-over carry (a full turn about the approach axis, held by the pads' normal forces);
+4. an OMPL carry that turns the object little about the jaw axis.
 
 Where none exists, the plan is infeasible, with the furthest step any strategy reached as its code and every
 rejection, shortened, as its reason. The planning scene is left as it was (the object standing at its estimate).
@@ -36,6 +37,7 @@ _PROGRESS = (Feasibility.UNREACHABLE, Feasibility.NO_FREE_IK, Feasibility.SLIDE_
              Feasibility.NO_UPRIGHT_CARRY, Feasibility.NO_CARRY)
 
 CARRY_KINDS = ("upright", "roll_over", "ompl")
+STRATEGIES = ("upright", "regrasp", "roll_over", "ompl")      # a regrasp's legs carry upright
 CARRY_FALLBACK = {"upright": None, "roll_over": Fallback.ROLL_OVER_CARRY, "ompl": Fallback.OMPL_CARRY}
 
 
@@ -64,6 +66,7 @@ class TaskPlan:
     q_pre_place: Optional[np.ndarray] = None
     planning_wall_s: float = 0.0
     tried: str = ""                        # the strategies rejected before this one, shortened ("" if none)
+    regrasp: Optional["TaskPlan"] = None   # set: this plan sets the object down on the pick pad; then this one
 
     @property
     def fallback(self) -> str:
@@ -103,9 +106,11 @@ class TaskPlanner:
         self.world_T_base = np.asarray(world_T_base, dtype=float)
 
     # --- the search ----------------------------------------------------------------------------------------------
-    def plan(self, scene: SceneSetup, world_T_obj: np.ndarray, q_now) -> TaskPlan:
-        """The first feasible strategy for the object estimated at ``world_T_obj`` (the planning scene already
-        holds the layout and the object there), the arm at ``q_now``."""
+    def plan(self, scene: SceneSetup, world_T_obj: np.ndarray, q_now, strategies=None) -> TaskPlan:
+        """The first feasible strategy (of ``strategies``, default ``task_plan.strategies``, in that order) for the
+        object estimated at ``world_T_obj`` (the planning scene already holds the layout and the object there),
+        the arm at ``q_now``."""
+        from .regrasp import plan_regrasp
         t0 = time.perf_counter()
         m, spec = self.config.motion, self.config.grasp(scene.object_model)
         q_now = np.asarray(q_now, dtype=float)
@@ -120,10 +125,11 @@ class TaskPlanner:
                 reachable.append((i, g, q_pre_pick))
         progress = Feasibility.UNREACHABLE if not reachable else Feasibility.SLIDE_IN_FAILED
         lifts = [m.lift_m] + [h for h in m.lift_alternatives_m if h > m.lift_m]
-        kinds = [k for k in self.config.task_plan.carries if k != "upright" or m.upright_carry]
+        strategies = self.config.task_plan.strategies if strategies is None else strategies
+        kinds = [k for k in strategies if k not in ("upright", "regrasp") or m.upright_carry]
         picks: Dict[Tuple[int, float], _Pick] = {}
         for kind in kinds:
-            for lift_m in lifts:
+            for lift_m in (lifts if kind != "regrasp" else [self.config.task_plan.regrasp_lift_m]):
                 for i, g, q_pre_pick in reachable:
                     key = (i, lift_m)
                     if key not in picks:
@@ -135,16 +141,24 @@ class TaskPlanner:
                     if not pick.verdict.ok:
                         progress = max(progress, pick.verdict.code, key=_PROGRESS.index)
                         continue
-                    plan = self._carry(scene, pick, kind)
+                    if kind == "regrasp":
+                        plan = plan_regrasp(self, scene, pick, q_now)
+                    else:
+                        plan = self._carry(scene, pick, kind)
                     if isinstance(plan, Verdict):
                         progress = max(progress, plan.code, key=_PROGRESS.index)
-                        rejections.append((plan.code, f"face {i}, lift {lift_m:.2f} m, {kind} carry: {plan.message}"))
+                        rejections.append((plan.code, f"face {i}, lift {lift_m:.2f} m, {kind}: {plan.message}"))
                         continue
                     plan.grasps = grasps
                     plan.lift_m = lift_m
-                    plan.fallbacks = self._fallbacks(plan, lifts, kind)
-                    plan.reason = (f"face {i} of {len(grasps)}, lift {lift_m:.2f} m, {kind} carry to place "
-                                   f"{plan.place_index + 1} of {len(plan.places)}")
+                    if kind == "regrasp":
+                        plan.reason = (f"face {i} of {len(grasps)}, set down at ({plan.place.world_T_obj_place[0, 3]:.3f}"
+                                       f", {plan.place.world_T_obj_place[1, 3]:.3f}) m, then {plan.regrasp.reason}")
+                        plan.fallbacks = tuple(plan.fallbacks) + tuple(plan.regrasp.fallbacks)
+                    else:
+                        plan.fallbacks = self._fallbacks(plan, lifts, kind)
+                        plan.reason = (f"face {i} of {len(grasps)}, lift {lift_m:.2f} m, {kind} carry to place "
+                                       f"{plan.place_index + 1} of {len(plan.places)}")
                     plan.planning_wall_s = time.perf_counter() - t0
                     plan.tried = shorten([r[1] for r in rejections], self.config.task_plan.reason_max_chars)
                     return plan

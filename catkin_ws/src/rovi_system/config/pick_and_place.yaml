@@ -108,6 +108,21 @@ motion:
   # only a small margin from the limits.
   line_limit_margin_rad: 0.002
   place_roll_margin_rad: 0.003      # 0.17 deg: 0.2 mm across the carton's 71 mm base
+# The task plan (pipeline.task_plan), decided before anything moves: the strategies in the order tried. Measured
+# behind the crate (x 0.55-0.70 m, planning only, 30 random milk poses): an upright carry from the first reachable
+# face at 0.10 m for about half; the roll-over carries the old pipeline fell back to there let the carton fall
+# (0.618, 0.979, -0.61 rad: set down 85 mm off, tilted 93 deg), and 8 of 30 had no carry of any kind. A regrasp
+# (set it down on the pick pad where the second pick has an upright carry) comes before them; where nothing is
+# feasible the trial ends infeasible with every rejection.
+task_plan:
+  strategies: [upright, regrasp, roll_over, ompl]
+  lift_start_offsets_rad: []       # the lift also checked from starts this far off the planned grasp state
+  reason_max_chars: 600
+  regrasp_targets_xy_m: [[0.40, 1.05], [0.25, 1.05], [0.40, 0.98], [0.15, 1.05]]   # object xy on the pick pad
+  regrasp_min_move_m: 0.05
+  regrasp_lift_m: 0.05             # low: the set-down only moves along the pad (a 0.10 m lift from behind the
+                                   # crate can bring the forearm down onto the carton's top: link3-milk1)
+  regrasp_max_second_plans: 6
 success:
   xy_tolerance_m: 0.05
   max_tilt_rad: 0.175

@@ -117,3 +117,35 @@ def test_set_scene_noise_dropout_and_edges_on_a_rendered_frame(workcell_suite):
 def test_set_scene_noise_refuses_bad_values_by_name(workcell_suite, kwargs, name):
     with pytest.raises(SensorError, match=f"got {name} = "):
         workcell_suite.set_scene_noise(0.0, 0.0, 1, **kwargs)
+
+
+def test_the_ros_rig_publishes_the_same_dropout_and_edge_noise_as_the_in_process_suite(workcell_suite):
+    """~set_sensor_noise's path (ros_io.SensorRig.set_scene_noise) and SimWorkcell's (SensorSuite) give the same
+    depth frame for the same scene noise and seed."""
+    from bullet_sim.sensors import ros_io
+    depth_images = []
+
+    class Publisher:            # only the Kinect depth image is kept; nothing is subscribed, capture publishes
+        def __init__(self, topic, cls, queue_size=None):
+            self.topic = topic
+
+        def get_num_connections(self):
+            return 0
+
+        def publish(self, msg):
+            if self.topic == "kinect/depth/image_raw":
+                depth_images.append(msg)
+
+    class Broadcaster:
+        def sendTransform(self, transforms):
+            pass
+
+    rig = ros_io.SensorRig(workcell_suite.client_id, workcell_suite.config, publisher_factory=Publisher,
+                           tf_broadcaster=Broadcaster())
+    rig.set_scene_noise(0.002, 0.0, 17, 0.1, 0.01)
+    rig.capture("kinect")
+    published = np.frombuffer(depth_images[-1].data, "<f4")
+    workcell_suite.set_scene_noise(0.002, 0.0, 17, kinect_dropout_ratio=0.1, kinect_edge_sigma_m=0.01)
+    local = workcell_suite.render_kinect(with_cloud=False).depth_m.ravel()
+    np.testing.assert_array_equal(published, local)
+    assert 0.05 < np.isnan(local).mean() < 0.6

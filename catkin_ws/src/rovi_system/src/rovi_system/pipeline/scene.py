@@ -77,7 +77,7 @@ def scene_from_scenario(scenario: Scenario, pick_xy_yaw=None, object_present: bo
 
 
 # --random-poses draws by rejection; the pad has room for the footprint at every yaw, so a draw is accepted with a
-# probability of ~0.8 (milk on the whole pad): this many failed draws mean an area with (almost) no room
+# probability of 0.89 (milk on the whole pad; 1 for the round bottle): this many failures mean (almost) no room
 MAX_POSE_DRAWS = 10_000
 
 

@@ -72,3 +72,13 @@ def test_an_obstacle_that_the_arm_at_home_touches_is_refused():
                                             r"the arm at its home configuration.*link2"):
         scenario_from_dict({"object": "milk", "pick": {"x": 0.4, "y": 1.05}, "place": {"x": 0.7, "y": 0.1},
                             "seed": 1, "obstacles": [crate]}, "x.yaml")
+
+
+def test_the_walled_off_scenario_is_a_valid_scene_with_a_wall_between_the_base_and_the_pad():
+    scenario = load_scenario(PACKAGE / "scenarios" / "walled_off_pick_pad.yaml")
+    crates = [o for o in scenario.obstacles if o.model == "crate"]
+    assert len(crates) == 2
+    # together the two crates span the table's width in x, between the base (y 0.55) and the pad (y 0.90)
+    half_x = footprint_of("crate").half_y_m                 # turned 90 deg: the long side along x
+    assert min(c.xyz[0] for c in crates) - half_x < 0.01 and max(c.xyz[0] for c in crates) + half_x > 0.79
+    assert all(0.55 < c.xyz[1] < 0.90 for c in crates)

@@ -42,7 +42,8 @@ reference:
   xy_error_report_all_std_m: 0.0262
 targets:
   success_rate_per_location: 0.98
-  success_rate_random: 0.95
+  success_rate_random: 0.98            # issue 13: whole pad, random poses, of the feasible trials (was 0.95, strip)
+  success_rate_random_layout: 0.95     # issue 13: --random-layout, of the feasible trials
   xy_error_mean_m: 0.005
   robot_obstacle_contacts: 0
   wall_per_trial_s: 10.0

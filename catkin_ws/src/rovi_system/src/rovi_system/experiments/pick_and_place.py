@@ -56,7 +56,8 @@ class Reference:
 @dataclasses.dataclass
 class Targets:
     success_rate_per_location: float = 0.98
-    success_rate_random: float = 0.95
+    success_rate_random: float = 0.98           # whole pad, of the feasible trials (issue 13)
+    success_rate_random_layout: float = 0.95    # --random-layout, of the feasible trials (issue 13)
     xy_error_mean_m: float = 0.005
     robot_obstacle_contacts: int = 0
     wall_per_trial_s: float = 10.0

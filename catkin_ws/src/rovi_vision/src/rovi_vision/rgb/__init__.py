@@ -7,6 +7,7 @@ from .exceptions import LinemodError, LinemodParamError, TemplateCacheError
 from .linemod import (Detection, DetectorParams, LinemodDetector, LinemodModel, LinemodTrainer, PoseEstimate,
                       TrainerParams)
 from .objects import ObjectModel, bottle_model, milk_model, object_model
+from .pad_foreground import PadForeground, PadForegroundParams
 from .render import (ObjectRenderer, PybulletObjectRenderer, PybulletWorkcellCamera, RenderParams, SceneCamera,
                      add_gaussian_noise)
 from .silhouette import ForegroundParams, RefineParams
@@ -17,7 +18,7 @@ __all__ = [
     "PinholeCamera", "look_at", "top_camera", "LinemodError", "LinemodParamError", "TemplateCacheError", "Detection",
     "DetectorParams", "LinemodDetector", "LinemodModel", "LinemodTrainer", "PoseEstimate", "TrainerParams",
     "ObjectModel", "bottle_model", "milk_model", "object_model", "ObjectRenderer", "PybulletObjectRenderer",
-    "PybulletWorkcellCamera",
+    "PybulletWorkcellCamera", "PadForeground", "PadForegroundParams",
     "RenderParams", "SceneCamera", "add_gaussian_noise", "ForegroundParams", "RefineParams", "GridParams",
     "TemplateSet", "ViewSphereParams", "cache_key", "cached_templates", "generate_offline", "generate_online",
     "load_template_set", "save_template_set",

@@ -106,9 +106,13 @@ def pose_from_xy_yaw(x_m: float, y_m: float, yaw_rad: float, z_m: float) -> np.n
 class SilhouetteScorer:
     """Soft IoU between the object's projected silhouette at a pose and a fixed foreground mask (one window)."""
 
-    def __init__(self, camera: PinholeCamera, obj: ObjectModel, foreground: np.ndarray, window):
+    def __init__(self, camera: PinholeCamera, obj: ObjectModel, foreground: np.ndarray, window,
+                 valid: np.ndarray | None = None):
+        """``valid`` (uint8 mask of the full image, 255 = comparable): silhouettes are clipped to it, where the
+        foreground can be told from its background (the pad: pad_foreground.PadForeground.valid)."""
         self.camera, self.obj = camera, obj
         u0, v0, u1, v1 = window
+        self.valid = None if valid is None else np.where(valid[v0:v1, u0:u1] > 0, 255, 0).astype(np.uint8)
         # camera.project gives continuous coordinates with pixel edges at integers (OpenGL, the renderers);
         # OpenCV rasterises with pixel centres at integers
         self.origin = np.array([u0, v0], float) + 0.5
@@ -146,6 +150,9 @@ class SilhouetteScorer:
     def iou_xy_yaw(self, x_m, y_m, yaw_rad, z_m) -> float:
         """Soft intersection over union; silhouette parts outside the window count as misses."""
         s, area = self.silhouette_xy_yaw(x_m, y_m, yaw_rad, z_m)
+        if self.valid is not None:
+            s = cv2.min(s, self.valid)
+            area = float(cv2.sumElems(s)[0]) / 255.0
         inter = float(cv2.sumElems(cv2.min(s, self.fg))[0]) / 255.0
         union = self.fg_area + area - inter
         return inter / union if union > 0 else 0.0

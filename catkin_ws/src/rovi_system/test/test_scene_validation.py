@@ -1,6 +1,5 @@
 """validate_scenario refuses impossible scenes before anything starts (issue 12, item 5), and every scene we ship or
 draw still passes."""
-import itertools
 import math
 from pathlib import Path
 

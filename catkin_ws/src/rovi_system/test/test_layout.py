@@ -125,3 +125,11 @@ def test_random_layout_needs_zones():
     config.random_layout = LayoutConfig()
     with pytest.raises(ConfigError, match="no random_layout.zones"):
         pp.configure(config, args)
+
+
+def test_a_zone_model_without_a_footprint_is_refused_before_anything_starts():
+    args = runner.build_parser(pp.EXPERIMENT).parse_args(["--out", "unused", "--random-layout"])
+    config = runner.load_experiment_config(pp.EXPERIMENT, None)
+    config.random_layout.extras[0].model = "kinect"             # a sensor, no footprint in its metadata
+    with pytest.raises(LayoutError, match=r"random_layout zone mug2: model 'kinect'"):
+        pp.configure(config, args)

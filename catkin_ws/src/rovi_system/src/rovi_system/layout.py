@@ -30,7 +30,7 @@ from rovi_system.scenario import (CLEARANCE_M, PICK_AREA_XY, PLACE_AREA_XY, TABL
 
 
 class LayoutError(ValueError):
-    """A layout config that names no model, or zones with no room for a layout."""
+    """Zones with no room for a layout, or a zone whose model has no footprint."""
 
 
 @dataclasses.dataclass
@@ -74,6 +74,17 @@ class LayoutConfig:
         clash = sorted({z.name for z in self.extras} & set(names))
         if clash:
             raise ValueError(f"extras {clash} share a name with a zone")
+
+
+def check_models(config: LayoutConfig, where: str) -> None:
+    """Every zone's model has a footprint (models/<model>/model.yaml); LayoutError naming the zone otherwise."""
+    from rovi_system.footprint import FootprintError
+
+    for zone in config.zones + config.extras:
+        try:
+            footprint_of(zone.model)
+        except FootprintError as error:
+            raise LayoutError(f"{where}: random_layout zone {zone.name}: {error}") from error
 
 
 def table_top_z_m(world) -> float:
@@ -148,8 +159,8 @@ def random_layout(rng: np.random.Generator, scenario: Scenario, config: LayoutCo
 
 
 def _check(scenario: Scenario, layout: List[ModelPose], world, home: HomeClearance) -> None:
-    """The scenario's own validation of the drawn layout (the pick pose at the pad's centre: the layout keeps the
-    whole pad clear, so any pick pose there passes too)."""
+    """The scenario's own validation of the drawn layout, with the scenario's pick pose (the layout keeps the
+    whole pad clear, so any random pick pose on it passes too)."""
     obstacles = [Obstacle(o.name, o.model, tuple(float(v) for v in o.world_T_model[:3, 3]),
                           tuple(float(v) for v in tf.matrix_to_rpy(o.world_T_model[:3, :3])))
                  for o in layout]

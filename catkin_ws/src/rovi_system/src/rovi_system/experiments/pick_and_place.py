@@ -36,7 +36,7 @@ from rovi_system.experiments import runner
 from rovi_system.experiments.pick_and_place_summary import format_summary, summarize, write_plots
 from rovi_system.pipeline.config import PipelineConfig, load_pipeline_config, package_dir
 from rovi_system.pipeline.trial_row import COLUMNS, trial_row
-from rovi_system.layout import LayoutConfig
+from rovi_system.layout import LayoutConfig, check_models
 from rovi_system.scenario import (NOISE_LIMITS, PICK_AREA_XY, Scenario, ScenarioError, load_scenario,
                                   validate_random_pick_area)
 
@@ -201,9 +201,11 @@ def configure(config: ExperimentConfig, args: argparse.Namespace) -> ExperimentC
         for s in scenarios:
             validate_random_pick_area(s, config.random_pick_area_m, config.random_pick_margin_m, where,
                                       origin_area=config.random_pick_origin_m)
-    if args.random_layout and not config.random_layout.zones:
-        raise ConfigError(f"--random-layout: the experiment config {args.config or default_experiment_config_path()} "
-                          f"has no random_layout.zones")
+    if args.random_layout:
+        where = str(args.config or default_experiment_config_path())
+        if not config.random_layout.zones:
+            raise ConfigError(f"--random-layout: the experiment config {where} has no random_layout.zones")
+        check_models(config.random_layout, where)
     sigma_limit = NOISE_LIMITS["kinect_depth_sigma_m"]
     if args.kinect_depth_sigma is not None and not 0.0 <= args.kinect_depth_sigma <= sigma_limit:
         raise ConfigError(f"--kinect-depth-sigma must be in [0, {sigma_limit}] m, got {args.kinect_depth_sigma}")

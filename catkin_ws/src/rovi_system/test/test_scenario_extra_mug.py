@@ -58,11 +58,16 @@ def test_the_simulator_and_the_planner_get_every_obstacle(workcell):
     # the next trial's scene without the extra mug removes it from both
     workcell.reset(scene_from_scenario(load_scenario(PACKAGE / "scenarios" / "pick_location_1.yaml")))
     assert workcell.ground_truth("mug2") is None and workcell.ground_truth("crate1") is not None
-    # and a second can, spawned as a new model, stands where the scene says
+    # and a second can and a bottle (a graspable model as an obstacle), spawned as new models, stand where the
+    # scene says, in the simulator and in the planner
     can2 = ModelPose("coffecan2", "coffecan", tf.make_transform((0.12, 0.40, 0.74)))
-    layout = scene_from_scenario(load_scenario(EXTRA_MUG), obstacles=scene.obstacles + [can2])
+    bottle2 = ModelPose("bottle2", "bottle", tf.make_transform((0.45, 0.25, 0.74)))
+    layout = scene_from_scenario(load_scenario(EXTRA_MUG), obstacles=scene.obstacles + [can2, bottle2])
     workcell.reset(layout)
     assert np.allclose(workcell.ground_truth("coffecan2")[:2, 3], [0.12, 0.40], atol=1e-3)
+    assert np.allclose(workcell.ground_truth("bottle2")[:2, 3], [0.45, 0.25], atol=1e-3)
+    motion.set_layout(layout)
+    assert {"mug2", "coffecan2", "bottle2"} <= set(motion.scene.object_names())
 
 
 def test_an_obstacle_that_the_arm_at_home_touches_is_refused():

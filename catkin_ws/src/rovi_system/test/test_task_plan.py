@@ -73,7 +73,7 @@ def test_a_report_location_is_the_first_strategy_and_leaves_the_scene_as_it_was(
     scene = _scene("pick_location_0.yaml")
     plan = _plan(pipeline, scene)
     assert plan.feasible and plan.carry_kind == "upright" and plan.regrasp is None, plan.reason
-    assert plan.fallback in ("", Fallback.OTHER_GRASP_FACE.value)
+    assert plan.fallback == ""                          # the first reachable face, lift and carry
     assert np.allclose(pipeline.motion.scene.object_pose(scene.object_name), scene.world_T_obj)
     assert scene.object_name not in pipeline.motion.scene.attached_objects()
 

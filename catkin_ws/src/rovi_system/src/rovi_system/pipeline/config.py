@@ -150,7 +150,7 @@ class TaskPlanConfig:
         (0.40, 1.05), (0.25, 1.05), (0.40, 0.98), (0.15, 1.05)])
     regrasp_min_move_m: float = 0.05     # a set-down nearer than this to where the object stands is no move
     regrasp_lift_m: float = 0.05         # the regrasp's lift and set-down height: it only moves along the pad
-    regrasp_max_second_plans: int = 6    # second picks planned per grasp face (each a full task plan)
+    regrasp_max_second_plans: int = 6    # second picks planned per task plan, all faces (each a full task plan)
 
     def validate(self):
         from .task_plan import STRATEGIES

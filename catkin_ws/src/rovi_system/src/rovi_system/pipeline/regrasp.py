@@ -44,10 +44,12 @@ def standing_pose(set_down: PlacePlan) -> np.ndarray:
     return tf.make_transform((T[0, 3], T[1, 3], PAD_TOP_Z_M)) @ tf.rot_z(tf.yaw_of(T))
 
 
-def plan_regrasp(planner, scene: SceneSetup, pick, q_now) -> object:
+def plan_regrasp(planner, scene: SceneSetup, pick, budget: dict, first_face: int) -> object:
     """A ``TaskPlan`` whose first leg sets the object down (``places``: the set-down candidates) and whose
     ``regrasp`` is the second pick's plan from the retreat, or the Verdict why there is none. ``pick``: a
-    reachable grasp whose lift is feasible (``task_plan._Pick``); the planning scene is left as it was."""
+    reachable grasp whose lift is feasible (``task_plan._Pick``); ``budget["second_plans"]``: how many second
+    picks may still be planned in this task plan (each is a full task plan), decremented here; ``first_face``: the
+    first reachable face (another is a fallback too). The planning scene is left as it was."""
     from .task_plan import TaskPlan, _Attached
 
     cfg, motion = planner.config, planner.motion
@@ -56,9 +58,9 @@ def plan_regrasp(planner, scene: SceneSetup, pick, q_now) -> object:
     world_T_obj = motion.scene.object_pose(name)
     candidates = set_down_candidates(pick.grasp, world_T_obj, t.regrasp_targets_xy_m, cfg.motion,
                                      t.regrasp_min_move_m, t.regrasp_lift_m)
-    reasons, second_plans = [], 0
+    reasons = []
     for index, set_down in enumerate(candidates):
-        if second_plans >= t.regrasp_max_second_plans:
+        if budget["second_plans"] <= 0:
             reasons.append(f"{len(candidates) - index} set-downs not tried (regrasp_max_second_plans)")
             break
         with _Attached(motion, name, pick.q_grasp):
@@ -68,7 +70,7 @@ def plan_regrasp(planner, scene: SceneSetup, pick, q_now) -> object:
                 reasons.append(f"set-down {index}: {carry.message}")
                 continue
             q_retreat = _retreat_state(motion, carry.trajectory.q_rad[-1], set_down)
-        second_plans += 1
+        budget["second_plans"] -= 1
         motion.scene.move_object(name, standing_pose(set_down))
         try:
             second = planner.plan(scene, standing_pose(set_down), q_retreat, strategies=("upright",))
@@ -77,7 +79,7 @@ def plan_regrasp(planner, scene: SceneSetup, pick, q_now) -> object:
         if not second.feasible:
             reasons.append(f"set-down {index}, then {second.code.name}")
             continue
-        fallbacks = [Fallback.REGRASP] + ([Fallback.OTHER_GRASP_FACE] if pick.index != 0 else [])
+        fallbacks = [Fallback.REGRASP] + ([Fallback.OTHER_GRASP_FACE] if pick.index != first_face else [])
         return TaskPlan(True, Feasibility.FEASIBLE, "", fallbacks=tuple(fallbacks), grasp_index=pick.index,
                         grasp=pick.grasp, q_pre_pick=pick.q_pre_pick, q_grasp=pick.q_grasp, q_lift=pick.q_lift,
                         places=candidates, place_index=index, place=set_down, carry_kind="upright", carry=carry,

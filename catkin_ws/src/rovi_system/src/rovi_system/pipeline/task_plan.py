@@ -128,6 +128,7 @@ class TaskPlanner:
         strategies = self.config.task_plan.strategies if strategies is None else strategies
         kinds = [k for k in strategies if k not in ("upright", "regrasp") or m.upright_carry]
         picks: Dict[Tuple[int, float], _Pick] = {}
+        regrasp_budget = {"second_plans": self.config.task_plan.regrasp_max_second_plans}
         for kind in kinds:
             for lift_m in (lifts if kind != "regrasp" else [self.config.task_plan.regrasp_lift_m]):
                 for i, g, q_pre_pick in reachable:
@@ -142,7 +143,7 @@ class TaskPlanner:
                         progress = max(progress, pick.verdict.code, key=_PROGRESS.index)
                         continue
                     if kind == "regrasp":
-                        plan = plan_regrasp(self, scene, pick, q_now)
+                        plan = plan_regrasp(self, scene, pick, regrasp_budget, first_face=reachable[0][0])
                     else:
                         plan = self._carry(scene, pick, kind)
                     if isinstance(plan, Verdict):
@@ -156,7 +157,7 @@ class TaskPlanner:
                                        f", {plan.place.world_T_obj_place[1, 3]:.3f}) m, then {plan.regrasp.reason}")
                         plan.fallbacks = tuple(plan.fallbacks) + tuple(plan.regrasp.fallbacks)
                     else:
-                        plan.fallbacks = self._fallbacks(plan, lifts, kind)
+                        plan.fallbacks = self._fallbacks(plan, reachable[0][0], lifts, kind)
                         plan.reason = (f"face {i} of {len(grasps)}, lift {lift_m:.2f} m, {kind} carry to place "
                                        f"{plan.place_index + 1} of {len(plan.places)}")
                     plan.planning_wall_s = time.perf_counter() - t0
@@ -168,11 +169,12 @@ class TaskPlanner:
                         grasps=grasps, planning_wall_s=time.perf_counter() - t0)
 
     @staticmethod
-    def _fallbacks(plan: TaskPlan, lifts, kind) -> Tuple[Fallback, ...]:
-        """What differs from the first choice: the face nearest the base direction, the configured lift, an
-        upright carry. The place yaw is free (a sweep, not a fallback) until the execution must change it."""
+    def _fallbacks(plan: TaskPlan, first_face: int, lifts, kind) -> Tuple[Fallback, ...]:
+        """What differs from the first choice: the first reachable face (nearest the base direction), the
+        configured lift, an upright carry. The place yaw is free (a sweep, not a fallback) until the execution
+        must change it."""
         out = []
-        if plan.grasp_index != 0:
+        if plan.grasp_index != first_face:
             out.append(Fallback.OTHER_GRASP_FACE)
         if plan.lift_m != lifts[0]:
             out.append(Fallback.HIGHER_LIFT)

@@ -104,12 +104,23 @@ class TaskPlanner:
         self.motion = motion
         self.config = config
         self.world_T_base = np.asarray(world_T_base, dtype=float)
+        self._depth = 0                       # plan() calls in progress (a regrasp plans its second pick inside)
+        self._lines_cache: Dict[tuple, Verdict] = {}
 
-    # --- the search ----------------------------------------------------------------------------------------------
     def plan(self, scene: SceneSetup, world_T_obj: np.ndarray, q_now, strategies=None) -> TaskPlan:
         """The first feasible strategy (of ``strategies``, default ``task_plan.strategies``, in that order) for the
         object estimated at ``world_T_obj`` (the planning scene already holds the layout and the object there),
         the arm at ``q_now``."""
+        if self._depth == 0:
+            self._lines_cache = {}            # the lines' verdicts hold for this layout only
+        self._depth += 1
+        try:
+            return self._plan(scene, world_T_obj, q_now, strategies)
+        finally:
+            self._depth -= 1
+
+    # --- the search ----------------------------------------------------------------------------------------------
+    def _plan(self, scene: SceneSetup, world_T_obj: np.ndarray, q_now, strategies) -> TaskPlan:
         from .regrasp import plan_regrasp
         t0 = time.perf_counter()
         m, spec = self.config.motion, self.config.grasp(scene.object_model)
@@ -241,7 +252,8 @@ class TaskPlanner:
         with _Attached(self.motion, scene.object_name, pick.q_grasp):
             carry, q_pre_place, index = None, None, None
             if kind in ("upright", "roll_over"):
-                index, carry, tried = self.select_carry(candidates, pick.q_lift, roll_over=kind == "roll_over")
+                index, carry, tried = self.select_carry(candidates, pick.q_lift, roll_over=kind == "roll_over",
+                                                        lines_key=tuple(np.round(pick.grasp.obj_T_tcp, 9).ravel()))
                 if index is None:
                     code = Feasibility.NO_UPRIGHT_CARRY if kind == "upright" else Feasibility.NO_CARRY
                     return Verdict(code, shorten([str(t.verdict.message) for t in tried], 160))
@@ -257,19 +269,29 @@ class TaskPlanner:
                         q_pre_pick=pick.q_pre_pick, q_grasp=pick.q_grasp, q_lift=pick.q_lift, places=places,
                         place_index=index, place=places[index], carry_kind=kind, carry=carry, q_pre_place=q_pre_place)
 
-    def select_carry(self, candidates, q_start, roll_over: bool) -> tuple:
+    def select_carry(self, candidates, q_start, roll_over: bool, lines_key=None) -> tuple:
         """``MotionGenerator.select_carry`` of one kind only: upright carries, or (``roll_over``) roll-overs only
-        (the upright ones were tried first)."""
-        if not roll_over:
-            return self.motion.select_carry(candidates, q_start, allow_roll_over=False)
+        (the upright ones were tried first). ``lines_key`` (e.g. the grasp face: what is attached, and how) caches
+        the place and retreat lines' verdicts per goal state within one task plan: the lifts of a face share their
+        carries' goal states (measured: the lines were half of a plan's time)."""
         tried = []
         for index, (start, goals) in enumerate(candidates):
-            result = self.motion.upright_carry(q_start, start, allow_roll_over=True, only_roll_over=True,
-                                               accept_end=lambda q, goals=goals: self.motion._lines_from(q, goals))
+            result = self.motion.upright_carry(q_start, start, allow_roll_over=roll_over, only_roll_over=roll_over,
+                                               accept_end=lambda q, goals=goals: self._lines_from(q, goals, lines_key))
             if result.success:
                 return index, result, tried
-            tried.append(Rejection(index, Verdict(Feasibility.NO_CARRY, result.message), " (roll-over)"))
+            tried.append(Rejection(index, Verdict(Feasibility.NO_CARRY, result.message),
+                                   " (roll-over)" if roll_over else ""))
         return None, None, tried
+
+    def _lines_from(self, q_rad, goals, key) -> Verdict:
+        """``MotionGenerator._lines_from``, cached under ``key`` (None: not cached)."""
+        if key is None:
+            return self.motion._lines_from(q_rad, goals)
+        k = (key, tuple(np.round(q_rad, 9)), tuple(tuple(np.round(g, 9).ravel()) for g in goals))
+        if k not in self._lines_cache:
+            self._lines_cache[k] = self.motion._lines_from(q_rad, goals)
+        return self._lines_cache[k]
 
     def ompl_carry(self, q_start, q_pre_place) -> MotionResult:
         """An OMPL carry re-timed within the holding limits, refused if it turns the object about the jaw axis by

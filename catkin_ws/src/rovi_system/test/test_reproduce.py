@@ -25,9 +25,43 @@ def _step(name):
 def test_every_experiment_of_the_report_is_a_step():
     assert set(rp.STEP_NAMES) == {"planning_interpolation", "planning_sampling", "pose_estimation_ransac",
                                   "pose_estimation_linemod", "pick_and_place", "pick_and_place_random",
-                                  "reachability"}
+                                  "reachability", "pick_and_place_random_bottle", "pick_and_place_random_layout",
+                                  "pick_and_place_noise_4mm", "pick_and_place_noise_8mm", "pick_and_place_noise_12mm",
+                                  "pick_and_place_linemod", "pick_area"}
     for step in rp.STEPS:
         assert rp.script_path(step.script).exists(), step.script
+    for group, names in rp.GROUPS.items():
+        assert set(names) <= set(rp.STEP_NAMES), group
+
+
+def test_every_scenario_a_step_names_exists():
+    for step in rp.STEPS:
+        for flag, value in zip(step.args, step.args[1:]):
+            if flag == "--scenario":
+                assert (rp.package_dir() / value).is_file(), (step.name, value)
+
+
+def test_jobs_run_steps_at_once_and_keep_their_order(tmp_path, monkeypatch):
+    import threading
+    both_running = threading.Barrier(2, timeout=60)      # each of the first two waits for the other: parallel
+
+    def fake_runner(step, out_dir, cmd):
+        if step.name in ("planning_sampling", "reachability"):
+            both_running.wait()
+        return {"name": step.name, "command": cmd, "exit_code": 0, "status": "ok", "wall_s": 0.0, "summary": False,
+                "log": "-"}
+
+    monkeypatch.setattr(rp, "script_flags", lambda script: "[--quick]")
+    outcomes = rp.reproduce(tmp_path, quick=True, only=["reachability", "planning_sampling"], runner=fake_runner,
+                            jobs=2)
+    assert [o["name"] for o in outcomes] == ["planning_sampling", "reachability"]
+    assert json.loads((tmp_path / "reproduce.json").read_text())["jobs"] == 2
+
+
+def test_group_and_only_exclude_each_other(tmp_path, capsys):
+    with pytest.raises(SystemExit) as stop:
+        rp.main(["--out", str(tmp_path), "--group", "issue13", "--only", "reachability"])
+    assert stop.value.code == 2 and "exclude each other" in capsys.readouterr().err
 
 
 def test_commands_use_quick_where_the_script_has_it_else_the_reduced_flags(tmp_path):

@@ -52,3 +52,41 @@ def test_ctrl_c_reaches_the_step_once_and_then_stops_reproduce(tmp_path):
         for pid in fakes.alive(tree):
             os.kill(pid, signal.SIGKILL)
 
+
+
+PARALLEL_WRAPPER = """
+import signal
+import sys
+from pathlib import Path
+from rovi_system.experiments import reproduce
+signal.signal(signal.SIGINT, signal.default_int_handler)
+out, commands = Path(sys.argv[1]), [c.split("\\x1f") for c in sys.argv[2:]]
+work = [lambda i=i, c=c: reproduce.run_step(reproduce.Step(f"fake{i}", "fake"), out, c) for i, c in enumerate(commands)]
+try:
+    reproduce._run_parallel(2, work)
+except reproduce.StepInterrupted:
+    sys.exit(130)
+"""
+
+
+def test_ctrl_c_with_jobs_reaches_every_running_step(tmp_path):
+    out = tmp_path / "reproduce"
+    commands = [fakes.fake_command("--out", out / f"fake{i}", "--trials-n", 3, "--hang-from", 1) for i in range(2)]
+    logs = [out / "logs" / f"fake{i}.log" for i in range(2)]
+    child = fakes.Child([sys.executable, "-c", PARALLEL_WRAPPER, str(out),
+                         *["\x1f".join(map(str, c)) for c in commands]], tmp_path / "wrapper.err")
+    tree = set()
+    try:
+        child.wait_for(lambda: all(p.exists() and "[trial 1] start" in p.read_text() for p in logs),
+                       what="trial 1 of both steps")
+        tree = fakes.descendants(child.process.pid)
+        child.signal(signal.SIGINT)
+        assert child.wait(timeout_s=120.0) == 130, child.stderr()
+        for i, log in enumerate(logs):
+            assert "stopped by SIGINT" in log.read_text(), log.read_text()
+            assert [r["trial"] for r in _rows(out / f"fake{i}" / "trials.csv")] == ["0"]
+        assert not fakes.alive(tree)
+    finally:
+        child.stop()
+        for pid in fakes.alive(tree):
+            os.kill(pid, signal.SIGKILL)

@@ -63,6 +63,17 @@ def test_the_pad_silhouette_refines_the_template_pose(setup, sigma):
     assert xy < xy_plain
 
 
+def test_at_a_templates_yaw_the_refinement_keeps_it(setup):
+    T = setup["model"].templates.world_T_obj[int(setup["model"].template_index[0])]
+    pose = (T[0, 3] + 0.004, T[1, 3] - 0.003, tf.yaw_of(T))      # off the template's position, at its yaw
+    estimate = rgb.LinemodDetector(setup["model"], rgb.DetectorParams()).estimate_pose(_image(setup, pose))
+    assert estimate.found, estimate.reason
+    xy, yaw = _errors(setup, estimate, pose)
+    assert yaw < 1e-9 and xy < 0.002      # the silhouette's IoU hardly changes with the yaw: it must gain to turn
+    loose = rgb.DetectorParams(pad_yaw_min_iou_gain=0.0)
+    assert rgb.LinemodDetector(setup["model"], loose).estimate_pose(_image(setup, pose)).found
+
+
 def test_a_blob_that_does_not_explain_the_match_keeps_linemods_pose(setup):
     image = _image(setup, POSE)
     params = rgb.DetectorParams(min_iou=0.999)     # no refined silhouette fits that well
@@ -76,6 +87,8 @@ def test_a_blob_that_does_not_explain_the_match_keeps_linemods_pose(setup):
 def test_bad_pad_parameters_are_refused():
     with pytest.raises(rgb.LinemodParamError, match="pad_xy_m"):
         PadForegroundParams(pad_xy_m=(0.8, 0.0, 0.9, 1.2)).validate()
+    with pytest.raises(rgb.LinemodParamError, match="pad_yaw_min_iou_gain"):
+        rgb.DetectorParams(pad_yaw_min_iou_gain=-0.1).validate()
     with pytest.raises(rgb.LinemodParamError, match="near_px"):
         PadForegroundParams(near_px=-1).validate()
     with pytest.raises(rgb.LinemodParamError, match="not in the camera's view"):

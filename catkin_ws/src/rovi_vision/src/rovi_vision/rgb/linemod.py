@@ -174,7 +174,8 @@ class DetectorParams:
         if self.num_threads is not None and self.num_threads < 0:
             raise LinemodParamError(f"DetectorParams.num_threads must be >= 0 or None, got {self.num_threads}")
         if not self.pad_yaw_min_iou_gain >= 0.0:
-            raise LinemodParamError(f"DetectorParams.pad_yaw_min_iou_gain must be >= 0, got {self.pad_yaw_min_iou_gain}")
+            raise LinemodParamError(f"DetectorParams.pad_yaw_min_iou_gain must be >= 0, got "
+                                    f"{self.pad_yaw_min_iou_gain}")
         if self.pad_window_margin_px < 0:
             raise LinemodParamError(f"DetectorParams.pad_window_margin_px must be >= 0, got "
                                     f"{self.pad_window_margin_px}")

@@ -176,7 +176,10 @@ class TaskPlanner:
                     return plan
         # the furthest steps first: they say most about why
         rejections.sort(key=lambda r: -_PROGRESS.index(r[0]))
-        return TaskPlan(False, progress, shorten([r[1] for r in rejections], self.config.task_plan.reason_max_chars),
+        summary = (f"no way to pick and place: no reachable grasp of {len(grasps)}" if not reachable else
+                   f"no way to pick and place ({', '.join(kinds)}; {len(reachable)} of {len(grasps)} grasps reachable)")
+        return TaskPlan(False, progress, shorten([summary] + [r[1] for r in rejections],
+                                                 self.config.task_plan.reason_max_chars),
                         grasps=grasps, planning_wall_s=time.perf_counter() - t0)
 
     @staticmethod

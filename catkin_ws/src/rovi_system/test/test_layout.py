@@ -88,11 +88,11 @@ def test_obstacles_without_a_zone_stay_where_the_scenario_puts_them_and_the_layo
     config = shipped_config()
     config.extra_probability = 1.0
     fixed = next(o for o in scenario("pick_location_1_extra_mug").obstacles if o.name == "mug2")
-    config.extras = [z for z in config.extras if z.name != "mug2"]          # mug2 is the scenario's, not drawn
     for seed in range(30):
         layout = random_layout(np.random.default_rng(seed), scenario("pick_location_1_extra_mug"), config, WORLD)
         mug2 = next(o for o in layout if o.name == "mug2")
         assert np.allclose(mug2.world_T_model[:3, 3], fixed.xyz)
+        # mug2 is the scenario's: the extra drawn is the can, never a second mug2
         assert [o.name for o in layout] == ["crate1", "coffecan1", "mug1", "coffecan2", "mug2"]
         assert all(gap_m(placed(o), placed(mug2)) >= CLEARANCE_M for o in layout if o is not mug2)
 

@@ -4,7 +4,7 @@ Pure (no pybullet, no ROS): ``random_layout(rng, scenario, config)`` draws the o
 Every zone of the config names an obstacle (name, model) and the range of its origin (x, y) [m]; its yaw is
 uniform. The layout holds every zone's obstacle, one extra obstacle of ``config.extras`` with probability
 ``config.extra_probability``, and the scenario's other obstacles (names without a zone) where the scenario puts
-them. The draw is by rejection, one obstacle at a time in the config's order (the biggest first, as it is the
+them (an extra whose name the scenario already uses is not drawn: e.g. the extra-mug scenario keeps its mug2). The draw is by rejection, one obstacle at a time in the config's order (the biggest first, as it is the
 hardest to fit); an obstacle that finds no place in ``max_tries_per_obstacle`` restarts the layout. A drawn layout
 keeps every footprint (rovi_system.footprint) on the table and ``scenario.CLEARANCE_M`` clear of the pick pad, the
 place pad, the robot's base and each other, and clear of the arm at its home configuration
@@ -133,13 +133,14 @@ def random_layout(rng: np.random.Generator, scenario: Scenario, config: LayoutCo
         import rovi_models
 
         world = rovi_models.load_world()
-    zone_names = {z.name for z in config.zones} | {z.name for z in config.extras}
+    zone_names = {z.name for z in config.zones}
     fixed = [o for o in scenario_obstacles(scenario, world) if o.name not in zone_names]
     fixed_placed = [Placed(footprint_of(o.model), float(o.world_T_model[0, 3]), float(o.world_T_model[1, 3]),
                            yaw_of(o.world_T_model)) for o in fixed]
+    extras = [z for z in config.extras if z.name not in {o.name for o in fixed}]    # a name the scenario has
     zones = list(config.zones)
-    if config.extras and rng.random() < config.extra_probability:
-        zones.append(config.extras[int(rng.integers(len(config.extras)))])
+    if extras and rng.random() < config.extra_probability:
+        zones.append(extras[int(rng.integers(len(extras)))])
     footprints = [footprint_of(z.model) for z in zones]
     z_m, home = table_top_z_m(world), HomeClearance.of_world(world)
     keep_outs = _keep_outs(world) + fixed_placed

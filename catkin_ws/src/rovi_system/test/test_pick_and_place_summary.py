@@ -93,3 +93,17 @@ def test_the_report_table_shows_the_feasible_rate_and_lists_the_infeasible_trial
         del old[key]
     text = "\n".join(render_pick_and_place({"per_scenario": {"s": old}, "overall": old}, tmp_path, tmp_path))
     assert "| s | 3/4 (75.0 %) |" in text and "Infeasible" not in text
+
+
+def test_the_rate_target_is_the_random_layouts_for_a_random_layout_campaign():
+    from types import SimpleNamespace
+    targets = SimpleNamespace(success_rate_per_location=0.98, success_rate_random=0.97,
+                              success_rate_random_layout=0.95, xy_error_mean_m=0.005, robot_obstacle_contacts=0,
+                              wall_per_trial_s=10.0, rss_growth=0.1)
+    experiment = SimpleNamespace(reference=SimpleNamespace(success=[], trials=[]), targets=targets)
+    rows = [_row(i) for i in range(19)] + [_row(19, success=False, phase="plan_place", reason="PLAN_FAILED:x")]
+    for random_poses, layout, target, met in ((False, False, 0.98, False), (True, False, 0.97, False),
+                                              (True, True, 0.95, True), (False, True, 0.95, True)):
+        summary = pps.summarize(rows, ["s"], experiment, random_poses, {"random_layout": layout})
+        assert summary["targets"]["success_rate"]["target"] == target
+        assert summary["targets"]["success_rate"]["met"] is met      # 19 of 20 feasible: 95 %

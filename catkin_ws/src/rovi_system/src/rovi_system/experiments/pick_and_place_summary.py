@@ -106,7 +106,10 @@ def summarize(rows, scenario_names, experiment, random_poses: bool, meta: dict) 
                                "xy_error_successes_mean_m": ref.xy_error_successes_mean_m[index],
                                "xy_error_successes_std_m": ref.xy_error_successes_std_m[index]}
     t = experiment.targets
-    rate_target = t.success_rate_random if random_poses else t.success_rate_per_location
+    if meta.get("random_layout"):       # of the feasible trials, on layouts the experiments never use
+        rate_target = t.success_rate_random_layout
+    else:
+        rate_target = t.success_rate_random if random_poses else t.success_rate_per_location
     checks = {
         "success_rate": {"target": rate_target, "measured": {n: per[n]["success_rate"] for n in scenario_names},
                          "met": all(per[n]["success_rate"] is not None and per[n]["success_rate"] >= rate_target

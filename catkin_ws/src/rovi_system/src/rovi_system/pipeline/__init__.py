@@ -4,7 +4,12 @@
   execution with tracking error and contacts, gripper effort and jaw gap, ground truth for evaluation only);
   ``sim_workcell.SimWorkcell`` implements it in process on bullet_sim (deterministic, real_time_factor 0).
 - ``pick_and_place.PickAndPlace``: the phases of one trial (``phases.PHASES``), each timed, logged and retried
-  within ``config.BudgetConfig``; ``run_trial`` returns a ``TrialResult`` that names the failing phase.
+  within ``config.BudgetConfig``; ``run_trial`` returns a ``TrialResult`` that names the failing phase, the
+  fallbacks used (``status.Fallback``) and whether the trial was infeasible.
+- ``task_plan.TaskPlanner``: before anything moves, the first strategy whose every step (pre-pick, slide-in, lift,
+  carry, place, retreat) is feasible in the planning scene, with the fallbacks in a fixed order; none: infeasible.
+- ``regrasp``: the fallback that sets the object down on the pick pad at a better pose and picks it again.
+- ``execution.LegExecutor``: executes a plan's legs (the pick, the put-down), re-planning from the measured state.
 - ``grasp``: the side grasp from the per-object lookup table, pre-pick, slide-in, lift and place poses.
 - ``perception``: ransac (default), linemod, ground_truth (diagnosis only) estimators.
 - ``motion``: OMPL plans (ur5_planner) and straight TCP lines (rovi_planner) in one collision scene;

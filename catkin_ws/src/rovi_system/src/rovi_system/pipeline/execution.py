@@ -226,6 +226,15 @@ class LegExecutor:
         if carry.success:
             phase.message = f"the plan's {plan.carry_kind} carry to place {plan.place_index + 1} of {len(places)}"
             return plan.place, carry, plan.q_pre_place
+        # the plan's own carry from where the lift was commanded to end (the arm starts it a sag away), if it is
+        # still collision-free with the object as it was attached: measured, a roll-over from the sagging state
+        # grazed the table where the planned one did not
+        q_cmd = stats.get("last_command_q")
+        if (plan.carry is not None and q_cmd is not None and np.allclose(q_cmd, plan.q_lift, atol=1e-4)
+                and self.motion.planner.check_path(np.vstack([q_cmd, plan.carry.trajectory.q_rad]))):
+            phase.message = (f"the plan's {plan.carry_kind} carry to place {plan.place_index + 1} of {len(places)}, "
+                             f"from the commanded lift end ({carry.message})")
+            return plan.place, plan.carry, plan.q_pre_place
         order = [plan.place_index] + [i for i in range(len(places)) if i != plan.place_index]
         kinds = [k for k in self.config.task_plan.strategies if k in CARRY_KINDS]
         kinds = kinds[kinds.index(plan.carry_kind):] if plan.carry_kind in kinds else [plan.carry_kind]

@@ -123,6 +123,10 @@ task_plan:
   regrasp_lift_m: 0.05             # low: the set-down only moves along the pad (a 0.10 m lift from behind the
                                    # crate can bring the forearm down onto the carton's top: link3-milk1)
   regrasp_max_second_plans: 6
+  # the set-down's approach yaw: the grasp's plus these (0, +-30, +-60, +-90, 180 deg). Measured on 12 poses behind
+  # the crate whose first grasp has no upright carry: quarter turns only found a regrasp for 10, these for 12 (a
+  # set-down's carry must stay in the arm's upright family, which small turns of the approach keep)
+  regrasp_yaw_offsets_rad: [0.0, 0.5235988, -0.5235988, 1.0471976, -1.0471976, 1.5707963, -1.5707963, 3.1415927]
 success:
   xy_tolerance_m: 0.05
   max_tilt_rad: 0.175

@@ -22,19 +22,20 @@ from .status import Fallback, Feasibility, Verdict
 
 
 def set_down_candidates(grasp: GraspPlan, world_T_obj: np.ndarray, targets_xy, motion, min_move_m: float,
-                        height_m: float) -> List[PlacePlan]:
+                        height_m: float, yaw_offsets_rad=(0.0, math.pi / 2, -math.pi / 2, math.pi)
+                        ) -> List[PlacePlan]:
     """Set-down poses on the pick pad for the object held as ``grasp`` holds it: each target xy farther than
-    ``min_move_m`` from where it stands, approached along the grasp's approach yaw, then a quarter turn either
-    way, then a half turn (the object turns with the approach); the pre-place ``height_m`` above the set-down."""
+    ``min_move_m`` from where it stands, approached along the grasp's approach yaw plus each of
+    ``yaw_offsets_rad`` in turn (the object turns with the approach); the pre-place ``height_m`` above the
+    set-down."""
     pad = dataclasses.replace(motion, place_surface_z_m=PAD_TOP_Z_M, pre_place_height_m=height_m)
     tcp_T_obj = tf.invert(grasp.obj_T_tcp)
     out = []
     for xy in targets_xy:
         if math.hypot(xy[0] - world_T_obj[0, 3], xy[1] - world_T_obj[1, 3]) < min_move_m:
             continue
-        for k in (0, 1, -1, 2):
-            out.append(place_at_yaw(xy, float(tf.wrap_angle(grasp.approach_yaw_rad + k * math.pi / 2)), tcp_T_obj,
-                                    pad))
+        for offset in yaw_offsets_rad:
+            out.append(place_at_yaw(xy, float(tf.wrap_angle(grasp.approach_yaw_rad + offset)), tcp_T_obj, pad))
     return out
 
 
@@ -57,7 +58,7 @@ def plan_regrasp(planner, scene: SceneSetup, pick, budget: dict, first_face: int
     name = scene.object_name
     world_T_obj = motion.scene.object_pose(name)
     candidates = set_down_candidates(pick.grasp, world_T_obj, t.regrasp_targets_xy_m, cfg.motion,
-                                     t.regrasp_min_move_m, t.regrasp_lift_m)
+                                     t.regrasp_min_move_m, t.regrasp_lift_m, t.regrasp_yaw_offsets_rad)
     reasons = []
     for index, set_down in enumerate(candidates):
         if budget["second_plans"] <= 0:

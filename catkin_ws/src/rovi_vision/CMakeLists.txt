@@ -34,6 +34,7 @@ add_library(${PROJECT_NAME}_core
   src/core/depth/preprocess.cpp
   src/core/depth/ransac.cpp
   src/core/depth/registration.cpp
+  src/core/depth/visibility.cpp
 )
 target_include_directories(${PROJECT_NAME}_core PUBLIC include)
 target_include_directories(${PROJECT_NAME}_core SYSTEM PRIVATE ${EIGEN3_INCLUDE_DIRS} ${PCL_INCLUDE_DIRS})

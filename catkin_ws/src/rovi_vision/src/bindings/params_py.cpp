@@ -81,12 +81,18 @@ void bind_config_params(py::module_& parent) {
       .def_readwrite("seed", &RansacParams::seed, "in [0, 2^64)");
   params_class<IcpParams>(m, "IcpParams", "ICP refinement on finer clouds.")
       .def_readwrite("enabled", &IcpParams::enabled, "bool")
-      .def_readwrite("method", &IcpParams::method, "'point_to_point' or 'point_to_plane'")
+      .def_readwrite("method", &IcpParams::method, "'gaussian_mixture', 'point_to_plane' or 'point_to_point'")
       .def_readwrite("max_correspondence_voxels", &IcpParams::max_correspondence_voxels, "[voxels], > 0")
       .def_readwrite("max_iterations", &IcpParams::max_iterations, ">= 1")
       .def_readwrite("transformation_epsilon", &IcpParams::transformation_epsilon, ">= 0")
       .def_readwrite("leaf_voxels", &IcpParams::leaf_voxels, "[voxels], >= 0 (0: the registration clouds)")
-      .def_readwrite("normal_radius_voxels", &IcpParams::normal_radius_voxels, "[voxels], > 0");
+      .def_readwrite("normal_radius_voxels", &IcpParams::normal_radius_voxels, "[voxels], > 0")
+      .def_readwrite("visible_only", &IcpParams::visible_only,
+                     "bool: match the scene only to the model points facing the sensor at each hypothesis")
+      .def_readwrite("visible_min_cos", &IcpParams::visible_min_cos,
+                     "in [-1, 1): a model point faces the sensor when cos(normal, direction to it) exceeds this")
+      .def_readwrite("mixture_min_sigma_voxels", &IcpParams::mixture_min_sigma_voxels,
+                     "[voxels], >= 0: gaussian_mixture refines by EM only above this scene noise sigma");
   params_class<UprightParams>(m, "UprightParams", "The upright-on-the-support-plane prior and the yaw search.")
       .def_readwrite("enabled", &UprightParams::enabled, "bool")
       .def_readwrite("on_support_plane", &UprightParams::on_support_plane, "bool: origin snapped onto the plane")

@@ -71,7 +71,8 @@ void bind_params(py::module_& m) {
       .def_readwrite("method_kind", &IcpParams::method_kind)
       .def_readwrite("max_correspondence_distance_m", &IcpParams::max_correspondence_distance_m)
       .def_readwrite("leaf_m", &IcpParams::leaf_m)
-      .def_readwrite("normal_radius_m", &IcpParams::normal_radius_m);
+      .def_readwrite("normal_radius_m", &IcpParams::normal_radius_m)
+      .def_readwrite("mixture_min_sigma_m", &IcpParams::mixture_min_sigma_m);
   py::class_<UprightParams, config::UprightParams>(m, "UprightParams", "Upright prior and yaw search (resolved).")
       .def(py::init<>())
       .def_readwrite("yaw_search_period_rad", &UprightParams::yaw_search_period_rad);

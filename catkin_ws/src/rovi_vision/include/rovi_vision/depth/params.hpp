@@ -118,15 +118,26 @@ struct RansacParams {
 };
 
 /// ICP refinement on finer clouds (leaf_voxels; 0 uses the registration clouds), correspondences
-/// within max_correspondence_voxels, at most max_iterations.
+/// within max_correspondence_voxels, at most max_iterations. With visible_only, the ICP (coarse and
+/// full) and the scene-to-model half of the ranking and score match the scene only to the model points
+/// that face the sensor (features.viewpoint_xyz_m) at each hypothesis: cos(normal, direction to the
+/// sensor) > visible_min_cos, above the removed plane band (the hidden faces would explain part of a
+/// noise-thickened visible face). Method gaussian_mixture (types.hpp: EM on that visible model) refines
+/// when the scene's noise sigma exceeds mixture_min_sigma_voxels; below it, and for the coarse steps of
+/// the ranking, point_to_plane. Nearest-point matches of a noisy scene are biased toward the sensor at
+/// the object's edges: on the pose_estimation protocol at 12 mm noise the mean e_y was +11.3 mm with
+/// point_to_plane on the whole model, about +7 mm with visible_only alone, about 1 mm with both.
 struct IcpParams {
   bool enabled = true;
-  std::string method = "point_to_plane";
+  std::string method = "gaussian_mixture";  // or point_to_plane, point_to_point (types.hpp: IcpMethod)
   double max_correspondence_voxels = 3.0;
   int max_iterations = 10;
   double transformation_epsilon = 1e-9;
   double leaf_voxels = 0.3;
   double normal_radius_voxels = 0.75;
+  bool visible_only = true;
+  double visible_min_cos = 0.0;
+  double mixture_min_sigma_voxels = 0.5;
 };
 
 /// The scene prior of the report (§4): the object stands upright on the support plane. Hypotheses

@@ -117,9 +117,16 @@ struct RansacParams : config::RansacParams {
   float min_edge_m = 0.02f;
 };
 
-enum class IcpMethod { point_to_point = 0, point_to_plane = 1 };
+/// gaussian_mixture (under the upright prior; else PCL's point-to-point): EM on the visible model as a
+/// Gaussian mixture of the scene's noise sigma, each model point weighted by the sampling density the
+/// sensor gives its surface (cos of the view angle); each scene point is matched to the weighted mean of the
+/// model points within 3 sigma. Nearest-point matches of a noisy scene are biased at convex edges (the points
+/// that noise pushes inside go to the other face, those pushed outside stay), which moves the estimate
+/// toward the sensor by a third of sigma and more.
+enum class IcpMethod { point_to_point = 0, point_to_plane = 1, gaussian_mixture = 2 };
 inline const EnumNames<IcpMethod> kIcpMethods{{"point_to_point", IcpMethod::point_to_point},
-                                              {"point_to_plane", IcpMethod::point_to_plane}};
+                                              {"point_to_plane", IcpMethod::point_to_plane},
+                                              {"gaussian_mixture", IcpMethod::gaussian_mixture}};
 
 /// The upright prior and the yaw search as configured (params.hpp), plus the model's symmetry period, which
 /// the yaw search covers (set per model by the Python estimator: 2 pi / symmetry order).
@@ -144,10 +151,11 @@ using NoiseAdaptationParams = config::NoiseAdaptationParams;
 /// Refinement on finer scene and model clouds of leaf_m (<= 0: the registration clouds), normals of
 /// normal_radius_m on the finer model cloud (point-to-plane).
 struct IcpParams : config::IcpParams {
-  IcpMethod method_kind = IcpMethod::point_to_plane;
+  IcpMethod method_kind = IcpMethod::gaussian_mixture;
   float max_correspondence_distance_m = 0.03f;
   float leaf_m = 0.003f;
   float normal_radius_m = 0.0075f;
+  double mixture_min_sigma_m = 0.005;
 };
 
 /// min_scene_points after preprocessing; min_fitness: the share of the sensor-facing model points (cos

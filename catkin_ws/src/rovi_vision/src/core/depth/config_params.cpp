@@ -151,6 +151,9 @@ void validate(const IcpParams& p) {
   require_above("icp", "transformation_epsilon", p.transformation_epsilon, true);
   require_above("icp", "leaf_voxels", p.leaf_voxels, true);
   require_above("icp", "normal_radius_voxels", p.normal_radius_voxels);
+  require(std::isfinite(p.visible_min_cos) && p.visible_min_cos >= -1.0 && p.visible_min_cos < 1.0,
+          "icp: visible_min_cos must be in [-1, 1), got " + repr(p.visible_min_cos));
+  require_above("icp", "mixture_min_sigma_voxels", p.mixture_min_sigma_voxels, true);
 }
 
 void validate(const UprightParams& p) {
@@ -249,6 +252,7 @@ EstimatorParams resolve(const DepthPoseParams& p) {
   core.icp.max_correspondence_distance_m = static_cast<float>(i.max_correspondence_voxels * v);
   core.icp.leaf_m = static_cast<float>(i.leaf_voxels * v);
   core.icp.normal_radius_m = static_cast<float>(i.normal_radius_voxels * v);
+  core.icp.mixture_min_sigma_m = i.mixture_min_sigma_voxels * v;
   static_cast<UprightParams&>(core.upright) = p.upright;  // the core adds the model's symmetry period
   static_cast<ClusterParams&>(core.cluster) = p.cluster;
   core.cluster.tolerance_m = static_cast<float>(p.cluster.tolerance_voxels * v);

@@ -7,6 +7,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <memory>
 #include <string>
 #include <utility>
 #include <vector>
@@ -50,14 +51,21 @@ double relative_yaw(const Eigen::Matrix4d& T1, const Eigen::Matrix4d& T2, double
 Eigen::Matrix4d orthonormalised(const Eigen::Matrix4d& T);
 std::string format_vector(const Eigen::Vector3f& v);
 pcl::PointCloud<pcl::PointNormal>::Ptr with_normals(const PointCloud& cloud, const NormalCloud* normals);
+// The ICP target: the fine model (object frame, outward normals) with its kd-tree and, for the Gaussian
+// mixture, each point's weight (the sensor's sampling density there; empty: all 1).
+struct IcpTarget {
+  const pcl::PointCloud<pcl::PointNormal>& cloud;
+  const pcl::search::KdTree<pcl::PointNormal>& tree;
+  const std::vector<float>& weights;
+};
 // ICP over x, y and the yaw about the object's z axis (the upright prior), plus z when z_free, in the
-// object frame: the scene points (object frame) are matched to the fine model, and each iteration
-// solves for the correction D = [Rz(yaw), (x, y, z)] that moves them onto it: exactly by 2-D
-// Procrustes (point-to-point) or linearised (point-to-plane). Returns false with fewer than three
-// matches; delta receives obj'_T_obj (as PCL's final transformation).
-bool upright_icp(const PointCloud& source_obj, const pcl::PointCloud<pcl::PointNormal>& model,
-                 const pcl::search::KdTree<pcl::PointNormal>& tree, const IcpParams& ip, float max_distance_m,
-                 bool z_free, Eigen::Matrix4d& delta);
+// object frame: the scene points (object frame) are matched to the fine model (the nearest point, or the
+// Gaussian-weighted mean within 3 kernel_sigma_m), and each iteration solves for the correction
+// D = [Rz(yaw), (x, y, z)] that moves them onto it: exactly by 2-D Procrustes (point-to-point, Gaussian
+// mixture) or linearised (point-to-plane). Returns false with fewer than three matches; delta receives
+// obj'_T_obj (as PCL's final transformation).
+bool upright_icp(const PointCloud& source_obj, const IcpTarget& target, const IcpParams& ip, float max_distance_m,
+                 float kernel_sigma_m, bool z_free, Eigen::Matrix4d& delta);
 
 }  // namespace internal
 
@@ -109,8 +117,19 @@ struct DepthPoseEstimator::Impl {
   // Cheap soft two-way overlap on the registration clouds (cluster and model voxels), for the ranking.
   double quick_overlap(const PointCloud& cluster, const pcl::KdTreeFLANN<pcl::PointXYZ>& cluster_tree,
                        const Eigen::Matrix4d& world_T_obj, const Context& ctx) const;
-  void refine(const PointCloud& fine_world, const UprightPrior& prior, float max_distance_m,
-              Eigen::Matrix4d& world_T_obj, PoseResult& result) const;
+  void refine(const PointCloud& fine_world, const Context& ctx, float max_distance_m, Eigen::Matrix4d& world_T_obj,
+              PoseResult& result) const;
+  // The Gaussian mixture's sigma: the scene's noise, at least the fine model's spacing.
+  float kernel_sigma_m(const Context& ctx) const {
+    return std::max(params.icp.leaf_m > 0.0f ? params.icp.leaf_m : params.model_leaf_m, static_cast<float>(ctx.sigma_m));
+  }
+  // The refinement's method: the mixture only above its noise floor (below, nearest-point matches are as
+  // good, as the edge bias scales with sigma, and cheaper), and only under the upright prior.
+  IcpMethod refine_method(const Context& ctx) const {
+    const IcpMethod m = params.icp.method_kind;
+    if (m != IcpMethod::gaussian_mixture) return m;
+    return ctx.prior.enabled && ctx.sigma_m > params.icp.mixture_min_sigma_m ? m : IcpMethod::point_to_plane;
+  }
   // The leaf of the finer scene: icp.leaf_m, grown to the noise sigma (finer cells would only keep noise).
   float fine_leaf_m(const internal::PreprocessTrace& trace) const {
     if (!(params.icp.leaf_m > 0.0f) || !params.noise.enabled || !std::isfinite(trace.noise_sigma_m)) {
@@ -132,14 +151,35 @@ struct DepthPoseEstimator::Impl {
   }
   void score(const PointCloud::ConstPtr& scene, const PointCloud& fine_world, const Eigen::Matrix4d& world_T_obj,
              float inlier_m, const internal::PreprocessTrace& trace, PoseResult& result) const;
+  // Whether a model point (world frame, outward normal) faces the sensor, cos(normal, direction to the
+  // viewpoint) > min_cos, and lies above the removed plane band (visibility.cpp).
+  bool model_point_visible(const Eigen::Vector3f& p_world, const Eigen::Vector3f& n_world,
+                           const internal::PreprocessTrace& trace, double min_cos) const;
   bool model_point_visible(const Eigen::Vector3f& p_world, const Eigen::Vector3f& n_world,
                            const internal::PreprocessTrace& trace) const {
-    const Eigen::Vector3f to_view = params.features.viewpoint_m - p_world;
-    if (n_world.dot(to_view) <= static_cast<float>(params.acceptance.min_view_cos) * to_view.norm()) return false;
-    // Model points inside the removed support-plane band cannot be explained by the scene.
-    return !(trace.plane.allFinite() &&
-             trace.plane.head<3>().dot(p_world) + trace.plane(3) <= static_cast<float>(trace.plane_band_m));
+    return model_point_visible(p_world, n_world, trace, params.acceptance.min_view_cos);
   }
+  // The fine model (ICP target) culled to the points visible at world_T_obj (icp.visible_only; else, or
+  // when too few are visible, the whole fine model), evenly thinned to about spacing_m if coarser than
+  // the fine model's leaf (the mixture's kernel needs no finer model than half its sigma).
+  // weights: cos of each point's view angle (the sensor's sampling density of its surface), for the
+  // Gaussian mixture; empty when not culled.
+  struct VisibleFineModel {
+    pcl::PointCloud<pcl::PointNormal>::Ptr cloud;
+    pcl::search::KdTree<pcl::PointNormal>::Ptr tree;
+    std::vector<float> weights;
+    internal::IcpTarget target() const { return {*cloud, *tree, weights}; }
+  };
+  VisibleFineModel visible_fine_model(const Eigen::Matrix4d& world_T_obj, const internal::PreprocessTrace& trace,
+                                      float spacing_m = 0.0f) const;
+  // The registration model's kd-tree culled likewise; tree null: use model_tree (the whole model).
+  struct VisibleModel {
+    std::shared_ptr<pcl::KdTreeFLANN<pcl::PointXYZ>> tree;
+    const pcl::KdTreeFLANN<pcl::PointXYZ>& or_whole(const pcl::KdTreeFLANN<pcl::PointXYZ>& whole) const {
+      return tree ? *tree : whole;
+    }
+  };
+  VisibleModel visible_model(const Eigen::Matrix4d& world_T_obj, const internal::PreprocessTrace& trace) const;
 };
 
 }  // namespace depth

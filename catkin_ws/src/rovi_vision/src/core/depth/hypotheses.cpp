@@ -55,10 +55,12 @@ double DepthPoseEstimator::Impl::quick_overlap(const PointCloud& cluster,
   // the inlier distance), so unlike an inlier count it still ranks poses when noise puts every point
   // within the (noise-adapted) inlier distance.
   auto cost = [inlier_sq](int found, float d_sq) { return found > 0 ? std::min(d_sq, inlier_sq) / inlier_sq : 1.0f; };
+  const VisibleModel culled = visible_model(world_T_obj, ctx.trace);
+  const pcl::KdTreeFLANN<pcl::PointXYZ>& target = culled.or_whole(model_tree);
   double total = 0.0;
   for (const auto& p : cluster) {
     q.getVector3fMap() = Rt * p.getVector3fMap() + t_obj;
-    total += cost(model_tree.nearestKSearch(q, 1, index, sq_dist), sq_dist[0]);
+    total += cost(target.nearestKSearch(q, 1, index, sq_dist), sq_dist[0]);
   }
   int visible = 0;
   for (std::size_t i = 0; i < model->size(); ++i) {
@@ -133,6 +135,9 @@ void DepthPoseEstimator::Impl::register_cluster(const PointCloud::Ptr& cluster_i
   if (rank) {
     IcpParams coarse = params.icp;
     coarse.max_iterations = up.coarse_iterations;
+    // The ranking needs no sub-sigma accuracy: the coarse steps match nearest points (the mixture costs
+    // several times more per step); the full refinement removes their bias.
+    if (coarse.method_kind == IcpMethod::gaussian_mixture) coarse.method_kind = IcpMethod::point_to_plane;
     for (Candidate& c : candidates) {
       if (ctx.prior.enabled && up.coarse_iterations > 0) {
         const Eigen::Matrix4f obj_T_world = c.world_T_obj.inverse().cast<float>();
@@ -143,8 +148,9 @@ void DepthPoseEstimator::Impl::register_cluster(const PointCloud::Ptr& cluster_i
                                        obj_T_world.topRightCorner<3, 1>();
         }
         Eigen::Matrix4d correction;
-        if (upright_icp(source, *model_fine, *model_fine_tree, coarse, ctx.icp_distance_m, !ctx.prior.has_plane,
-                        correction)) {
+        const VisibleFineModel target = visible_fine_model(c.world_T_obj, ctx.trace, 0.5f * params.model_leaf_m);
+        if (upright_icp(source, target.target(), coarse, ctx.icp_distance_m, kernel_sigma_m(ctx),
+                        !ctx.prior.has_plane, correction)) {
           c.world_T_obj = orthonormalised(c.world_T_obj * orthonormalised(correction).inverse());
           ctx.prior.snap(c.world_T_obj);
           c.world_T_obj = orthonormalised(c.world_T_obj);
@@ -183,7 +189,7 @@ void DepthPoseEstimator::Impl::register_cluster(const PointCloud::Ptr& cluster_i
   for (const Candidate& c : candidates) {
     PoseResult candidate = result;
     Eigen::Matrix4d T = c.world_T_obj;
-    if (params.icp.enabled) refine(*fine_world, ctx.prior, ctx.icp_distance_m, T, candidate);
+    if (params.icp.enabled) refine(*fine_world, ctx, ctx.icp_distance_m, T, candidate);
     if (ctx.prior.enabled) {
       ctx.prior.snap(T);
       T = orthonormalised(T);
@@ -244,12 +250,14 @@ void DepthPoseEstimator::Impl::score(const PointCloud::ConstPtr& scene, const Po
 
   const Eigen::Matrix3f Rt = R.transpose();
   const Eigen::Vector3f t_obj = -(Rt * t);
+  const VisibleModel culled = visible_model(world_T_obj, trace);
+  const pcl::KdTreeFLANN<pcl::PointXYZ>& target = culled.or_whole(model_tree);
   int scene_inliers = 0;
   double sum_sq = 0.0;
   for (const auto& s : *scene) {
     pcl::PointXYZ q;
     q.getVector3fMap() = Rt * s.getVector3fMap() + t_obj;
-    if (model_tree.nearestKSearch(q, 1, index, sq_dist) > 0 && sq_dist[0] < inlier_sq) {
+    if (target.nearestKSearch(q, 1, index, sq_dist) > 0 && sq_dist[0] < inlier_sq) {
       ++scene_inliers;
       sum_sq += sq_dist[0];
     }

@@ -7,6 +7,7 @@
 
 #include <Eigen/SVD>
 
+#include <cmath>
 #include <sstream>
 
 #include "estimator_impl.hpp"
@@ -54,16 +55,15 @@ pcl::PointCloud<pcl::PointNormal>::Ptr with_normals(const PointCloud& cloud, con
 }
 
 
-// ICP over x, y and the yaw about the object's z axis (the upright prior), plus z when z_free, in the
-// object frame: the scene points (object frame) are matched to the fine model, and each iteration
-// solves for the correction D = [Rz(yaw), (x, y, z)] that moves them onto it: exactly by 2-D
-// Procrustes (point-to-point) or linearised (point-to-plane). Returns false with fewer than three
-// matches; delta receives obj'_T_obj (as PCL's final transformation).
-bool upright_icp(const PointCloud& source_obj, const pcl::PointCloud<pcl::PointNormal>& model,
-                 const pcl::search::KdTree<pcl::PointNormal>& tree, const IcpParams& ip, float max_distance_m,
-                 bool z_free, Eigen::Matrix4d& delta) {
+// Nearest-point or Gaussian-mixture matches: see estimator_impl.hpp.
+bool upright_icp(const PointCloud& source_obj, const IcpTarget& target, const IcpParams& ip, float max_distance_m,
+                 float kernel_sigma_m, bool z_free, Eigen::Matrix4d& delta) {
   delta.setIdentity();
   const float max_sq = max_distance_m * max_distance_m;
+  const bool mixture = ip.method_kind == IcpMethod::gaussian_mixture;
+  const double inv_two_var = 1.0 / (2.0 * static_cast<double>(kernel_sigma_m) * kernel_sigma_m);
+  const float kernel_radius_m = 3.0f * kernel_sigma_m;
+  const auto& model = target.cloud;
   pcl::Indices index(1);
   std::vector<float> sq_dist(1);
   std::vector<Eigen::Vector3d> q, m, n;
@@ -78,7 +78,31 @@ bool upright_icp(const PointCloud& source_obj, const pcl::PointCloud<pcl::PointN
     for (const auto& p : source_obj) {
       const Eigen::Vector3d qi = R * p.getVector3fMap().cast<double>() + t;
       query.getVector3fMap() = qi.cast<float>();
-      if (tree.nearestKSearch(query, 1, index, sq_dist) < 1 || sq_dist[0] > max_sq) continue;
+      if (mixture) {
+        // E step: the expected model point of qi under the mixture (the weighted mean within 3 sigma); a
+        // point farther from the model (far from the start pose) takes its nearest point, as in ICP.
+        if (target.tree.radiusSearch(query, kernel_radius_m, index, sq_dist) < 1) {
+          if (target.tree.nearestKSearch(query, 1, index, sq_dist) < 1 || sq_dist[0] > max_sq) continue;
+          q.push_back(qi);
+          m.push_back(model[static_cast<std::size_t>(index[0])].getVector3fMap().cast<double>());
+          n.push_back(Eigen::Vector3d::Zero());
+          continue;
+        }
+        Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+        double total = 0.0;
+        for (std::size_t j = 0; j < index.size(); ++j) {
+          const auto k = static_cast<std::size_t>(index[j]);
+          const double w = (target.weights.empty() ? 1.0 : target.weights[k]) * std::exp(-sq_dist[j] * inv_two_var);
+          sum += w * model[k].getVector3fMap().cast<double>();
+          total += w;
+        }
+        if (!(total > 0.0)) continue;
+        q.push_back(qi);
+        m.push_back(sum / total);
+        n.push_back(Eigen::Vector3d::Zero());
+        continue;
+      }
+      if (target.tree.nearestKSearch(query, 1, index, sq_dist) < 1 || sq_dist[0] > max_sq) continue;
       const auto& mi = model[static_cast<std::size_t>(index[0])];
       q.push_back(qi);
       m.push_back(mi.getVector3fMap().cast<double>());
@@ -88,7 +112,7 @@ bool upright_icp(const PointCloud& source_obj, const pcl::PointCloud<pcl::PointN
     double yaw = 0.0;
     Eigen::Vector3d dt = Eigen::Vector3d::Zero();
     const double count = static_cast<double>(q.size());
-    if (ip.method_kind == IcpMethod::point_to_point) {
+    if (ip.method_kind != IcpMethod::point_to_plane) {  // point-to-point, also the mixture's M step
       Eigen::Vector3d cq = Eigen::Vector3d::Zero(), cm = Eigen::Vector3d::Zero();
       for (std::size_t i = 0; i < q.size(); ++i) {
         cq += q[i];
@@ -182,15 +206,20 @@ PointCloud::Ptr DepthPoseEstimator::Impl::fine_scene_near(const PointCloud& fine
   return near;
 }
 
-void DepthPoseEstimator::Impl::refine(const PointCloud& fine_world, const UprightPrior& prior, float max_distance_m,
+void DepthPoseEstimator::Impl::refine(const PointCloud& fine_world, const Context& ctx, float max_distance_m,
                                       Eigen::Matrix4d& world_T_obj, PoseResult& result) const {
-  const IcpParams& ip = params.icp;
+  IcpParams ip = params.icp;
+  ip.method_kind = refine_method(ctx);
+  const UprightPrior& prior = ctx.prior;
   const PointCloud::Ptr source = fine_scene_near(fine_world, world_T_obj, max_distance_m);
   if (source->size() < 3) return;
+  const bool mixture = ip.method_kind == IcpMethod::gaussian_mixture;
+  const VisibleFineModel target =
+      visible_fine_model(world_T_obj, ctx.trace, mixture ? 0.5f * kernel_sigma_m(ctx) : 0.0f);
   Eigen::Matrix4d correction;  // obj'_T_obj
   if (prior.enabled) {
-    result.icp_converged = upright_icp(*source, *model_fine, *model_fine_tree, ip, max_distance_m, !prior.has_plane,
-                                       correction);
+    result.icp_converged = upright_icp(*source, target.target(), ip, max_distance_m, kernel_sigma_m(ctx),
+                                       !prior.has_plane, correction);
   } else {
     pcl::IterativeClosestPoint<pcl::PointNormal, pcl::PointNormal> icp;
     if (ip.method_kind == IcpMethod::point_to_plane) {
@@ -198,8 +227,8 @@ void DepthPoseEstimator::Impl::refine(const PointCloud& fine_world, const Uprigh
           pcl::make_shared<pcl::registration::TransformationEstimationPointToPlaneLLS<pcl::PointNormal,
                                                                                      pcl::PointNormal>>());
     }
-    icp.setSearchMethodTarget(model_fine_tree, true);
-    icp.setInputTarget(model_fine);
+    icp.setSearchMethodTarget(target.tree, true);
+    icp.setInputTarget(target.cloud);
     icp.setInputSource(with_normals(*source, nullptr));
     icp.setMaxCorrespondenceDistance(max_distance_m);
     icp.setMaximumIterations(ip.max_iterations);

@@ -102,6 +102,10 @@ void validate(const EstimatorParams& p) {
               p.acceptance.min_fitness <= 1.0,
           "acceptance.min_fitness must be in [0, 1]");
   require(positive(p.icp.normal_radius_m), "icp.normal_radius_m must be > 0");
+  require(std::isfinite(p.icp.visible_min_cos) && p.icp.visible_min_cos >= -1.0 && p.icp.visible_min_cos < 1.0,
+          "icp.visible_min_cos must be in [-1, 1)");
+  require(std::isfinite(p.icp.mixture_min_sigma_m) && p.icp.mixture_min_sigma_m >= 0.0,
+          "icp.mixture_min_sigma_m must be >= 0");
   require(std::isfinite(p.acceptance.min_view_cos) && p.acceptance.min_view_cos >= -1.0 &&
               p.acceptance.min_view_cos < 1.0,
           "acceptance.min_view_cos must be in [-1, 1)");

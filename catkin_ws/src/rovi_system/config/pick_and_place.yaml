@@ -122,7 +122,9 @@ task_plan:
   regrasp_min_move_m: 0.05
   regrasp_lift_m: 0.05             # low: the set-down only moves along the pad (a 0.10 m lift from behind the
                                    # crate can bring the forearm down onto the carton's top: link3-milk1)
-  regrasp_max_second_plans: 6
+  regrasp_max_second_plans: 2       # measured on a random layout whose place side was blocked: 6 second plans
+                                    # (each at both lifts) took 22 s before the regrasp gave up; behind the crate
+                                    # (12 poses) 2 at one lift find the same regrasps as 6, 1 finds 11
   # the set-down's approach yaw: the grasp's plus these (0, +-30, +-60, +-90, 180 deg). Measured on 12 poses behind
   # the crate whose first grasp has no upright carry: quarter turns only found a regrasp for 10, these for 12 (a
   # set-down's carry must stay in the arm's upright family, which small turns of the approach keep)

@@ -150,7 +150,8 @@ class TaskPlanConfig:
         (0.40, 1.05), (0.25, 1.05), (0.40, 0.98), (0.15, 1.05)])
     regrasp_min_move_m: float = 0.05     # a set-down nearer than this to where the object stands is no move
     regrasp_lift_m: float = 0.05         # the regrasp's lift and set-down height: it only moves along the pad
-    regrasp_max_second_plans: int = 6    # second picks planned per task plan, all faces (each a full task plan)
+    regrasp_max_second_plans: int = 2    # second picks planned per task plan, all faces (each a task plan at the
+    #                                      configured lift; measured: a failing one costs ~1-3 s)
     # the set-down's approach yaw: the grasp's plus each of these, in turn (the object turns with it)
     regrasp_yaw_offsets_rad: List[float] = dataclasses.field(default_factory=lambda: [
         0.0, 0.5235988, -0.5235988, 1.0471976, -1.0471976, 1.5707963, -1.5707963, 3.1415927])

@@ -135,11 +135,20 @@ class LegExecutor:
 
     def _line(self, clock: PhaseClock, phase: str, goal_world_T_tcp, watch, stats, check=True,
               goal_tolerance_rad: Optional[float] = None, q_from=None) -> None:
-        """A straight TCP line from the arm's joints (or ``q_from``, e.g. the last commanded state) to the goal."""
+        """A straight TCP line from the arm's joints (or ``q_from``, e.g. the last commanded state) to the goal;
+        where the line from the measured joints is infeasible (the arm stopped a little off the commanded state and
+        the line's IK jumps branch there, or it grazes), the same line from the last commanded state, as planned."""
         with clock.phase(phase) as p:
+            measured = q_from is None
             q_from = self.workcell.joint_positions() if q_from is None else np.asarray(q_from, dtype=float)
             result = self.motion.line(q_from, goal_world_T_tcp, check_collisions=check)
             stats["planning_wall_s"] += result.planning_time_s
+            if not result.success and measured and "last_command_q" in stats:
+                first = result.message
+                result = self.motion.line(stats["last_command_q"], goal_world_T_tcp, check_collisions=check)
+                stats["planning_wall_s"] += result.planning_time_s
+                if result.success:
+                    p.message = f"from the commanded state ({first})"
             if not result.success:
                 p.fail(result.message, failure_code(FailureReason.PLAN_FAILED, result.status))
             stats["last_command_q"] = result.trajectory.q_rad[-1]

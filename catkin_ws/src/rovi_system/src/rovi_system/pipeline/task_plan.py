@@ -136,6 +136,8 @@ class TaskPlanner:
                 reachable.append((i, g, q_pre_pick))
         progress = Feasibility.UNREACHABLE if not reachable else Feasibility.SLIDE_IN_FAILED
         lifts = [m.lift_m] + [h for h in m.lift_alternatives_m if h > m.lift_m]
+        if self._depth > 1:
+            lifts = lifts[:1]     # a regrasp's second pick: the set-down is there to make the first choice work
         strategies = self.config.task_plan.strategies if strategies is None else strategies
         kinds = [k for k in strategies if k not in ("upright", "regrasp") or m.upright_carry]
         picks: Dict[Tuple[int, float], _Pick] = {}

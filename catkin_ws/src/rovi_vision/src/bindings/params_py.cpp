@@ -92,7 +92,8 @@ void bind_config_params(py::module_& parent) {
       .def_readwrite("visible_min_cos", &IcpParams::visible_min_cos,
                      "in [-1, 1): a model point faces the sensor when cos(normal, direction to it) exceeds this")
       .def_readwrite("mixture_min_sigma_voxels", &IcpParams::mixture_min_sigma_voxels,
-                     "[voxels], >= 0: gaussian_mixture refines by EM only above this scene noise sigma");
+                     "[voxels], >= 0: gaussian_mixture refines by EM only above this scene noise sigma")
+      .def_readwrite("mixture_max_iterations", &IcpParams::mixture_max_iterations, ">= 1: EM steps at most");
   params_class<UprightParams>(m, "UprightParams", "The upright-on-the-support-plane prior and the yaw search.")
       .def_readwrite("enabled", &UprightParams::enabled, "bool")
       .def_readwrite("on_support_plane", &UprightParams::on_support_plane, "bool: origin snapped onto the plane")

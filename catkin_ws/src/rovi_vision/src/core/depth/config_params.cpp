@@ -154,6 +154,8 @@ void validate(const IcpParams& p) {
   require(std::isfinite(p.visible_min_cos) && p.visible_min_cos >= -1.0 && p.visible_min_cos < 1.0,
           "icp: visible_min_cos must be in [-1, 1), got " + repr(p.visible_min_cos));
   require_above("icp", "mixture_min_sigma_voxels", p.mixture_min_sigma_voxels, true);
+  require(p.mixture_max_iterations >= 1,
+          "icp: mixture_max_iterations must be an integer >= 1, got " + repr(p.mixture_max_iterations));
 }
 
 void validate(const UprightParams& p) {

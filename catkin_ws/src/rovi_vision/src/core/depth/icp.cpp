@@ -210,6 +210,7 @@ void DepthPoseEstimator::Impl::refine(const PointCloud& fine_world, const Contex
                                       Eigen::Matrix4d& world_T_obj, PoseResult& result) const {
   IcpParams ip = params.icp;
   ip.method_kind = refine_method(ctx);
+  if (ip.method_kind == IcpMethod::gaussian_mixture) ip.max_iterations = ip.mixture_max_iterations;
   const UprightPrior& prior = ctx.prior;
   const PointCloud::Ptr source = fine_scene_near(fine_world, world_T_obj, max_distance_m);
   if (source->size() < 3) return;

@@ -106,6 +106,7 @@ void validate(const EstimatorParams& p) {
           "icp.visible_min_cos must be in [-1, 1)");
   require(std::isfinite(p.icp.mixture_min_sigma_m) && p.icp.mixture_min_sigma_m >= 0.0,
           "icp.mixture_min_sigma_m must be >= 0");
+  require(p.icp.mixture_max_iterations >= 1, "icp.mixture_max_iterations must be >= 1");
   require(std::isfinite(p.acceptance.min_view_cos) && p.acceptance.min_view_cos >= -1.0 &&
               p.acceptance.min_view_cos < 1.0,
           "acceptance.min_view_cos must be in [-1, 1)");

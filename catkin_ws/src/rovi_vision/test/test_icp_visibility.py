@@ -1,0 +1,62 @@
+"""The ICP refinement without the noise bias (issue 13): the visibility-culled model and the Gaussian-mixture
+(EM) refinement, on synthetic Kinect-like scenes with isotropic noise; its parameters are checked by name."""
+import math
+
+import numpy as np
+import pytest
+
+import rovi_vision as rv
+from rovi_vision.depth import synthetic
+from rovi_vision.depth.params import from_dict
+
+SOURCE = rv.SyntheticModelSource()
+SIGMA_M = 0.012
+OLD = {"icp": {"method": "point_to_plane", "visible_only": False}}   # nearest points on the whole model
+
+
+@pytest.fixture(scope="module")
+def noisy_scenes():
+    rng = np.random.default_rng(21)
+    camera = synthetic.DepthCamera()
+    out = []
+    for i in range(16):
+        T = synthetic.object_pose(rng.uniform(0.2, 0.6), rng.uniform(1.0, 1.1), rng.uniform(-math.pi, math.pi))
+        clean = synthetic.render_depth_scene([synthetic.SceneObject(synthetic.MILK, T)], camera=camera)
+        out.append((T, clean + np.random.default_rng(100 + i).normal(0.0, SIGMA_M, clean.shape).astype(np.float32)))
+    return out
+
+
+def _mean_xy_error_mm(scenes, overrides):
+    estimator = rv.PoseEstimator(from_dict(rv.DepthPoseParams, overrides), SOURCE)
+    errors = []
+    for T, cloud in scenes:
+        result = estimator.estimate(cloud, "milk")
+        assert result.found, result.reason
+        errors.append(1000.0 * (result.world_T_obj[:2, 3] - T[:2, 3]))
+    return np.mean(errors, axis=0)
+
+
+def test_the_default_refinement_has_no_noise_bias(noisy_scenes):
+    bias = _mean_xy_error_mm(noisy_scenes, {})
+    assert math.hypot(*bias) < 3.0, bias
+
+
+def test_these_scenes_show_the_bias_of_nearest_point_matches(noisy_scenes):
+    # The same scenes with the old matching: the estimate moves toward the Kinect (+y), so the test above can fail.
+    bias = _mean_xy_error_mm(noisy_scenes, OLD)
+    assert bias[1] > 5.0, bias
+
+
+def test_the_icp_parameters_are_declared_with_ranges():
+    params = rv.DepthPoseParams()
+    assert (params.icp.method, params.icp.visible_only) == ("gaussian_mixture", True)
+    for field, value in (("visible_min_cos", 1.0), ("visible_min_cos", math.nan), ("mixture_min_sigma_voxels", -0.1),
+                         ("mixture_max_iterations", 0)):
+        bad = rv.DepthPoseParams()
+        setattr(bad.icp, field, value)
+        with pytest.raises(ValueError, match=f"icp: {field}"):
+            bad.validate()
+    bad = rv.DepthPoseParams()
+    bad.icp.method = "gmm"
+    with pytest.raises(ValueError, match="gaussian_mixture"):
+        bad.validate()

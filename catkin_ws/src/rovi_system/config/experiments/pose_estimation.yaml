@@ -1,5 +1,6 @@
 # pose_estimation: Monte Carlo evaluation of the pose estimators (report §4.1.2, §4.2.2; workcell-spec §6.4).
-# World frame, SI units unless the key says otherwise. Noise: ransac sigma in mm on every cloud point (isotropic),
+# World frame, SI units unless the key says otherwise. Noise: ransac sigma in mm on every cloud point (isotropic;
+# or on depth with ransac.noise_model kinect),
 # linemod sigma in intensity levels (0..255) on every image channel.
 model_name: milk            # the object's name in the sim and in rovi_models
 model_type: milk
@@ -18,6 +19,9 @@ ransac:
   poses: 20
   iterations: 20
   params: {}                # rovi_vision.DepthPoseParams overrides (nested keys), e.g. {num_threads: 2}
+  noise_model: isotropic    # isotropic: sigma on every coordinate (the report's); kinect: bullet_sim's Kinect model
+  kinect_dropout_ratio: 0.0 # kinect model: share of the valid pixels lost, [0, 1)
+  kinect_edge_sigma_m: 0.0  # kinect model: extra depth sigma [m] where the clean depth jumps (bullet_sim's edges)
   reference:                # the original (spec §6.4, experimentm2): binary [%], mean run time [s]
     sigmas: [0, 4, 8, 12, 16, 20]
     binary_pct: [100.0, 99.5, 96.5, 74.75, 65.0, 64.75]

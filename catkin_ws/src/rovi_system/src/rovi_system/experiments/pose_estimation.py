@@ -4,7 +4,9 @@ Protocol. Random milk poses in the pick area (x in x_range_m, y in y_range_m, ya
 pad of the standard workcell (table, obstacles, robot at home), rendered in process with bullet_sim's sensors:
   * ransac: the clean Kinect cloud is rendered once per pose and transformed to the world frame; each iteration adds
     zero-mean isotropic Gaussian noise of sigma (0, 4, ..., 20 mm) to every point and runs rovi_vision's depth
-    estimator (preprocessing included in the timing);
+    estimator (preprocessing included in the timing); with ``ransac.noise_model: kinect`` (--noise-model) the
+    noise is bullet_sim's Kinect model instead: sigma on each pixel's depth (along its ray), optionally with
+    dropout (kinect_dropout_ratio) and extra noise at depth edges (kinect_edge_sigma_m);
   * linemod: the top camera image is rendered once per pose; each iteration adds Gaussian noise of sigma
     (0, 30, ..., 180 intensity levels of 255) and runs rovi_vision.rgb's LineMod detector.
 Empty scenes (no object) get the same noise draws; any pose they return is a false pose.
@@ -66,6 +68,9 @@ class Targets:
     false_poses_on_empty: int = 0
 
 
+NOISE_MODELS = ("isotropic", "kinect")
+
+
 @dataclasses.dataclass
 class MethodConfig:
     sigmas: List[float]
@@ -75,6 +80,23 @@ class MethodConfig:
     reference: Reference
     targets: Targets
     params: dict = dataclasses.field(default_factory=dict)   # estimator parameters (see each method)
+    # ransac only: "isotropic" (sigma on every coordinate, the report's protocol) or "kinect" (bullet_sim's
+    # Kinect model: sigma on depth, i.e. along each pixel's ray, plus the dropout and edge noise below).
+    noise_model: str = "isotropic"
+    kinect_dropout_ratio: float = 0.0      # kinect model: share of the valid pixels lost, [0, 1)
+    kinect_edge_sigma_m: float = 0.0       # kinect model: extra depth sigma where the clean depth jumps [m]
+
+    def validate_noise(self, name: str):
+        if self.noise_model not in NOISE_MODELS:
+            raise ValueError(f"'{name}.noise_model' must be one of {list(NOISE_MODELS)}, got {self.noise_model!r}")
+        if name != "ransac" and self.noise_model != "isotropic":
+            raise ValueError(f"'{name}.noise_model': only ransac has a Kinect noise model")
+        if not (math.isfinite(self.kinect_dropout_ratio) and 0.0 <= self.kinect_dropout_ratio < 1.0):
+            raise ValueError(f"'{name}.kinect_dropout_ratio' must be in [0, 1), got {self.kinect_dropout_ratio!r}")
+        if not (math.isfinite(self.kinect_edge_sigma_m) and self.kinect_edge_sigma_m >= 0.0):
+            raise ValueError(f"'{name}.kinect_edge_sigma_m' must be >= 0, got {self.kinect_edge_sigma_m!r}")
+        if self.noise_model == "isotropic" and (self.kinect_dropout_ratio or self.kinect_edge_sigma_m):
+            raise ValueError(f"'{name}': kinect_dropout_ratio and kinect_edge_sigma_m need noise_model 'kinect'")
 
 
 @dataclasses.dataclass
@@ -110,6 +132,7 @@ class PoseEstimationConfig:
             m = getattr(self, name)
             if m.poses < 1 or m.iterations < 1 or not m.sigmas or min(m.sigmas) < 0:
                 raise ValueError(f"'{name}': poses and iterations must be >= 1 and sigmas non-negative")
+            m.validate_noise(name)
 
     def method_config(self, name: Optional[str] = None) -> MethodConfig:
         """The settings of method ``name`` (default: the evaluated one)."""
@@ -188,6 +211,43 @@ def noisy(method: str, clean: np.ndarray, sigma: float, rng: np.random.Generator
     return np.clip(clean.astype(np.float64) + rng.normal(0.0, sigma, clean.shape), 0, 255).astype(np.uint8)
 
 
+class KinectDepthNoise:
+    """bullet_sim's Kinect noise model (bullet_sim.sensors.KinectNoise: Gaussian on depth, extra Gaussian at depth
+    edges, dropout; no disparity quantisation, whose steps would add to sigma) on the clean world-frame cloud of
+    one row per pixel: the depth of each pixel is perturbed and its point moved along its ray."""
+
+    def __init__(self, world_T_optical: np.ndarray, focal_px: float, shape_px: Tuple[int, int],
+                 dropout_ratio: float, edge_sigma_m: float):
+        self.optical_T_world = tf.invert(np.asarray(world_T_optical, float))
+        self.world_T_optical = np.asarray(world_T_optical, float)
+        self.focal_px, self.shape_px = float(focal_px), tuple(shape_px)
+        self.dropout_ratio, self.edge_sigma_m = float(dropout_ratio), float(edge_sigma_m)
+
+    def apply(self, clean_world: np.ndarray, sigma_m: float, rng: np.random.Generator) -> np.ndarray:
+        from bullet_sim.sensors import KinectNoise
+        from bullet_sim.sensors.config import KinectNoiseConfig
+
+        config = KinectNoiseConfig(enabled=True, depth_sigma_m=sigma_m, quantise=False, seed=int(rng.integers(2**32)),
+                                   dropout_ratio=self.dropout_ratio, edge_sigma_m=self.edge_sigma_m)
+        optical = clean_world.astype(np.float64) @ self.optical_T_world[:3, :3].T + self.optical_T_world[:3, 3]
+        depth = optical[:, 2].reshape(self.shape_px)
+        noisy_depth = KinectNoise(config, self.focal_px).apply(depth).reshape(-1).astype(np.float64)
+        with np.errstate(invalid="ignore", divide="ignore"):
+            optical *= (noisy_depth / optical[:, 2])[:, None]
+        return (optical @ self.world_T_optical[:3, :3].T + self.world_T_optical[:3, 3]).astype(np.float32)
+
+
+def depth_noise(config: PoseEstimationConfig, scene: Scene) -> Optional[KinectDepthNoise]:
+    """The Kinect noise model of the evaluated method, or None for the isotropic one."""
+    mc = config.method_config()
+    if mc.noise_model != "kinect":
+        return None
+    kinect = scene.suite.kinect
+    return KinectDepthNoise(kinect.world_T_optical, kinect.intrinsics.fx,
+                            (kinect.intrinsics.height, kinect.intrinsics.width), mc.kinect_dropout_ratio,
+                            mc.kinect_edge_sigma_m)
+
+
 @dataclasses.dataclass
 class Context:
     scene: Scene
@@ -197,6 +257,7 @@ class Context:
     model_xyz: np.ndarray       # the (thinned) model cloud for ADD-S
     diameter_m: float
     estimator_params: Optional[dict]
+    depth_noise: Optional[KinectDepthNoise] = None   # ransac's Kinect noise model (None: isotropic)
 
     def close(self):
         self.scene.close()
@@ -241,7 +302,7 @@ def setup(config: PoseEstimationConfig, args: argparse.Namespace, out_dir: Path)
     if len(model_xyz) > 4000:  # ADD-S on an evenly thinned model cloud
         model_xyz = model_xyz[np.random.default_rng(0).permutation(len(model_xyz))[:4000]]
     return Context(scene, estimator, args.seed, random_poses(config, mc.poses, args.seed), model_xyz,
-                   model_diameter_m(full_model), params)
+                   model_diameter_m(full_model), params, depth_noise(config, scene))
 
 
 def plan(config: PoseEstimationConfig, args: argparse.Namespace) -> List[dict]:
@@ -261,7 +322,9 @@ def trial(ctx: Context, config: PoseEstimationConfig, key: dict) -> List[dict]:
     rows = []
     for k, sigma in enumerate(mc.sigmas):
         for it in range(n_iter):
-            observation = noisy(config.method, clean, sigma, noise_rng(ctx.seed, pose_index, k, it))
+            rng = noise_rng(ctx.seed, pose_index, k, it)
+            observation = (noisy(config.method, clean, sigma, rng) if ctx.depth_noise is None
+                           else ctx.depth_noise.apply(clean, sigma / 1000.0, rng))
             result = ctx.estimator.estimate(observation, config.model_name)
             rows.append(_row(config, sigma, pose_index, it, truth, result, ctx))
     return rows
@@ -304,6 +367,13 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--sigmas", type=float, nargs="+", default=None,
                         help="noise levels (mm for ransac, intensity 0..255 for linemod; default: the config's)")
     parser.add_argument("--empty-scenes", type=int, default=None, help="empty-scene draws per sigma (default 20)")
+    parser.add_argument("--noise-model", choices=NOISE_MODELS, default=None,
+                        help="ransac: isotropic (sigma on every coordinate, the report's) or kinect (sigma on depth, "
+                             "with the config's kinect_dropout_ratio and kinect_edge_sigma_m)")
+    parser.add_argument("--kinect-dropout-ratio", type=float, default=None,
+                        help="kinect noise model: share of the valid pixels lost, [0, 1)")
+    parser.add_argument("--kinect-edge-sigma-m", type=float, default=None,
+                        help="kinect noise model: extra depth sigma at depth edges [m]")
 
 
 def configure(config: PoseEstimationConfig, args: argparse.Namespace) -> PoseEstimationConfig:
@@ -315,6 +385,8 @@ def configure(config: PoseEstimationConfig, args: argparse.Namespace) -> PoseEst
              "empty_scenes": 2} if args.quick else {}
     chosen = {name: getattr(args, name) if getattr(args, name) is not None else quick.get(name)
               for name in ("poses", "iterations", "sigmas", "empty_scenes")}
+    for name in ("noise_model", "kinect_dropout_ratio", "kinect_edge_sigma_m"):
+        chosen[name] = getattr(args, name, None)
     mc = dataclasses.replace(mc, **{k: (list(v) if k == "sigmas" else v) for k, v in chosen.items()
                                     if v is not None and k != "empty_scenes"})
     empty = config.empty_scenes if chosen["empty_scenes"] is None else chosen["empty_scenes"]
@@ -325,7 +397,8 @@ def summarize(config: PoseEstimationConfig, rows: List[dict], meta: dict) -> dic
     mc = config.method_config()
     summary = summarise([parse_row(r) for r in rows], mc.sigmas, config, mc)
     summary.update(method=config.method, poses=mc.poses, iterations=mc.iterations, sigmas=mc.sigmas,
-                   sigma_unit=mc.sigma_unit, empty_scenes_per_sigma=config.empty_scenes)
+                   sigma_unit=mc.sigma_unit, empty_scenes_per_sigma=config.empty_scenes, noise_model=mc.noise_model,
+                   kinect_dropout_ratio=mc.kinect_dropout_ratio, kinect_edge_sigma_m=mc.kinect_edge_sigma_m)
     return summary
 
 

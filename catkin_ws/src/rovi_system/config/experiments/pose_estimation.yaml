@@ -30,6 +30,7 @@ ransac:
     sigma_y_mm: [2.30, 7.14, 13.86, 15.74, 15.55, 17.05]
   targets:
     binary: [[8, 99.0], [12, 95.0], [16, 90.0]]
+    bias_mm: [[12, 2.0, 2.0]]   # |mean e_x|, |mean e_y| [mm] at sigma <= 12 (issue 13: the estimate's noise bias)
     sigma_theta_deg_at_0: 3.0
     median_time_s: 0.2
     false_poses_on_empty: 0

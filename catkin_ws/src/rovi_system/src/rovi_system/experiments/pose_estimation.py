@@ -63,6 +63,7 @@ class Targets:
     """Our targets: binary at or above binary_pct for sigma <= each sigma_max; sigma_theta and median time."""
 
     binary: List[List[float]]            # [[sigma_max, binary_pct], ...]
+    bias_mm: List[List[float]] = dataclasses.field(default_factory=list)  # [[sigma_max, |mean e_x|, |mean e_y|]]
     sigma_theta_deg_at_0: Optional[float] = None
     median_time_s: Optional[float] = None
     false_poses_on_empty: int = 0

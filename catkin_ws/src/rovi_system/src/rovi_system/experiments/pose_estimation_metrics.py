@@ -106,6 +106,13 @@ def summarise(rows: List[dict], sigmas, config, method) -> dict:
             if e["sigma"] <= sigma_max:
                 checks.append({"target": f"binary >= {pct} % at sigma {e['sigma']} (<= {sigma_max})",
                                "value": e["binary_pct"], "met": e["binary_pct"] >= pct})
+    for sigma_max, *limits in method.targets.bias_mm:  # the estimator's bias: the mean signed error per axis
+        for e in table:
+            if e["sigma"] <= sigma_max:
+                for axis, limit in zip("xy", limits):
+                    v = e[f"mean_e_{axis}_mm"]
+                    checks.append({"target": f"|mean e_{axis}| <= {limit} mm at sigma {e['sigma']} (<= {sigma_max})",
+                                   "value": v, "met": v is not None and abs(v) <= limit})
     if method.targets.sigma_theta_deg_at_0 is not None and 0 in by_sigma:
         v = by_sigma[0]["sigma_theta_deg"]
         checks.append({"target": f"sigma_theta <= {method.targets.sigma_theta_deg_at_0} deg at sigma 0",
@@ -176,15 +183,16 @@ def plot(rows, sigmas, unit, method_name, out: Path, graspable_xy_m: float):
 
 
 def format_table(summary) -> str:
-    """The results table printed at the end of a run."""
+    """The results table printed at the end of a run (ex, ey: the mean signed errors, the bias)."""
     lines = [f"{summary['method']}: {summary['poses']} poses x {summary['iterations']} iterations, "
              f"seed {summary['seed']}",
-             f"{'sigma':>6} {'binary%':>8} {'found%':>7} {'sx mm':>7} {'sy mm':>7} {'sth deg':>8} {'ADD-S%':>7} "
-             f"{'med s':>7} {'cpu s':>7}"]
+             f"{'sigma':>6} {'binary%':>8} {'found%':>7} {'ex mm':>7} {'ey mm':>7} {'sx mm':>7} {'sy mm':>7} "
+             f"{'sth deg':>8} {'ADD-S%':>7} {'med s':>7} {'cpu s':>7}"]
     for e in summary["table"]:
         def f(v, w=7, d=2):
             return f"{v:{w}.{d}f}" if v is not None else " " * (w - 1) + "-"
-        lines.append(f"{e['sigma']:>6g} {f(e['binary_pct'], 8, 1)} {f(e['found_pct'], 7, 1)} {f(e['sigma_x_mm'])} "
+        lines.append(f"{e['sigma']:>6g} {f(e['binary_pct'], 8, 1)} {f(e['found_pct'], 7, 1)} {f(e['mean_e_x_mm'])} "
+                     f"{f(e['mean_e_y_mm'])} {f(e['sigma_x_mm'])} "
                      f"{f(e['sigma_y_mm'])} {f(e['sigma_theta_deg'], 8)} {f(e['add_s_pct'], 7, 1)} "
                      f"{f(e['median_wall_s'], 7, 3)} {f(e['median_cpu_s'], 7, 3)}")
     es = summary["empty_scenes"]

@@ -58,6 +58,18 @@ def test_jobs_run_steps_at_once_and_keep_their_order(tmp_path, monkeypatch):
     assert json.loads((tmp_path / "reproduce.json").read_text())["jobs"] == 2
 
 
+def test_a_relative_out_is_taken_from_the_callers_folder(tmp_path, monkeypatch):
+    ran = []
+    monkeypatch.chdir(tmp_path)
+    monkeypatch.setattr(rp, "script_flags", lambda script: "[--quick]")
+    rp.reproduce(Path("rel"), quick=True, only=["reachability"],
+                 runner=lambda step, out_dir, cmd: ran.append(cmd) or {"name": step.name, "status": "ok",
+                                                                       "exit_code": 0, "wall_s": 0.0, "log": "-"})
+    out = cmd_out = ran[0][ran[0].index("--out") + 1]
+    assert Path(out).is_absolute() and Path(cmd_out) == tmp_path / "rel" / "reachability"
+    assert (tmp_path / "rel" / "reproduce.json").exists()
+
+
 def test_group_and_only_exclude_each_other(tmp_path, capsys):
     with pytest.raises(SystemExit) as stop:
         rp.main(["--out", str(tmp_path), "--group", "issue13", "--only", "reachability"])

@@ -203,6 +203,7 @@ def reproduce(out_dir: Path, seed: int = 0, quick: bool = False, only: Optional[
     """Run the steps (all, or ``only``) in order, ``jobs`` at a time, write DIR/reproduce.json and return the
     outcomes (in the steps' order)."""
     steps = [s for s in STEPS if only is None or s.name in only]
+    out_dir = Path(out_dir).resolve()      # the steps run in the package's folder: a relative DIR would land there
     out_dir.mkdir(parents=True, exist_ok=True)
     flags: Dict[str, str] = {}
     work: List[Callable[[], dict]] = []

@@ -52,9 +52,10 @@ motion:
   pre_place_height_m: 0.10
   retreat_distance_m: 0.10
   grasp_effort_n: -20.0       # the original used -10 N; at -10 N the carton sometimes rotated in the jaws during the carry and fell at the release
-  grasp_effort_roll_over_n: -35.0   # where no grasp has an upright carry and the carry rolls the carton over: measured
-                                    # (random trial 22) at -20 N it slipped 6.6 deg and 10 mm in the jaws, or the wrist
-                                    # left its path tolerance and it fell; at -35 N it was set down within 2.7 mm
+  grasp_effort_roll_over_n: -35.0   # every carry but the straight upright one (reconfiguring, roll-over, OMPL): measured
+                                    # (random trial 22) at -20 N a roll-over slipped 6.6 deg and 10 mm in the jaws, or the
+                                    # wrist left its path tolerance and it fell; at -35 N it was set down within 2.7 mm.
+                                    # A reconfiguring carry at -20 N turned a carton 48 deg (estimate 0.6 deg off in yaw)
   release_effort_n: 3.0        # opening gently: at +10 N (the original's) a receding jaw often dragged the carton along
                                # at the release (kicked 13 mm and turned 17 deg, then caught by a finger in the retreat);
                                # the simulated workcell also turns the jaws' and the object's friction anchors off while

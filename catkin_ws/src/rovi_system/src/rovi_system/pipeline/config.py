@@ -77,7 +77,7 @@ class MotionConfig:
     pre_place_height_m: float = 0.10     # above the place pose, where the placing plan ends
     retreat_distance_m: float = 0.10     # back along the approach axis after the release
     grasp_effort_n: float = -20.0
-    grasp_effort_roll_over_n: float = -35.0    # when no grasp has an upright carry (the carry rolls it over)
+    grasp_effort_roll_over_n: float = -35.0    # any carry but the straight upright one (it swings or turns the object)
     release_effort_n: float = 10.0
     grasp_settle_s: float = 0.6          # 0.4 s effort ramp plus settling
     release_settle_s: float = 0.5

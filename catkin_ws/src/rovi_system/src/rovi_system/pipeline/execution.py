@@ -41,8 +41,12 @@ class LegExecutor:
         self._plan_and_execute(clock, "plan_pick", "execute_pick",
                                lambda q: self.motion.plan_to_joints(q, plan.q_pre_pick), watch, stats)
         self._line(clock, "approach", plan.grasp.grasp, watch, stats)
-        # a carry that is not upright rolls the object over or turns it: held harder, by the pads alone
-        effort = cfg.motion.grasp_effort_n if plan.carry_kind == "upright" else cfg.motion.grasp_effort_roll_over_n
+        # A carry other than the straight upright one (a reconfiguration, a roll-over, an OMPL path) swings or turns
+        # the object: held harder. At -20 N a reconfiguring carry let the carton turn 48 deg in the jaws at its start
+        # and fall at the release (milk at (0.648, 0.993, 0.068 rad), the estimate 0.6 deg off in yaw); at -35 N
+        # it arrives within 3 deg of upright.
+        straight = plan.carry_kind == "upright" and plan.carry is not None and plan.carry.method == "upright_carry"
+        effort = cfg.motion.grasp_effort_n if straight else cfg.motion.grasp_effort_roll_over_n
         with clock.phase("grasp") as p:
             for attempt in range(cfg.budget.grasp_attempts):
                 wc.set_release_contact(False)

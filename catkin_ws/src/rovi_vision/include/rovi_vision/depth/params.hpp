@@ -123,9 +123,9 @@ struct RansacParams {
 /// that face the sensor (features.viewpoint_xyz_m) at each hypothesis: cos(normal, direction to the
 /// sensor) > visible_min_cos, above the removed plane band (the hidden faces would explain part of a
 /// noise-thickened visible face). Method gaussian_mixture (types.hpp: EM on that visible model) refines
-/// when the scene's noise sigma exceeds mixture_min_sigma_voxels, in at most mixture_max_iterations steps
-/// (as many as point_to_plane costs in 10; more change the mean error by a few tenths of a mm); below it,
-/// and for the coarse steps of the ranking, point_to_plane. Nearest-point matches of a noisy scene are biased toward the sensor at
+/// when the scene's noise sigma exceeds mixture_min_sigma_voxels: after max_iterations point_to_plane steps
+/// (which settle the yaw), at most mixture_max_iterations EM steps; below it, and for the coarse steps of
+/// the ranking, point_to_plane only. Nearest-point matches of a noisy scene are biased toward the sensor at
 /// the object's edges: on the pose_estimation protocol at 12 mm noise the mean e_y was +11.3 mm with
 /// point_to_plane on the whole model, about +7 mm with visible_only alone, about 1 mm with both.
 struct IcpParams {
@@ -139,7 +139,7 @@ struct IcpParams {
   bool visible_only = true;
   double visible_min_cos = 0.0;
   double mixture_min_sigma_voxels = 0.5;
-  int mixture_max_iterations = 5;
+  int mixture_max_iterations = 3;
 };
 
 /// The scene prior of the report (§4): the object stands upright on the support plane. Hypotheses

@@ -117,8 +117,11 @@ struct DepthPoseEstimator::Impl {
   // Cheap soft two-way overlap on the registration clouds (cluster and model voxels), for the ranking.
   double quick_overlap(const PointCloud& cluster, const pcl::KdTreeFLANN<pcl::PointXYZ>& cluster_tree,
                        const Eigen::Matrix4d& world_T_obj, const Context& ctx) const;
+  // ICP from world_T_obj: the refinement's method (refine_method), for the mixture after point-to-plane steps.
   void refine(const PointCloud& fine_world, const Context& ctx, float max_distance_m, Eigen::Matrix4d& world_T_obj,
               PoseResult& result) const;
+  void refine_stage(const PointCloud& fine_world, const Context& ctx, float max_distance_m, IcpMethod method,
+                    int iterations, Eigen::Matrix4d& world_T_obj, PoseResult& result) const;
   // The Gaussian mixture's sigma: the scene's noise, at least the fine model's spacing.
   float kernel_sigma_m(const Context& ctx) const {
     return std::max(params.icp.leaf_m > 0.0f ? params.icp.leaf_m : params.model_leaf_m, static_cast<float>(ctx.sigma_m));

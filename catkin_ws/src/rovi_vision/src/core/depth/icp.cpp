@@ -208,9 +208,26 @@ PointCloud::Ptr DepthPoseEstimator::Impl::fine_scene_near(const PointCloud& fine
 
 void DepthPoseEstimator::Impl::refine(const PointCloud& fine_world, const Context& ctx, float max_distance_m,
                                       Eigen::Matrix4d& world_T_obj, PoseResult& result) const {
+  const IcpMethod method = refine_method(ctx);
+  if (method != IcpMethod::gaussian_mixture) {
+    refine_stage(fine_world, ctx, max_distance_m, method, params.icp.max_iterations, world_T_obj, result);
+    return;
+  }
+  // Point-to-plane first, which settles the yaw in a few steps (the EM's point-to-point steps turn slowly),
+  // then the EM steps from there, which remove the nearest-point matches' bias along the view.
+  refine_stage(fine_world, ctx, max_distance_m, IcpMethod::point_to_plane, params.icp.max_iterations, world_T_obj,
+               result);
+  PoseResult em = result;
+  refine_stage(fine_world, ctx, max_distance_m, method, params.icp.mixture_max_iterations, world_T_obj, em);
+  result.icp_converged = result.icp_converged || em.icp_converged;
+}
+
+void DepthPoseEstimator::Impl::refine_stage(const PointCloud& fine_world, const Context& ctx, float max_distance_m,
+                                            IcpMethod method, int iterations, Eigen::Matrix4d& world_T_obj,
+                                            PoseResult& result) const {
   IcpParams ip = params.icp;
-  ip.method_kind = refine_method(ctx);
-  if (ip.method_kind == IcpMethod::gaussian_mixture) ip.max_iterations = ip.mixture_max_iterations;
+  ip.method_kind = method;
+  ip.max_iterations = iterations;
   const UprightPrior& prior = ctx.prior;
   const PointCloud::Ptr source = fine_scene_near(fine_world, world_T_obj, max_distance_m);
   if (source->size() < 3) return;

@@ -5,6 +5,7 @@ world_frame: world
 tf_timeout_s: 1.0
 input_timeout_s: 10.0               # wall clock: how long a request waits for its frame (request timeout_s = 0)
 lazy_subscribe: true                # subscribe to a sensor only while a request waits for its frame
+viewpoint_from_cloud_frame: true    # the depth estimator's sensor position: the cloud frame's origin in world_frame
 depth:                              # rovi_vision.DepthPoseParams overrides of attempt 0 (defaults: params.hpp)
   voxel_m: 0.01
   num_threads: 2

@@ -9,6 +9,7 @@ import pytest
 import rovi_vision as rv
 from ros_utils.params import ConfigError
 from rovi_vision import _core, estimators
+from rovi_vision.depth import synthetic
 
 SOURCE = rv.SyntheticModelSource()
 
@@ -43,6 +44,21 @@ def test_parameter_set_per_attempt_and_seed():
     assert depth.estimator(0, seed=11) is seeded
     with pytest.raises(ConfigError, match=r"vision\[1\]/ransac: unknown key"):
         estimators.DepthEstimator.from_overrides({}, [{"ransac": {"iterations": 3}}], "vision")
+
+
+def test_the_sensor_position_per_call(scene, milk_truth):
+    """viewpoint_world_m (the node: the cloud frame's origin) sets features.viewpoint_xyz_m of a separate estimator."""
+    depth = estimators.DepthEstimator(model_source=SOURCE)
+    kinect = tuple(synthetic.kinect_world_T_optical()[:3, 3])
+    result = depth.estimate(scene("milk"), "milk", viewpoint_world_m=kinect)
+    assert result.found
+    assert math.hypot(result.world_T_obj[0, 3] - milk_truth["x_m"], result.world_T_obj[1, 3] - milk_truth["y_m"]) < 1e-3
+    chosen = depth.estimator(0, None, kinect)
+    assert chosen is not depth.estimator() and chosen is depth.estimator(0, None, np.array(kinect) + 1e-5)
+    assert chosen.params.features.viewpoint_xyz_m == pytest.approx(kinect, abs=5e-4)
+    assert list(depth.estimator().params.features.viewpoint_xyz_m) == [0.4, 1.96, 1.28]  # the default
+    with pytest.raises(ValueError, match="viewpoint_world_m"):
+        depth.estimator(0, None, (0.4, math.nan, 1.28))
 
 
 def test_bound_params_python_surface():

@@ -81,28 +81,41 @@ class DepthEstimator:
                 for i, o in enumerate([overrides, *retry_overrides])]
         return cls(sets, model_source)
 
-    def estimator(self, attempt: int = 0, seed: Optional[int] = None) -> PoseEstimator:
-        """The PoseEstimator of an attempt (its parameter set, RANSAC seed ``seed`` unless None)."""
-        key = (min(max(attempt, 0), len(self.params) - 1), seed)
+    def estimator(self, attempt: int = 0, seed: Optional[int] = None,
+                  viewpoint_world_m: Optional[Sequence[float]] = None) -> PoseEstimator:
+        """The PoseEstimator of an attempt (its parameter set, RANSAC seed ``seed`` unless None, the sensor at
+        ``viewpoint_world_m`` unless None: features.viewpoint_xyz_m, to the mm; each new one prepares its models)."""
+        viewpoint = None
+        if viewpoint_world_m is not None:
+            viewpoint = tuple(round(float(v), 3) for v in viewpoint_world_m)
+            if len(viewpoint) != 3 or not all(math.isfinite(v) for v in viewpoint):
+                raise ValueError(f"DepthEstimator: viewpoint_world_m must be 3 finite numbers [m], got "
+                                 f"{viewpoint_world_m!r}")
+        key = (min(max(attempt, 0), len(self.params) - 1), seed, viewpoint)
         if key not in self._estimators:
             params = self.params[key[0]]
             if seed is not None:
                 params = depth_params.replace(params, ransac=depth_params.replace(params.ransac, seed=seed))
+            if viewpoint is not None:
+                params = depth_params.replace(params, features=depth_params.replace(params.features,
+                                                                                    viewpoint_xyz_m=viewpoint))
             self._estimators[key] = PoseEstimator(params, self._model_source)
         return self._estimators[key]
 
-    def prepare(self, model_name: str, attempt: int = 0, seed: Optional[int] = None) -> None:
+    def prepare(self, model_name: str, attempt: int = 0, seed: Optional[int] = None,
+                viewpoint_world_m: Optional[Sequence[float]] = None) -> None:
         """Build the model's descriptors now (UnknownModelError for a bad name)."""
-        self.estimator(attempt, seed).prepare(model_name)
+        self.estimator(attempt, seed, viewpoint_world_m).prepare(model_name)
 
     def model_cloud(self, model_name: str) -> np.ndarray:
         """The model's full point cloud (object frame), as the estimator loads it."""
         return np.asarray(self.estimator().model_source.model_cloud(model_name), float)
 
-    def estimate(self, cloud_xyz_world, model_name: str, attempt: int = 0,
-                 seed: Optional[int] = None) -> EstimatorResult:
-        """Estimate ``model_name`` in an (N,3) world-frame cloud (NaN rows allowed)."""
-        estimator = self.estimator(attempt, seed)
+    def estimate(self, cloud_xyz_world, model_name: str, attempt: int = 0, seed: Optional[int] = None,
+                 viewpoint_world_m: Optional[Sequence[float]] = None) -> EstimatorResult:
+        """Estimate ``model_name`` in an (N,3) world-frame cloud (NaN rows allowed) seen from the sensor at
+        ``viewpoint_world_m`` (None: the parameter set's features.viewpoint_xyz_m, the workcell's Kinect)."""
+        estimator = self.estimator(attempt, seed, viewpoint_world_m)
         wall0, cpu0 = time.perf_counter(), time.process_time()
         est = estimator.estimate(cloud_xyz_world, model_name)
         wall, cpu = time.perf_counter() - wall0, time.process_time() - cpu0

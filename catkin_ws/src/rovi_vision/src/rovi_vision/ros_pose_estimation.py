@@ -49,6 +49,9 @@ class NodeConfig:
     input_timeout_s: float = 10.0         # wall clock: how long a request waits for its frame by default
     lazy_subscribe: bool = True
     static_tf_only: bool = True           # the sensors are fixed frames: /tf_static alone, not every /tf message
+    # The depth estimator's sensor position (its visibility culling, normals) is the cloud frame's origin in the
+    # world (a camera's optical frame); false, or a cloud in the world frame: features.viewpoint_xyz_m.
+    viewpoint_from_cloud_frame: bool = True
     depth: dict = dataclasses.field(default_factory=dict)          # DepthPoseParams overrides of attempt 0
     depth_retry: List[dict] = dataclasses.field(default_factory=list)   # ... of attempts 1, 2, ...
     linemod: dict = dataclasses.field(default_factory=dict)
@@ -128,6 +131,7 @@ class PoseEstimationNode:
         from rovi_vision import estimators
 
         self.config, self.lock = config, threading.Lock()
+        self.viewpoint_world_m = None   # the last cloud's sensor position (world frame), see _input
         self.estimators = {
             "ransac": estimators.DepthEstimator.from_overrides(*config.depth_sets(), where="~depth"),
             "linemod": estimators.LinemodEstimator.from_overrides(config.linemod, "~linemod")}
@@ -141,7 +145,8 @@ class PoseEstimationNode:
         self.srv = rospy.Service("~estimate_pose", EstimatePose, self.handle)
 
     def _input(self, method, msg):
-        """The message as the estimator's input: a world-frame (N,3) cloud or a BGR image; None without tf."""
+        """The message as the estimator's input: a world-frame (N,3) cloud or a BGR image; None without tf.
+        For a cloud, self.viewpoint_world_m becomes its frame's origin in the world (None: the configured one)."""
         import rospy
         from ros_utils import transforms as tf
         from ros_utils.sim_client import cloud_to_array, image_to_array
@@ -156,6 +161,9 @@ class PoseEstimationNode:
                                         f"{msg.header.frame_id}: {error}")
             return None
         world_T_cloud, points = tf.from_transform_msg(ts.transform), cloud_to_array(msg)
+        sensor_frame = (self.config.viewpoint_from_cloud_frame
+                        and msg.header.frame_id.lstrip("/") != self.config.world_frame)
+        self.viewpoint_world_m = world_T_cloud[:3, 3].copy() if sensor_frame else None
         return points @ world_T_cloud[:3, :3].T + world_T_cloud[:3, 3] if len(points) else points
 
     def handle(self, req):
@@ -186,7 +194,11 @@ class PoseEstimationNode:
             return fail(R.UNKNOWN_METHOD, f"unknown method {method!r}; methods: {sorted(self.estimators)}")
         estimator = self.estimators[method]
         try:   # a bad model name fails before any waiting; the model is prepared before its frame is taken
-            estimator.prepare(model, req.attempt, seed) if method == "ransac" else estimator.detector(model)
+            # (with the last cloud's sensor position: a fixed sensor's next cloud has the same)
+            if method == "ransac":
+                estimator.prepare(model, req.attempt, seed, self.viewpoint_world_m)
+            else:
+                estimator.detector(model)
         except UnknownModelError as error:
             return fail(R.UNKNOWN_MODEL, str(error), error.known)
         timeout_s = req.timeout_s if req.timeout_s > 0 else self.config.input_timeout_s
@@ -198,7 +210,8 @@ class PoseEstimationNode:
         if data is None:
             return fail(R.NO_TRANSFORM, f"no transform {self.config.world_frame} <- {msg.header.frame_id} at "
                                         f"{msg.header.stamp.to_sec():.3f} s")
-        result = estimator.estimate(data, model, req.attempt, seed)
+        result = (estimator.estimate(data, model, req.attempt, seed, self.viewpoint_world_m) if method == "ransac"
+                  else estimator.estimate(data, model, req.attempt, seed))
         out = to_response(result, self.config.world_frame, rospy.Time.now(), msg.header.stamp)
         self.pub.publish(out.estimate)
         if method == "ransac" and self.cloud_pub.get_num_connections() > 0:

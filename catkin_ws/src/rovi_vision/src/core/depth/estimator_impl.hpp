@@ -120,8 +120,9 @@ struct DepthPoseEstimator::Impl {
   // ICP from world_T_obj: the refinement's method (refine_method), for the mixture after point-to-plane steps.
   void refine(const PointCloud& fine_world, const Context& ctx, float max_distance_m, Eigen::Matrix4d& world_T_obj,
               PoseResult& result) const;
+  // culled: match the model culled to the points visible at the stage's start (visible_fine_model).
   void refine_stage(const PointCloud& fine_world, const Context& ctx, float max_distance_m, IcpMethod method,
-                    int iterations, Eigen::Matrix4d& world_T_obj, PoseResult& result) const;
+                    int iterations, bool culled, Eigen::Matrix4d& world_T_obj, PoseResult& result) const;
   // The Gaussian mixture's sigma: the scene's noise, at least the fine model's spacing.
   float kernel_sigma_m(const Context& ctx) const {
     return std::max(params.icp.leaf_m > 0.0f ? params.icp.leaf_m : params.model_leaf_m, static_cast<float>(ctx.sigma_m));

@@ -126,7 +126,9 @@ bool upright_icp(const PointCloud& source_obj, const IcpTarget& target, const Ic
         sxx += a.dot(b);
         sxy += a.x() * b.y() - a.y() * b.x();
       }
-      yaw = std::atan2(sxy, sxx);
+      // The mixture's M step moves only: its targets (weighted means) pull the yaw off the point-to-plane
+      // steps' (measured: median |e_yaw| 3.2 deg against 0.7 at 8 mm), and its point is the translation.
+      yaw = mixture ? 0.0 : std::atan2(sxy, sxx);
       const Eigen::Matrix2d R2 = Eigen::Rotation2Dd(yaw).toRotationMatrix();
       dt.head<2>() = cm.head<2>() - R2 * cq.head<2>();
       if (z_free) dt.z() = cm.z() - cq.z();
@@ -210,21 +212,23 @@ void DepthPoseEstimator::Impl::refine(const PointCloud& fine_world, const Contex
                                       Eigen::Matrix4d& world_T_obj, PoseResult& result) const {
   const IcpMethod method = refine_method(ctx);
   if (method != IcpMethod::gaussian_mixture) {
-    refine_stage(fine_world, ctx, max_distance_m, method, params.icp.max_iterations, world_T_obj, result);
+    refine_stage(fine_world, ctx, max_distance_m, method, params.icp.max_iterations, true, world_T_obj, result);
     return;
   }
   // Point-to-plane first, which settles the yaw in a few steps (the EM's point-to-point steps turn slowly),
   // then the EM steps from there, which remove the nearest-point matches' bias along the view.
-  refine_stage(fine_world, ctx, max_distance_m, IcpMethod::point_to_plane, params.icp.max_iterations, world_T_obj,
-               result);
+  // Both on the culled model (the whole model's point-to-plane steps gave a better median yaw but more
+  // 90-degree turns); the EM steps only move: their bias-free translation, the point-to-plane steps' yaw.
+  refine_stage(fine_world, ctx, max_distance_m, IcpMethod::point_to_plane, params.icp.max_iterations, true,
+               world_T_obj, result);
   PoseResult em = result;
-  refine_stage(fine_world, ctx, max_distance_m, method, params.icp.mixture_max_iterations, world_T_obj, em);
+  refine_stage(fine_world, ctx, max_distance_m, method, params.icp.mixture_max_iterations, true, world_T_obj, em);
   result.icp_converged = result.icp_converged || em.icp_converged;
 }
 
 void DepthPoseEstimator::Impl::refine_stage(const PointCloud& fine_world, const Context& ctx, float max_distance_m,
-                                            IcpMethod method, int iterations, Eigen::Matrix4d& world_T_obj,
-                                            PoseResult& result) const {
+                                            IcpMethod method, int iterations, bool culled,
+                                            Eigen::Matrix4d& world_T_obj, PoseResult& result) const {
   IcpParams ip = params.icp;
   ip.method_kind = method;
   ip.max_iterations = iterations;
@@ -232,8 +236,9 @@ void DepthPoseEstimator::Impl::refine_stage(const PointCloud& fine_world, const 
   const PointCloud::Ptr source = fine_scene_near(fine_world, world_T_obj, max_distance_m);
   if (source->size() < 3) return;
   const bool mixture = ip.method_kind == IcpMethod::gaussian_mixture;
-  const VisibleFineModel target =
-      visible_fine_model(world_T_obj, ctx.trace, mixture ? 0.5f * kernel_sigma_m(ctx) : 0.0f);
+  const VisibleFineModel target = culled ? visible_fine_model(world_T_obj, ctx.trace, mixture ? 0.5f * kernel_sigma_m(ctx)
+                                                                                             : 0.0f)
+                                         : VisibleFineModel{model_fine, model_fine_tree};
   Eigen::Matrix4d correction;  // obj'_T_obj
   if (prior.enabled) {
     result.icp_converged = upright_icp(*source, target.target(), ip, max_distance_m, kernel_sigma_m(ctx),

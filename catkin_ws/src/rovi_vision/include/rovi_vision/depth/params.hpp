@@ -124,7 +124,7 @@ struct RansacParams {
 /// sensor) > visible_min_cos, above the removed plane band (the hidden faces would explain part of a
 /// noise-thickened visible face). Method gaussian_mixture (types.hpp: EM on that visible model) refines
 /// when the scene's noise sigma exceeds mixture_min_sigma_voxels: after max_iterations point_to_plane steps
-/// (which settle the yaw), at most mixture_max_iterations EM steps; below it, and for the coarse steps of
+/// (which settle the yaw), at most mixture_max_iterations EM steps, which only translate; below it, and for the coarse steps of
 /// the ranking, point_to_plane only. Nearest-point matches of a noisy scene are biased toward the sensor at
 /// the object's edges: on the pose_estimation protocol at 12 mm noise the mean e_y was +11.3 mm with
 /// point_to_plane on the whole model, about +7 mm with visible_only alone, about 1 mm with both.

@@ -211,21 +211,7 @@ class LegExecutor:
     def lift(self, clock: PhaseClock, plan: TaskPlan, watch, stats, holding: float) -> None:
         """The planned lift, from the measured joints; where that line collides (the arm ended the grasp a little
         off the plan, and the lift grazes an arm link), the plan's own line from the commanded grasp state."""
-        with clock.phase("lift") as p:
-            result = self.motion.line(self.workcell.joint_positions(), plan.grasp.lift)
-            if not result.success and "last_command_q" in stats:
-                first = result.message
-                result = self.motion.line(stats["last_command_q"], plan.grasp.lift)
-                if result.success:
-                    p.message = f"from the commanded grasp state ({first})"
-            stats["planning_wall_s"] += result.planning_time_s
-            if not result.success:
-                p.fail(result.message, failure_code(FailureReason.PLAN_FAILED, result.status))
-            stats["last_command_q"] = result.trajectory.q_rad[-1]
-            outcome = self.workcell.execute(result.trajectory, watch, holding)
-            self._account(outcome, stats)
-            if not outcome.success:
-                self._execution_failed(p, outcome)
+        self._line(clock, "lift", plan.grasp.lift, watch, stats, goal_tolerance_rad=holding)
 
     def _replan_carry(self, phase, plan: TaskPlan, scene: SceneSetup, stats) -> tuple:
         """``(place, carry, q_pre_place)`` from the measured state after the lift (a carry that starts where the

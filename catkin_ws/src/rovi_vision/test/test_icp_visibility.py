@@ -51,7 +51,7 @@ def test_the_icp_parameters_are_declared_with_ranges():
     params = rv.DepthPoseParams()
     assert (params.icp.method, params.icp.visible_only) == ("gaussian_mixture", True)
     for field, value in (("visible_min_cos", 1.0), ("visible_min_cos", math.nan), ("mixture_min_sigma_voxels", -0.1),
-                         ("mixture_max_iterations", 0)):
+                         ("mixture_max_iterations", 0), ("whole_model_yaw_iterations", -1)):
         bad = rv.DepthPoseParams()
         setattr(bad.icp, field, value)
         with pytest.raises(ValueError, match=f"icp: {field}"):
@@ -60,3 +60,43 @@ def test_the_icp_parameters_are_declared_with_ranges():
     bad.icp.method = "gmm"
     with pytest.raises(ValueError, match="gaussian_mixture"):
         bad.validate()
+
+
+
+@pytest.fixture(scope="module")
+def depth_noise_scenes():
+    """As noisy_scenes, with the noise on depth (along each camera ray) as the Kinect's."""
+    rng = np.random.default_rng(21)
+    camera = synthetic.DepthCamera()
+    out = []
+    for i in range(16):
+        T = synthetic.object_pose(rng.uniform(0.2, 0.6), rng.uniform(1.0, 1.1), rng.uniform(-math.pi, math.pi))
+        clean = synthetic.render_depth_scene([synthetic.SceneObject(synthetic.MILK, T)], camera=camera)
+        ray = clean - camera.origin_world_m
+        ray /= np.linalg.norm(ray, axis=1, keepdims=True)
+        depth_error = np.random.default_rng(100 + i).normal(0.0, SIGMA_M, (len(clean), 1))
+        out.append((T, (clean + depth_error * ray).astype(np.float32)))
+    return out
+
+
+def _yaw_errors_deg(scenes, overrides, symmetry_order):
+    estimator = rv.PoseEstimator(from_dict(rv.DepthPoseParams, overrides), SOURCE)
+    errors = []
+    for T, cloud in scenes:
+        result = estimator.estimate(cloud, "milk")
+        assert result.found, result.reason
+        yaw = math.atan2(result.world_T_obj[1, 0], result.world_T_obj[0, 0])
+        errors.append(abs(math.degrees(rv.yaw_error(yaw, math.atan2(T[1, 0], T[0, 0]), symmetry_order))))
+    return np.array(errors)
+
+
+def test_whole_model_yaw_steps_steady_the_yaw_under_depth_noise(depth_noise_scenes):
+    """The pick-and-place pipeline's estimator (config/pick_and_place.yaml: voxel 7 mm, the whole-model steps) at
+    12 mm of depth noise: the yaw about the carton's square body (what the grasp needs; measured median 6.6 deg
+    without the steps, 1.8 with) improves, and the translation keeps no bias."""
+    pipeline = {"voxel_m": 0.007, "acceptance": {"min_fitness": 0.45}}
+    whole = {**pipeline, "icp": {"whole_model_yaw_iterations": 10}}
+    with_steps = _yaw_errors_deg(depth_noise_scenes, whole, 4)
+    without = _yaw_errors_deg(depth_noise_scenes, pipeline, 4)
+    assert np.median(with_steps) < 0.5 * np.median(without) and with_steps.max() < without.max()
+    assert math.hypot(*_mean_xy_error_mm(depth_noise_scenes, whole)) < 3.0

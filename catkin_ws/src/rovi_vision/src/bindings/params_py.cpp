@@ -93,7 +93,9 @@ void bind_config_params(py::module_& parent) {
                      "in [-1, 1): a model point faces the sensor when cos(normal, direction to it) exceeds this")
       .def_readwrite("mixture_min_sigma_voxels", &IcpParams::mixture_min_sigma_voxels,
                      "[voxels], >= 0: gaussian_mixture refines by EM only above this scene noise sigma")
-      .def_readwrite("mixture_max_iterations", &IcpParams::mixture_max_iterations, ">= 1: EM steps at most");
+      .def_readwrite("mixture_max_iterations", &IcpParams::mixture_max_iterations, ">= 1: EM steps at most")
+      .def_readwrite("whole_model_yaw_iterations", &IcpParams::whole_model_yaw_iterations,
+                     ">= 0: gaussian_mixture's point-to-plane steps on the whole model between the culled ones and the EM");
   params_class<UprightParams>(m, "UprightParams", "The upright-on-the-support-plane prior and the yaw search.")
       .def_readwrite("enabled", &UprightParams::enabled, "bool")
       .def_readwrite("on_support_plane", &UprightParams::on_support_plane, "bool: origin snapped onto the plane")

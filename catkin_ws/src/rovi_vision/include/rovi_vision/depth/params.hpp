@@ -128,6 +128,10 @@ struct RansacParams {
 /// the ranking, point_to_plane only. Nearest-point matches of a noisy scene are biased toward the sensor at
 /// the object's edges: on the pose_estimation protocol at 12 mm noise the mean e_y was +11.3 mm with
 /// point_to_plane on the whole model, about +7 mm with visible_only alone, about 1 mm with both.
+/// whole_model_yaw_iterations > 0 adds that many point-to-plane steps on the whole (uncut) model between the
+/// culled ones and the EM: the hidden faces take the noise-thickened corners, which steadies the yaw (in the
+/// pick-and-place loop at 12 mm noise: yaw error at most 11 deg instead of 18), at about 0.05 s more CPU; the EM
+/// after them still sets the translation. 0 (the default) leaves them out.
 struct IcpParams {
   bool enabled = true;
   std::string method = "gaussian_mixture";  // or point_to_plane, point_to_point (types.hpp: IcpMethod)
@@ -140,6 +144,7 @@ struct IcpParams {
   double visible_min_cos = 0.0;
   double mixture_min_sigma_voxels = 0.5;
   int mixture_max_iterations = 3;
+  int whole_model_yaw_iterations = 0;
 };
 
 /// The scene prior of the report (§4): the object stands upright on the support plane. Hypotheses

@@ -156,6 +156,8 @@ void validate(const IcpParams& p) {
   require_above("icp", "mixture_min_sigma_voxels", p.mixture_min_sigma_voxels, true);
   require(p.mixture_max_iterations >= 1,
           "icp: mixture_max_iterations must be an integer >= 1, got " + repr(p.mixture_max_iterations));
+  require(p.whole_model_yaw_iterations >= 0,
+          "icp: whole_model_yaw_iterations must be an integer >= 0, got " + repr(p.whole_model_yaw_iterations));
 }
 
 void validate(const UprightParams& p) {

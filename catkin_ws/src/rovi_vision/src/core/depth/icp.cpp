@@ -221,6 +221,11 @@ void DepthPoseEstimator::Impl::refine(const PointCloud& fine_world, const Contex
   // 90-degree turns); the EM steps only move: their bias-free translation, the point-to-plane steps' yaw.
   refine_stage(fine_world, ctx, max_distance_m, IcpMethod::point_to_plane, params.icp.max_iterations, true,
                world_T_obj, result);
+  if (params.icp.whole_model_yaw_iterations > 0) {
+    PoseResult whole = result;
+    refine_stage(fine_world, ctx, max_distance_m, IcpMethod::point_to_plane, params.icp.whole_model_yaw_iterations,
+                 false, world_T_obj, whole);
+  }
   PoseResult em = result;
   refine_stage(fine_world, ctx, max_distance_m, method, params.icp.mixture_max_iterations, true, world_T_obj, em);
   result.icp_converged = result.icp_converged || em.icp_converged;

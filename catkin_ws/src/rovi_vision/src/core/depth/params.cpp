@@ -107,6 +107,7 @@ void validate(const EstimatorParams& p) {
   require(std::isfinite(p.icp.mixture_min_sigma_m) && p.icp.mixture_min_sigma_m >= 0.0,
           "icp.mixture_min_sigma_m must be >= 0");
   require(p.icp.mixture_max_iterations >= 1, "icp.mixture_max_iterations must be >= 1");
+  require(p.icp.whole_model_yaw_iterations >= 0, "icp.whole_model_yaw_iterations must be >= 0");
   require(std::isfinite(p.acceptance.min_view_cos) && p.acceptance.min_view_cos >= -1.0 &&
               p.acceptance.min_view_cos < 1.0,
           "acceptance.min_view_cos must be in [-1, 1)");

@@ -7,6 +7,8 @@ import pytest
 
 import ur5_planner
 from rovi_system.pipeline.config import load_pipeline_config, package_dir
+from ros_utils import transforms as tf
+from rovi_system.pipeline.grasp import box_yaw_from_jaw_gap
 from rovi_system.pipeline.fake_workcell import FakeScript, FakeWorkcell, ScriptedEstimator
 from rovi_system.pipeline.motion import MotionResult
 from rovi_system.pipeline.pick_and_place import PickAndPlace
@@ -106,6 +108,36 @@ def test_a_wrong_jaw_gap_is_re_closed_then_fails_the_grasp_verification(setup):
     result = _run(setup, grasp_widths_m=[BAD_GAP_M], execution_codes=[0, 0, -4, -4])
     assert "verify_grasp" in _phases(result) and result.failed_phase == "lift"
     assert result.failed_reason == "EXECUTION_FAILED:-4"
+
+
+def test_a_box_held_on_two_edges_is_squared_by_turning_the_grasp(setup):
+    """Gap 73.5 mm (the jaws on two edges, about 2.7 deg off square); the first turn makes it worse (76 mm: the gap
+    gives the size of the misalignment, not its sign), the second goes back past the start and squares it."""
+    spec = load_pipeline_config().grasps["milk"]
+    gaps = [0.0735, 0.0760, spec.width_m + 0.0001]
+    result = _run(setup, grasp_widths_m=list(gaps))     # the script consumes its list
+    grasp = next(r for r in result.phases if r.phase == "grasp")
+    assert result.success and grasp.attempts == 3
+    first = box_yaw_from_jaw_gap(gaps[0], spec.width_m)
+    assert result.grasp_turn_rad == pytest.approx(first - box_yaw_from_jaw_gap(gaps[1], spec.width_m))
+    assert result.grasp_turn_rad < 0 < first
+    # the lift goes up turned as the grasp was: the TCP at its end has the squared grasp's yaw
+    pipeline, workcell, scene = setup
+    plan = pipeline.plan_task(scene, scene.world_T_obj, workcell._home)
+
+    def world_T_tcp(q_rad):
+        return pipeline.motion.scene.world_T_base @ pipeline.motion.planner.base_T_tcp(q_rad)
+
+    lift_ends = [world_T_tcp(t.q_rad[-1]) for _, t in workcell.executions
+                 if np.allclose(world_T_tcp(t.q_rad[-1])[:3, 3], plan.grasp.lift[:3, 3], atol=1e-4)]
+    assert len(lift_ends) == 1
+    assert tf.yaw_of(lift_ends[0]) == pytest.approx(tf.yaw_of(plan.grasp.lift) + result.grasp_turn_rad, abs=1e-6)
+
+
+def test_a_square_first_close_turns_nothing(setup):
+    result = _run(setup, grasp_widths_m=[load_pipeline_config().grasps["milk"].width_m])
+    assert result.success and result.grasp_turn_rad == 0.0
+    assert next(r for r in result.phases if r.phase == "grasp").attempts == 1
 
 
 def test_codes_and_motion_status():

@@ -13,7 +13,7 @@ from rovi_system.experiments import pick_and_place as exp
 from rovi_system.pipeline import (PHASES, GraspSpec, MotionConfig, PhaseFailure, grasp_at_yaw, grasp_candidates,
                                   load_pipeline_config, place_at_yaw, random_pick_pose, scene_from_scenario,
                                   side_tcp_rotation)
-from rovi_system.pipeline.grasp import candidate_approach_yaws
+from rovi_system.pipeline.grasp import box_yaw_from_jaw_gap, candidate_approach_yaws, turned_about_vertical
 from rovi_system.pipeline.phases import PhaseClock
 from rovi_system.report import render_report
 from rovi_system.scenario import load_scenario
@@ -65,6 +65,24 @@ def test_grasp_candidates_prefer_the_direction_from_the_base():
     radial = math.atan2(1.05 - 0.55, 0.65 - 0.40)
     gaps = [abs(float(tf.wrap_angle(g.approach_yaw_rad - radial))) for g in grasps]
     assert gaps == sorted(gaps) and len(grasps) == 4
+
+
+def test_the_jaw_gap_on_a_square_box_gives_its_yaw_off_square():
+    width = 0.071
+    for yaw in (0.0, 0.001, 0.02, 0.07, 0.5):
+        gap = width * (math.cos(yaw) + math.sin(yaw))
+        assert box_yaw_from_jaw_gap(gap, width) == pytest.approx(yaw, abs=1e-9)
+    assert box_yaw_from_jaw_gap(0.070, width) == 0.0                    # squeezed a little: square
+    assert box_yaw_from_jaw_gap(0.2, width) == pytest.approx(math.pi / 4)   # beyond the diagonal: the most
+
+
+def test_turned_about_vertical_keeps_the_pivot_and_turns_the_yaw():
+    grasp = grasp_at_yaw(tf.make_transform((0.3, 1.0, 0.75)) @ tf.rot_z(0.2), 0.2 + math.pi / 2, GraspSpec(),
+                         MotionConfig())
+    turned = turned_about_vertical(grasp.lift, grasp.grasp[:3, 3], 0.03)
+    assert tf.yaw_of(turned) == pytest.approx(tf.yaw_of(grasp.lift) + 0.03)
+    assert np.allclose(turned[:2, 3], grasp.lift[:2, 3]) and turned[2, 3] == pytest.approx(grasp.lift[2, 3])
+    assert np.allclose(turned[:3, 2], grasp.lift[:3, 2])                  # still pointing down
 
 
 def test_place_keeps_the_grasp_and_puts_the_object_upright_on_the_target():

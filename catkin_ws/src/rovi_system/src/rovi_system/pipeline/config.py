@@ -23,13 +23,18 @@ class GraspSpec:
     horizontal and its jaws closing across the object. ``symmetry_order`` says which approach yaws are equivalent
     (4: the four faces of a square box; 0: any yaw, a cylinder); of those, the one nearest the direction from the
     robot base to the object is used. ``width_m`` is the jaw gap expected on the object, verified after the grasp
-    within ``width_tolerance_m``. The tolerances are those of the pre-pick pose goal (position box side lengths
+    within ``width_tolerance_m``. With ``square_tolerance_m`` > 0 (a box of square section, ``symmetry_order`` 4), a
+    gap more than that above ``width_m`` after the close means the jaws hold the box on two opposite vertical edges,
+    a few degrees off square (the estimate's yaw error): the grasp is made again turned by the yaw the gap implies
+    (``budget.squaring_attempts``), because a box held on its edges turns about the jaw axis in the carry. The
+    tolerances are those of the pre-pick pose goal (position box side lengths
     and XYZ Euler angles of goal_R^T tcp_R).
     """
     tcp_offset_m: Tuple[float, float, float] = (0.0, 0.0, 0.10)
     symmetry_order: int = 4
     width_m: float = 0.071
     width_tolerance_m: float = 0.010
+    square_tolerance_m: float = 0.0      # 0: no squaring
     position_tolerance_m: Tuple[float, float, float] = (0.001, 0.001, 0.001)
     orientation_tolerance_rad: Tuple[float, float, float] = (0.005, 0.005, 0.005)
     pre_pick_distance_m: float = 0.12
@@ -40,6 +45,9 @@ class GraspSpec:
             raise ValueError(f"symmetry_order must be >= 0 (0: any yaw), got {self.symmetry_order}")
         if not 0.0 < self.width_m < 0.102:
             raise ValueError(f"width_m must be within the WSG50's 0..0.102 m stroke, got {self.width_m}")
+        if self.square_tolerance_m < 0 or (self.square_tolerance_m > 0 and self.symmetry_order != 4):
+            raise ValueError("square_tolerance_m must be >= 0, and > 0 only for a box of square section "
+                             f"(symmetry_order 4), got {self.square_tolerance_m} with order {self.symmetry_order}")
         if self.width_tolerance_m <= 0 or self.pre_pick_distance_m <= 0 or any(
                 d <= 0 for d in self.pre_pick_alternatives_m):
             raise ValueError("width_tolerance_m and pre_pick_distance_m must be > 0")
@@ -55,6 +63,7 @@ class BudgetConfig:
     plan_attempts: int = 3          # per planning phase (pick, place, home)
     execute_attempts: int = 2       # a failed execution re-plans from where the arm stopped
     grasp_attempts: int = 2         # re-open, re-approach is not tried: re-close in place
+    squaring_attempts: int = 3      # re-grasps turned by the yaw the jaw gap implies (GraspSpec.square_tolerance_m)
     release_attempts: int = 3       # a stuck release backs the TCP off a little and opens again
 
     def validate(self):

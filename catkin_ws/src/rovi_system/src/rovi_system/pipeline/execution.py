@@ -13,7 +13,7 @@ from typing import Callable, Optional
 import numpy as np
 
 from .config import GraspSpec, PipelineConfig
-from .grasp import PlacePlan
+from .grasp import PlacePlan, box_yaw_from_jaw_gap, turned_about_vertical
 from .motion import MotionGenerator, MotionResult
 from .phases import PhaseClock
 from .scene import SceneSetup
@@ -52,21 +52,74 @@ class LegExecutor:
                 wc.set_release_contact(False)
                 wc.set_gripper_effort(effort, cfg.motion.grasp_settle_s)
                 grasp_width = stats["grasp_width_m"] = wc.finger_width_m()
-                if abs(grasp_width - spec.width_m) <= spec.width_tolerance_m:
+                if abs(grasp_width - spec.width_m) <= spec.width_tolerance_m or self._on_edges(spec, grasp_width):
                     break
                 if attempt + 1 < cfg.budget.grasp_attempts:
                     p.retry(f"jaw gap {1e3 * grasp_width:.1f} mm; re-opening and closing again")
                     wc.set_release_contact(True)
                     wc.set_gripper_effort(cfg.motion.release_effort_n, cfg.motion.release_settle_s)
-            p.message = f"jaw gap {1e3 * grasp_width:.1f} mm at {effort:.0f} N"
+            turn_rad = 0.0
+            if self._on_edges(spec, grasp_width):
+                grasp_width, turn_rad = self._square(p, plan, spec, effort, grasp_width, watch, stats)
+                stats["grasp_width_m"] = grasp_width
+            stats["grasp_turn_rad"] = turn_rad
+            p.message = f"jaw gap {1e3 * grasp_width:.1f} mm at {effort:.0f} N" + (
+                f", turned {math.degrees(turn_rad):+.2f} deg to square" if turn_rad else "")
         with clock.phase("verify_grasp") as p:
             if abs(grasp_width - spec.width_m) > spec.width_tolerance_m:
                 p.fail(f"jaw gap {1e3 * grasp_width:.1f} mm, expected {1e3 * spec.width_m:.1f} ± "
                        f"{1e3 * spec.width_tolerance_m:.1f} mm", failure_code(FailureReason.GRASP_VERIFICATION))
             self.motion.attach(scene.object_name, wc.joint_positions())
         holding = cfg.motion.holding_goal_tolerance_rad
-        self.lift(clock, plan, watch, stats, holding)
+        self.lift(clock, plan, watch, stats, holding, turn_rad)
         return grasp_width
+
+    @staticmethod
+    def _on_edges(spec: GraspSpec, gap_m: float) -> bool:
+        """Whether the jaws hold a box of square section on two opposite edges: a gap above square (by more than
+        ``square_tolerance_m``) and within its diagonal (the most a turned box spans)."""
+        return (spec.square_tolerance_m > 0
+                and spec.width_m + spec.square_tolerance_m < gap_m <= math.sqrt(2.0) * spec.width_m)
+
+    def _square(self, phase, plan: TaskPlan, spec: GraspSpec, effort_n: float, gap_m: float, watch,
+                stats) -> tuple:
+        """Re-grasps a box held on two opposite edges (jaw gap above ``width_m + square_tolerance_m``), each time
+        turned about the vertical through the grasp by the yaw its gap implies; a gap that grows means the turn
+        went the wrong way (the gap gives the size of the misalignment, not its sign), and the next turn goes
+        back; a turn that is not a free line is tried the other way. Returns ``(gap_m, turn_rad)``, the turn from
+        the planned grasp; stops where neither way is free (the jaws stay closed as they are)."""
+        cfg, wc, m = self.config, self.workcell, self.config.motion
+        pivot = plan.grasp.grasp[:3, 3]
+        turn_rad, sign = 0.0, 1.0
+        for _ in range(cfg.budget.squaring_attempts):
+            if not self._on_edges(spec, gap_m):
+                break
+            size = box_yaw_from_jaw_gap(gap_m, spec.width_m)
+            q_from = np.asarray(stats.get("last_command_q", wc.joint_positions()), dtype=float)
+            for step in (sign * size, -sign * size):     # where one way is blocked, the other may be the right one
+                result = self.motion.line(q_from, turned_about_vertical(plan.grasp.grasp, pivot, turn_rad + step))
+                stats["planning_wall_s"] += result.planning_time_s
+                if result.success:
+                    break
+            if not result.success:
+                phase.retry(f"no free turn of ±{math.degrees(size):.2f} deg to square the grasp: {result.message}")
+                break
+            if step != sign * size:
+                sign = -sign
+            phase.retry(f"jaw gap {1e3 * gap_m:.2f} mm: the jaws hold the box on two edges; turning "
+                        f"{math.degrees(step):+.2f} deg and closing again")
+            wc.set_release_contact(True)
+            wc.set_gripper_effort(m.release_effort_n, m.release_settle_s)
+            stats["last_command_q"] = result.trajectory.q_rad[-1]
+            self._account(wc.execute(result.trajectory, watch), stats)
+            wc.set_release_contact(False)
+            wc.set_gripper_effort(effort_n, m.grasp_settle_s)
+            turn_rad += step
+            new_gap_m = wc.finger_width_m()
+            if new_gap_m > gap_m:
+                sign = -sign
+            gap_m = new_gap_m
+        return gap_m, turn_rad
 
     def put_down(self, clock: PhaseClock, plan: TaskPlan, scene: SceneSetup, watch, stats) -> None:
         """The carry to the plan's place (re-planned if the lift did not end as planned), the descent, the
@@ -208,10 +261,13 @@ class LegExecutor:
         stats["max_tracking_error_rad"] = max(stats["max_tracking_error_rad"], outcome.max_tracking_error_rad)
         stats["contacts"].extend(outcome.contacts)
 
-    def lift(self, clock: PhaseClock, plan: TaskPlan, watch, stats, holding: float) -> None:
-        """The planned lift, from the measured joints; where that line collides (the arm ended the grasp a little
-        off the plan, and the lift grazes an arm link), the plan's own line from the commanded grasp state."""
-        self._line(clock, "lift", plan.grasp.lift, watch, stats, goal_tolerance_rad=holding)
+    def lift(self, clock: PhaseClock, plan: TaskPlan, watch, stats, holding: float, turn_rad: float = 0.0) -> None:
+        """The planned lift (turned with a squared grasp), from the measured joints; where that line collides (the
+        arm ended the grasp a little off the plan, and the lift grazes an arm link), the plan's own line from the
+        commanded grasp state."""
+        goal = plan.grasp.lift if not turn_rad else turned_about_vertical(plan.grasp.lift, plan.grasp.grasp[:3, 3],
+                                                                          turn_rad)
+        self._line(clock, "lift", goal, watch, stats, goal_tolerance_rad=holding)
 
     def _replan_carry(self, phase, plan: TaskPlan, scene: SceneSetup, stats) -> tuple:
         """``(place, carry, q_pre_place)`` from the measured state after the lift (a carry that starts where the

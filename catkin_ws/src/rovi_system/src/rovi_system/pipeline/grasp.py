@@ -86,6 +86,23 @@ def grasp_at_yaw(world_T_obj: np.ndarray, approach_yaw_rad: float, spec: GraspSp
     return GraspPlan(world_T_obj, float(approach_yaw_rad), pre_pick, grasp, lift, tf.invert(upright) @ grasp)
 
 
+def box_yaw_from_jaw_gap(gap_m: float, width_m: float) -> float:
+    """|yaw| [rad] of a box of square section (side ``width_m``) between parallel jaws that closed to ``gap_m``.
+
+    Turned by theta in [0, pi/4] from square to the jaws, the section spans width_m (cos theta + sin theta) across
+    them, and the jaws touch it on two opposite vertical edges only; a gap at or under ``width_m`` gives 0.
+    """
+    if gap_m <= width_m:
+        return 0.0
+    return math.asin(min(gap_m / (math.sqrt(2.0) * width_m), 1.0)) - math.pi / 4
+
+
+def turned_about_vertical(world_T_tcp: np.ndarray, pivot_xyz, yaw_rad: float) -> np.ndarray:
+    """``world_T_tcp`` turned by ``yaw_rad`` about the world vertical through ``pivot_xyz``."""
+    pivot = np.asarray(pivot_xyz, dtype=float)
+    return tf.make_transform(pivot) @ tf.rot_z(yaw_rad) @ tf.make_transform(-pivot) @ world_T_tcp
+
+
 def grasp_candidates(world_T_obj: np.ndarray, spec: GraspSpec, motion: MotionConfig,
                      world_T_base: np.ndarray) -> list:
     """Every grasp of the lookup table's kind for this object pose, the approach nearest the base-to-object

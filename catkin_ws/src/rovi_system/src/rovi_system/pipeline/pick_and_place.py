@@ -61,6 +61,7 @@ class TrialResult:
     # decided before any arm motion: no strategy has every step feasible (failed_reason "INFEASIBLE:<CODE>")
     infeasible: bool = False
     fallback: str = ""                 # ";"-joined status.Fallback values used, "" when the first choice worked
+    grasp_turn_rad: float = math.nan   # the turn that squared the (last) grasp on a box (0: none needed)
 
     @property
     def contact_count(self) -> int:
@@ -191,4 +192,4 @@ class PickAndPlace:
                            xy_error, tilt, est_xy, est_yaw, grasp_width, float(stats["max_tracking_error_rad"]),
                            list(stats["contacts"]), clock.records, time.perf_counter() - t0, wc.sim_time_s() - s0,
                            float(stats["planning_wall_s"]), bool(stats["infeasible"]),
-                           fallback_names(stats["fallbacks"]))
+                           fallback_names(stats["fallbacks"]), float(stats.get("grasp_turn_rad", math.nan)))

@@ -7,8 +7,9 @@ failure's code (a status name, "" on success) beside the human ``message``: bran
 ``failed_reason``: "INFEASIBLE:<CODE>"); ``fallback`` names the fallbacks its task plan used (``status.Fallback``
 values, ";"-joined; "" when the first choice worked). ``planning_wall_s`` is the wall time spent making the
 trial's motions (OMPL plans, joint and TCP lines, the carry chosen; the grasp and place selection's checks are in
-t_compute_grasp_s / t_compute_place_s). ``rss_mb``, ``open_fds`` and ``threads`` are this process's
-(``proc_stats``), read as the row is made (for soaks).
+t_compute_grasp_s / t_compute_place_s). ``grasp_turn_rad`` is the turn that squared the last grasp of a
+box (``GraspSpec.square_tolerance_m``; 0 when the first close was square, empty when not measured). ``rss_mb``,
+``open_fds`` and ``threads`` are this process's (``proc_stats``), read as the row is made (for soaks).
 """
 from __future__ import annotations
 
@@ -24,8 +25,8 @@ COLUMNS: Tuple[str, ...] = tuple(
     ["scenario", "trial", "estimator", "success", "failed_phase", "failed_reason", "message", "infeasible",
      "fallback", "pick_x_m", "pick_y_m", "pick_yaw_rad", "est_found", "est_x_m", "est_y_m", "est_yaw_rad",
      "est_xy_error_m", "est_yaw_error_rad", "est_fitness", "final_x_m", "final_y_m", "xy_error_m", "tilt_rad",
-     "grasp_width_m", "max_tracking_error_rad", "contacts", "contact_detail", "wall_s", "sim_s", "planning_wall_s",
-     "rss_mb", "open_fds", "threads"]
+     "grasp_width_m", "grasp_turn_rad", "max_tracking_error_rad", "contacts", "contact_detail", "wall_s", "sim_s",
+     "planning_wall_s", "rss_mb", "open_fds", "threads"]
     + [f"t_{phase}_s" for phase in PHASES])
 
 
@@ -68,6 +69,7 @@ def trial_row(scenario_name: str, result, scene) -> Dict[str, str]:
         "final_x_m": float(final[0, 3]) if final is not None else None,
         "final_y_m": float(final[1, 3]) if final is not None else None,
         "xy_error_m": result.xy_error_m, "tilt_rad": result.tilt_rad, "grasp_width_m": result.grasp_width_m,
+        "grasp_turn_rad": getattr(result, "grasp_turn_rad", None),
         "max_tracking_error_rad": result.max_tracking_error_rad, "contacts": result.contact_count,
         "contact_detail": ";".join(sorted({f"{c.robot_link}-{c.model}" for c in result.contacts})),
         "wall_s": result.wall_s, "sim_s": result.sim_s, "planning_wall_s": getattr(result, "planning_wall_s", None),

@@ -12,7 +12,10 @@ planner:                     # ur5_planner.PlannerConfig
 # rovi_vision.DepthPoseParams overrides. Measured on 40 random milk poses in the Kinect view (noise-free): the
 # defaults (voxel 0.01 m, FPFH, min fitness 0.6) find 7 of 20 fixed test poses and miss most poses that show one
 # face (yaw near 0 or 90 deg); voxel 0.007 m with min fitness 0.45 finds 39/40, each retry set below the rest.
-vision: {voxel_m: 0.007, acceptance: {min_fitness: 0.45}}
+# icp.whole_model_yaw_iterations: the grasp needs the yaw more than the estimator's defaults give it under depth noise.
+# Measured at sigma 12 mm, locations 1 and 2, 10 trials each: yaw error up to 18 deg without (8 of 20 failed: the
+# jaws closed 17 deg off square, and no free turn squared them), at most 11 deg with (20 of 20 succeeded).
+vision: {voxel_m: 0.007, acceptance: {min_fitness: 0.45}, icp: {whole_model_yaw_iterations: 10}}
 vision_retry:                # parameter sets of estimate_pose retries 1, 2, ...
   - {voxel_m: 0.007, features: {descriptor: spin_image}}
   - {voxel_m: 0.008}
@@ -22,6 +25,8 @@ grasps:                      # the lookup table: one side grasp per graspable ob
     symmetry_order: 4
     width_m: 0.071
     width_tolerance_m: 0.010
+    square_tolerance_m: 0.0003   # measured at 8 mm depth noise: jaws closed 0.7-1.2 deg off square (gap 71.4-72.1 mm)
+                                 # hold the carton on two edges, and it turned 24-47 deg about the jaw axis in the carry
     position_tolerance_m: [0.001, 0.001, 0.001]
     orientation_tolerance_rad: [0.005, 0.005, 0.005]
     pre_pick_distance_m: 0.12
@@ -39,6 +44,7 @@ budget:
   plan_attempts: 3
   execute_attempts: 2
   grasp_attempts: 2
+  squaring_attempts: 3
   release_attempts: 3
 motion:
   cartesian_speed_m_s: 0.25

@@ -260,6 +260,8 @@ class Context:
         self.workcell = SimWorkcell()
         self.pipeline = PickAndPlace(self.workcell, config.campaign.pipeline, vision_seed=seed,
                                      event_sink=_print_event if verbose else None)
+        for model in sorted({s.object for s in config.campaign.scenarios}):
+            self.pipeline.estimator.prepare(model)     # LineMod's templates: set-up, not a trial's time
 
     def close(self) -> None:
         self.workcell.close()

@@ -67,6 +67,10 @@ class Estimator(abc.ABC):
         """Capture what the method needs from the workcell and estimate the pose of ``model_name``
         (``attempt``: the retry index, a method may vary its parameters with it)."""
 
+    def prepare(self, model_name: str) -> None:
+        """Build what the method needs for ``model_name`` before the first capture (a campaign's set-up, so that
+        no trial's time includes it); by default nothing."""
+
 
 class RansacEstimator(Estimator):
     """rovi_vision's depth pipeline (RANSAC on descriptors, then ICP) on a fresh world-frame Kinect cloud.
@@ -122,10 +126,13 @@ class LinemodEstimator(Estimator):
         self.linemod = estimators.LinemodEstimator(estimators.LinemodParams(
             template_folder=str(folder / "{model}"), templates="offline"))
 
+    def prepare(self, model_name: str) -> None:
+        self.linemod.detector(model_name)  # generates the templates on first use, then loads them from the cache
+
     def estimate(self, workcell: Workcell, model_name: str, seed: int, attempt: int = 0) -> Estimate:
         import cv2
 
-        self.linemod.detector(model_name)  # templates built before the capture
+        self.prepare(model_name)  # templates built before the capture
         image_bgr = cv2.cvtColor(workcell.camera_image(), cv2.COLOR_RGB2BGR)
         return from_estimator_result(self.linemod.estimate(image_bgr, model_name, attempt, seed))
 

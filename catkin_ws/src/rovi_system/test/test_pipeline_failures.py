@@ -67,18 +67,37 @@ def test_executions_exhausted_end_the_trial_with_the_control_code(setup):
 
 
 def test_plan_attempts_exhausted_end_the_trial_with_the_planner_status(setup, monkeypatch):
+    """The task plan finds the path to the pre-pick (executed as planned); its execution fails half way, and
+    every re-plan from there times out."""
     pipeline = setup[0]
     calls = []
+    plan_to_joints = pipeline.motion.plan_to_joints
+
+    def first_plan_only(q_start, q_goal, holding=False):
+        calls.append(q_start)
+        if len(calls) == 1:
+            return plan_to_joints(q_start, q_goal, holding)
+        return MotionResult(ur5_planner.PlanStatus.TIMEOUT, "PRM: timeout after 1 attempt(s)", None, 0.01, "PRM")
+
+    monkeypatch.setattr(pipeline.motion, "plan_to_joints", first_plan_only)
+    result = _run(setup, execution_codes=[-4])
+    assert result.failed_phase == "plan_pick" and result.failed_reason == "PLAN_FAILED:TIMEOUT"
+    assert len(calls) == 1 + pipeline.config.budget.plan_attempts
+    assert result.phases[-1].attempts == pipeline.config.budget.plan_attempts and not result.phases[-1].success
+
+
+def test_no_path_to_the_pre_pick_is_infeasible_before_any_motion(setup, monkeypatch):
+    pipeline, workcell, _ = setup
 
     def no_plan(q_start, q_goal, holding=False):
-        calls.append(q_start)
-        return MotionResult(ur5_planner.PlanStatus.TIMEOUT, "PRM: timeout after 1 attempt(s)", None, 0.01, "PRM")
+        return MotionResult(ur5_planner.PlanStatus.APPROXIMATE, "PRM: approximate after 1 attempt(s)", None, 0.01,
+                            "PRM")
 
     monkeypatch.setattr(pipeline.motion, "plan_to_joints", no_plan)
     result = _run(setup)
-    assert result.failed_phase == "plan_pick" and result.failed_reason == "PLAN_FAILED:TIMEOUT"
-    assert len(calls) == pipeline.config.budget.plan_attempts
-    assert result.phases[-1].attempts == pipeline.config.budget.plan_attempts and not result.phases[-1].success
+    assert result.infeasible and result.failed_phase == "compute_grasp"
+    assert result.failed_reason == "INFEASIBLE:NO_PATH_TO_PRE_PICK" and "no path to the pre-pick" in result.message
+    assert workcell.executions == []
 
 
 def test_the_estimator_is_retried_then_the_trial_goes_on(setup):

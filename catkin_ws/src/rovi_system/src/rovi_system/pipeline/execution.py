@@ -7,6 +7,7 @@ by the gripper only.
 """
 from __future__ import annotations
 
+import dataclasses
 import math
 from typing import Callable, Optional
 
@@ -38,8 +39,14 @@ class LegExecutor:
         lift with the object attached; returns the jaw gap [m]."""
         cfg, wc = self.config, self.workcell
         grasp_width = math.nan
-        self._plan_and_execute(clock, "plan_pick", "execute_pick",
-                               lambda q: self.motion.plan_to_joints(q, plan.q_pre_pick), watch, stats)
+        planned = plan.pick_motion      # found (and timed in planning_wall_s) by the task plan, from this state
+
+        def to_pre_pick(q_rad):
+            if planned is not None and planned.success and np.allclose(q_rad, planned.trajectory.q_rad[0], atol=1e-4):
+                return dataclasses.replace(planned, planning_time_s=0.0)
+            return self.motion.plan_to_joints(q_rad, plan.q_pre_pick)
+
+        self._plan_and_execute(clock, "plan_pick", "execute_pick", to_pre_pick, watch, stats)
         self._line(clock, "approach", plan.grasp.grasp, watch, stats)
         # A carry other than the straight upright one (a reconfiguration, a roll-over, an OMPL path) swings or turns
         # the object: held harder. At -20 N a reconfiguring carry let the carton turn 48 deg in the jaws at its start

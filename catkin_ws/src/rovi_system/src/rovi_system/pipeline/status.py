@@ -36,6 +36,7 @@ class Feasibility(enum.Enum):
     LIFT_FAILED = "LIFT_FAILED"            # the lift, object attached, is infeasible
     NO_UPRIGHT_CARRY = "NO_UPRIGHT_CARRY"  # no upright carry from the lift reaches a place
     NO_CARRY = "NO_CARRY"                  # no carry (of the kinds allowed) reaches the candidate
+    NO_PATH_TO_PRE_PICK = "NO_PATH_TO_PRE_PICK"   # every step feasible but the arm's path to the pre-pick
 
 
 @dataclasses.dataclass(frozen=True)

@@ -3,7 +3,9 @@
 From the estimate, ``TaskPlanner.plan`` tries strategies in a fixed order and returns the first whose every step
 is feasible: the pre-pick (collision-free IK), the slide-in, the lift with the object attached (also from starts
 a little off the planned one: the arm ends the grasp where the controller and the payload leave it), the carry
-to a place, the place descent and the retreat. The order, cheapest and best-measured first:
+to a place, the place descent and the retreat; last, the arm's path from where it stands to the pre-pick (a
+joint line or an OMPL plan, kept in ``TaskPlan.pick_motion`` and executed as planned). The order, cheapest and
+best-measured first:
 
 1. an upright carry (never turns the object about the jaw axis), over the lifts (configured one first, then the
    higher ones), the reachable grasp faces and the place yaws;
@@ -34,7 +36,7 @@ from .status import FEASIBLE, Fallback, Feasibility, MotionStatus, Verdict, fall
 
 #: How far a strategy got, for the code of an infeasible plan (the furthest step reached wins).
 _PROGRESS = (Feasibility.UNREACHABLE, Feasibility.NO_FREE_IK, Feasibility.SLIDE_IN_FAILED, Feasibility.LIFT_FAILED,
-             Feasibility.NO_UPRIGHT_CARRY, Feasibility.NO_CARRY)
+             Feasibility.NO_UPRIGHT_CARRY, Feasibility.NO_CARRY, Feasibility.NO_PATH_TO_PRE_PICK)
 
 CARRY_KINDS = ("upright", "roll_over", "ompl")
 STRATEGIES = ("upright", "regrasp", "roll_over", "ompl")      # a regrasp's legs carry upright
@@ -67,6 +69,7 @@ class TaskPlan:
     planning_wall_s: float = 0.0
     tried: str = ""                        # the strategies rejected before this one, shortened ("" if none)
     regrasp: Optional["TaskPlan"] = None   # set: this plan sets the object down on the pick pad; then this one
+    pick_motion: Optional[MotionResult] = None   # the arm's path to q_pre_pick from the planning state (executed as is)
 
     @property
     def fallback(self) -> str:
@@ -163,6 +166,13 @@ class TaskPlanner:
                         progress = max(progress, plan.code, key=_PROGRESS.index)
                         rejections.append((plan.code, f"face {i}, lift {lift_m:.2f} m, {kind}: {plan.message}"))
                         continue
+                    if self._depth == 1:     # the first leg from where the arm is (a forecast's is re-planned)
+                        plan.pick_motion = self.motion.plan_to_joints(q_now, plan.q_pre_pick)
+                        if not plan.pick_motion.success:
+                            progress = max(progress, Feasibility.NO_PATH_TO_PRE_PICK, key=_PROGRESS.index)
+                            rejections.append((Feasibility.NO_PATH_TO_PRE_PICK, f"face {i}, lift {lift_m:.2f} m, "
+                                               f"{kind}: no path to the pre-pick: {plan.pick_motion.message}"))
+                            continue
                     plan.grasps = grasps
                     plan.lift_m = lift_m
                     if kind == "regrasp":

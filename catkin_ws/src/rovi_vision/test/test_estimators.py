@@ -70,7 +70,7 @@ def test_bound_params_python_surface():
     assert other.ransac.seed == 4 and params.ransac.seed == 0 and other.voxel_m == 0.008
     deep = copy.deepcopy(params)
     deep.icp.max_iterations = 3
-    assert params.icp.max_iterations == 10
+    assert params.icp.max_iterations == 8
     as_dict = rv.params_to_dict(params)
     assert as_dict["ransac"]["edge_ratio_range"] == [0.7, 1.3] and as_dict["symmetry_order"] is None
     assert rv.params_to_dict(rv.params_from_dict(rv.DepthPoseParams, as_dict)) == as_dict

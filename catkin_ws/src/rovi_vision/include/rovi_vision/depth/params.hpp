@@ -124,8 +124,10 @@ struct RansacParams {
 /// sensor) > visible_min_cos, above the removed plane band (the hidden faces would explain part of a
 /// noise-thickened visible face). Method gaussian_mixture (types.hpp: EM on that visible model) refines
 /// when the scene's noise sigma exceeds mixture_min_sigma_voxels: after max_iterations point_to_plane steps
-/// (which settle the yaw), at most mixture_max_iterations EM steps, which only translate; below it, and for the coarse steps of
-/// the ranking, point_to_plane only. Nearest-point matches of a noisy scene are biased toward the sensor at
+/// (which settle the yaw; the candidates are ranked after them), at most mixture_max_iterations EM steps on the
+/// winner, which only translate; below it, and for the coarse steps of the ranking, point_to_plane only. Measured
+/// on 24 synthetic poses at 8 and 12 mm: 2 EM steps leave at most 0.9 mm of mean y error, and 8 point-to-plane
+/// steps settle as 10 did; with both the estimate costs the CPU time of the old whole-model ICP (135 ms median). Nearest-point matches of a noisy scene are biased toward the sensor at
 /// the object's edges: on the pose_estimation protocol at 12 mm noise the mean e_y was +11.3 mm with
 /// point_to_plane on the whole model, about +7 mm with visible_only alone, about 1 mm with both.
 /// whole_model_yaw_iterations > 0 adds that many point-to-plane steps on the whole (uncut) model between the
@@ -136,14 +138,14 @@ struct IcpParams {
   bool enabled = true;
   std::string method = "gaussian_mixture";  // or point_to_plane, point_to_point (types.hpp: IcpMethod)
   double max_correspondence_voxels = 3.0;
-  int max_iterations = 10;
+  int max_iterations = 8;
   double transformation_epsilon = 1e-9;
   double leaf_voxels = 0.3;
   double normal_radius_voxels = 0.75;
   bool visible_only = true;
   double visible_min_cos = 0.0;
   double mixture_min_sigma_voxels = 0.5;
-  int mixture_max_iterations = 3;
+  int mixture_max_iterations = 2;
   int whole_model_yaw_iterations = 0;
 };
 

@@ -117,9 +117,13 @@ struct DepthPoseEstimator::Impl {
   // Cheap soft two-way overlap on the registration clouds (cluster and model voxels), for the ranking.
   double quick_overlap(const PointCloud& cluster, const pcl::KdTreeFLANN<pcl::PointXYZ>& cluster_tree,
                        const Eigen::Matrix4d& world_T_obj, const Context& ctx) const;
-  // ICP from world_T_obj: the refinement's method (refine_method), for the mixture after point-to-plane steps.
+  // ICP from world_T_obj: the refinement's method (refine_method); for the mixture its point-to-plane steps only
+  // (the candidates are ranked after them), and refine_translation, the EM steps, on the winner.
   void refine(const PointCloud& fine_world, const Context& ctx, float max_distance_m, Eigen::Matrix4d& world_T_obj,
               PoseResult& result) const;
+  // The mixture's EM steps (translation only) from world_T_obj; nothing for the other methods. Returns whether any ran.
+  bool refine_translation(const PointCloud& fine_world, const Context& ctx, float max_distance_m,
+                          Eigen::Matrix4d& world_T_obj, PoseResult& result) const;
   // culled: match the model culled to the points visible at the stage's start (visible_fine_model).
   void refine_stage(const PointCloud& fine_world, const Context& ctx, float max_distance_m, IcpMethod method,
                     int iterations, bool culled, Eigen::Matrix4d& world_T_obj, PoseResult& result) const;

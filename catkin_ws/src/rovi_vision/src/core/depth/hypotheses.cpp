@@ -208,6 +208,20 @@ void DepthPoseEstimator::Impl::register_cluster(const PointCloud::Ptr& cluster_i
       best = candidate;
     }
   }
+  // The winner's translation without the noise bias (the mixture's EM steps), then its score again.
+  if (!candidates.empty() && params.icp.enabled) {
+    Eigen::Matrix4d T = best.world_T_obj;
+    if (refine_translation(*fine_world, ctx, ctx.icp_distance_m, T, best)) {
+      if (ctx.prior.enabled) {
+        ctx.prior.snap(T);
+        T = orthonormalised(T);
+      }
+      add_time(timings, "icp", watch.lap_s());
+      best.world_T_obj = T;
+      score(cluster, *fine_world, T, ctx.ransac.inlier_distance_m, ctx.trace, best);
+      add_time(timings, "scoring", watch.lap_s());
+    }
+  }
   best.status = Status::low_score;  // provisional: acceptance decides
   result = best;
 }

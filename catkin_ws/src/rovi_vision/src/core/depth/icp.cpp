@@ -215,10 +215,11 @@ void DepthPoseEstimator::Impl::refine(const PointCloud& fine_world, const Contex
     refine_stage(fine_world, ctx, max_distance_m, method, params.icp.max_iterations, true, world_T_obj, result);
     return;
   }
-  // Point-to-plane first, which settles the yaw in a few steps (the EM's point-to-point steps turn slowly),
-  // then the EM steps from there, which remove the nearest-point matches' bias along the view.
-  // Both on the culled model (the whole model's point-to-plane steps gave a better median yaw but more
-  // 90-degree turns); the EM steps only move: their bias-free translation, the point-to-plane steps' yaw.
+  // Point-to-plane first, which settles the yaw in a few steps (the EM's point-to-point steps turn slowly), on the
+  // culled model (the whole model's steps alone gave a better median yaw but more 90-degree turns), then optionally
+  // on the whole model from there (whole_model_yaw_iterations: a steadier yaw under depth noise). The EM steps,
+  // which remove the nearest-point matches' bias along the view, follow on the winning candidate only
+  // (refine_translation): they only move it, and they are the costliest steps (about 15 ms each at 8 mm of noise).
   refine_stage(fine_world, ctx, max_distance_m, IcpMethod::point_to_plane, params.icp.max_iterations, true,
                world_T_obj, result);
   if (params.icp.whole_model_yaw_iterations > 0) {
@@ -226,9 +227,17 @@ void DepthPoseEstimator::Impl::refine(const PointCloud& fine_world, const Contex
     refine_stage(fine_world, ctx, max_distance_m, IcpMethod::point_to_plane, params.icp.whole_model_yaw_iterations,
                  false, world_T_obj, whole);
   }
+}
+
+bool DepthPoseEstimator::Impl::refine_translation(const PointCloud& fine_world, const Context& ctx,
+                                                  float max_distance_m, Eigen::Matrix4d& world_T_obj,
+                                                  PoseResult& result) const {
+  if (refine_method(ctx) != IcpMethod::gaussian_mixture) return false;
   PoseResult em = result;
-  refine_stage(fine_world, ctx, max_distance_m, method, params.icp.mixture_max_iterations, true, world_T_obj, em);
+  refine_stage(fine_world, ctx, max_distance_m, IcpMethod::gaussian_mixture, params.icp.mixture_max_iterations, true,
+               world_T_obj, em);
   result.icp_converged = result.icp_converged || em.icp_converged;
+  return true;
 }
 
 void DepthPoseEstimator::Impl::refine_stage(const PointCloud& fine_world, const Context& ctx, float max_distance_m,

@@ -126,8 +126,9 @@ struct RansacParams {
 /// when the scene's noise sigma exceeds mixture_min_sigma_voxels: after max_iterations point_to_plane steps
 /// (which settle the yaw; the candidates are ranked after them), at most mixture_max_iterations EM steps on the
 /// winner, which only translate; below it, and for the coarse steps of the ranking, point_to_plane only. Measured
-/// on 24 synthetic poses at 8 and 12 mm: 2 EM steps leave at most 0.9 mm of mean y error, and 8 point-to-plane
-/// steps settle as 10 did; with both the estimate costs the CPU time of the old whole-model ICP (135 ms median). Nearest-point matches of a noisy scene are biased toward the sensor at
+/// on the pose_estimation protocol at 12 mm (20 poses x 20 draws), 2 EM steps left +2.5 mm of mean y error, 3 left
+/// +1.6 mm; 8 point-to-plane steps settle as 10 did (24 synthetic poses at 8 and 12 mm); the estimate then costs
+/// about the CPU time of the old whole-model ICP. Nearest-point matches of a noisy scene are biased toward the sensor at
 /// the object's edges: on the pose_estimation protocol at 12 mm noise the mean e_y was +11.3 mm with
 /// point_to_plane on the whole model, about +7 mm with visible_only alone, about 1 mm with both.
 /// whole_model_yaw_iterations > 0 adds that many point-to-plane steps on the whole (uncut) model between the
@@ -145,7 +146,7 @@ struct IcpParams {
   bool visible_only = true;
   double visible_min_cos = 0.0;
   double mixture_min_sigma_voxels = 0.5;
-  int mixture_max_iterations = 2;
+  int mixture_max_iterations = 3;
   int whole_model_yaw_iterations = 0;
 };
 

@@ -76,6 +76,9 @@ class JointPositionControllerConfig:
     state_publish_rate_hz: float = 50.0
     goal_time: float = 0.5                     # [s] allowed past the trajectory end to meet goal tolerances
     stopped_velocity_tolerance: float = 0.05   # [rad/s] at the goal; <= 0 disables
+    # an empty trajectory stops the arm: from its measured state to rest in this time [s] (0: hold where it is),
+    # as joint_trajectory_controller's stop_trajectory_duration
+    stop_trajectory_duration: float = 0.0
     # every joint's path (trajectory) and goal tolerances [rad] (<= 0 disables), unless constraints/<joint> says
     # otherwise: {joint: {trajectory: .., goal: ..}} (so a config need not name the joints to set them)
     default_constraint: JointConstraint = field(default_factory=JointConstraint)
@@ -92,6 +95,8 @@ class JointPositionControllerConfig:
             raise ValueError(f"gains/constraints for unknown joints {sorted(unknown)}")
         if self.state_publish_rate_hz <= 0:
             raise ValueError(f"state_publish_rate_hz must be > 0, got {self.state_publish_rate_hz}")
+        if not 0.0 <= self.stop_trajectory_duration <= 10.0:
+            raise ValueError(f"stop_trajectory_duration must be in [0, 10] s, got {self.stop_trajectory_duration}")
 
 
 @dataclass
@@ -157,6 +162,7 @@ class JointPositionController(Controller):
         self.saturation_count = np.zeros(n, dtype=np.int64)   # cycles with the effort clamped, per joint
         self._cmd = CommandBuffer()
         self._goal = None
+        self._scheduled = None       # a goal whose start time is still ahead: the current one runs until then
         self._goal_t0 = 0.0
         self._goal_end_deadline = 0.0
         self._period = 1.0 / cfg.state_publish_rate_hz
@@ -201,8 +207,16 @@ class JointPositionController(Controller):
             start_time_s)
 
     def command_trajectory(self, goal):
-        """Execute a TrajectoryGoal (replacing and preempting any running one); wait on ``goal.done``."""
+        """Execute a TrajectoryGoal; wait on ``goal.done``. Replace semantics of joint_trajectory_controller: the
+        running trajectory goes on until the new one's start time (``goal.start_time_s``; None: now), then the new
+        one takes over from the desired state there (a start time in the past drops the points before now). A
+        goal that was waiting for its start time is replaced (PREEMPTED)."""
         self._cmd.write(("goal", goal))
+
+    def command_stop(self):
+        """Stop (an empty trajectory): end the running and any waiting goal (PREEMPTED) and bring the arm to rest
+        from its measured state within ``stop_trajectory_duration`` (0: hold the measured position)."""
+        self._cmd.write(("stop", None))
 
     def set_state_sink(self, sink):
         """``sink(ControllerStateSample)`` is called from the physics thread at ``state_publish_rate_hz``."""
@@ -219,10 +233,12 @@ class JointPositionController(Controller):
         self._qdd_d[:] = 0.0
         self._cmd.reset()
         self._finish_goal(tj.PREEMPTED, "controller restarted")
+        self._finish_scheduled(tj.PREEMPTED, "controller restarted")
         self._next_state_t = t_s
 
     def _stopping(self, t_s):
         self._finish_goal(tj.PREEMPTED, "controller stopped")
+        self._finish_scheduled(tj.PREEMPTED, "controller stopped")
         self._g.set_command(0.0)
 
     def _finish_goal(self, code, message=""):
@@ -230,25 +246,68 @@ class JointPositionController(Controller):
             self._goal.finish(code, message)
             self._goal = None
 
+    def _finish_scheduled(self, code, message=""):
+        if self._scheduled is not None:
+            self._scheduled.finish(code, message)
+            self._scheduled = None
+
     def _take_command(self, t_s):
         cmd, new = self._cmd.read()
         if not new:
             return
         kind, value = cmd
         if kind == "setpoint":
+            self._finish_scheduled(tj.PREEMPTED, "preempted by a set-point")
             self._finish_goal(tj.PREEMPTED, "preempted by a set-point")
             self._q_d[:], self._qd_d[:], self._qdd_d[:] = value
+        elif kind == "stop":
+            self._finish_scheduled(tj.PREEMPTED, "stopped (empty trajectory)")
+            self._finish_goal(tj.PREEMPTED, "stopped (empty trajectory)")
+            self._stop_from_measured(t_s)
         else:
-            self._finish_goal(tj.PREEMPTED, "preempted by a new trajectory")
+            self._finish_scheduled(tj.PREEMPTED, "replaced by a newer trajectory")
             goal = value
-            self._goal_t0 = t_s if goal.start_time_s is None else max(goal.start_time_s, t_s)
-            goal.trajectory.build(self._q_d, self._qd_d, self._qdd_d)
-            self._ahead.clear()
-            self._goal_end_deadline = self._goal_t0 + goal.trajectory.duration_s + goal.goal_time_tolerance_s
-            self._goal = goal
+            if goal.start_time_s is not None and goal.start_time_s > t_s:
+                self._scheduled = goal          # the running trajectory goes on until its start time
+            else:
+                self._start_goal(goal, t_s)
+
+    def _start_goal(self, goal, t_s):
+        """Make ``goal`` the running one from the desired state at ``t_s`` (its start time or later)."""
+        self._finish_goal(tj.PREEMPTED, "preempted by a new trajectory")
+        t0 = t_s if goal.start_time_s is None else goal.start_time_s
+        try:
+            goal.trajectory.build(self._q_d, self._qd_d, self._qdd_d, t0_s=t_s - t0)
+        except tj.TrajectoryError as e:       # every point already past: the current desired state holds
+            goal.finish(e.code, str(e))
+            self._qd_d[:] = 0.0
+            self._qdd_d[:] = 0.0
+            return
+        self._goal_t0 = t0
+        self._ahead.clear()
+        self._goal_end_deadline = t0 + goal.trajectory.duration_s + goal.goal_time_tolerance_s
+        self._goal = goal
+
+    def _stop_from_measured(self, t_s):
+        q, qd = np.array(self._g.position), np.array(self._g.velocity)
+        T = self.config.stop_trajectory_duration
+        if T <= 0.0:
+            self._q_d[:], self._qd_d[:], self._qdd_d[:] = q, 0.0, 0.0
+            return
+        # where a cubic from (q, q̇) to rest in T ends when it is the first half of one from (q, q̇) to (q, -q̇) in
+        # 2T (joint_trajectory_controller's stop trajectory): q + q̇ T / 2, at rest
+        q_end = np.clip(q + 0.5 * T * qd, self._g.lower, self._g.upper)
+        n = len(q)
+        stop = tj.JointTrajectory([T], [q_end], [np.zeros(n)])
+        self._q_d[:], self._qd_d[:], self._qdd_d[:] = q, qd, 0.0
+        self._start_goal(self.make_goal(stop, np.zeros(n), np.zeros(n), np.zeros(n), 0.0), t_s)
 
     def _track_goal(self, t_s, dt_s, q, qd):
         goal = self._goal
+        if goal.done.is_set():       # ended from outside (preempted by a goal that starts later): just follow it
+            if self._ahead.next(goal.trajectory, self._goal_t0, t_s, dt_s, self._desired):
+                self._goal = None
+            return
         if goal._cancel:
             self._finish_goal(tj.PREEMPTED, "cancelled")
             self._qd_d[:] = 0.0          # stop where the desired state is now
@@ -284,6 +343,13 @@ class JointPositionController(Controller):
     def _update(self, t_s, dt_s):
         if self._cmd._has_pending:
             self._take_command(t_s)
+        scheduled = self._scheduled
+        if scheduled is not None:
+            if scheduled._cancel:
+                self._finish_scheduled(tj.PREEMPTED, "cancelled")
+            elif t_s + 0.5 * dt_s >= scheduled.start_time_s:
+                self._scheduled = None
+                self._start_goal(scheduled, max(t_s, scheduled.start_time_s))
         g = self._g
         q, qd = g.position, g.velocity
         if self._goal is not None:

@@ -75,13 +75,28 @@ class JointTrajectory:
     def duration_s(self):
         return float(self.times_s[-1])
 
-    def build(self, p0, v0, a0):
-        """Precompute the segments, starting from the current state (p0, v0, a0) at time 0."""
+    def build(self, p0, v0, a0, t0_s=0.0):
+        """Precompute the segments, starting from the current state (p0, v0, a0) at time ``t0_s`` from the start.
+
+        ``t0_s`` > 0 (a trajectory whose start time has passed): the points at or before ``t0_s`` are dropped and
+        the first segment bridges from the state to the first later point, as joint_trajectory_controller does.
+        Raises TrajectoryError(OLD_HEADER_TIMESTAMP) when no point is left.
+        """
         t, P = self.times_s, self.positions
         V = self.velocities
         A = self.accelerations
-        knots_t = [0.0] if t[0] > 0.0 else []
-        if t[0] > 0.0:
+        t0 = float(t0_s)
+        if t0 > 0.0:
+            keep = t > t0
+            if not keep.any():
+                raise TrajectoryError(OLD_HEADER_TIMESTAMP, f"the trajectory (duration {t[-1]:.3f} s) ended "
+                                                            f"{t0 - t[-1]:.3f} s before it was taken")
+            t, P = t[keep], P[keep]
+            V = None if V is None else V[keep]
+            A = None if A is None else A[keep]
+        from_state = t[0] > t0
+        knots_t = [t0] if from_state else []
+        if from_state:
             knots = [(np.asarray(p0, float), np.asarray(v0, float), np.asarray(a0, float))]
         else:
             knots = []
@@ -93,7 +108,7 @@ class JointTrajectory:
         for k in range(len(knots) - 1):
             T = knots_t[k + 1] - knots_t[k]
             (pa, va, aa), (pb, vb, ab) = knots[k], knots[k + 1]
-            first_from_state = (k == 0 and t[0] > 0.0)
+            first_from_state = (k == 0 and from_state)
             if A is not None:
                 coeffs.append(quintic_coefficients(T, pa, va, aa, pb, vb, ab))
             elif V is not None:

@@ -5,7 +5,9 @@
 - ``rovi_control.controller_interface``: :class:`Controller` (guarded init -> starting -> update -> stopping
   lifecycle), :class:`CommandBuffer`, ``pop_known``.
 - ``rovi_control.controller_manager``: :class:`ControllerManager`, loading controllers by type key
-  (``"<package>/<ClassName>"``).
+  (``"<package>/<ClassName>"``), switching and unloading them (ros_control's rules).
+- ``rovi_control.ros_controller_manager``: its controller_manager services (controller_manager_msgs), imported only by
+  a ROS node.
 - ``rovi_control.joint_state_controller``: the generic :class:`JointStateController`
   (type ``rovi_control/JointStateController``).
 

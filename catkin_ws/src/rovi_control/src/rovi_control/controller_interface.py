@@ -91,6 +91,9 @@ class Controller:
     interface = EFFORT_INTERFACE
     # "<module>:<factory>" of this controller's ROS adapter: factory(controller, ControllerContext); None: none
     ros_interface = None
+    # whether the controller commands its joints (two running controllers may not claim one joint); a controller
+    # that only reads them (JointStateController) sets False
+    claims_joints = True
 
     def __init__(self, name):
         self.name = name
@@ -132,6 +135,10 @@ class Controller:
     @property
     def running(self):
         return self.state is ControllerState.RUNNING
+
+    def claimed_joints(self):
+        """The joints this controller commands (ros_control's claimed resources)."""
+        return list(getattr(self, "joint_names", ())) if self.claims_joints else []
 
     def _load_joints(self, config_type, config, hardware):
         """For ``_init``: load ``config`` into ``config_type`` (a dataclass with ``joint_names``), keep it as

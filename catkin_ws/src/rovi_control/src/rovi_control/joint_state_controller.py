@@ -14,6 +14,7 @@ class JointStateController(Controller):
     in :attr:`latest`.
     """
     ros_interface = "rovi_control.ros_interface:JointStatePublisher"
+    claims_joints = False          # it only reads them
 
     def _init(self, hardware, config):
         cfg = pop_known(config, {"publish_rate_hz": 100.0, "joint_names": None}, self.name)

@@ -11,6 +11,8 @@
   <!-- ros_interface.py (loaded only by a ROS node) -->
   <exec_depend>rospy</exec_depend>
   <exec_depend>sensor_msgs</exec_depend>
+  <!-- ros_controller_manager.py (the controller_manager services) -->
+  <exec_depend>controller_manager_msgs</exec_depend>
   <!-- ros_loop.py (a fake-hardware node loop for the controllers' rostests) -->
   <exec_depend>rosgraph_msgs</exec_depend>
   <test_depend>python3-pytest</test_depend>

@@ -3,7 +3,8 @@
 - :class:`NodeConfig`: the node's private parameters.
 - :class:`OnStep`: what runs after every physics step: /clock, the model states, the robot's contacts
   (``bullet_sim.ros_contacts``) and the sensor rig, each at its rate in sim time.
-- :func:`attach_controllers`: every in-loop controller gets the ROS interface it declares.
+- :func:`attach_controllers`: every in-loop controller gets the ROS interface it declares; the controller_manager
+  services (list, load, switch, unload: rovi_control.ros_controller_manager).
 The services are in ``bullet_sim.ros_services``.
 """
 import time
@@ -17,7 +18,7 @@ from rospy.rostime import _set_rostime   # what rospy's own /clock callback call
 from ros_utils import transforms as tf
 from ros_utils.params import load_config
 from ros_utils.publishers import synchronous_publisher
-from rovi_control.controller_interface import ControllerContext, ros_interface_factory
+from rovi_control.controller_interface import ControllerContext
 
 from .config import SimConfig
 from .physics_loop import MAX_STEPS_PER_CALL
@@ -163,15 +164,9 @@ def _stop_listening_to_own_clock():
     return True
 
 
-def attach_controllers(sim, loop):
-    """Give every loaded controller the ROS interface it declares (``Controller.ros_interface``)."""
+def attach_controllers(sim, loop, configs=None):
+    """Give every loaded controller the ROS interface it declares (``Controller.ros_interface``) and serve the
+    controller_manager services (rovi_control.ros_controller_manager), each change run in the physics thread."""
+    from rovi_control.ros_controller_manager import ControllerManagerRos
     context = ControllerContext(now_s=lambda: loop.sim.time_s)
-    adapters = []
-    for name in sim.controller_manager.names:
-        c = sim.controller(name)
-        factory = ros_interface_factory(c)
-        if factory is None:
-            rospy.logwarn(f"bullet_sim: controller '{name}' ({type(c).__name__}) has no ROS interface")
-            continue
-        adapters.append(factory(c, context))
-    return adapters
+    return ControllerManagerRos(sim.controller_manager, loop.call, context, configs)

@@ -13,7 +13,13 @@ class JointStatePublisher:
         # synchronous: from the physics loop, a queued publisher yields the GIL once per subscriber per message
         # (ros_utils.publishers); and no message is dropped at this end
         self._pub = synchronous_publisher(topic, JointState)
+        self._c = controller
         controller.set_sink(self)
+
+    def shutdown(self):
+        """Stop publishing (the controller is being unloaded)."""
+        self._c.set_sink(None)
+        self._pub.unregister()
 
     def __call__(self, t_s, names, position, velocity, effort):
         if self._pub.get_num_connections() == 0:

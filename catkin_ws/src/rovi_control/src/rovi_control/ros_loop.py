@@ -1,16 +1,19 @@
 """A minimal ROS hardware node loop (imports rospy: only nodes use it): a simulated :class:`HardwareInterface`
-stepped in sim time with its controllers, publishing /clock and attaching each controller's ROS interface.
+stepped in sim time with its controllers, publishing /clock, attaching each controller's ROS interface and serving
+the controller_manager services (``rovi_control.ros_controller_manager``).
 
 It is what bullet_sim does without the physics engine, for the controllers' rostests against a tiny fake robot
 (as ros_controllers' ``test/`` hardware nodes): the hardware only has to implement ``step(dt_s)``.
 """
+import threading
 import time
 
 import rospy
 from rosgraph_msgs.msg import Clock
 
-from .controller_interface import ControllerContext, ros_interface_factory
+from .controller_interface import ControllerContext
 from .controller_manager import ControllerManager
+from .ros_controller_manager import ControllerManagerRos
 
 
 class FakeHardwareLoop:
@@ -31,16 +34,18 @@ class FakeHardwareLoop:
         self.step_count = 0
         self._clock_every = max(1, int(round(clock_period_s / dt_s)))
         self._clock = rospy.Publisher("/clock", Clock, queue_size=10)
+        self._step_lock = threading.Lock()       # held for each step: call() runs between two
         self.manager = ControllerManager(hardware)
         self.manager.load_all(controllers)
         self.manager.start(self.manager.names, 0.0)
         context = ControllerContext(now_s=lambda: self.time_s)
-        self.adapters = []
-        for name in self.manager.names:
-            factory = ros_interface_factory(self.manager.get(name))
-            if factory is not None:
-                self.adapters.append(factory(self.manager.get(name), context))
+        self.controller_manager_ros = ControllerManagerRos(self.manager, self.call, context, controllers)
         self._publish_clock()
+
+    def call(self, fn):
+        """Run ``fn()`` between two steps (from any thread) and return its result."""
+        with self._step_lock:
+            return fn()
 
     @property
     def time_s(self):
@@ -53,11 +58,12 @@ class FakeHardwareLoop:
         wall0 = time.monotonic()
         while not should_stop():
             t_s = self.time_s
-            self.hardware.read()
-            self.manager.update(t_s, self.dt_s)
-            self.hardware.write()
-            self.hardware.step(self.dt_s)
-            self.step_count += 1
+            with self._step_lock:
+                self.hardware.read()
+                self.manager.update(t_s, self.dt_s)
+                self.hardware.write()
+                self.hardware.step(self.dt_s)
+                self.step_count += 1
             if self.step_count % self._clock_every == 0:
                 self._publish_clock()
                 if self.real_time_factor > 0.0:

@@ -234,18 +234,19 @@ def _joint_names(names, what):
 
 
 class Ur5:
-    """The arm: set-points on <controller>/command and trajectories through its action.
+    """The arm: set-points on <controller>/command (a one-point trajectory_msgs/JointTrajectory at once, as
+    joint_trajectory_controller takes it) and trajectories through its action.
 
     joint_names: the arm's joints in command order (ur5_description.ARM_JOINT_NAMES); controller: the arm
     controller's namespace ("/" + bullet_sim.ARM_CONTROLLER for the simulator).
     """
 
     def __init__(self, joint_names, controller):
-        from trajectory_msgs.msg import JointTrajectoryPoint
+        from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint
         self.joint_names = _joint_names(joint_names, "Ur5")
-        self._point_cls = JointTrajectoryPoint
+        self._msg_cls, self._point_cls = JointTrajectory, JointTrajectoryPoint
         self._controller = controller
-        self._pub = rospy.Publisher(f"{controller}/command", JointTrajectoryPoint, queue_size=1, latch=True)
+        self._pub = rospy.Publisher(f"{controller}/command", JointTrajectory, queue_size=1, latch=True)
         self._states = _JointStates()
         self._action = None
 
@@ -258,7 +259,8 @@ class Ur5:
         if q.shape != (len(self.joint_names),) or not np.all(np.isfinite(q)):
             raise ValueError(f"command_setpoint: need {len(self.joint_names)} finite joint positions, "
                              f"got {q.tolist()}")
-        self._pub.publish(self._point_cls(positions=q.tolist()))
+        self._pub.publish(self._msg_cls(joint_names=list(self.joint_names),
+                                        points=[self._point_cls(positions=q.tolist())]))
         if block:
             start = rospy.Time.now()
             while np.max(np.abs(self.q() - q)) > tolerance_rad:

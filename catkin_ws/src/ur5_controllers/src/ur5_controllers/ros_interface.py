@@ -8,11 +8,14 @@ Under the controller's ``ros_namespace`` (default: its name):
   (position path tolerances; goal position and velocity tolerances); ``goal_time_tolerance`` 0 = the default
   ``goal_time``; ``trajectory.header.stamp`` is the start time (0 = now; a stamp whose trajectory has already ended
   gives OLD_HEADER_TIMESTAMP). An invalid goal is REJECTED (as joint_trajectory_controller) with INVALID_GOAL,
-  INVALID_JOINTS or OLD_HEADER_TIMESTAMP; limits: docs/CONTRACTS.md "Limits". An accepted one ends SUCCEEDED
-  (SUCCESSFUL), ABORTED (PATH_TOLERANCE_VIOLATED, GOAL_TOLERANCE_VIOLATED) or PREEMPTED (a cancel or a newer goal).
-  Feedback: desired, actual, error.
+  INVALID_JOINTS or OLD_HEADER_TIMESTAMP, and so is every goal while the controller is stopped; limits:
+  docs/CONTRACTS.md "Limits". An accepted one ends SUCCEEDED (SUCCESSFUL), ABORTED (PATH_TOLERANCE_VIOLATED,
+  GOAL_TOLERANCE_VIOLATED) or PREEMPTED (a cancel, a newer goal or a ``command``). Feedback: desired, actual, error.
+  A goal with the controller's joints and no points stops the arm and succeeds.
 - ``state`` (control_msgs/JointTrajectoryControllerState) at the controller's state rate in sim time.
-- ``command`` (trajectory_msgs/JointTrajectoryPoint): a set-point, positions in the controller's joint order.
+- ``command`` (trajectory_msgs/JointTrajectory), as joint_trajectory_controller's: the trajectory replaces the rest
+  of the current one from its start time (``header.stamp``, 0 = now), with no tolerance checks; it preempts a
+  running action goal. No points: stop (hold the position). An invalid one is dropped with a warning.
 """
 import math
 import threading
@@ -24,7 +27,7 @@ import rospy
 from actionlib_msgs.msg import GoalStatus
 from control_msgs.msg import (FollowJointTrajectoryAction, FollowJointTrajectoryFeedback,
                               FollowJointTrajectoryResult, JointTrajectoryControllerState)
-from trajectory_msgs.msg import JointTrajectoryPoint
+from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint
 
 from ros_utils.publishers import synchronous_publisher
 
@@ -70,7 +73,7 @@ class TrajectoryControllerRos:
         # synchronous: published from the physics loop (see ros_utils.publishers)
         self._state_pub = synchronous_publisher(f"{ns}/state", JointTrajectoryControllerState)
         controller.set_state_sink(self._publish_state)
-        self._sub = rospy.Subscriber(f"{ns}/command", JointTrajectoryPoint, self._setpoint,
+        self._sub = rospy.Subscriber(f"{ns}/command", JointTrajectory, self._command,
                                      queue_size=1, tcp_nodelay=True)
         # an ActionServer (not the simple one): an invalid goal is REJECTED at once, as ros_control's
         # joint_trajectory_controller does, and an accepted one runs in a watcher thread of its own
@@ -79,6 +82,14 @@ class TrajectoryControllerRos:
         self._server = actionlib.ActionServer(f"{ns}/follow_joint_trajectory", FollowJointTrajectoryAction,
                                               goal_cb=self._on_goal, cancel_cb=self._on_cancel, auto_start=False)
         self._server.start()
+
+    def shutdown(self):
+        """Take the ROS names down (the controller is being unloaded); a running goal ends PREEMPTED."""
+        self._preempt_current("controller unloaded")
+        self._c.set_state_sink(None)
+        self._server.stop()
+        self._sub.unregister()
+        self._state_pub.unregister()
 
     @staticmethod
     def _fill(msg, s):
@@ -93,16 +104,36 @@ class TrajectoryControllerRos:
         if self._state_pub.get_num_connections() > 0:
             self._state_pub.publish(self._fill(JointTrajectoryControllerState(), sample))
 
-    def _setpoint(self, msg):
-        try:
-            self._c.command_setpoint(msg.positions, msg.velocities, msg.accelerations)
-        except ValueError as e:
-            rospy.logwarn_throttle(1.0, f"{self._c.name}/command: {e}")
+    def _preempt_current(self, why):
+        with self._lock:
+            current, self._current = self._current, None
+        if current is not None:
+            current[1].finish(tj.PREEMPTED, why)
 
-    def _goal(self, goal_msg):
-        """The controller's TrajectoryGoal for a control_msgs goal; raises TrajectoryError with its code."""
+    def _command(self, msg):
+        """``command``: a trajectory with replace semantics and no tolerances; no points: stop."""
         c = self._c
-        traj = goal_msg.trajectory
+        try:
+            if not c.running:
+                raise ValueError(f"the controller is {c.state.value}")
+            if not msg.points:
+                self._preempt_current("stopped by an empty trajectory on command")
+                c.command_stop()
+                return
+            trajectory, stamp = self._trajectory(msg)
+            n = len(c.joint_names)
+            goal = c.make_goal(trajectory, np.zeros(n), np.zeros(n), np.zeros(n), 0.0,
+                               start_time_s=stamp if stamp > 0.0 else None)
+        except ValueError as e:          # TrajectoryError too
+            rospy.logwarn_throttle(1.0, f"{c.name}/command: dropped: {e}")
+            return
+        self._preempt_current("preempted by a trajectory on command")
+        c.command_trajectory(goal)
+
+    def _trajectory(self, traj):
+        """The controller's JointTrajectory for a trajectory_msgs/JointTrajectory with points, and its start time
+        [s] (0: now); raises TrajectoryError with its code."""
+        c = self._c
         pts = traj.points
         if len(pts) > tj.MAX_POINTS:      # before converting them
             raise tj.TrajectoryError(tj.INVALID_GOAL, f"the trajectory has {len(pts)} points, more than the limit "
@@ -119,6 +150,21 @@ class TrajectoryControllerRos:
             raise tj.TrajectoryError(tj.OLD_HEADER_TIMESTAMP, f"the trajectory (start {stamp:.3f} s, duration "
                                                               f"{trajectory.duration_s:.3f} s) ended before now "
                                                               f"({now:.3f} s)")
+        return trajectory, stamp
+
+    def _goal(self, goal_msg):
+        """The controller's TrajectoryGoal for a control_msgs goal, None for a stop (the controller's joints and no
+        points); raises TrajectoryError with its code."""
+        c = self._c
+        traj = goal_msg.trajectory
+        if not c.running:
+            raise tj.TrajectoryError(tj.INVALID_GOAL, f"{c.name} is {c.state.value}, not running")
+        if not traj.points:
+            if sorted(traj.joint_names) != sorted(c.joint_names):
+                raise tj.TrajectoryError(tj.INVALID_JOINTS, f"joint names {list(traj.joint_names)} do not match "
+                                                            f"the controller's {list(c.joint_names)}")
+            return None
+        trajectory, stamp = self._trajectory(traj)
         names = c.joint_names
         ignored = [t.name for t in goal_msg.path_tolerance if t.velocity != 0 or t.acceleration != 0]
         ignored += [t.name for t in goal_msg.goal_tolerance if t.acceleration != 0]
@@ -148,6 +194,13 @@ class TrajectoryControllerRos:
             result.error_code = getattr(e, "code", tj.INVALID_GOAL)
             result.error_string = str(e)
             handle.set_rejected(result, str(e))
+            return
+        if goal is None:               # no points: stop, as joint_trajectory_controller (accepted, then done)
+            self._preempt_current("stopped by an empty trajectory")
+            handle.set_accepted()
+            self._c.command_stop()
+            result.error_code = tj.SUCCESSFUL
+            handle.set_succeeded(result, "stopped")
             return
         with self._lock:
             previous, self._current = self._current, (handle, goal)

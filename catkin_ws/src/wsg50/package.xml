@@ -19,6 +19,7 @@
   <exec_depend>wsg_50_common</exec_depend>
   <test_depend>rostest</test_depend>
   <test_depend>actionlib_msgs</test_depend>
+  <test_depend>controller_manager_msgs</test_depend>
   <test_depend>sensor_msgs</test_depend>
   <test_depend>python3-pytest</test_depend>
 </package>

@@ -3,11 +3,13 @@
 
 Waits are on conditions or sim time with generous wall-clock timeouts (the machine may be loaded).
 """
+import threading
 import time
 import unittest
 
 import actionlib
 import rospy
+from actionlib import CommState
 import rostest
 from actionlib_msgs.msg import GoalStatus
 from control_msgs.msg import GripperCommand, GripperCommandAction, GripperCommandGoal
@@ -34,6 +36,8 @@ class GripperAction(unittest.TestCase):
                          lambda m: cls.part_applied.append(m.data), queue_size=10)
         cls.client = actionlib.SimpleActionClient(rospy.get_param("~action"), GripperCommandAction)
         assert cls.client.wait_for_server(rospy.Duration(WAIT_S)), "no gripper_cmd server"
+        cls.raw = actionlib.ActionClient(rospy.get_param("~action"), GripperCommandAction)
+        assert cls.raw.wait_for_server(rospy.Duration(WAIT_S)), "no gripper_cmd server"
         driver = rospy.get_param("~driver")
         for name in ("move", "grasp", "release"):
             rospy.wait_for_service(f"{driver}/{name}", WAIT_S)
@@ -60,6 +64,16 @@ class GripperAction(unittest.TestCase):
         self.client.send_goal(GripperCommandGoal(command=GripperCommand(position=position_m, max_effort=max_effort_n)))
         self.assertTrue(self.client.wait_for_result(rospy.Duration(WAIT_S)), "no result")
         return self.client.get_state(), self.client.get_result()
+
+    def command_rejected(self, position_m, max_effort_n):
+        """(status, result, status text) of a goal expected to be refused at once, through actionlib.ActionClient:
+        SimpleActionClient drops a transition that arrives before its send_goal returns ("not tracking"), which an
+        immediate rejection can be."""
+        done = threading.Event()
+        goal = GripperCommandGoal(command=GripperCommand(position=position_m, max_effort=max_effort_n))
+        handle = self.raw.send_goal(goal, lambda gh: done.set() if gh.get_comm_state() == CommState.DONE else None)
+        self.assertTrue(done.wait(WAIT_S), "no result")
+        return handle.get_goal_status(), handle.get_result(), handle.get_goal_status_text()
 
     def test_1_action_reaches_a_gap(self):
         self.set_part(-1.0)
@@ -118,21 +132,40 @@ class GripperAction(unittest.TestCase):
 
     def test_6_commands_beyond_the_limits_are_refused_and_the_jaws_stay(self):
         """docs/CONTRACTS.md "Limits": the action's position in [0, max gap] and finite, max_effort at most the
-        effort limit and finite; the driver services' width in [0, max gap] mm and speed up to the max speed."""
+        effort limit and finite (else REJECTED, as an invalid goal); the driver services' width in [0, max gap] mm
+        and speed up to the max speed."""
         self.set_part(-1.0)
         state, _ = self.command(0.070, 0.0)
         self.assertEqual(state, GoalStatus.SUCCEEDED)
         gap = self.gap_m()
         for position, effort in ((0.2, 0.0), (-0.01, 0.0), (float("nan"), 0.0), (0.05, 1e6), (0.05, float("nan"))):
-            state, result = self.command(position, effort)
-            self.assertEqual(state, GoalStatus.ABORTED, (position, effort))
-            self.assertIn("outside", self.client.get_goal_status_text())
+            state, result, text = self.command_rejected(position, effort)
+            self.assertEqual(state, GoalStatus.REJECTED, (position, effort))
+            self.assertIn("outside", text)
+            self.assertFalse(result.reached_goal or result.stalled)
+            self.assertAlmostEqual(result.position, gap, delta=0.0015)
             self.assertAlmostEqual(self.gap_m(), gap, delta=0.0015)
         for call, width_mm, speed_mm_s in ((self.move, float("nan"), 100.0), (self.move, -5.0, 100.0),
                                            (self.grasp, 500.0, 100.0), (self.release, 90.0, float("inf")),
                                            (self.release, 90.0, -10.0)):
             self.assertEqual(call(width_mm, speed_mm_s).error, 255, (call, width_mm, speed_mm_s))
             self.assertAlmostEqual(self.gap_m(), gap, delta=0.0015)
+
+    def test_7_a_stopped_controller_rejects_goals(self):
+        from controller_manager_msgs.srv import SwitchController, SwitchControllerRequest as S
+        rospy.wait_for_service("/controller_manager/switch_controller", WAIT_S)
+        switch = rospy.ServiceProxy("/controller_manager/switch_controller", SwitchController)
+        self.assertTrue(switch(stop_controllers=["wsg50_joint_effort_controller"], strictness=S.STRICT).ok)
+        try:
+            state, _, text = self.command_rejected(0.050, 0.0)
+            self.assertEqual(state, GoalStatus.REJECTED)
+            self.assertIn("not running", text)
+        finally:
+            self.assertTrue(switch(start_controllers=["wsg50_joint_effort_controller"], strictness=S.STRICT).ok)
+        state, result = self.command(0.050, 0.0)
+        self.assertEqual(state, GoalStatus.SUCCEEDED)
+        self.assertTrue(result.reached_goal)
+        self.assertAlmostEqual(result.position, 0.050, delta=0.0015)
 
     def test_5_effort_topic_still_drives_the_jaws(self):
         self.set_part(-1.0)

@@ -58,10 +58,13 @@ class JointEffortControllerConfig:
     width: WidthControlConfig = field(default_factory=WidthControlConfig)
     # used only by wsg50.ros_interface: the namespace of gripper_cmd (control_msgs/GripperCommand) and command
     # ("" = the controller's name), that of the WSG50 driver's move/grasp/release services, and the sim time a
-    # width command may take beyond its expected duration before the action or service reports a timeout
+    # width command may take beyond its expected duration before the action or service reports a timeout;
+    # allow_stalling: a GripperCommand that stalls on an object succeeds (false: aborts, gripper_action_controller's
+    # default; a gripper that grasps wants true)
     ros_namespace: str = ""
     wsg_50_namespace: str = "/wsg_50_driver"
     command_timeout_margin_s: float = 2.0
+    allow_stalling: bool = True
 
     def validate(self):
         if len(self.joint_names) != 2 or len(set(self.joint_names)) != 2:

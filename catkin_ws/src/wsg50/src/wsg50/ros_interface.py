@@ -3,13 +3,14 @@
 
 Under the controller's ``ros_namespace`` (default: its name), as ros_control's gripper_action_controller:
 
-- ``gripper_cmd`` (control_msgs/GripperCommand action): ``command.position`` = jaw gap [m] in [0, max gap] (0 up to
-  the min gap closes fully; beyond the max gap or not finite: aborted), ``command.max_effort`` [N] per jaw (0: the
-  configured default force; < 0: the effort limit; above the limit or not finite: aborted).
-  Succeeds when the gap is reached or the jaws stall on an object (``result.stalled``), aborts on a timeout (sim
-  time: the expected duration + ``command_timeout_margin_s``) or a bad command, is preempted by a cancel or a newer
-  command. Feedback and result: position (gap), effort (applied per-jaw effort, positive opens), stalled,
-  reached_goal.
+- ``gripper_cmd`` (control_msgs/GripperCommand action, as gripper_action_controller): ``command.position`` = jaw
+  gap [m] in [0, max gap] (0 up to the min gap closes fully), ``command.max_effort`` [N] per jaw (0: the configured
+  default force; < 0: the effort limit). A goal outside those ranges, not finite, or sent while the controller is
+  not running is REJECTED at once (the jaws do not move). An accepted one succeeds when the gap is reached
+  (``result.reached_goal``) or the jaws stall on an object (``result.stalled``; ABORTED instead when the
+  controller's ``allow_stalling`` is false, as gripper_action_controller's default), aborts on a timeout (sim time:
+  the expected duration + ``command_timeout_margin_s``), is preempted by a cancel or a newer command. Feedback and
+  result: position (gap), effort (applied per-jaw effort, positive opens), stalled, reached_goal.
 - ``command`` (std_msgs/Float64): an effort [N] for both jaws (negative closes), the effort mode.
 
 Under ``wsg_50_namespace`` (default ``/wsg_50_driver``), the services of the WSG50 ROS driver
@@ -19,10 +20,12 @@ with the configured force; success = stalled on the part, no part = failed), ``r
 """
 import enum
 import math
+import threading
 import time
 
 import actionlib
 import rospy
+from actionlib_msgs.msg import GoalStatus
 from control_msgs.msg import GripperCommandAction, GripperCommandFeedback, GripperCommandResult
 from std_msgs.msg import Float64
 from wsg_50_common.srv import Move, MoveResponse
@@ -51,12 +54,26 @@ class EffortControllerRos:
         cfg = controller.config
         ns = cfg.ros_namespace or controller.name
         self._sub = rospy.Subscriber(f"{ns}/command", Float64, self._effort, queue_size=10, tcp_nodelay=True)
-        self._server = actionlib.SimpleActionServer(f"{ns}/gripper_cmd", GripperCommandAction,
-                                                    execute_cb=self._execute, auto_start=False)
+        # an ActionServer (not the simple one): an invalid goal is REJECTED at once, and each accepted one is
+        # watched in a thread of its own until it ends
+        self._lock = threading.Lock()
+        self._active = None          # [goal handle, cancel requested] of the latest accepted goal
+        self._server = actionlib.ActionServer(f"{ns}/gripper_cmd", GripperCommandAction, goal_cb=self._on_goal,
+                                              cancel_cb=self._on_cancel, auto_start=False)
         self._server.start()
         driver = cfg.wsg_50_namespace.rstrip("/")
         self._services = [rospy.Service(f"{driver}/{name}", Move, callback) for name, callback in
                           (("move", self._move), ("grasp", self._grasp), ("release", self._release))]
+
+    def shutdown(self):
+        """Take the ROS names down (the controller is being unloaded); a running goal ends PREEMPTED."""
+        with self._lock:
+            if self._active is not None:
+                self._active[1] = True
+        self._server.stop()
+        self._sub.unregister()
+        for service in self._services:
+            service.shutdown()
 
     # --- effort mode ------------------------------------------------------------------------------------------
     def _effort(self, msg):
@@ -103,36 +120,72 @@ class EffortControllerRos:
         msg.stalled, msg.reached_goal = bool(s.stalled and command_is_current), bool(s.reached and command_is_current)
         return msg
 
-    def _execute(self, goal):
+    def _checked(self, goal):
+        """``(position [m], max force [N])`` of a GripperCommand goal; raises ValueError saying what is wrong."""
         c = self._c
-        force = goal.command.max_effort
+        if not c.running:
+            raise ValueError(f"{c.name} is {c.state.value}, not running")
+        position, force = goal.command.position, goal.command.max_effort
+        if not (math.isfinite(position) and 0.0 <= position <= c.max_gap_m + 1e-9):
+            raise ValueError(f"{c.name}: command.position {position!r} m is outside the stroke [0, "
+                             f"{c.max_gap_m:.4f}] m (0 .. {c.min_gap_m:.4f} m closes fully)")
         force = c.effort_limit_n if force < 0 else force
+        # GripperCommand has no speed: as ros_control's gripper_action_controller, move as fast as the drive
+        # allows (the WSG50's max speed), the effort bounded by max_effort
+        c.width_command(position, c.config.width.max_speed_mps, force)      # raises ValueError naming the value
+        return position, force
+
+    def _on_goal(self, handle):
+        try:
+            position, force = self._checked(handle.get_goal())
+        except ValueError as e:
+            result = self._fill(GripperCommandResult(), self._c.status(), False)
+            handle.set_rejected(result, f"outside the limits or not running: {e}")
+            return
+        active = [handle, False]
+        with self._lock:
+            previous, self._active = self._active, active
+            handle.set_accepted()
+        if previous is not None:
+            previous[1] = True        # its watcher sees the newer command (superseded) or this flag
+        threading.Thread(target=self._execute, args=(active, position, force), daemon=True,
+                         name=f"{self._c.name}_goal").start()
+
+    def _on_cancel(self, handle):
+        with self._lock:
+            active = self._active
+        if active is not None and active[0].get_goal_id().id == handle.get_goal_id().id:
+            active[1] = True
+
+    def _execute(self, active, position, force):
+        c = self._c
+        handle = active[0]
         result = GripperCommandResult()
         try:
-            position = goal.command.position
-            if not (math.isfinite(position) and 0.0 <= position <= c.max_gap_m + 1e-9):
-                raise ValueError(f"{c.name}: command.position {position!r} m is outside the stroke [0, "
-                                 f"{c.max_gap_m:.4f}] m (0 .. {c.min_gap_m:.4f} m closes fully)")
-            # GripperCommand has no speed: as ros_control's gripper_action_controller, move as fast as the drive
-            # allows (the WSG50's max speed), the effort bounded by max_effort
-            outcome, s = self._run(c.command_width, goal.command.position, c.config.width.max_speed_mps, force,
-                                   should_stop=self._server.is_preempt_requested,
-                                   on_status=lambda s: self._server.publish_feedback(
+            outcome, s = self._run(c.command_width, position, c.config.width.max_speed_mps, force,
+                                   should_stop=lambda: active[1],
+                                   on_status=lambda s: handle.publish_feedback(
                                        self._fill(GripperCommandFeedback(), s)))
-        except ValueError as e:
+        except ValueError as e:          # the controller changed between the check and the command
             self._fill(result, c.status(), False)
-            self._server.set_aborted(result, str(e))
+            handle.set_aborted(result, str(e))
             return
+        finally:
+            with self._lock:
+                if self._active is active:
+                    self._active = None
         self._fill(result, s, outcome in (Outcome.REACHED, Outcome.STALLED))
-        if outcome in (Outcome.REACHED, Outcome.STALLED):
-            self._server.set_succeeded(result, outcome.value)
+        if outcome is Outcome.REACHED or (outcome is Outcome.STALLED and c.config.allow_stalling):
+            handle.set_succeeded(result, outcome.value)
+        elif outcome is Outcome.STALLED:
+            handle.set_aborted(result, f"{c.name}: stalled at a gap of {s.gap_m:.4f} m (allow_stalling is false)")
         elif outcome is Outcome.TIMEOUT:
-            self._server.set_aborted(result, f"{c.name}: gap {s.gap_m:.4f} m did not reach "
-                                             f"{goal.command.position:.4f} m and did not stall in time")
+            handle.set_aborted(result, f"{c.name}: gap {s.gap_m:.4f} m did not reach "
+                                       f"{position:.4f} m and did not stall in time")
         else:
-            if outcome is Outcome.CANCELLED:       # hold where the jaws are, as a cancelled goal should
-                c.command_width(s.gap_m, 0.0, force)
-            self._server.set_preempted(result, outcome.value)
+            if outcome is Outcome.CANCELLED and handle.get_goal_status().status == GoalStatus.PREEMPTING:
+                c.command_width(s.gap_m, 0.0, force)     # a cancel: hold where the jaws are
+            handle.set_canceled(result, outcome.value)
 
     # --- the WSG50 driver's services --------------------------------------------------------------------------
     def _service(self, what, send, width_mm, speed_mm_s, success):

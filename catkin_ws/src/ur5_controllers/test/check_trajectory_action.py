@@ -3,10 +3,12 @@
 
 Every wait is on a condition or on sim time, with generous wall-clock timeouts (the machine may be loaded).
 """
+import threading
 import unittest
 
 import actionlib
 import numpy as np
+from actionlib import CommState
 import rospy
 import rostest
 from actionlib_msgs.msg import GoalStatus
@@ -29,6 +31,10 @@ class TrajectoryAction(unittest.TestCase):
         rospy.Subscriber("/joint_states", JointState, cls.joint_states.append, queue_size=1000)
         cls.client = actionlib.SimpleActionClient(rospy.get_param("~action"), FollowJointTrajectoryAction)
         assert cls.client.wait_for_server(rospy.Duration(WAIT_S)), "no follow_joint_trajectory server"
+        # send() uses the plain ActionClient: SimpleActionClient drops a transition that arrives before its
+        # send_goal returns ("not tracking"), which a goal REJECTED at once can be
+        cls.raw = actionlib.ActionClient(rospy.get_param("~action"), FollowJointTrajectoryAction)
+        assert cls.raw.wait_for_server(rospy.Duration(WAIT_S)), "no follow_joint_trajectory server"
         deadline = rospy.get_time() + WAIT_S
         while not cls.states and rospy.get_time() < deadline:
             rospy.sleep(0.05)
@@ -50,9 +56,11 @@ class TrajectoryAction(unittest.TestCase):
         goal.path_tolerance = list(path_tol)
         goal.goal_tolerance = list(goal_tol)
         goal.goal_time_tolerance = rospy.Duration(goal_time_s)
-        self.client.send_goal(goal, feedback_cb=feedback)
-        self.assertTrue(self.client.wait_for_result(rospy.Duration(WAIT_S)), "no result")
-        return self.client.get_state(), self.client.get_result()
+        done = threading.Event()
+        handle = self.raw.send_goal(goal, lambda gh: done.set() if gh.get_comm_state() == CommState.DONE else None,
+                                    None if feedback is None else lambda gh, fb: feedback(fb))
+        self.assertTrue(done.wait(WAIT_S), "no result")
+        return handle.get_goal_status(), handle.get_result()
 
     def test_1_joints_in_any_order_reach_the_goal_with_feedback(self):
         names = self.names[::-1]                     # the goal's order differs from the controller's

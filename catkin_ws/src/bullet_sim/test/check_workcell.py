@@ -255,6 +255,14 @@ class CheckWorkcell(unittest.TestCase):
         self.assertGreater(open_m, 0.09)
         self.assertLess(wsg.width(), 0.01)
 
+    def test_controller_manager_lists_the_simulators_controllers(self):
+        from controller_manager_msgs.srv import ListControllers
+        rospy.wait_for_service("/controller_manager/list_controllers", WALL_TIMEOUT_S)
+        listed = rospy.ServiceProxy("/controller_manager/list_controllers", ListControllers)().controller
+        states = {c.name: (c.type, c.state) for c in listed}
+        self.assertEqual(states[ARM_CONTROLLER], ("ur5_controllers/JointPositionController", "running"))
+        self.assertEqual(states[GRIPPER_CONTROLLER], ("wsg50/JointEffortController", "running"))
+
     def test_model_states_in_gazebo_form(self):
         msg = rospy.wait_for_message("/gazebo/model_states", ModelStates, timeout=WALL_TIMEOUT_S)
         self.assertIn("ur5", msg.name)

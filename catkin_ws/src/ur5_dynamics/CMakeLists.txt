@@ -12,6 +12,7 @@ find_path(KDL_PARSER_INCLUDE_DIR kdl_parser/kdl_parser.hpp REQUIRED)
 find_library(KDL_PARSER_LIBRARY kdl_parser REQUIRED)
 find_package(Eigen3 REQUIRED)
 find_package(pybind11 CONFIG REQUIRED)
+find_package(Threads REQUIRED)  # the batch calls' threads
 
 catkin_python_setup()
 
@@ -22,17 +23,18 @@ catkin_package(
 )
 
 # C++ core: analytic kinematics and KDL dynamics; no ROS and no Python.
-add_library(${PROJECT_NAME}_core src/core/ur5_dynamics.cpp src/core/ur5_kinematics.cpp)
+add_library(${PROJECT_NAME}_core src/core/rigid_body_chain.cpp src/core/ur5_dynamics.cpp src/core/ur5_kinematics.cpp)
 target_include_directories(${PROJECT_NAME}_core PUBLIC include)
 target_compile_features(${PROJECT_NAME}_core PUBLIC cxx_std_17)  # PUBLIC: what links the core (_core) is C++17 too
 target_include_directories(${PROJECT_NAME}_core SYSTEM PRIVATE ${orocos_kdl_INCLUDE_DIRS} ${KDL_PARSER_INCLUDE_DIR})
-target_link_libraries(${PROJECT_NAME}_core PUBLIC Eigen3::Eigen PRIVATE ${orocos_kdl_LIBRARIES} ${KDL_PARSER_LIBRARY})
+target_link_libraries(${PROJECT_NAME}_core PUBLIC Eigen3::Eigen Threads::Threads
+  PRIVATE ${orocos_kdl_LIBRARIES} ${KDL_PARSER_LIBRARY})
 target_compile_options(${PROJECT_NAME}_core PRIVATE -Wall -Wextra)
 set_target_properties(${PROJECT_NAME}_core PROPERTIES POSITION_INDEPENDENT_CODE ON)
 
 # Private extension module ur5_dynamics._core.
 # (pybind11::module + pybind11_extension = pybind11_add_module, spelled out so that catkin_lint sees the target)
-add_library(_core MODULE src/bindings/ur5_dynamics_py.cpp)
+add_library(_core MODULE src/bindings/fast_dynamics.cpp src/bindings/ur5_dynamics_py.cpp)
 target_link_libraries(_core PRIVATE ${PROJECT_NAME}_core pybind11::module)
 pybind11_extension(_core)
 set_target_properties(_core PROPERTIES CXX_VISIBILITY_PRESET hidden LIBRARY_OUTPUT_DIRECTORY

@@ -6,7 +6,10 @@
 // KDL's twist/wrench ordering (linear first) for Jacobian rows.
 // The Coriolis matrix C(q, qd) is the Christoffel-consistent factorisation (Mdot - 2C skew-symmetric) computed
 // exactly from the spatial link velocities and inertias (Echeandia and Wensing 2021), not by finite differences.
-// Solvers keep work buffers, so one Dynamics object must not be used from two threads at once.
+// mass, gravity, coriolis_torque, inverse_dynamics and computed_torque run on RigidBodyChain (our own RNEA/CRBA, const,
+// no buffers: rigid_body_chain() may be used from several threads); the KDL solvers stay as the reference (*_kdl) and
+// for the Jacobian and FK. The KDL solvers keep work buffers, so one Dynamics object must not be used from two threads
+// at once.
 // KDL stays out of this header (pimpl): users need Eigen only.
 #pragma once
 
@@ -17,6 +20,7 @@
 
 #include <Eigen/Core>
 #include <Eigen/Geometry>
+#include "ur5_dynamics/rigid_body_chain.hpp"
 #include "ur5_dynamics/ur5_kinematics.hpp"
 
 namespace ur5 {
@@ -46,12 +50,17 @@ class Dynamics {
   Dynamics(Dynamics&&) noexcept;
   Dynamics& operator=(Dynamics&&) noexcept;
 
-  Matrix6d mass(const Vector6d& q);                           ///< M(q), KDL ChainDynParam
+  Matrix6d mass(const Vector6d& q);                           ///< M(q), CRBA (RigidBodyChain)
   Matrix6d coriolis(const Vector6d& q, const Vector6d& qd);  ///< C(q, qd): C qd = Coriolis/centrifugal torque
-  Vector6d coriolis_torque(const Vector6d& q, const Vector6d& qd);  ///< C qd, KDL ChainDynParam
-  Vector6d gravity(const Vector6d& q);                        ///< g(q), KDL ChainDynParam
-  /// tau = M qdd + C qd + g, KDL recursive Newton-Euler
+  Vector6d coriolis_torque(const Vector6d& q, const Vector6d& qd);  ///< C qd, RNEA (RigidBodyChain)
+  Vector6d gravity(const Vector6d& q);                        ///< g(q), RNEA (RigidBodyChain)
+  /// tau = M qdd + C qd + g, RNEA (RigidBodyChain)
   Vector6d inverse_dynamics(const Vector6d& q, const Vector6d& qd, const Vector6d& qdd);
+  /// The same four by KDL (ChainDynParam, ChainIdSolver_RNE): the reference the chain is checked against (1e-12)
+  Matrix6d mass_kdl(const Vector6d& q);
+  Vector6d coriolis_torque_kdl(const Vector6d& q, const Vector6d& qd);
+  Vector6d gravity_kdl(const Vector6d& q);
+  Vector6d inverse_dynamics_kdl(const Vector6d& q, const Vector6d& qd, const Vector6d& qdd);
   /// The computed-torque control law in one RNE call (the controller's hot path, 1 kHz):
   ///   tau = M(q) (qdd_d + kd (qd_d - qd) + kp (q_d - q)) + C(q, qd) qd + g(q) + damping qd,
   /// clamped element-wise to [-tau_max, tau_max]. Returns the number of clamped joints.
@@ -63,6 +72,8 @@ class Dynamics {
   Matrix6d jacobian(const Vector6d& q);             ///< of the flange origin, base coordinates, rows (v, w)
   Eigen::Isometry3d fwd_kin(const Vector6d& q);     ///< root_T_flange through the KDL chain
 
+  /// The arm as six bodies (payload included) for the allocation-free, thread-safe RNEA/CRBA and their batches
+  const RigidBodyChain& rigid_body_chain() const { return rigid_body_chain_; }
   const Payload& payload() const { return payload_; }
   const std::vector<std::string>& joint_names() const { return joint_names_; }
   const Eigen::Vector3d& gravity_vector() const { return gravity_; }
@@ -71,6 +82,7 @@ class Dynamics {
   struct Impl;
   std::unique_ptr<Impl> impl_;
   Payload payload_;
+  RigidBodyChain rigid_body_chain_;
   std::vector<std::string> joint_names_;
   Eigen::Vector3d gravity_;
 };

@@ -11,6 +11,7 @@
 #include <stdexcept>
 #include <string>
 
+#include "fast_dynamics.hpp"
 #include "ur5_dynamics/ur5_dynamics.hpp"
 #include "ur5_dynamics/ur5_kinematics.hpp"
 
@@ -159,9 +160,9 @@ PYBIND11_MODULE(_core, m) {
       .def_readonly("inertia_com", &ur5::Payload::inertia_com)
       .def_readonly("links", &ur5::Payload::links);
 
-  py::class_<ur5::Dynamics>(m, "Dynamics",
-                            "UR5 dynamics on KDL from a URDF, with the parts beyond the arm lumped as a payload.")
-      .def(py::init([](const std::string& urdf_xml, const std::map<std::string, double>& payload_joint_positions,
+  py::class_<ur5::Dynamics> dynamics(m, "Dynamics", "UR5 dynamics from a URDF (our RNEA/CRBA on the chain KDL parses, "
+                                    "KDL for the Jacobian and FK), the parts beyond the arm lumped as a payload.");
+  dynamics.def(py::init([](const std::string& urdf_xml, const std::map<std::string, double>& payload_joint_positions,
                        const Eigen::Vector3d& gravity, const std::string& root_link, const std::string& flange_link) {
              ur5::DynamicsOptions options;
              options.payload_joint_positions = payload_joint_positions;
@@ -174,36 +175,21 @@ PYBIND11_MODULE(_core, m) {
            py::arg("gravity") = ur5::DynamicsOptions().gravity,
            py::arg("root_link") = ur5::DynamicsOptions().root_link,
            py::arg("flange_link") = ur5::DynamicsOptions().flange_link)
-      .def("mass", [](ur5::Dynamics& d, const RefVec& q) { return d.mass(ur5::to_q(q, "q")); }, py::arg("q"),
-           "Joint-space mass matrix M(q) (6, 6).")
       .def("coriolis", [](ur5::Dynamics& d, const RefVec& q, const RefVec& qd) {
              return d.coriolis(ur5::to_q(q, "q"), ur5::to_q(qd, "qd"));
            }, py::arg("q"), py::arg("qd"), "Coriolis matrix C(q, qd) (6, 6); C @ qd is the Coriolis torque.")
-      .def("coriolis_torque", [](ur5::Dynamics& d, const RefVec& q, const RefVec& qd) {
-             return d.coriolis_torque(ur5::to_q(q, "q"), ur5::to_q(qd, "qd"));
-           }, py::arg("q"), py::arg("qd"), "C(q, qd) @ qd (6,) from KDL.")
-      .def("gravity", [](ur5::Dynamics& d, const RefVec& q) { return d.gravity(ur5::to_q(q, "q")); }, py::arg("q"),
-           "Gravity torque g(q) (6,).")
-      .def("inverse_dynamics", [](ur5::Dynamics& d, const RefVec& q, const RefVec& qd, const RefVec& qdd) {
-             return d.inverse_dynamics(ur5::to_q(q, "q"), ur5::to_q(qd, "qd"), ur5::to_q(qdd, "qdd"));
-           }, py::arg("q"), py::arg("qd"), py::arg("qdd"), "tau = M qdd + C qd + g (6,), recursive Newton-Euler.")
-      .def("computed_torque", [](ur5::Dynamics& d, const RefVec& q, const RefVec& qd, const RefVec& q_d,
-                                 const RefVec& qd_d, const RefVec& qdd_d, const RefVec& kp, const RefVec& kd,
-                                 const RefVec& damping, const RefVec& tau_max, Eigen::Ref<Eigen::VectorXd> tau_out) {
-             if (tau_out.size() != ur5::kDof)
-               throw std::invalid_argument("tau_out: expected 6 values, got " + std::to_string(tau_out.size()));
-             ur5::Vector6d tau;
-             const int clamped = d.computed_torque(
-                 ur5::to_q(q, "q"), ur5::to_q(qd, "qd"), ur5::to_q(q_d, "q_d"), ur5::to_q(qd_d, "qd_d"),
-                 ur5::to_q(qdd_d, "qdd_d"), ur5::to_q(kp, "kp"), ur5::to_q(kd, "kd"),
-                 ur5::to_q(damping, "damping"), ur5::to_q(tau_max, "tau_max"), tau);
-             tau_out = tau;
-             return clamped;
-           }, py::arg("q"), py::arg("qd"), py::arg("q_d"), py::arg("qd_d"), py::arg("qdd_d"), py::arg("kp"),
-           py::arg("kd"), py::arg("damping"), py::arg("tau_max"), py::arg("tau_out"),
-           "Computed-torque law tau = M (qdd_d + kd (qd_d - qd) + kp (q_d - q)) + C qd + g + damping qd, clamped to\n"
-           "+-tau_max, written into the float64 array tau_out (6,) without allocating; returns the number of\n"
-           "clamped joints. One RNE call: the simulator's 1 kHz controller hot path.")
+      .def("mass_kdl", [](ur5::Dynamics& d, const RefVec& q) { return d.mass_kdl(ur5::to_q(q, "q")); },
+           py::arg("q"), "M(q) by KDL's ChainDynParam: the reference mass() is checked against.")
+      .def("gravity_kdl", [](ur5::Dynamics& d, const RefVec& q) { return d.gravity_kdl(ur5::to_q(q, "q")); },
+           py::arg("q"), "g(q) by KDL's ChainDynParam: the reference gravity() is checked against.")
+      .def("coriolis_torque_kdl", [](ur5::Dynamics& d, const RefVec& q, const RefVec& qd) {
+             return d.coriolis_torque_kdl(ur5::to_q(q, "q"), ur5::to_q(qd, "qd"));
+           }, py::arg("q"), py::arg("qd"), "C qd by KDL's ChainDynParam: the reference coriolis_torque() is checked "
+           "against.")
+      .def("inverse_dynamics_kdl", [](ur5::Dynamics& d, const RefVec& q, const RefVec& qd, const RefVec& qdd) {
+             return d.inverse_dynamics_kdl(ur5::to_q(q, "q"), ur5::to_q(qd, "qd"), ur5::to_q(qdd, "qdd"));
+           }, py::arg("q"), py::arg("qd"), py::arg("qdd"), "RNE by KDL's ChainIdSolver_RNE: the reference "
+           "inverse_dynamics() is checked against.")
       .def("mass_coriolis_gravity", [](ur5::Dynamics& d, const RefVec& q, const RefVec& qd) {
              ur5::Matrix6d M, C;
              ur5::Vector6d g;
@@ -214,16 +200,11 @@ PYBIND11_MODULE(_core, m) {
            py::arg("q"), "Geometric Jacobian (6, 6) of the flange origin, base coordinates, rows (v, w).")
       .def("fwd_kin", [](ur5::Dynamics& d, const RefVec& q) { return to_matrix(d.fwd_kin(ur5::to_q(q, "q"))); },
            py::arg("q"), "root_T_flange (4, 4) through the KDL chain of the URDF.")
-      .def("mass_batch", [](ur5::Dynamics& d, const DoubleArray& Q) {
-             return map_q<6, 6>(Q, "Q", [&](const ur5::Vector6d& q) { return d.mass(q); });
-           }, py::arg("Q"), "M for every row of Q (N, 6): (N, 6, 6).")
-      .def("gravity_batch", [](ur5::Dynamics& d, const DoubleArray& Q) {
-             return map_q<6, 1>(Q, "Q", [&](const ur5::Vector6d& q) { return d.gravity(q); });
-           }, py::arg("Q"), "g for every row of Q (N, 6): (N, 6).")
       .def("jacobian_batch", [](ur5::Dynamics& d, const DoubleArray& Q) {
              return map_q<6, 6>(Q, "Q", [&](const ur5::Vector6d& q) { return d.jacobian(q); });
            }, py::arg("Q"), "Jacobian for every row of Q (N, 6): (N, 6, 6).")
       .def_property_readonly("payload", &ur5::Dynamics::payload, "The lumped payload.")
       .def_property_readonly("joint_names", &ur5::Dynamics::joint_names)
       .def_property_readonly("gravity_vector", &ur5::Dynamics::gravity_vector);
+  add_fast_dynamics(dynamics);
 }

@@ -1,5 +1,7 @@
 #include "ur5_dynamics/ur5_dynamics.hpp"
 
+#include <algorithm>
+#include <array>
 #include <functional>
 #include <set>
 #include <sstream>
@@ -217,33 +219,107 @@ Dynamics::Dynamics(const std::string& urdf_xml, const DynamicsOptions& options)
   d.M_.resize(kDof);
   d.J_.resize(kDof);
   d.f_ext_.assign(chain_.getNrOfSegments(), KDL::Wrench::Zero());
+  // the same chain as six bodies for RigidBodyChain: each moving segment's frame after the fixed ones before it
+  std::array<ChainBody, kDof> chain_bodies;
+  int previous = -1;
+  for (int j = 0; j < kDof; ++j) {
+    const int seg_index = bodies_[j].segment;
+    KDL::Frame parent_T_joint = KDL::Frame::Identity();
+    for (int k = previous + 1; k < seg_index; ++k) parent_T_joint = parent_T_joint * chain_.getSegment(k).pose(0.0);
+    previous = seg_index;
+    const KDL::Segment& seg = chain_.getSegment(seg_index);
+    const KDL::Joint& joint = seg.getJoint();
+    if (joint.getType() != KDL::Joint::RotAxis && joint.getType() != KDL::Joint::RotX &&
+        joint.getType() != KDL::Joint::RotY && joint.getType() != KDL::Joint::RotZ) {
+      throw std::invalid_argument("ur5::Dynamics: joint '" + joint.getName() +
+                                  "' is not revolute; the UR5 dynamics takes six revolute joints");
+    }
+    const KDL::Frame T0 = parent_T_joint * seg.pose(0.0);
+    ChainBody& b = chain_bodies[j];
+    b.axis_parent = to_eigen(parent_T_joint.M * joint.JointAxis());
+    b.origin_parent = to_eigen(parent_T_joint * joint.JointOrigin());
+    b.d_parent = to_eigen(T0.p) - b.origin_parent;
+    b.R0 = to_eigen(T0.M);
+    const KDL::RigidBodyInertia& I = bodies_[j].rigid;
+    b.mass_kg = I.getMass();
+    b.first_moment = I.getMass() * to_eigen(I.getCOG());
+    const KDL::RotationalInertia Io = I.getRotationalInertia();
+    for (int r = 0; r < 3; ++r)
+      for (int c = 0; c < 3; ++c) b.inertia_origin(r, c) = Io.data[3 * r + c];
+  }
+  rigid_body_chain_ = RigidBodyChain(chain_bodies, gravity_);
+  // a joint that KDL models otherwise (an offset or a scale on q) would show here: refuse rather than differ
+  const double states[3][3][kDof] = {{{0.3, -1.2, 0.7, -0.4, 1.1, -2.0}, {0.5, -0.3, 0.8, 1.2, -0.7, 0.4},
+                                      {1.0, 2.0, -1.5, 0.5, -0.2, 3.0}},
+                                     {{-2.5, 0.4, 2.9, -1.7, -0.6, 0.9}, {-1.0, 1.4, -0.9, 0.1, 2.2, -1.6},
+                                      {0.2, -0.8, 0.6, -2.4, 1.3, 0.7}},
+                                     {{0.0, 0.0, 0.0, 0.0, 0.0, 0.0}, {0.0, 0.0, 0.0, 0.0, 0.0, 0.0},
+                                      {0.0, 0.0, 0.0, 0.0, 0.0, 0.0}}};
+  for (const auto& state : states) {
+    const Vector6d q = Eigen::Map<const Vector6d>(state[0]), qd = Eigen::Map<const Vector6d>(state[1]),
+                   qdd = Eigen::Map<const Vector6d>(state[2]);
+    const Vector6d tau_kdl = inverse_dynamics_kdl(q, qd, qdd);
+    const Matrix6d M_kdl = mass_kdl(q);
+    const double tau_error = (inverse_dynamics(q, qd, qdd) - tau_kdl).norm() / std::max(1.0, tau_kdl.norm());
+    const double M_error = (mass(q) - M_kdl).norm() / std::max(1.0, M_kdl.norm());
+    if (!(tau_error <= 1e-9 && M_error <= 1e-9)) {
+      std::ostringstream msg;
+      msg << "ur5::Dynamics: the recursive algorithms disagree with KDL on this chain (relative error of tau "
+          << tau_error << ", of M " << M_error << "); an unsupported joint model?";
+      throw std::invalid_argument(msg.str());
+    }
+  }
 }
 
 Matrix6d Dynamics::mass(const Vector6d& q) {
+  Matrix6d M;
+  rigid_body_chain_.mass(q.data(), M.data());
+  return M;
+}
+
+Vector6d Dynamics::coriolis_torque(const Vector6d& q, const Vector6d& qd) {
+  Vector6d c;
+  rigid_body_chain_.coriolis_torque(q.data(), qd.data(), c.data());
+  return c;
+}
+
+Vector6d Dynamics::gravity(const Vector6d& q) {
+  Vector6d g;
+  rigid_body_chain_.gravity(q.data(), g.data());
+  return g;
+}
+
+Vector6d Dynamics::inverse_dynamics(const Vector6d& q, const Vector6d& qd, const Vector6d& qdd) {
+  Vector6d tau;
+  rigid_body_chain_.inverse_dynamics(q.data(), qd.data(), qdd.data(), tau.data());
+  return tau;
+}
+
+Matrix6d Dynamics::mass_kdl(const Vector6d& q) {
   impl_->q_.data = q;
   impl_->dyn_param_->JntToMass(impl_->q_, impl_->M_);
   return impl_->M_.data;
 }
 
-Vector6d Dynamics::coriolis_torque(const Vector6d& q, const Vector6d& qd) {
+Vector6d Dynamics::coriolis_torque_kdl(const Vector6d& q, const Vector6d& qd) {
   impl_->q_.data = q;
   impl_->qd_.data = qd;
   impl_->dyn_param_->JntToCoriolis(impl_->q_, impl_->qd_, impl_->tau_);
   return impl_->tau_.data;
 }
 
-Vector6d Dynamics::gravity(const Vector6d& q) {
+Vector6d Dynamics::gravity_kdl(const Vector6d& q) {
   impl_->q_.data = q;
   impl_->dyn_param_->JntToGravity(impl_->q_, impl_->tau_);
   return impl_->tau_.data;
 }
 
-Vector6d Dynamics::inverse_dynamics(const Vector6d& q, const Vector6d& qd, const Vector6d& qdd) {
+Vector6d Dynamics::inverse_dynamics_kdl(const Vector6d& q, const Vector6d& qd, const Vector6d& qdd) {
   impl_->q_.data = q;
   impl_->qd_.data = qd;
   impl_->qdd_.data = qdd;
   const int status = impl_->id_solver_->CartToJnt(impl_->q_, impl_->qd_, impl_->qdd_, impl_->f_ext_, impl_->tau_);
-  if (status < 0) throw std::runtime_error("ur5::Dynamics::inverse_dynamics: KDL RNE failed: " +
+  if (status < 0) throw std::runtime_error("ur5::Dynamics::inverse_dynamics_kdl: KDL RNE failed: " +
                                            std::string(impl_->id_solver_->strError(status)));
   return impl_->tau_.data;
 }

@@ -8,13 +8,20 @@ Kinematics (closed form, from the report's DH table):
   inv_kin(base_T_ee, q0) -> (6,) the solution nearest q0 (L2), or an empty (0,) array when unreachable;
   inv_kin_tcp(base_T_tcp, q0=None, ee_T_tcp=None) likewise; inv_kin_batch(Ts) -> (solutions (N, 8, 6), counts (N,))
   jacobian(q) -> (6, 6) of the flange origin, base coordinates, rows (v, w).
-Dynamics (KDL, the WSG50 gripper with its fingers at NOMINAL_FINGER_Q_M lumped into link6 as a payload, gravity
-GRAVITY in the base frame):
-  mass(q) -> M (6, 6); coriolis(q, qd) -> C (6, 6) with C @ qd the Coriolis/centrifugal torque and Mdot - 2C
-  skew-symmetric; gravity(q) -> g (6,); inverse_dynamics(q, qd, qdd) -> M qdd + C qd + g (6,), by RNE;
+Dynamics (RNEA and CRBA on the URDF's chain as KDL parses it, KDL itself for the Jacobian and as the reference; the
+WSG50 gripper with its fingers at NOMINAL_FINGER_Q_M lumped into link6 as a payload, gravity GRAVITY in the base frame):
+  mass(q, out=None) -> M (6, 6); gravity(q, out=None) -> g (6,); coriolis_torque(q, qd, out=None) -> C qd (6,);
+  inverse_dynamics(q, qd, qdd, out=None) -> M qdd + C qd + g (6,), by RNEA; with out (a float64 C-contiguous array
+  of the result's shape) the result is written there and out is returned: no allocation;
+  mass_coriolis_torque_gravity(q, qd, out=None) -> (M, C qd, g), the link transforms computed once;
+  coriolis(q, qd) -> C (6, 6) with C @ qd the Coriolis/centrifugal torque and Mdot - 2C skew-symmetric;
+  mass_coriolis_gravity(q, qd) -> (M, C, g) in one pass;
   computed_torque(q, qd, q_d, qd_d, qdd_d, kp, kd, damping, tau_max, tau_out) -> clamped joint count, the
-  computed-torque law written into tau_out (the simulator controller's hot path);
-  mass_coriolis_gravity(q, qd) -> (M, C, g) in one pass; batch forms mass_batch, gravity_batch, jacobian_batch.
+  computed-torque law written into tau_out (the simulator controller's hot path).
+Batches over rows of (N, 6) arrays, the GIL released, threads from 1000 states on (threads=0: automatic; the numbers
+do not depend on the thread count and equal a loop of single calls bit for bit): inverse_dynamics_batch(Q, QD, QDD,
+out=None, threads=0) -> (N, 6); mass_coriolis_torque_gravity_batch(Q, QD, threads=0) -> ((N, 6, 6), (N, 6), (N, 6));
+mass_batch(Q, out=None, threads=0); gravity_batch(Q, out=None, threads=0); jacobian_batch(Q).
 Constants, each from the robot's metadata: JOINT_NAMES and HOME_Q from ur5_description (config/robot.yaml), Q_MIN,
 Q_MAX (rad), QD_MAX (rad/s) and TAU_MAX (N m) from its URDF (ur5_description.joint_limits), EE_T_TCP from wsg50.
 Bad input (wrong length, NaN, a non-rigid transform) raises ValueError saying what is wrong.
@@ -35,7 +42,9 @@ from ur5_dynamics import _core
 __all__ = ["JOINT_NAMES", "HOME_Q", "Q_MIN", "Q_MAX", "QD_MAX", "TAU_MAX", "EE_T_TCP", "GRAVITY", "DH",
            "NOMINAL_FINGER_Q_M", "Dynamics", "Payload", "default_dynamics", "fwd_kin", "fwd_kin_tcp",
            "fwd_kin_batch", "inv_kin", "inv_kin_tcp", "inv_kin_batch", "jacobian", "mass", "coriolis", "gravity",
-           "inverse_dynamics", "computed_torque", "mass_coriolis_gravity", "mass_batch", "gravity_batch", "jacobian_batch"]
+           "inverse_dynamics", "computed_torque", "mass_coriolis_gravity", "mass_batch", "gravity_batch", "jacobian_batch",
+           "coriolis_torque", "mass_coriolis_torque_gravity", "inverse_dynamics_batch",
+           "mass_coriolis_torque_gravity_batch"]
 
 
 def _constant(values) -> np.ndarray:
@@ -77,8 +86,9 @@ def inv_kin_tcp(base_T_tcp, q0=None, ee_T_tcp: Optional[np.ndarray] = None) -> n
     return _core.inv_kin_tcp(base_T_tcp, q0, EE_T_TCP if ee_T_tcp is None else ee_T_tcp)
 
 
-# The module-level dynamics functions are bound methods of one model, built at import; it is not thread-safe
-# (KDL work buffers), which is fine under the GIL since its methods never release it.
+# The module-level dynamics functions are bound methods of one model, built at import. The RNEA/CRBA calls and their
+# batches (which release the GIL) use no shared buffers; the KDL ones (jacobian, *_kdl) keep work buffers and hold
+# the GIL throughout.
 _DYNAMICS = default_dynamics()
 mass = _DYNAMICS.mass
 coriolis = _DYNAMICS.coriolis
@@ -90,3 +100,7 @@ jacobian = _DYNAMICS.jacobian
 mass_batch = _DYNAMICS.mass_batch
 gravity_batch = _DYNAMICS.gravity_batch
 jacobian_batch = _DYNAMICS.jacobian_batch
+coriolis_torque = _DYNAMICS.coriolis_torque
+mass_coriolis_torque_gravity = _DYNAMICS.mass_coriolis_torque_gravity
+inverse_dynamics_batch = _DYNAMICS.inverse_dynamics_batch
+mass_coriolis_torque_gravity_batch = _DYNAMICS.mass_coriolis_torque_gravity_batch

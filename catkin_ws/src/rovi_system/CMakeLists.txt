@@ -7,6 +7,7 @@ catkin_package()
 
 # Executables: experiments, demos and nodes. Every one answers --help.
 set(ROVI_SYSTEM_SCRIPTS
+  scripts/benchmarks
   scripts/compare_backends
   scripts/demo_kinematics
   scripts/demo_pick_and_place

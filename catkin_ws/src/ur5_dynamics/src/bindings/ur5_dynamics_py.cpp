@@ -154,6 +154,9 @@ PYBIND11_MODULE(_core, m) {
         }, py::arg("Ts"), py::arg("repeats") = 1,
         "Benchmark helper: C++ wall time per pose (s) of inv_kin (all solutions), and the total solution count.");
 
+  m.def("batch_threads", &ur5::RigidBodyChain::batch_threads, py::arg("n"), py::arg("requested") = 0,
+        "The number of threads a dynamics batch of n states runs on for threads=requested (0: automatic).");
+
   py::class_<ur5::Payload>(m, "Payload", "What hangs beyond the last arm joint, lumped in link6's frame.")
       .def_readonly("mass_kg", &ur5::Payload::mass_kg)
       .def_readonly("com_m", &ur5::Payload::com_m)

@@ -21,7 +21,8 @@ WSG50 gripper with its fingers at NOMINAL_FINGER_Q_M lumped into link6 as a payl
 Batches over rows of (N, 6) arrays, the GIL released, threads from 1000 states on (threads=0: automatic; the numbers
 do not depend on the thread count and equal a loop of single calls bit for bit): inverse_dynamics_batch(Q, QD, QDD,
 out=None, threads=0) -> (N, 6); mass_coriolis_torque_gravity_batch(Q, QD, threads=0) -> ((N, 6, 6), (N, 6), (N, 6));
-mass_batch(Q, out=None, threads=0); gravity_batch(Q, out=None, threads=0); jacobian_batch(Q).
+mass_batch(Q, out=None, threads=0); gravity_batch(Q, out=None, threads=0); jacobian_batch(Q);
+batch_threads(n, requested=0) says how many threads a batch of n states gets.
 Constants, each from the robot's metadata: JOINT_NAMES and HOME_Q from ur5_description (config/robot.yaml), Q_MIN,
 Q_MAX (rad), QD_MAX (rad/s) and TAU_MAX (N m) from its URDF (ur5_description.joint_limits), EE_T_TCP from wsg50.
 Bad input (wrong length, NaN, a non-rigid transform) raises ValueError saying what is wrong.
@@ -35,8 +36,8 @@ import numpy as np
 
 import ur5_description
 import wsg50
-from ur5_dynamics._core import (DH, Dynamics, Payload, fwd_kin, fwd_kin_batch,  # noqa: F401 (re-exported)
-                                inv_kin, inv_kin_batch)
+from ur5_dynamics._core import (DH, Dynamics, Payload, batch_threads, fwd_kin,  # noqa: F401 (re-exported)
+                                fwd_kin_batch, inv_kin, inv_kin_batch)
 from ur5_dynamics import _core
 
 __all__ = ["JOINT_NAMES", "HOME_Q", "Q_MIN", "Q_MAX", "QD_MAX", "TAU_MAX", "EE_T_TCP", "GRAVITY", "DH",
@@ -44,7 +45,7 @@ __all__ = ["JOINT_NAMES", "HOME_Q", "Q_MIN", "Q_MAX", "QD_MAX", "TAU_MAX", "EE_T
            "fwd_kin_batch", "inv_kin", "inv_kin_tcp", "inv_kin_batch", "jacobian", "mass", "coriolis", "gravity",
            "inverse_dynamics", "computed_torque", "mass_coriolis_gravity", "mass_batch", "gravity_batch", "jacobian_batch",
            "coriolis_torque", "mass_coriolis_torque_gravity", "inverse_dynamics_batch",
-           "mass_coriolis_torque_gravity_batch"]
+           "mass_coriolis_torque_gravity_batch", "batch_threads"]
 
 
 def _constant(values) -> np.ndarray:

@@ -67,8 +67,11 @@ class RigidBodyChain {
   void crba(const Kinematics& k, double* M) const;
 
   struct Joint {
-    Eigen::Vector3d axis_parent, origin_parent, d_parent;
-    bool offset = false;  // d_parent != 0: the child origin is off the axis
+    Eigen::Vector3d origin_parent;
+    Eigen::Vector3d d_child;  // R0^T d_parent: p = origin + R d_child
+    bool offset = false;      // d_parent != 0: the child origin is off the axis
+    int unit_axis = -1;       // s_w = sign * e_k exactly (k = 0, 1, 2; URDF axes usually are), else -1
+    double axis_sign = 1.0;
     Eigen::Matrix3d R0;
     Eigen::Vector3d s_w, s_v;  // motion subspace in child coordinates (constant): angular, linear
     double m = 0.0;

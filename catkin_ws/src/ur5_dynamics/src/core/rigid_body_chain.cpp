@@ -1,6 +1,7 @@
 #include "ur5_dynamics/rigid_body_chain.hpp"
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <thread>
 #include <vector>
@@ -14,18 +15,25 @@ using Vec3 = Eigen::Vector3d;
 using Mat3 = Eigen::Matrix3d;
 constexpr int kN = RigidBodyChain::kBodies;
 
-// f(begin, end) over [0, n) in `threads` contiguous slices, the first on the calling thread
+// f(begin, end) over [0, n) on `threads` threads (the calling one included), in chunks handed out as the threads
+// come for them: a thread that the OS holds back (another process on the core) leaves its share to the others.
+// Which thread computes a state does not change its numbers.
 template <typename F>
-void for_slices(std::size_t n, int threads, F&& f) {
+void for_chunks(std::size_t n, int threads, F&& f) {
   if (threads <= 1) {
     f(std::size_t{0}, n);
     return;
   }
-  const std::size_t t = static_cast<std::size_t>(threads);
+  constexpr std::size_t kChunk = 64;
+  std::atomic<std::size_t> next{0};
+  auto work = [&] {
+    for (std::size_t begin = next.fetch_add(kChunk); begin < n; begin = next.fetch_add(kChunk))
+      f(begin, std::min(n, begin + kChunk));
+  };
   std::vector<std::thread> workers;
-  workers.reserve(t - 1);
-  for (std::size_t k = 1; k < t; ++k) workers.emplace_back([&f, n, t, k] { f(n * k / t, n * (k + 1) / t); });
-  f(std::size_t{0}, n / t);
+  workers.reserve(static_cast<std::size_t>(threads) - 1);
+  for (int k = 1; k < threads; ++k) workers.emplace_back(work);
+  work();
   for (std::thread& w : workers) w.join();
 }
 }  // namespace
@@ -41,15 +49,26 @@ RigidBodyChain::RigidBodyChain(const std::array<ChainBody, kBodies>& bodies, con
   for (int i = 0; i < kN; ++i) {
     const ChainBody& b = bodies[i];
     Joint& j = joints_[i];
-    j.axis_parent = b.axis_parent.normalized();
+    const Vec3 axis_parent = b.axis_parent.normalized();
     j.origin_parent = b.origin_parent;
-    j.d_parent = b.d_parent;
     j.offset = !b.d_parent.isZero(0.0);
     j.R0 = b.R0;
     // the joint's screw in child coordinates: R^T axis = R0^T axis (Rot(axis) leaves the axis alone), through the
     // point R^T (o - p) = -R0^T d, constant
-    j.s_w = b.R0.transpose() * j.axis_parent;
-    j.s_v = (-(b.R0.transpose() * b.d_parent)).cross(j.s_w);
+    j.s_w = b.R0.transpose() * axis_parent;
+    j.d_child = b.R0.transpose() * b.d_parent;
+    j.s_v = (-j.d_child).cross(j.s_w);
+    for (int axis = 0; axis < 3; ++axis) {
+      // within rounding of a unit axis: snap, so the rotation is two columns of R0 mixed
+      Vec3 unit = Vec3::Zero();
+      unit[axis] = j.s_w[axis] > 0.0 ? 1.0 : -1.0;
+      if ((j.s_w - unit).cwiseAbs().maxCoeff() <= 1e-15) {
+        j.unit_axis = axis;
+        j.axis_sign = unit[axis];
+        j.s_w = unit;
+        j.s_v = (-j.d_child).cross(j.s_w);
+      }
+    }
     j.m = b.mass_kg;
     j.h = b.first_moment;
     j.I = b.inertia_origin;
@@ -57,17 +76,28 @@ RigidBodyChain::RigidBodyChain(const std::array<ChainBody, kBodies>& bodies, con
 }
 
 void RigidBodyChain::kinematics(const double* q, Kinematics& k) const {
+  // parent_R_child = Rot(axis_parent, q) R0 = R0 Rot(s_w, q): R0 with two columns mixed for a unit axis
   for (int i = 0; i < kN; ++i) {
     const Joint& j = joints_[i];
-    const double c = std::cos(q[i]), s = std::sin(q[i]), v = 1.0 - c;
-    const Vec3& a = j.axis_parent;
-    Mat3 rot;  // Rodrigues: c E + s [a] + (1 - c) a a^T
-    rot << c + v * a.x() * a.x(), v * a.x() * a.y() - s * a.z(), v * a.x() * a.z() + s * a.y(),
-        v * a.x() * a.y() + s * a.z(), c + v * a.y() * a.y(), v * a.y() * a.z() - s * a.x(),
-        v * a.x() * a.z() - s * a.y(), v * a.y() * a.z() + s * a.x(), c + v * a.z() * a.z();
-    k.R[i].noalias() = rot * j.R0;
+    const double c = std::cos(q[i]), s = std::sin(q[i]);
+    Mat3& R = k.R[i];
+    if (j.unit_axis >= 0) {
+      const int a = (j.unit_axis + 1) % 3, b = (j.unit_axis + 2) % 3;
+      const double sn = j.axis_sign * s;
+      R.col(j.unit_axis) = j.R0.col(j.unit_axis);
+      R.col(a) = c * j.R0.col(a) + sn * j.R0.col(b);
+      R.col(b) = c * j.R0.col(b) - sn * j.R0.col(a);
+    } else {
+      const Vec3& w = j.s_w;
+      const double v = 1.0 - c;
+      Mat3 rot;  // Rodrigues: c E + s [w] + (1 - c) w w^T
+      rot << c + v * w.x() * w.x(), v * w.x() * w.y() - s * w.z(), v * w.x() * w.z() + s * w.y(),
+          v * w.x() * w.y() + s * w.z(), c + v * w.y() * w.y(), v * w.y() * w.z() - s * w.x(),
+          v * w.x() * w.z() - s * w.y(), v * w.y() * w.z() + s * w.x(), c + v * w.z() * w.z();
+      R.noalias() = j.R0 * rot;
+    }
     if (j.offset) {
-      k.p[i].noalias() = rot * j.d_parent;
+      k.p[i].noalias() = R * j.d_child;
       k.p[i] += j.origin_parent;
     } else {
       k.p[i] = j.origin_parent;
@@ -211,26 +241,26 @@ int RigidBodyChain::batch_threads(std::size_t n, int requested) {
 
 void RigidBodyChain::inverse_dynamics_batch(std::size_t n, const double* q, const double* qd, const double* qdd,
                                             double* tau, int threads) const {
-  for_slices(n, batch_threads(n, threads), [&](std::size_t begin, std::size_t end) {
+  for_chunks(n, batch_threads(n, threads), [&](std::size_t begin, std::size_t end) {
     for (std::size_t r = begin; r < end; ++r) inverse_dynamics(q + kN * r, qd + kN * r, qdd + kN * r, tau + kN * r);
   });
 }
 
 void RigidBodyChain::gravity_batch(std::size_t n, const double* q, double* g, int threads) const {
-  for_slices(n, batch_threads(n, threads), [&](std::size_t begin, std::size_t end) {
+  for_chunks(n, batch_threads(n, threads), [&](std::size_t begin, std::size_t end) {
     for (std::size_t r = begin; r < end; ++r) gravity(q + kN * r, g + kN * r);
   });
 }
 
 void RigidBodyChain::mass_batch(std::size_t n, const double* q, double* M, int threads) const {
-  for_slices(n, batch_threads(n, threads), [&](std::size_t begin, std::size_t end) {
+  for_chunks(n, batch_threads(n, threads), [&](std::size_t begin, std::size_t end) {
     for (std::size_t r = begin; r < end; ++r) mass(q + kN * r, M + kN * kN * r);
   });
 }
 
 void RigidBodyChain::mass_coriolis_torque_gravity_batch(std::size_t n, const double* q, const double* qd, double* M,
                                                         double* c, double* g, int threads) const {
-  for_slices(n, batch_threads(n, threads), [&](std::size_t begin, std::size_t end) {
+  for_chunks(n, batch_threads(n, threads), [&](std::size_t begin, std::size_t end) {
     for (std::size_t r = begin; r < end; ++r)
       mass_coriolis_torque_gravity(q + kN * r, qd + kN * r, M + kN * kN * r, c + kN * r, g + kN * r);
   });

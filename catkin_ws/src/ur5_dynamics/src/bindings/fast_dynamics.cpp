@@ -165,11 +165,12 @@ PyObject* fast_mass(PyObject* self, PyObject* const* args, Py_ssize_t nargs, PyO
   return guarded([&] {
     static const char* const names[] = {"q", "out"};
     PyObject* a[2];
+    const ur5::RigidBodyChain& chain = chain_of(self);
     parse("mass", args, nargs, kwnames, names, 2, 1, a);
     py::object hq;
     const double* q = vec6(a[0], "q", hq);
     PyObject* out = result(a[1], 2, kMatShape, "out");
-    chain_of(self).mass(q, data_of(out));
+    chain.mass(q, data_of(out));
     return out;
   });
 }
@@ -178,11 +179,12 @@ PyObject* fast_gravity(PyObject* self, PyObject* const* args, Py_ssize_t nargs, 
   return guarded([&] {
     static const char* const names[] = {"q", "out"};
     PyObject* a[2];
+    const ur5::RigidBodyChain& chain = chain_of(self);
     parse("gravity", args, nargs, kwnames, names, 2, 1, a);
     py::object hq;
     const double* q = vec6(a[0], "q", hq);
     PyObject* out = result(a[1], 1, kVecShape, "out");
-    chain_of(self).gravity(q, data_of(out));
+    chain.gravity(q, data_of(out));
     return out;
   });
 }
@@ -191,12 +193,13 @@ PyObject* fast_coriolis_torque(PyObject* self, PyObject* const* args, Py_ssize_t
   return guarded([&] {
     static const char* const names[] = {"q", "qd", "out"};
     PyObject* a[3];
+    const ur5::RigidBodyChain& chain = chain_of(self);
     parse("coriolis_torque", args, nargs, kwnames, names, 3, 2, a);
     py::object hq, hqd;
     const double* q = vec6(a[0], "q", hq);
     const double* qd = vec6(a[1], "qd", hqd);
     PyObject* out = result(a[2], 1, kVecShape, "out");
-    chain_of(self).coriolis_torque(q, qd, data_of(out));
+    chain.coriolis_torque(q, qd, data_of(out));
     return out;
   });
 }
@@ -205,13 +208,14 @@ PyObject* fast_inverse_dynamics(PyObject* self, PyObject* const* args, Py_ssize_
   return guarded([&] {
     static const char* const names[] = {"q", "qd", "qdd", "out"};
     PyObject* a[4];
+    const ur5::RigidBodyChain& chain = chain_of(self);
     parse("inverse_dynamics", args, nargs, kwnames, names, 4, 3, a);
     py::object hq, hqd, hqdd;
     const double* q = vec6(a[0], "q", hq);
     const double* qd = vec6(a[1], "qd", hqd);
     const double* qdd = vec6(a[2], "qdd", hqdd);
     PyObject* out = result(a[3], 1, kVecShape, "out");
-    chain_of(self).inverse_dynamics(q, qd, qdd, data_of(out));
+    chain.inverse_dynamics(q, qd, qdd, data_of(out));
     return out;
   });
 }
@@ -221,6 +225,7 @@ PyObject* fast_mass_coriolis_torque_gravity(PyObject* self, PyObject* const* arg
   return guarded([&] {
     static const char* const names[] = {"q", "qd", "out"};
     PyObject* a[3];
+    const ur5::RigidBodyChain& chain = chain_of(self);
     parse("mass_coriolis_torque_gravity", args, nargs, kwnames, names, 3, 2, a);
     py::object hq, hqd;
     const double* q = vec6(a[0], "q", hq);
@@ -234,7 +239,7 @@ PyObject* fast_mass_coriolis_torque_gravity(PyObject* self, PyObject* const* arg
     py::object M = py::reinterpret_steal<py::object>(result(outs[0], 2, kMatShape, "out[0] (M)"));
     py::object c = py::reinterpret_steal<py::object>(result(outs[1], 1, kVecShape, "out[1] (c)"));
     py::object g = py::reinterpret_steal<py::object>(result(outs[2], 1, kVecShape, "out[2] (g)"));
-    chain_of(self).mass_coriolis_torque_gravity(q, qd, data_of(M.ptr()), data_of(c.ptr()), data_of(g.ptr()));
+    chain.mass_coriolis_torque_gravity(q, qd, data_of(M.ptr()), data_of(c.ptr()), data_of(g.ptr()));
     return PyTuple_Pack(3, M.ptr(), c.ptr(), g.ptr());
   });
 }
@@ -244,6 +249,7 @@ PyObject* fast_computed_torque(PyObject* self, PyObject* const* args, Py_ssize_t
     static const char* const names[] = {"q", "qd", "q_d", "qd_d", "qdd_d", "kp", "kd", "damping", "tau_max",
                                         "tau_out"};
     PyObject* a[10];
+    auto& dynamics = py::handle(self).cast<ur5::Dynamics&>();
     parse("computed_torque", args, nargs, kwnames, names, 10, 10, a);
     py::object holders[9];
     ur5::Vector6d v[9];
@@ -253,8 +259,6 @@ PyObject* fast_computed_torque(PyObject* self, PyObject* const* args, Py_ssize_t
       throw std::invalid_argument("tau_out: expected a writeable C-contiguous float64 array of 6 values" + got);
     }
     ur5::Vector6d tau;
-    // Dynamics::computed_torque is const in effect (the chain), the binding only needs the object
-    auto& dynamics = py::handle(self).cast<ur5::Dynamics&>();
     const int clamped = dynamics.computed_torque(v[0], v[1], v[2], v[3], v[4], v[5], v[6], v[7], v[8], tau);
     std::copy(tau.data(), tau.data() + kN, data_of(a[9]));
     return PyLong_FromLong(clamped);

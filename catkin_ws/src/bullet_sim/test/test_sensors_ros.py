@@ -103,7 +103,36 @@ def test_camera_info_focal_lengths_and_stereo_baseline(client):
     assert left.P[3] == 0.0 and left.K[0] == pytest.approx(732.2, abs=0.05)
     assert right.P[3] == pytest.approx(-right.P[0] * 0.08)
     assert -right.P[3] / right.P[0] == pytest.approx(0.08)  # baseline recovered as ROS stereo_image_proc does
-    assert right.header.frame_id == "stereo_right_optical_frame"
+    # both in the left optical frame, as Gazebo's multicamera plugin (stereo_image_proc requires one frame)
+    assert left.header.frame_id == right.header.frame_id == "stereo_left_optical_frame"
+    images = pubs["stereo/left/image_raw"].sent[-1], pubs["stereo/right/image_raw"].sent[-1]
+    assert [m.header.frame_id for m in images] == ["stereo_left_optical_frame"] * 2
+
+
+def test_stereo_camera_model_projects_into_both_rendered_cameras(client):
+    """image_geometry's StereoCameraModel from the published camera_infos: a point in the left optical frame lands
+    where the right camera (at its own pose) sees it, and the disparity gives its depth back."""
+    image_geometry = pytest.importorskip("image_geometry")
+    rig, pubs, _ = make_rig(client)
+    rig.capture("stereo")
+    model = image_geometry.StereoCameraModel()
+    model.fromCameraInfo(pubs["stereo/left/camera_info"].sent[-1], pubs["stereo/right/camera_info"].sent[-1])
+    # the C++ StereoCameraModel (stereo_image_proc's) asserts one frame; the Python one does not check it
+    assert model.tfFrame() == model.right.tfFrame() == "stereo_left_optical_frame"
+    assert 1.0 / model.Q[3, 2] == pytest.approx(0.08)  # the baseline
+    suite = rig.suite
+    left_T_world = np.linalg.inv(suite.stereo_left.world_T_optical)
+    # the milk's top and two pad corners, in the world
+    world = np.array([[0.4, 1.0, scene.PAD_TOP_Z_M + scene.MILK_SIZE_M[2]], [0.1, 0.95, 0.75], [0.7, 1.1, 0.75]])
+    for p_world in world:
+        p_left = left_T_world[:3, :3] @ p_world + left_T_world[:3, 3]
+        (ul, vl), (ur, vr) = model.project3dToPixel(tuple(p_left))
+        u, v, _ = suite.stereo_left.project(p_world[None])
+        np.testing.assert_allclose((ul, vl), (u[0], v[0]), atol=1e-6)
+        u, v, _ = suite.stereo_right.project(p_world[None])
+        np.testing.assert_allclose((ur, vr), (u[0], v[0]), atol=1e-6)  # was 66-70 px off in its own frame
+        assert model.getZ(ul - ur) == pytest.approx(p_left[2], rel=1e-9)
+        np.testing.assert_allclose(model.projectPixelTo3d((ul, vl), ul - ur), p_left, atol=1e-9)
 
 
 def test_static_tf_chain():
@@ -135,7 +164,7 @@ def test_rig_renders_nothing_without_subscribers_and_is_cheap(client):
         assert rig.update(i * 1e-3) == []
     assert all(not p.sent for p in pubs.values())
     # Connections are counted once per rate slot (camera 60, kinect 10, stereo 60 slots), not every step.
-    assert calls["n"] == 60 * 2 + 10 * 5 + 60 * 4
+    assert calls["n"] == 60 * 2 + 10 * 6 + 60 * 4
 
 
 def test_rig_rates_in_sim_time_and_cloud_only_when_watched(client):
@@ -152,6 +181,7 @@ def test_rig_rates_in_sim_time_and_cloud_only_when_watched(client):
     assert rendered["camera"] == [0.0, 0.1, 0.2, 0.3, 0.4]
     assert len(pubs["kinect/color/image_raw"].sent) == 3 and len(pubs["kinect/depth/camera_info"].sent) == 3
     assert pubs["kinect/depth/points"].sent == []  # nobody asked for the cloud
+    assert pubs["kinect/depth_registered/points"].sent == []  # nor for the coloured one
     assert not pubs["stereo/left/image_raw"].sent
     depth = pubs["kinect/depth/image_raw"].sent[1]
     assert depth.encoding == "32FC1" and depth.header.stamp.to_sec() == pytest.approx(0.2)
@@ -159,6 +189,78 @@ def test_rig_rates_in_sim_time_and_cloud_only_when_watched(client):
     rig.update(0.6)
     cloud = pubs["kinect/depth/points"].sent[-1]
     assert cloud.header.frame_id == "kinect_optical_frame" and (cloud.height, cloud.width) == (480, 640)
+
+
+def test_xyzrgb_message_layout_is_openni_s():
+    """Fields x y z rgb at 0 4 8 16, 32 bytes a point (depth_image_proc's PointCloud2Modifier "xyz", "rgb"), rgb the
+    float32 of 0x00RRGGBB; NaN points keep their colour; sensor_msgs.point_cloud2 reads it back."""
+    rng = np.random.default_rng(2)
+    pts = rng.normal(size=(3, 4, 3)).astype(np.float32)
+    pts[1, 2] = np.nan
+    rgb = rng.integers(0, 256, size=(3, 4, 3), dtype=np.uint8)
+    msg = ros_io.pointcloud2_xyzrgb_msg(pts, rgb, ros_io.make_header(0.5, "kinect_optical_frame"))
+    assert [(f.name, f.offset, f.datatype, f.count) for f in msg.fields] == [
+        ("x", 0, 7, 1), ("y", 4, 7, 1), ("z", 8, 7, 1), ("rgb", 16, 7, 1)]
+    assert (msg.height, msg.width, msg.point_step, msg.row_step, msg.is_bigendian, msg.is_dense) == (
+        3, 4, 32, 128, False, False)
+    assert len(msg.data) == 3 * 4 * 32
+    back = list(point_cloud2.read_points(msg, field_names=("x", "y", "z", "rgb")))
+    xyz = np.array([b[:3] for b in back], dtype=np.float32)
+    np.testing.assert_array_equal(xyz, pts.reshape(-1, 3))
+    packed = np.array([b[3] for b in back], dtype=np.float32).view(np.uint32)
+    np.testing.assert_array_equal(packed >> 16 & 255, rgb[..., 0].reshape(-1))
+    np.testing.assert_array_equal(packed >> 8 & 255, rgb[..., 1].reshape(-1))
+    np.testing.assert_array_equal(packed & 255, rgb[..., 2].reshape(-1))
+    assert not np.any(packed >> 24)
+    with pytest.raises(ValueError, match="pointcloud2_xyzrgb_msg"):
+        ros_io.pointcloud2_xyzrgb_msg(pts, rgb[..., :2], msg.header)
+    with pytest.raises(ValueError, match="pointcloud2_xyzrgb_msg"):
+        ros_io.pointcloud2_xyzrgb_msg(pts.reshape(-1, 3), rgb.reshape(-1, 3), msg.header)
+
+
+def xyzrgb_arrays(msg):
+    """(H, W, 3) float32 points and (H, W, 3) uint8 rgb of an OpenNI-layout XYZRGB cloud."""
+    raw = np.frombuffer(msg.data, np.uint8).reshape(msg.height, msg.width, msg.point_step)
+    xyz = raw[..., :12].copy().view("<f4").reshape(msg.height, msg.width, 3)
+    packed = raw[..., 16:20].copy().view("<u4").reshape(msg.height, msg.width)
+    rgb = np.stack([packed >> 16 & 255, packed >> 8 & 255, packed & 255], axis=-1).astype(np.uint8)
+    return xyz, rgb
+
+
+@pytest.mark.parametrize("organised_plain_cloud", [True, False])
+def test_coloured_kinect_cloud_only_when_watched_and_registered(client, organised_plain_cloud):
+    """kinect/depth_registered/points: organised 640 x 480 XYZRGB in kinect_optical_frame, rendered only for its
+    subscribers; its points are the plain cloud's, its colours the colour image's; the milk's top is near-white
+    where it projects, the pick pad beige."""
+    cfg = SensorRigConfig.from_dict({"kinect": {"organised_cloud": organised_plain_cloud}})
+    rig, pubs, _ = make_rig(client, cfg)
+    pubs["kinect/depth_registered/points"].connections = 1
+    assert rig.update(0.0) == ["kinect"]
+    assert pubs["kinect/depth/points"].sent == []  # the plain cloud is not built for the coloured one's subscribers
+    msg = pubs["kinect/depth_registered/points"].sent[-1]
+    assert msg.header.frame_id == "kinect_optical_frame" and (msg.height, msg.width) == (480, 640)
+    xyz, rgb = xyzrgb_arrays(msg)
+    colour = pubs["kinect/color/image_raw"].sent[-1]
+    np.testing.assert_array_equal(rgb, ros_io_image(colour))
+    depth = np.frombuffer(pubs["kinect/depth/image_raw"].sent[-1].data, "<f4").reshape(480, 640)
+    np.testing.assert_array_equal(xyz[..., 2], depth)
+    pubs["kinect/depth/points"].connections = 1
+    rig.capture("kinect")
+    plain = np.frombuffer(pubs["kinect/depth/points"].sent[-1].data, "<f4").reshape(-1, 3)
+    xyz, rgb = xyzrgb_arrays(pubs["kinect/depth_registered/points"].sent[-1])
+    valid = np.isfinite(xyz).all(axis=-1)
+    np.testing.assert_array_equal(plain, xyz.reshape(-1, 3) if organised_plain_cloud else xyz[valid])
+    kinect = rig.suite.kinect
+    world_T_optical = kinect.world_T_optical
+    for p_world, check in (((0.4, 1.0, scene.PAD_TOP_Z_M + scene.MILK_SIZE_M[2] - 0.001),
+                            lambda c: c.min() > 150 and c[2] >= c[0]),               # the milk's near-white top
+                           ((0.7, 1.1, scene.PAD_TOP_Z_M),
+                            lambda c: c[0] > c[2] + 30 and c[1] > c[2] + 30)):      # the beige pick pad
+        u, v, _ = kinect.project(np.array([p_world]))
+        u, v = int(round(u[0])), int(round(v[0]))
+        assert check(rgb[v, u].astype(int)), (p_world, rgb[v, u])
+        point_world = world_T_optical[:3, :3] @ xyz[v, u] + world_T_optical[:3, 3]
+        assert np.linalg.norm(point_world - p_world) < 0.01, (p_world, point_world)
 
 
 def test_rig_capture_and_projector(client):

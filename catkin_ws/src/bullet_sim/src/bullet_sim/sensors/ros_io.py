@@ -27,7 +27,9 @@ TOPICS = {
     "camera": {"image": ("camera/image_raw", Image), "info": ("camera/camera_info", CameraInfo)},
     "kinect": {"color": ("kinect/color/image_raw", Image), "color_info": ("kinect/color/camera_info", CameraInfo),
                "depth": ("kinect/depth/image_raw", Image), "depth_info": ("kinect/depth/camera_info", CameraInfo),
-               "points": ("kinect/depth/points", PointCloud2)},
+               "points": ("kinect/depth/points", PointCloud2),
+               # the OpenNI driver's coloured cloud (XYZRGB, organised), in the Kinect's own namespace
+               "registered_points": ("kinect/depth_registered/points", PointCloud2)},
     "stereo": {"left": ("stereo/left/image_raw", Image), "left_info": ("stereo/left/camera_info", CameraInfo),
                "right": ("stereo/right/image_raw", Image), "right_info": ("stereo/right/camera_info", CameraInfo)},
 }
@@ -80,6 +82,31 @@ def pointcloud2_msg(points: np.ndarray, header: Header) -> PointCloud2:
     p = np.ascontiguousarray(p, dtype="<f4")
     return PointCloud2(header=header, height=height, width=width, fields=list(_XYZ_FIELDS), is_bigendian=False,
                        point_step=12, row_step=12 * width, data=p.tobytes(), is_dense=bool(np.isfinite(p).all()))
+
+
+# The OpenNI driver's (depth_image_proc's) XYZRGB layout: x y z, 4 bytes of padding, rgb at 16, 32 bytes a point.
+_XYZRGB_FIELDS = _XYZ_FIELDS + [PointField(name="rgb", offset=16, datatype=PointField.FLOAT32, count=1)]
+_XYZRGB_DTYPE = np.dtype({"names": ["x", "y", "z", "rgb"], "formats": ["<f4", "<f4", "<f4", "<u4"],
+                          "offsets": [0, 4, 8, 16], "itemsize": 32})
+
+
+def pointcloud2_xyzrgb_msg(points: np.ndarray, rgb: np.ndarray, header: Header) -> PointCloud2:
+    """Organised XYZRGB PointCloud2 as the OpenNI driver publishes depth_registered/points: (H, W, 3) float32
+    points (NaN where there is no depth; the pixel keeps its colour) and (H, W, 3) uint8 rgb of the same pixels;
+    ``rgb`` is the float32 whose bits are 0x00RRGGBB (PCL's packing, little-endian)."""
+    p, c = np.asarray(points), np.asarray(rgb)
+    if p.ndim != 3 or p.shape[2] != 3 or c.shape != p.shape or c.dtype != np.uint8:
+        raise SensorError(f"pointcloud2_xyzrgb_msg: need (H, W, 3) points and (H, W, 3) uint8 rgb, got shapes "
+                          f"{p.shape} and {c.shape} {c.dtype}")
+    height, width = p.shape[:2]
+    cloud = np.zeros((height, width), dtype=_XYZRGB_DTYPE)
+    for i, name in enumerate("xyz"):
+        cloud[name] = p[..., i]
+    c = c.astype(np.uint32)
+    cloud["rgb"] = (c[..., 0] << 16) | (c[..., 1] << 8) | c[..., 2]
+    return PointCloud2(header=header, height=height, width=width, fields=list(_XYZRGB_FIELDS), is_bigendian=False,
+                       point_step=_XYZRGB_DTYPE.itemsize, row_step=_XYZRGB_DTYPE.itemsize * width,
+                       data=cloud.tobytes(), is_dense=bool(np.isfinite(p).all()))
 
 
 def transform_msg(parent_T_child: np.ndarray, parent: str, child: str, stamp_s: float = 0.0) -> TransformStamped:
@@ -190,9 +217,12 @@ class SensorRig:
 
     def _publish_kinect(self, t_s: float, full: bool) -> Header:
         pubs = self._pubs["kinect"]
+        # each cloud is built only for its subscribers (the pipeline reads the plain one)
         with_cloud = full or pubs["points"].get_num_connections() > 0
+        with_registered = full or pubs["registered_points"].get_num_connections() > 0
         with self.lock:
-            frame = self.suite.render_kinect(with_cloud=with_cloud, stamp_s=t_s)
+            frame = self.suite.render_kinect(with_cloud=with_cloud, stamp_s=t_s,
+                                             with_registered_cloud=with_registered)
         header = make_header(t_s, self.config.kinect.optical_frame)
         info = camera_info_msg(frame.intrinsics, header)
         pubs["color"].publish(image_msg(frame.rgb, header))
@@ -201,16 +231,21 @@ class SensorRig:
         pubs["depth_info"].publish(info)
         if with_cloud:
             pubs["points"].publish(pointcloud2_msg(frame.points_optical, header))
+        if with_registered:
+            pubs["registered_points"].publish(
+                pointcloud2_xyzrgb_msg(frame.registered_points_optical, frame.rgb, header))
         return header
 
     def _publish_stereo(self, t_s: float, full: bool) -> Header:
         with self.lock:
             frame = self.suite.render_stereo(stamp_s=t_s)
-        left = make_header(t_s, self.config.stereo.side_frames("left")[1])
-        right = make_header(t_s, self.config.stereo.side_frames("right")[1])
+        # Both sides in the LEFT optical frame, as Gazebo's multicamera plugin does: the right P's
+        # Tx = -fx * baseline is the right camera's offset from that frame (stereo_image_proc and image_geometry's
+        # StereoCameraModel require one frame). stereo_right_optical_frame stays in tf for whoever wants it.
+        header = make_header(t_s, self.config.stereo.side_frames("left")[1])
         pubs = self._pubs["stereo"]
-        pubs["left"].publish(image_msg(frame.left_rgb, left))
-        pubs["left_info"].publish(camera_info_msg(frame.intrinsics, left))
-        pubs["right"].publish(image_msg(frame.right_rgb, right))
-        pubs["right_info"].publish(camera_info_msg(frame.intrinsics, right, baseline_tx_m=frame.baseline_m))
-        return left
+        pubs["left"].publish(image_msg(frame.left_rgb, header))
+        pubs["left_info"].publish(camera_info_msg(frame.intrinsics, header))
+        pubs["right"].publish(image_msg(frame.right_rgb, header))
+        pubs["right_info"].publish(camera_info_msg(frame.intrinsics, header, baseline_tx_m=frame.baseline_m))
+        return header

@@ -36,12 +36,15 @@ class CameraImage:
 @dataclass
 class KinectFrame:
     """Kinect output: ``rgb``, ``depth_m`` (NaN outside the range) and ``points_optical`` (organised (H, W, 3) or
-    dense (N, 3) float32 in ``kinect_optical_frame``; None when not asked for)."""
+    dense (N, 3) float32 in ``kinect_optical_frame``; None when not asked for). ``registered_points_optical``: the
+    organised (H, W, 3) cloud whatever ``organised_cloud`` says, pixel (v, u) the point of ``rgb[v, u]`` (colour and
+    depth come from one render, so they are registered by construction); None when not asked for."""
 
     rgb: np.ndarray
     depth_m: np.ndarray
     points_optical: Optional[np.ndarray]
     intrinsics: Intrinsics
+    registered_points_optical: Optional[np.ndarray] = None
 
 
 @dataclass
@@ -163,16 +166,21 @@ class SensorSuite:
             rgb = add_image_noise(rgb, 0.0, self._scene_image_sigma / 255.0, self._scene_image_rng)
         return CameraImage(rgb, self.camera.intrinsics)
 
-    def render_kinect(self, with_cloud: bool = True, stamp_s: Optional[float] = None) -> KinectFrame:
-        """Kinect colour, depth (noise applied if enabled, then the range cutoff) and, optionally, the cloud."""
+    def render_kinect(self, with_cloud: bool = True, stamp_s: Optional[float] = None,
+                      with_registered_cloud: bool = False) -> KinectFrame:
+        """Kinect colour, depth (noise applied if enabled, then the range cutoff) and, optionally, the cloud and
+        the organised cloud registered to the colour image (the one depth image gives both)."""
         kc = self.config.kinect
         frame = self._render_lit(self.kinect, "kinect", True, stamp_s)
         depth = apply_range(self.kinect_noise.apply(frame.depth_m), kc.range_min_m, kc.range_max_m)
-        points = None
+        points = registered = None
+        if with_registered_cloud or (with_cloud and kc.organised_cloud):
+            registered = depth_to_points(depth, self.kinect.intrinsics, organised=True, rays=self.kinect.rays())
         if with_cloud:
-            points = depth_to_points(depth, self.kinect.intrinsics, organised=kc.organised_cloud,
-                                     rays=self.kinect.rays())
-        return KinectFrame(frame.rgb, depth, points, self.kinect.intrinsics)
+            points = registered if kc.organised_cloud else depth_to_points(
+                depth, self.kinect.intrinsics, organised=False, rays=self.kinect.rays())
+        return KinectFrame(frame.rgb, depth, points, self.kinect.intrinsics,
+                           registered if with_registered_cloud else None)
 
     def render_stereo(self, stamp_s: Optional[float] = None) -> StereoFrame:
         left = self._render_lit(self.stereo_left, "stereo", False, stamp_s)

@@ -5,7 +5,7 @@
   <description>A wire-compatible subset of ROS 1 control_msgs 1.5 (Debian ships none): FollowJointTrajectory,
     GripperCommand, JointTolerance and JointTrajectoryControllerState, with the upstream field text so that the md5sums are equal and
     ros_control / ur_robot_driver clients work unchanged.</description>
-  <maintainer email="rovi@example.com">ROVI developers</maintainer>
+  <maintainer email="rovi-dev@users.noreply.github.com">ROVI developers</maintainer>
   <license>BSD-3-Clause</license>
   <url type="website">https://github.com/ros-controls/control_msgs</url>
   <buildtool_depend>catkin</buildtool_depend>

@@ -5,7 +5,7 @@
   <description>A wire-compatible subset of ROS 1 gazebo_msgs (noetic; Debian ships none): the model, link and
     contact messages and the model services the simulator serves, with the upstream field text so that the
     md5sums are equal and Gazebo client scripts work unchanged.</description>
-  <maintainer email="rovi@example.com">ROVI developers</maintainer>
+  <maintainer email="rovi-dev@users.noreply.github.com">ROVI developers</maintainer>
   <license>BSD-3-Clause</license>
   <url type="website">https://github.com/ros-simulation/gazebo_ros_pkgs</url>
   <buildtool_depend>catkin</buildtool_depend>

@@ -3,7 +3,7 @@
   <name>ros_utils</name>
   <version>0.1.0</version>
   <description>Python helpers shared by ROVI nodes: transforms between numpy and geometry_msgs, validated parameter loading, a private loopback roscore for tests, and the simulator client.</description>
-  <maintainer email="rovi@example.com">ROVI developers</maintainer>
+  <maintainer email="rovi-dev@users.noreply.github.com">ROVI developers</maintainer>
   <license>BSD-3-Clause</license>
   <buildtool_depend>catkin</buildtool_depend>
   <exec_depend>rospy</exec_depend>

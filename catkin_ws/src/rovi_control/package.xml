@@ -3,7 +3,7 @@
   <name>rovi_control</name>
   <version>0.1.0</version>
   <description>The controller layer shared by the simulator and the controllers (ros_control style): the Controller base class with its guarded lifecycle, hardware handles and the abstract hardware interface, the controller manager (type-key loading) and the generic JointStateController.</description>
-  <maintainer email="rovi@example.com">ROVI developers</maintainer>
+  <maintainer email="rovi-dev@users.noreply.github.com">ROVI developers</maintainer>
   <license>BSD-3-Clause</license>
   <buildtool_depend>catkin</buildtool_depend>
   <exec_depend>ros_utils</exec_depend>

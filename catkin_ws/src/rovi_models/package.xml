@@ -5,7 +5,7 @@
   <description>ROVI workcell models: the generator of the table, obstacle, graspable-object and sensor models
     (URDF, OBJ meshes, textures, PCD model clouds, metadata) and the workcell world, plus a Python API that
     resolves model names to files and loads the world file.</description>
-  <maintainer email="rovi@example.com">ROVI developers</maintainer>
+  <maintainer email="rovi-dev@users.noreply.github.com">ROVI developers</maintainer>
   <license>BSD-3-Clause</license>
   <buildtool_depend>catkin</buildtool_depend>
   <exec_depend>ros_utils</exec_depend>

@@ -5,7 +5,7 @@
   <description>ROVI's own messages and services: pipeline events and pose estimates, the planner's and the pose
     estimator's services, the planning scene, and the simulator's sim-only extras (step, capture, sensor noise).
     The standard interfaces are the wire-compatible control_msgs, gazebo_msgs and wsg_50_common.</description>
-  <maintainer email="rovi@example.com">ROVI developers</maintainer>
+  <maintainer email="rovi-dev@users.noreply.github.com">ROVI developers</maintainer>
   <license>BSD-3-Clause</license>
   <buildtool_depend>catkin</buildtool_depend>
   <build_depend>message_generation</build_depend>

@@ -5,7 +5,7 @@
   <description>Interpolation-based Cartesian trajectories on KDL (linear segments with trapezoidal profiles, rounded-corner
     paths with one trapezoidal profile), sampled in C++ behind pybind11, and their conversion to UR5 joint trajectories
     through the analytic IK.</description>
-  <maintainer email="rovi@example.com">ROVI developers</maintainer>
+  <maintainer email="rovi-dev@users.noreply.github.com">ROVI developers</maintainer>
   <license>BSD-3-Clause</license>
   <buildtool_depend>catkin</buildtool_depend>
   <depend>liborocos-kdl-dev</depend>

@@ -3,7 +3,7 @@
   <name>rovi_system</name>
   <version>0.1.0</version>
   <description>ROVI integration: launch files, the pick-and-place pipeline, scenarios and the experiments that reproduce the original report.</description>
-  <maintainer email="rovi@example.com">ROVI developers</maintainer>
+  <maintainer email="rovi-dev@users.noreply.github.com">ROVI developers</maintainer>
   <license>BSD-3-Clause</license>
   <buildtool_depend>catkin</buildtool_depend>
   <exec_depend>rospy</exec_depend>

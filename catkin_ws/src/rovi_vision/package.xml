@@ -4,7 +4,7 @@
   <version>0.1.0</version>
   <description>Object pose estimation for the ROVI workcell: depth-based (voxel, normals, FPFH or spin images,
     seeded RANSAC on similar triangles, ICP) on PCL behind pybind11, with a Python API.</description>
-  <maintainer email="rovi@example.com">ROVI developers</maintainer>
+  <maintainer email="rovi-dev@users.noreply.github.com">ROVI developers</maintainer>
   <license>BSD-3-Clause</license>
 
   <buildtool_depend>catkin</buildtool_depend>

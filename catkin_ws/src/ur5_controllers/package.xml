@@ -3,7 +3,7 @@
   <name>ur5_controllers</name>
   <version>0.1.0</version>
   <description>ros_control-style controllers for the UR5 (on rovi_control, run in bullet_sim): computed-torque joint position control with in-loop trajectory interpolation.</description>
-  <maintainer email="rovi@example.com">ROVI developers</maintainer>
+  <maintainer email="rovi-dev@users.noreply.github.com">ROVI developers</maintainer>
   <license>BSD-3-Clause</license>
   <buildtool_depend>catkin</buildtool_depend>
   <exec_depend>rovi_control</exec_depend>

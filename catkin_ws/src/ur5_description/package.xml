@@ -5,7 +5,7 @@
   <description>The UR5 arm as a xacro URDF (DH parameters of the ROVI report, workcell-spec limits and inertials,
     primitive collision shapes), with the WSG50 gripper attached by the xacro argument ee, a launch file that loads
     robot_description, and a Python helper ur5_description.urdf_xml().</description>
-  <maintainer email="rovi@example.com">ROVI developers</maintainer>
+  <maintainer email="rovi-dev@users.noreply.github.com">ROVI developers</maintainer>
   <license>BSD-3-Clause</license>
   <buildtool_depend>catkin</buildtool_depend>
   <exec_depend>ros_utils</exec_depend>

@@ -5,7 +5,7 @@
   <description>UR5 kinematics and dynamics: closed-form analytic forward/inverse kinematics (all 8 solutions) and
     KDL dynamics (mass matrix, Christoffel-consistent Coriolis matrix, gravity, recursive Newton-Euler) with the
     WSG50 gripper as payload; C++ library ur5_dynamics_core and the pybind11 Python module ur5_dynamics.</description>
-  <maintainer email="rovi@example.com">ROVI developers</maintainer>
+  <maintainer email="rovi-dev@users.noreply.github.com">ROVI developers</maintainer>
   <license>BSD-3-Clause</license>
   <buildtool_depend>catkin</buildtool_depend>
   <build_depend>pybind11-dev</build_depend>

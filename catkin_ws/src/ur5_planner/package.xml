@@ -5,7 +5,7 @@
   <description>Collision-aware motion planning for the UR5 + WSG50: a planning scene on Bullet's GJK built from the URDF
     collision primitives and the workcell models, OMPL planners by name with roadmap reuse, TCP pose goals sampled
     through the analytic IK, time-optimal trajectories (TOPP-RA) and the report's reachability analysis.</description>
-  <maintainer email="rovi@example.com">ROVI developers</maintainer>
+  <maintainer email="rovi-dev@users.noreply.github.com">ROVI developers</maintainer>
   <license>BSD-3-Clause</license>
   <buildtool_depend>catkin</buildtool_depend>
   <depend>ur5_dynamics</depend>

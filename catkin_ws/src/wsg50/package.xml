@@ -4,7 +4,7 @@
   <version>0.1.0</version>
   <description>The Schunk WSG50 parallel gripper: xacro macro (base, two prismatic jaws with sliders, fingers and
     tip pads, tcp frame), its configuration (ee_T_tcp, controller joint names) and the Python gripper controller.</description>
-  <maintainer email="rovi@example.com">ROVI developers</maintainer>
+  <maintainer email="rovi-dev@users.noreply.github.com">ROVI developers</maintainer>
   <license>BSD-3-Clause</license>
   <buildtool_depend>catkin</buildtool_depend>
   <exec_depend>rovi_control</exec_depend>

@@ -5,7 +5,7 @@
   <description>A wire-compatible subset of the WSG50 ROS driver's wsg_50_common (github.com/nalt/wsg50-ros-pkg):
     Move.srv (move, grasp, release) and Status.msg, with the driver's field text so that the md5sums are
     equal and a client of the real driver works unchanged against the simulator.</description>
-  <maintainer email="rovi@example.com">ROVI developers</maintainer>
+  <maintainer email="rovi-dev@users.noreply.github.com">ROVI developers</maintainer>
   <license>BSD-3-Clause</license>
   <url type="website">https://github.com/nalt/wsg50-ros-pkg</url>
   <buildtool_depend>catkin</buildtool_depend>

@@ -3,7 +3,7 @@
   <name>bullet_sim</name>
   <version>0.1.0</version>
   <description>The ROVI workcell simulator: a pybullet (Bullet) node that stands in for Gazebo, with ground-truth state, sensors and ros_control-style controllers in the physics loop.</description>
-  <maintainer email="rovi@example.com">ROVI developers</maintainer>
+  <maintainer email="rovi-dev@users.noreply.github.com">ROVI developers</maintainer>
   <license>BSD-3-Clause</license>
   <buildtool_depend>catkin</buildtool_depend>
   <exec_depend>rospy</exec_depend>
@@ -33,5 +33,8 @@
   <test_depend>control_msgs</test_depend>
   <test_depend>actionlib</test_depend>
   <test_depend>python3-pytest</test_depend>
+  <test_depend>stereo_image_proc</test_depend>
+  <test_depend>image_geometry</test_depend>
+  <test_depend>stereo_msgs</test_depend>
   <exec_depend>python3-opencv</exec_depend>
 </package>

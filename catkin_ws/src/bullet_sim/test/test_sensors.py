@@ -337,7 +337,8 @@ def test_rate_schedule_in_sim_time():
 def test_benchmark_returns_timings(client):
     scene.load_primitive_workcell(client)
     out = benchmark_sensors(client, repeats=1, warmup=0, include_projector=False)
-    for key in ("kinect_rgbd_cloud_ms", "kinect_rgbd_ms", "camera_ms", "stereo_pair_ms", "kinect_ros_messages_ms"):
+    for key in ("kinect_rgbd_cloud_ms", "kinect_rgbd_ms", "camera_ms", "stereo_pair_ms", "kinect_ros_messages_ms",
+                "kinect_xyzrgb_message_ms"):
         assert out[key]["n"] == 1 and out[key]["mean"] > 0
     assert out["resolution"]["kinect"] == [640, 480]
     assert out["kinect_valid_points"] > 100000

@@ -40,7 +40,8 @@ def benchmark_sensors(client_id: int, config: Optional[SensorRigConfig] = None, 
     clock; cpu_median = CPU time of the rendering thread), plus the resolutions.
     ``kinect_rgbd_cloud_ms`` is one Kinect frame (render RGB + depth, linearise, range cut, cloud);
     ``kinect_ros_messages_ms`` the conversion of that frame to Image/Image/PointCloud2 (needs the ROS Python
-    messages); ``camera_ms`` one top-camera frame; ``stereo_pair_ms`` both stereo images; ``*_projector_ms`` the
+    messages), ``kinect_xyzrgb_message_ms`` to the coloured cloud of depth_registered/points (on top);
+    ``camera_ms`` one top-camera frame; ``stereo_pair_ms`` both stereo images; ``*_projector_ms`` the
     same frames with the projector on (shadow map included).
     """
     if not isinstance(repeats, int) or repeats < 1 or not isinstance(warmup, int) or warmup < 0:
@@ -57,7 +58,7 @@ def benchmark_sensors(client_id: int, config: Optional[SensorRigConfig] = None, 
         "camera_ms": _time(suite.render_camera, repeats, warmup),
         "stereo_pair_ms": _time(suite.render_stereo, repeats, warmup),
     }
-    frame = suite.render_kinect(with_cloud=True)
+    frame = suite.render_kinect(with_cloud=True, with_registered_cloud=True)
     result["kinect_valid_points"] = int(np.isfinite(frame.depth_m).sum())
     if include_messages:
         from bullet_sim.sensors import ros_io  # imports the ROS message modules (no master needed)
@@ -68,6 +69,10 @@ def benchmark_sensors(client_id: int, config: Optional[SensorRigConfig] = None, 
             ros_io.image_msg(frame.depth_m, header)
             ros_io.pointcloud2_msg(frame.points_optical, header)
         result["kinect_ros_messages_ms"] = _time(convert, repeats, warmup)
+        header = ros_io.make_header(0.0, suite.config.kinect.optical_frame)
+        result["kinect_xyzrgb_message_ms"] = _time(
+            lambda: ros_io.pointcloud2_xyzrgb_msg(frame.registered_points_optical, frame.rgb, header),
+            repeats, warmup)
     if include_projector:
         suite.set_projector(True)
         result["kinect_rgbd_cloud_projector_ms"] = _time(lambda: suite.render_kinect(with_cloud=True),
@@ -125,8 +130,9 @@ def main(argv=None) -> int:
     with open(path, "w") as f:
         json.dump(result, f, indent=2)
     k, c = result["kinect_rgbd_cloud_ms"], result["camera_ms"]
+    xyzrgb = result.get("kinect_xyzrgb_message_ms", {}).get("median", float("nan"))
     print(f"kinect rgb+depth+cloud: median {k['median']:.1f} ms (cpu {k['cpu_median']:.1f}); "
-          f"camera: median {c['median']:.1f} ms; wrote {path}")
+          f"xyzrgb message: median {xyzrgb:.1f} ms; camera: median {c['median']:.1f} ms; wrote {path}")
     return 0
 
 

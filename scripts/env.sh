@@ -54,4 +54,16 @@ if [[ -f "$_rovi_shim" && " ${LD_PRELOAD:-} " != *" $_rovi_shim "* ]]; then
   export LD_PRELOAD="$_rovi_shim${LD_PRELOAD:+ $LD_PRELOAD}"
 fi
 export PYTHONDONTWRITEBYTECODE=1
-unset _rovi_root _rovi_master_uri _rovi_port _rovi_shim
+# rosbash's shell functions (roscd, rosls, rosed, roscp, rospd, rosd, roscat) and their completion: Debian installs
+# them as a bash-completion file, which an interactive shell loads only on the first <Tab> after "roscd"; a ROS
+# distribution's setup.bash sources share/rosbash/rosbash. Load them here in either case (bash only).
+if [[ -n "${BASH_VERSION:-}" ]] && ! declare -F roscd >/dev/null; then
+  for _rovi_rosbash in /usr/share/bash-completion/completions/rosbash /opt/ros/*/share/rosbash/rosbash; do
+    if [[ -f "$_rovi_rosbash" ]]; then
+      # shellcheck disable=SC1090
+      source "$_rovi_rosbash"
+      break
+    fi
+  done
+fi
+unset _rovi_root _rovi_master_uri _rovi_port _rovi_shim _rovi_rosbash

@@ -90,3 +90,18 @@ def test_bare_roscore_serves_the_shells_uri(tmp_path):
         assert master.getPid() > 0
     finally:
         testing.stop_process_tree(process, first_signal=signal.SIGINT)
+
+
+def test_rosbash_functions_after_sourcing():
+    """issue 14: roscd, rosls and rosed exist after `source scripts/env.sh`, and roscd finds a workspace package."""
+    script = (f'source "{ROOT}/scripts/env.sh" 2>/dev/null; declare -F roscd rosls rosed roscp rospd; '
+              f'roscd rovi_system && echo "pwd=$PWD"; rosls rovi_system/launch')
+    env = {key: value for key, value in os.environ.items() if key not in ("ROS_PACKAGE_PATH",)}
+    completed = subprocess.run(["bash", "-c", script], env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+                               text=True, timeout=120, cwd="/")
+    assert completed.returncode == 0, completed.stderr
+    lines = completed.stdout.split()
+    assert lines[:5] == ["roscd", "rosls", "rosed", "roscp", "rospd"], completed.stdout
+    pwd = next(line for line in lines if line.startswith("pwd="))[len("pwd="):]
+    assert Path(pwd).resolve() == (ROOT / "catkin_ws" / "src" / "rovi_system").resolve(), completed.stdout
+    assert "workcell.launch" in lines, completed.stdout

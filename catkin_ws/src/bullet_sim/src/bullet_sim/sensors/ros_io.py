@@ -86,8 +86,7 @@ def pointcloud2_msg(points: np.ndarray, header: Header) -> PointCloud2:
 
 # The OpenNI driver's (depth_image_proc's) XYZRGB layout: x y z, 4 bytes of padding, rgb at 16, 32 bytes a point.
 _XYZRGB_FIELDS = _XYZ_FIELDS + [PointField(name="rgb", offset=16, datatype=PointField.FLOAT32, count=1)]
-_XYZRGB_DTYPE = np.dtype({"names": ["x", "y", "z", "rgb"], "formats": ["<f4", "<f4", "<f4", "<u4"],
-                          "offsets": [0, 4, 8, 16], "itemsize": 32})
+_XYZRGB_POINT_STEP = 32
 
 
 def pointcloud2_xyzrgb_msg(points: np.ndarray, rgb: np.ndarray, header: Header) -> PointCloud2:
@@ -99,14 +98,14 @@ def pointcloud2_xyzrgb_msg(points: np.ndarray, rgb: np.ndarray, header: Header) 
         raise SensorError(f"pointcloud2_xyzrgb_msg: need (H, W, 3) points and (H, W, 3) uint8 rgb, got shapes "
                           f"{p.shape} and {c.shape} {c.dtype}")
     height, width = p.shape[:2]
-    cloud = np.zeros((height, width), dtype=_XYZRGB_DTYPE)
-    for i, name in enumerate("xyz"):
-        cloud[name] = p[..., i]
-    c = c.astype(np.uint32)
-    cloud["rgb"] = (c[..., 0] << 16) | (c[..., 1] << 8) | c[..., 2]
+    # eight 4-byte words a point: x y z, padding, rgb, padding (a structured array's field writes are slower)
+    words = np.zeros((height, width, 8), dtype="<u4")
+    words[..., :3] = np.asarray(p, dtype="<f4").view("<u4")
+    bgr0 = words[..., 4:5].view(np.uint8)              # rgb's 4 bytes, little-endian: b g r 0
+    bgr0[..., 0], bgr0[..., 1], bgr0[..., 2] = c[..., 2], c[..., 1], c[..., 0]
     return PointCloud2(header=header, height=height, width=width, fields=list(_XYZRGB_FIELDS), is_bigendian=False,
-                       point_step=_XYZRGB_DTYPE.itemsize, row_step=_XYZRGB_DTYPE.itemsize * width,
-                       data=cloud.tobytes(), is_dense=bool(np.isfinite(p).all()))
+                       point_step=_XYZRGB_POINT_STEP, row_step=_XYZRGB_POINT_STEP * width,
+                       data=words.tobytes(), is_dense=bool(np.isfinite(p).all()))
 
 
 def transform_msg(parent_T_child: np.ndarray, parent: str, child: str, stamp_s: float = 0.0) -> TransformStamped:

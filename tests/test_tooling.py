@@ -91,6 +91,10 @@ def test_package_metadata_is_real(package):
     assert description != f"The {package.name} package", f"{package.name}: catkin_create_pkg's description"
 
 
+# distributions whose module name neither their name nor their metadata gives (pin installs under cmeel.prefix)
+IMPORT_NAMES = {"pin": "pinocchio"}
+
+
 def _requirements():
     pins = []
     for line in (ROOT / "requirements.txt").read_text().splitlines():
@@ -104,10 +108,10 @@ def _requirements():
 @pytest.mark.parametrize("name,version", _requirements(), ids=lambda v: str(v))
 def test_every_pinned_requirement_is_installed_and_importable(name, version):
     """The pip-only dependencies, which rosdep cannot see: pinned (name==version), installed at that version, and
-    the distribution's module (its name, '-' as '_'; or its one top-level module) imports."""
+    the distribution's module (IMPORT_NAMES, else its name with '-' as '_', or its one top-level module) imports."""
     assert name and version, "requirements.txt: every line is a name==version pin"
     assert metadata.version(name) == version, f"{name}: installed {metadata.version(name)}, pinned {version}"
-    module = name.lower().replace("-", "_")
+    module = IMPORT_NAMES.get(name, name.lower().replace("-", "_"))
     top_level = (metadata.distribution(name).read_text("top_level.txt") or "").split()
     if top_level and module not in top_level:
         assert len(top_level) == 1, f"{name}: which of {top_level} is its module?"

@@ -5,7 +5,7 @@
   <description>Wire-compatible ROS 1 controller_manager_msgs (ros_control noetic, 0.20): the controller_manager's
     services (list, list types, load, unload, switch, reload libraries) and messages, with the upstream field text so
     that the md5sums are equal and ros_control clients work unchanged.</description>
-  <maintainer email="rovi@example.com">ROVI developers</maintainer>
+  <maintainer email="rovi-dev@users.noreply.github.com">ROVI developers</maintainer>
   <license>BSD-3-Clause</license>
   <url type="website">https://github.com/ros-controls/ros_control</url>
   <buildtool_depend>catkin</buildtool_depend>

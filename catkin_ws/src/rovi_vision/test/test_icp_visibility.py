@@ -14,16 +14,28 @@ SIGMA_M = 0.012
 OLD = {"icp": {"method": "point_to_plane", "visible_only": False}}   # nearest points on the whole model
 
 
-@pytest.fixture(scope="module")
-def noisy_scenes():
+def _scenes(along_rays: bool):
+    """16 milk poses on the pick pad with SIGMA_M of noise on every coordinate, or on depth (along each camera ray)
+    as the Kinect's."""
     rng = np.random.default_rng(21)
     camera = synthetic.DepthCamera()
     out = []
     for i in range(16):
         T = synthetic.object_pose(rng.uniform(0.2, 0.6), rng.uniform(1.0, 1.1), rng.uniform(-math.pi, math.pi))
         clean = synthetic.render_depth_scene([synthetic.SceneObject(synthetic.MILK, T)], camera=camera)
-        out.append((T, clean + np.random.default_rng(100 + i).normal(0.0, SIGMA_M, clean.shape).astype(np.float32)))
+        noise = np.random.default_rng(100 + i)
+        if along_rays:
+            ray = clean - camera.origin_world_m
+            ray /= np.linalg.norm(ray, axis=1, keepdims=True)
+            out.append((T, (clean + noise.normal(0.0, SIGMA_M, (len(clean), 1)) * ray).astype(np.float32)))
+        else:
+            out.append((T, clean + noise.normal(0.0, SIGMA_M, clean.shape).astype(np.float32)))
     return out
+
+
+@pytest.fixture(scope="module")
+def noisy_scenes():
+    return _scenes(along_rays=False)
 
 
 def _mean_xy_error_mm(scenes, overrides):
@@ -65,18 +77,7 @@ def test_the_icp_parameters_are_declared_with_ranges():
 
 @pytest.fixture(scope="module")
 def depth_noise_scenes():
-    """As noisy_scenes, with the noise on depth (along each camera ray) as the Kinect's."""
-    rng = np.random.default_rng(21)
-    camera = synthetic.DepthCamera()
-    out = []
-    for i in range(16):
-        T = synthetic.object_pose(rng.uniform(0.2, 0.6), rng.uniform(1.0, 1.1), rng.uniform(-math.pi, math.pi))
-        clean = synthetic.render_depth_scene([synthetic.SceneObject(synthetic.MILK, T)], camera=camera)
-        ray = clean - camera.origin_world_m
-        ray /= np.linalg.norm(ray, axis=1, keepdims=True)
-        depth_error = np.random.default_rng(100 + i).normal(0.0, SIGMA_M, (len(clean), 1))
-        out.append((T, (clean + depth_error * ray).astype(np.float32)))
-    return out
+    return _scenes(along_rays=True)
 
 
 def _yaw_errors_deg(scenes, overrides, symmetry_order):

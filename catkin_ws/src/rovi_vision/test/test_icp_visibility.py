@@ -14,8 +14,8 @@ SIGMA_M = 0.012
 OLD = {"icp": {"method": "point_to_plane", "visible_only": False}}   # nearest points on the whole model
 
 
-def _scenes(along_rays: bool):
-    """16 milk poses on the pick pad with SIGMA_M of noise on every coordinate, or on depth (along each camera ray)
+def _scenes(along_rays: bool, sigma_m: float = SIGMA_M):
+    """16 milk poses on the pick pad with sigma_m of noise on every coordinate, or on depth (along each camera ray)
     as the Kinect's."""
     rng = np.random.default_rng(21)
     camera = synthetic.DepthCamera()
@@ -27,9 +27,9 @@ def _scenes(along_rays: bool):
         if along_rays:
             ray = clean - camera.origin_world_m
             ray /= np.linalg.norm(ray, axis=1, keepdims=True)
-            out.append((T, (clean + noise.normal(0.0, SIGMA_M, (len(clean), 1)) * ray).astype(np.float32)))
+            out.append((T, (clean + noise.normal(0.0, sigma_m, (len(clean), 1)) * ray).astype(np.float32)))
         else:
-            out.append((T, clean + noise.normal(0.0, SIGMA_M, clean.shape).astype(np.float32)))
+            out.append((T, clean + noise.normal(0.0, sigma_m, clean.shape).astype(np.float32)))
     return out
 
 
@@ -57,6 +57,23 @@ def test_these_scenes_show_the_bias_of_nearest_point_matches(noisy_scenes):
     # The same scenes with the old matching: the estimate moves toward the Kinect (+y), so the test above can fail.
     bias = _mean_xy_error_mm(noisy_scenes, OLD)
     assert bias[1] > 5.0, bias
+
+
+def _poses(scenes, overrides):
+    estimator = rv.PoseEstimator(from_dict(rv.DepthPoseParams, overrides), SOURCE)
+    return np.array([estimator.estimate(cloud, "milk").world_T_obj for _, cloud in scenes])
+
+
+def test_below_the_noise_floor_the_refinement_is_the_whole_model_icp():
+    """Without noise the estimator does what the old whole-model ICP did (the same poses, so the same CPU time): the
+    culled model and the mixture only act above icp.mixture_min_sigma_voxels. With the floor at 0 the culling acts on
+    the same clean scenes and the poses differ, so this test can fail."""
+    clean = _scenes(along_rays=False, sigma_m=0.0)[:6]
+    iterations = {"max_iterations": rv.DepthPoseParams().icp.max_iterations}
+    old = _poses(clean, {"icp": dict(OLD["icp"], **iterations)})
+    np.testing.assert_allclose(_poses(clean, {}), old, atol=1e-12)
+    culled_at_any_noise = _poses(clean, {"icp": {"mixture_min_sigma_voxels": 0.0}})
+    assert np.abs(culled_at_any_noise - old).max() > 1e-6
 
 
 def test_the_icp_parameters_are_declared_with_ranges():

@@ -130,7 +130,9 @@ struct RansacParams {
 /// +1.6 mm; 8 point-to-plane steps settle as 10 did (24 synthetic poses at 8 and 12 mm); the estimate then costs
 /// about the CPU time of the old whole-model ICP. Nearest-point matches of a noisy scene are biased toward the sensor at
 /// the object's edges: on the pose_estimation protocol at 12 mm noise the mean e_y was +11.3 mm with
-/// point_to_plane on the whole model, about +7 mm with visible_only alone, about 1 mm with both.
+/// point_to_plane on the whole model, about +7 mm with visible_only alone, about 1 mm with both. The culling applies
+/// only where the scene's noise estimate exceeds mixture_min_sigma_voxels (or is unknown): below it the whole model
+/// is as accurate and costs no culled kd-tree per hypothesis.
 /// whole_model_yaw_iterations > 0 adds that many point-to-plane steps on the whole (uncut) model between the
 /// culled ones and the EM: the hidden faces take the noise-thickened corners, which steadies the yaw (in the
 /// pick-and-place loop at 12 mm noise: yaw error at most 11 deg instead of 18), at about 0.05 s more CPU; the EM

@@ -138,6 +138,14 @@ struct DepthPoseEstimator::Impl {
     if (m != IcpMethod::gaussian_mixture) return m;
     return ctx.prior.enabled && ctx.sigma_m > params.icp.mixture_min_sigma_m ? m : IcpMethod::point_to_plane;
   }
+  // Whether the model is culled to its visible points per hypothesis: icp.visible_only, unless the scene's noise is
+  // known to be at most the mixture's floor. The culling removes a bias that grows with the noise; below the floor
+  // the whole model is as accurate, and cheaper (no culled kd-tree per hypothesis).
+  bool culls(const internal::PreprocessTrace& trace) const {
+    if (!params.icp.visible_only) return false;
+    const bool sigma_known = params.noise.enabled && std::isfinite(trace.noise_sigma_m);
+    return !sigma_known || trace.noise_sigma_m > params.icp.mixture_min_sigma_m;
+  }
   // The leaf of the finer scene: icp.leaf_m, grown to the noise sigma (finer cells would only keep noise).
   float fine_leaf_m(const internal::PreprocessTrace& trace) const {
     if (!(params.icp.leaf_m > 0.0f) || !params.noise.enabled || !std::isfinite(trace.noise_sigma_m)) {
@@ -167,7 +175,7 @@ struct DepthPoseEstimator::Impl {
                            const internal::PreprocessTrace& trace) const {
     return model_point_visible(p_world, n_world, trace, params.acceptance.min_view_cos);
   }
-  // The fine model (ICP target) culled to the points visible at world_T_obj (icp.visible_only; else, or
+  // The fine model (ICP target) culled to the points visible at world_T_obj (when culls(trace); else, or
   // when too few are visible, the whole fine model), evenly thinned to about spacing_m if coarser than
   // the fine model's leaf (the mixture's kernel needs no finer model than half its sigma).
   // weights: cos of each point's view angle (the sensor's sampling density of its surface), for the
@@ -180,7 +188,7 @@ struct DepthPoseEstimator::Impl {
   };
   VisibleFineModel visible_fine_model(const Eigen::Matrix4d& world_T_obj, const internal::PreprocessTrace& trace,
                                       float spacing_m = 0.0f) const;
-  // The registration model's kd-tree culled likewise; tree null: use model_tree (the whole model).
+  // The registration model's kd-tree culled likewise (when culls(trace)); tree null: use model_tree (the whole model).
   struct VisibleModel {
     std::shared_ptr<pcl::KdTreeFLANN<pcl::PointXYZ>> tree;
     const pcl::KdTreeFLANN<pcl::PointXYZ>& or_whole(const pcl::KdTreeFLANN<pcl::PointXYZ>& whole) const {

@@ -31,7 +31,7 @@ bool DepthPoseEstimator::Impl::model_point_visible(const Eigen::Vector3f& p_worl
 DepthPoseEstimator::Impl::VisibleFineModel DepthPoseEstimator::Impl::visible_fine_model(
     const Eigen::Matrix4d& world_T_obj, const internal::PreprocessTrace& trace, float spacing_m) const {
   VisibleFineModel out{model_fine, model_fine_tree};
-  if (!params.icp.visible_only) return out;
+  if (!culls(trace)) return out;
   const Eigen::Matrix3f R = world_T_obj.topLeftCorner<3, 3>().cast<float>();
   const Eigen::Vector3f t = world_T_obj.topRightCorner<3, 1>().cast<float>();
   // Every stride-th point of the voxel-ordered fine model: an even thinning to about spacing_m.
@@ -60,7 +60,7 @@ DepthPoseEstimator::Impl::VisibleFineModel DepthPoseEstimator::Impl::visible_fin
 DepthPoseEstimator::Impl::VisibleModel DepthPoseEstimator::Impl::visible_model(
     const Eigen::Matrix4d& world_T_obj, const internal::PreprocessTrace& trace) const {
   VisibleModel out;
-  if (!params.icp.visible_only) return out;
+  if (!culls(trace)) return out;
   const Eigen::Matrix3f R = world_T_obj.topLeftCorner<3, 3>().cast<float>();
   const Eigen::Vector3f t = world_T_obj.topRightCorner<3, 1>().cast<float>();
   PointCloud::Ptr kept(new PointCloud);

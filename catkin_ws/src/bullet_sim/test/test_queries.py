@@ -106,6 +106,10 @@ def test_save_and_restore_return_the_exact_state():
         assert not np.array_equal(later, saved)
         sim.restore_state(state)
         np.testing.assert_array_equal(_states(sim, names), saved)
+        sim.step(10)
+        sim.restore_state(state, restart_clock=True)         # sim time from 0 again (in-process campaigns)
+        assert sim.time_s == 0.0 and sim.step_count == 0
+        np.testing.assert_array_equal(_states(sim, names), saved)
         sim.remove_state(state)
         for bad in (lambda: sim.restore_state(state), lambda: sim.remove_state(state)):
             with pytest.raises(BulletSimError):

@@ -64,9 +64,11 @@ class ContactAndState:
         self._saved_states[state_id] = None if hw is None else (hw.command.copy(), hw.effort.copy())
         return state_id
 
-    def restore_state(self, state_id):
+    def restore_state(self, state_id, restart_clock=False):
         """Return to a snapshot of :meth:`save_state`. The models must be those of the snapshot. Sim time keeps
-        running (as in reset_world) and the running controllers are restarted, so they hold the restored joints."""
+        running (as in reset_world), or with ``restart_clock`` starts again at 0 (an in-process user without /clock
+        listeners: what follows then sees the same float times whatever ran before); the running controllers are
+        restarted, so they hold the restored joints."""
         if state_id not in self._saved_states:
             raise BulletSimError(f"restore_state: no saved state {state_id!r} (saved: {sorted(self._saved_states)})")
         try:
@@ -74,6 +76,8 @@ class ContactAndState:
         except pybullet.error as e:
             raise BulletSimError(f"restore_state {state_id}: {e} (were models added or removed since?)") from e
         saved = self._saved_states[state_id]
+        if restart_clock:
+            self._steps = 0
         if self.hardware is not None:
             self.hardware.read()
             self.controller_manager.restart_all(self.time_s)

@@ -143,6 +143,10 @@ public:
   Eigen::Isometry3d eeTTcp() const { return ee_T_tcp_; }
   /// Drop every cached planner (and roadmap).
   void clearRoadmaps();
+  /// Seed what the next plans draw: OMPL's process-wide seed generator (the planners, samplers and simplifiers
+  /// allocated from now on; cached planners keep their streams) and the pose goals' samplers (seed + 1, + 2, ...).
+  /// Quiet: OMPL's "seed changed after use" error is not printed (a reseed between plans is what is meant).
+  void setPlanSeed(std::uint32_t seed);
   double motionResolution() const { return motion_resolution_rad_; }
 
 private:
@@ -163,6 +167,8 @@ private:
   Eigen::Isometry3d ee_T_tcp_;
   double motion_resolution_rad_;
   std::uint64_t goal_count_ = 0;  ///< pose goals planned so far (varies the goal sampler's seed)
+  bool plan_seed_set_ = false;    ///< setPlanSeed was called: the goal seeds start from plan_seed_, not OMPL's
+  std::uint32_t plan_seed_ = 0;
 };
 
 }  // namespace ur5_planner

@@ -344,5 +344,6 @@ PYBIND11_MODULE(_core, m)
            py::arg("q_rad"))
       .def("ee_T_tcp", [](const MotionPlanner& p) { return Eigen::Matrix4d(p.eeTTcp().matrix()); })
       .def("clear_roadmaps", &MotionPlanner::clearRoadmaps)
+      .def("set_plan_seed", &MotionPlanner::setPlanSeed, py::arg("seed"))
       .def("motion_resolution", &MotionPlanner::motionResolution);
 }

@@ -15,6 +15,8 @@
 #include <ompl/geometric/PathSimplifier.h>
 #include <ompl/geometric/planners/prm/LazyPRM.h>
 #include <ompl/geometric/planners/prm/PRM.h>
+#include <ompl/util/Console.h>
+#include <ompl/util/RandomNumbers.h>
 
 #include <algorithm>
 #include <chrono>
@@ -324,6 +326,18 @@ void MotionPlanner::clearRoadmaps()
 {
   std::lock_guard<std::mutex> lock(impl_->plan_mutex);
   impl_->cache.clear();
+}
+
+void MotionPlanner::setPlanSeed(std::uint32_t seed)
+{
+  std::lock_guard<std::mutex> lock(impl_->plan_mutex);
+  const ompl::msg::LogLevel level = ompl::msg::getLogLevel();
+  ompl::msg::setLogLevel(ompl::msg::LOG_NONE);
+  ompl::RNG::setSeed(seed == 0 ? 1 : seed);  // OMPL refuses 0 (and says so)
+  ompl::msg::setLogLevel(level);
+  plan_seed_set_ = true;
+  plan_seed_ = seed;
+  goal_count_ = 0;
 }
 
 PlanResult MotionPlanner::planToJoints(const Vector6d& start_rad, const Vector6d& goal_rad,

@@ -377,7 +377,7 @@ PlanResult MotionPlanner::planToPose(const Vector6d& start_rad, const PoseGoalSp
   detail::PlannerRegistry::instance().require(planner);
   const auto g0 = Clock::now();
   std::vector<Vector6d> goals;  // collision-free goal states, best first
-  auto region = makeGoalRegion(goal, start_rad, settings, static_cast<unsigned>(ompl::RNG::getSeed() + (++goal_count_)),
+  auto region = makeGoalRegion(goal, start_rad, settings, static_cast<unsigned>((plan_seed_set_ ? plan_seed_ : ompl::RNG::getSeed()) + (++goal_count_)),
                                &goals);
   PlanResult result;
   if (!region)

@@ -47,6 +47,8 @@ class MotionPlanner(TrajectoryParameterization):
         self.core = _core.MotionPlanner(scene.core, self.q_min_rad, self.q_max_rad, EE_LINK, TCP_LINK,
                                         self.config.motion_resolution_rad)
         self.core.set_motion_check(MOTION_CHECKS[self.config.motion_check])
+        self._plan_seed: Optional[int] = None     # seed_plans(): the base of the per-plan seeds
+        self._plans_seeded = 0
 
     # ---- kinematics ----
     def base_T_tcp(self, q_rad) -> np.ndarray:
@@ -58,6 +60,24 @@ class MotionPlanner(TrajectoryParameterization):
         solutions, _ = _call(self.core.goal_solutions, spec, 1)
         return np.asarray(solutions).reshape(-1, 6)
 
+    # ---- seeding ----
+    def seed_plans(self, seed: int) -> None:
+        """From now on seed every plan: plan k after this call draws from SeedSequence([seed, k]) (OMPL's seed
+        generator and the pose goal's sampler), and the cached roadmaps are dropped, so the plans depend on
+        ``seed`` and on the requests since this call only, not on what this process planned before (a campaign
+        calls it per trial). A time-limited planner may still stop at another point on another run (PRM grows its
+        roadmap until a solution is found or time runs out)."""
+        self.core.clear_roadmaps()
+        self._plan_seed = int(seed)
+        self._plans_seeded = 0
+
+    def _seed_next_plan(self) -> None:
+        if self._plan_seed is None:
+            return
+        state = np.random.SeedSequence([self._plan_seed, self._plans_seeded]).generate_state(1)[0]
+        self.core.set_plan_seed(int(state))
+        self._plans_seeded += 1
+
     # ---- planning ----
     def plan(self, start_q_rad, goal: Union[JointGoal, PoseGoal], planner: Optional[str] = None,
              max_planning_time_s: Optional[float] = None, planning_attempts: Optional[int] = None,
@@ -67,6 +87,7 @@ class MotionPlanner(TrajectoryParameterization):
         check_planner(name)
         start = _q(start_q_rad, "start_q_rad")
         settings = self._settings(name, max_planning_time_s, planning_attempts, reuse_roadmap)
+        self._seed_next_plan()
         result = self._plan_once(start, goal, name, settings)
         if result.status == PlanStatus.INVALID_TRAJECTORY and result.planning_time_s < settings.max_planning_time_s:
             # The path passed OMPL's discrete checks but its trajectory touched an obstacle between them: plan again

@@ -66,6 +66,13 @@ class MotionGenerator:
         self.plan_backend = self.planner
 
     # --- scene ---------------------------------------------------------------------------------------------------
+    def start_trial(self, plan_seed: int) -> None:
+        """A trial starts: its plans are seeded from ``plan_seed`` (``MotionPlanner.seed_plans``: no roadmap or OMPL
+        stream of an earlier trial is re-used) and the next ``set_layout`` builds the planning scene anew, so the
+        trial's motions depend on the trial alone, not on the trials this process ran before."""
+        self.planner.seed_plans(int(plan_seed))
+        self._layout = None
+
     def set_layout(self, scene: SceneSetup) -> None:
         """The fixed layout of a trial: the table and the obstacles (the object is added from its estimate)."""
         key = [("table", "table")] + [(o.name, o.model, tuple(np.round(o.world_T_model, 9).ravel()))

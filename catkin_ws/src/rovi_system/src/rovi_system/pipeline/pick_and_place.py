@@ -100,6 +100,8 @@ class PickAndPlace:
             with clock.phase("reset"):
                 wc.reset(scene)
                 s0 = wc.sim_time_s()
+                # the plans' seeds follow the scene's (seed, scenario, trial) stream, not the process's history
+                self.motion.start_trial(int(np.random.SeedSequence([int(scene.noise_seed), 1]).generate_state(1)[0]))
                 self.motion.set_layout(scene)
                 true_pick = wc.ground_truth(scene.object_name)     # evaluation only
             estimate = self._estimate(clock, trial, scene, stats, "estimate")

@@ -31,6 +31,13 @@ class SimWorkcellConfig:
     # it, it took 7.5 N (three quarters of the carton's weight) and its friction (pad 1.5) carried the carton 14 mm
     # outwards with the opening jaw, where it leant on the open jaw and the retreat dragged it 45 mm (contact 34 N).
     release_anchors_off: bool = True
+    # Each reset starts from the physics state saved right after loading (scene models deleted, pybullet's
+    # restoreState, the simulator's clock back to 0) and spawns the scene anew: a trial then depends on its scene
+    # only, not on the trials before it (Bullet keeps contact manifolds and their warm-start impulses, the broadphase
+    # pairs and the bodies' order from step to step, and the controllers' float times depend on the clock's value:
+    # measured, trials re-run alone landed up to 2.8 mm from the campaign's; issue 17). sim_time_s() still runs on
+    # (it counts the steps of the earlier trials too). False: the models are re-used and teleported.
+    fresh_physics_per_reset: bool = True
 
 
 class SimWorkcell(Workcell):
@@ -68,10 +75,20 @@ class SimWorkcell(Workcell):
         self.frame_period_s = 0.1
         self._next_frame_s = 0.0
         self._counters = {"physics_steps": 0, "render_wall_s": 0.0, "physics_wall_s": 0.0,
-                          "frame_sink_wall_s": 0.0}
+                          "frame_sink_wall_s": 0.0, "reset_wall_s": 0.0}
+        # the world and the robot at rest, before any scene model: where every reset starts (fresh_physics_per_reset)
+        self._loaded_state = self.sim.save_state()
+        self._steps_before_reset = 0        # the simulator's steps before its clock was restarted (sim_time_s)
 
     # --- scene ---------------------------------------------------------------------------------------------------
     def reset(self, scene: SceneSetup) -> None:
+        t0 = time.perf_counter()
+        if self.config.fresh_physics_per_reset:
+            for name in list(self._scene_models):
+                self.sim.delete_model(name)
+            self._scene_models.clear()
+            self._steps_before_reset += self.sim.step_count
+            self.sim.restore_state(self._loaded_state, restart_clock=True)
         wanted = {o.name: o for o in scene.obstacles}
         if scene.world_T_obj is not None:
             wanted[scene.object_name] = None
@@ -101,6 +118,7 @@ class SimWorkcell(Workcell):
         self.sensors.set_scene_noise(scene.kinect_depth_sigma_m, scene.camera_intensity_sigma, int(scene.noise_seed),
                                      scene.kinect_dropout_ratio, scene.kinect_edge_sigma_m)
         self._next_frame_s = self.sim.time_s
+        self._counters["reset_wall_s"] += time.perf_counter() - t0
         self._step_for(self.config.reset_settle_s)
 
     # --- sensors -------------------------------------------------------------------------------------------------
@@ -142,7 +160,8 @@ class SimWorkcell(Workcell):
         # the run's wall time but the frame sink's: stepping and the contact checks
         self._counters["physics_wall_s"] += (time.perf_counter() - t0
                                              - (self._counters["frame_sink_wall_s"] - sink_before))
-        contacts = [Contact(c.link_a, c.model_b, c.t_s, -c.distance_m) for c in run.contacts]
+        clock_s = self._steps_before_reset * self.sim.dt_s        # the simulator's times on sim_time_s()'s clock
+        contacts = [Contact(c.link_a, c.model_b, clock_s + c.t_s, -c.distance_m) for c in run.contacts]
         return ExecutionResult(run.success, run.error_code, run.message, run.duration_s, run.max_tracking_error_rad,
                                contacts)
 
@@ -178,7 +197,8 @@ class SimWorkcell(Workcell):
         self._step_for(duration_s)
 
     def sim_time_s(self) -> float:
-        return self.sim.time_s
+        """Monotonic over resets (the Workcell contract), in whole steps, though the simulator's clock restarts."""
+        return (self._steps_before_reset + self.sim.step_count) * self.sim.dt_s
 
     def ground_truth(self, model_name: str) -> Optional[np.ndarray]:
         if model_name not in self._scene_models:
@@ -207,7 +227,7 @@ class SimWorkcell(Workcell):
             if self._next_frame_s <= self.sim.time_s:
                 self._next_frame_s = self.sim.time_s + self.frame_period_s
             t0 = time.perf_counter()
-            self.frame_sink(self.sim.time_s)
+            self.frame_sink(self.sim_time_s())
             self._counters["frame_sink_wall_s"] += time.perf_counter() - t0
 
     def stats(self) -> Dict[str, float]:

@@ -45,7 +45,7 @@ def command(out: Path, *argv) -> List[str]:
     return [sys.executable, str(PICK_AND_PLACE), "--out", str(out), *CAMPAIGN, *map(str, argv)]
 
 
-def run(out: Path, *argv, stderr_path: Path, timeout_s: float = 600.0) -> subprocess.CompletedProcess:
+def run(out: Path, *argv, stderr_path: Path, timeout_s: float = 3600.0) -> subprocess.CompletedProcess:
     """pick_and_place to completion in its own session (its process tree ended if it overruns)."""
     child = Child(command(out, *argv), stderr_path)
     try:

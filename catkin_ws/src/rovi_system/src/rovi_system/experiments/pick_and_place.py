@@ -10,13 +10,13 @@ Seeding: trial K of scenario S takes its random pose, its random layout and its 
 SeedSequence([seed, S.seed, K]) (the pose from its first child, the layout from its second), so --trial K re-runs
 exactly that scene (``--trial K --print-scene`` prints it without running anything), with the same RANSAC seed
 (the campaign seed; retries vary the parameters).
-Motions are deterministic functions of the arm state (straight joint lines, the carry, straight TCP lines), except
-where OMPL is the fallback (a blocked pick approach or way home): OMPL seeds its sampler once per process
-(ompl::RNG::setSeed, config planner.seed), so there a re-run may take another, equally valid path. The physics is
-not bit-identical either: a campaign re-uses one pybullet world, and its contact caches carry over from trial to
-trial, so a trial depends a little on the trials before it: a re-run (--trial K), or the trials of a resumed
-campaign, land near the uninterrupted campaign's trial, not on it (measured: up to 1.7 mm apart in the final xy).
-Issue 17 (Monte Carlo campaigns on Ray) makes trials independent of their history, and then they match exactly.
+A trial depends on (seed, scenario, trial index) only, not on the trials run before it (issue 17): each reset
+starts from the physics state saved when the workcell was loaded (pipeline/sim_workcell.py), the planning scene is
+rebuilt and OMPL, the fallback where a straight motion is blocked, is seeded per plan from the trial's stream
+(MotionGenerator.start_trial). So --trial K, a resumed campaign and a parallel one (--workers N, --ray-address:
+experiments/ray_campaign.py) give the uninterrupted campaign's rows, apart from the timing and process columns. A
+time-limited planner may still stop at another point on a loaded machine (PRM grows its roadmap until a path is
+found or its time is up).
 
 Campaigns: DIR/campaign.json records the seed, each scenario's name and file hash, the flags, the estimator and the
 resolved configs; --resume continues only that campaign (see experiments/runner.py).
@@ -219,6 +219,9 @@ def configure(config: ExperimentConfig, args: argparse.Namespace) -> ExperimentC
         raise ConfigError(f"--real-time-factor must be >= 0, got {args.real_time_factor}")
     if args.backend != "ros" and (args.in_process or args.profile or args.record or args.graph != "auto"):
         raise ConfigError("--graph, --in-process, --profile and --record need --backend ros")
+    if args.backend == "ros" and runner.ray_campaign.requested(args):
+        raise ConfigError("--workers / --ray-address (or RAY_ADDRESS) run the in-process workcell: drop "
+                          "--backend ros (one graph serves one campaign process)")
     missing = sorted({int(v) for v in args.missing_object.split(",") if v.strip()})
     config.campaign = Campaign(scenarios, pipeline, bool(args.random_poses), missing, bool(args.random_layout),
                                args.kinect_depth_sigma)

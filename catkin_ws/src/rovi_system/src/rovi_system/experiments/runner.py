@@ -21,6 +21,9 @@ by field name -> summary fields) and optional plots. ``main(EXPERIMENT, argv)`` 
   **summarize(config, rows, meta), **finish(context, config, rows, DIR)}, NaN written as null; ``meta`` holds
   experiment, seed, args (the argparse namespace), out_dir, csv, only_trial, quick and trials_this_run;
 - a trial's row values are written with ``str`` (None as ""): format them in the trial if the digits matter;
+- ``--workers N`` / ``--ray-address ADDR`` (or RAY_ADDRESS): the trials run on Ray actors (``ray_campaign``), the
+  driver appending their rows in completion order with the columns ``ray_campaign.WORKER_COLUMNS`` after the
+  experiment's; without them, everything runs in this process as described here;
 - exit code 2 with "<name>: error: ..." on bad input (nothing is started; DIR is not created for a bad seed,
   config or flag), 0 otherwise. Ctrl-C or SIGTERM (``stop_signals``): the trial in flight is not recorded, no
   summary or plots are written, the message says where the rows are, exit 130; a second one while the workcell
@@ -42,7 +45,7 @@ from typing import Any, Callable, Dict, List, Optional, Sequence, Union
 import numpy as np
 
 from ros_utils.params import SEED_LIMIT, ConfigError, load_config, load_yaml_config, to_dict
-from rovi_system.experiments import manifest
+from rovi_system.experiments import manifest, ray_campaign
 from rovi_system.experiments.common import finite_or_none, software_version, write_text_atomic
 from rovi_system.experiments.stop_signals import EXIT_CODE as INTERRUPTED_EXIT_CODE, StopSignals
 from rovi_system.trial_log import TrialLog
@@ -109,7 +112,14 @@ def build_parser(experiment: Experiment) -> argparse.ArgumentParser:
     parser.add_argument("--quiet", action="store_true", help="no progress bar and no table at the end")
     if experiment.add_arguments is not None:
         experiment.add_arguments(parser)
+    ray_campaign.add_arguments(parser)
     return parser
+
+
+def campaign_fieldnames(experiment: Experiment, args: argparse.Namespace) -> List[str]:
+    """The trials.csv header: the experiment's, and the worker columns in a parallel campaign."""
+    extra = list(ray_campaign.WORKER_COLUMNS) if ray_campaign.requested(args) else []
+    return list(experiment.fieldnames) + extra
 
 
 def load_experiment_config(experiment: Experiment, path: Optional[Path]):
@@ -130,7 +140,7 @@ def _is_recorded(key: dict, recorded_rows: List[dict], fieldnames: Sequence[str]
 
 
 class Progress:
-    """A one-line progress bar on stderr (no dependency): done/total, successes, rate, ETA."""
+    """A one-line progress bar on stderr (no dependency): done/total, successes, failures, the last trial, ETA."""
 
     def __init__(self, total: int, enabled: bool, stream=sys.stderr):
         self.total, self.enabled, self.stream = total, enabled, stream
@@ -147,7 +157,7 @@ class Progress:
         elapsed = time.perf_counter() - self.t0
         eta = elapsed / self.done * (self.total - self.done)
         self.stream.write(f"\r[{'#' * filled}{'.' * (width - filled)}] {self.done}/{self.total} "
-                          f"ok {self.ok} ({100.0 * self.ok / self.done:.0f} %) {label:<28} ETA {eta:5.0f} s")
+                          f"ok {self.ok} fail {self.done - self.ok} {label:<28} ETA {eta:5.0f} s")
         self.stream.flush()
         if self.done == self.total:
             self.stream.write("\n")
@@ -170,6 +180,8 @@ def _trial_numbers(keys: List[dict]) -> str:
 
 def _prepare(experiment: Experiment, args: argparse.Namespace):
     """Config, the whole plan and the keys to run; raises ValueError / ConfigError / OSError on bad input."""
+    if ray_campaign.requested(args):
+        ray_campaign.check_args(args)
     if not 0 <= args.seed < SEED_LIMIT:
         raise InputError(f"--seed {args.seed}: must be in 0..{SEED_LIMIT - 1} (seeds are uint32: numpy's "
                          f"SeedSequence, OMPL)")
@@ -215,8 +227,9 @@ def _writable_out(out: Path) -> None:
 
 def _manifest_now(experiment: Experiment, config, args: argparse.Namespace, plan: List[dict], argv) -> dict:
     hook = experiment.manifest(config, args) if experiment.manifest is not None else {}
-    flags = manifest.flag_values(args, experiment.manifest_ignore)
-    return manifest.build(experiment.name, args.seed, to_dict(config), flags, plan, experiment.fieldnames, hook,
+    flags = manifest.flag_values(args, tuple(experiment.manifest_ignore) + ray_campaign.FLAGS)
+    return manifest.build(experiment.name, args.seed, to_dict(config), flags, plan,
+                          campaign_fieldnames(experiment, args), hook,
                           {"software_version": software_version(), "argv": list(argv)})
 
 
@@ -238,7 +251,14 @@ def _open_campaign(experiment: Experiment, args: argparse.Namespace, out: Path, 
             raise InputError(f"cannot resume {out}: it has rows but no {manifest.FILE_NAME} (a run from before "
                              f"campaign manifests), so nothing says which seed, scenarios and flags made them; "
                              f"start anew with another --out")
-        manifest.check(manifest.read(path), now, out)
+        try:
+            manifest.check(manifest.read(path), now, out)
+        except manifest.ManifestMismatch as error:
+            if not error.field.startswith("fieldnames"):
+                raise
+            raise manifest.ManifestMismatch(f"{error} (a parallel campaign's rows end with the worker columns "
+                                            f"{list(ray_campaign.WORKER_COLUMNS)}: resume it with --workers or "
+                                            f"--ray-address, a serial one without)", error.field) from None
         return
     manifest.write(path, now)             # a new campaign (or one that never recorded a row)
 
@@ -271,38 +291,61 @@ def _run(experiment: Experiment, args: argparse.Namespace, argv: List[str], stop
     start_load = list(os.getloadavg())
     t_start = time.perf_counter()
     single = args.trial is not None
+    parallel = ray_campaign.requested(args)
+    if single and ray_campaign.asked(args):
+        print(f"{experiment.name}: note: --trial {args.trial} runs in this process (--workers, --ray-address and "
+              f"RAY_ADDRESS are not used)", file=sys.stderr)
     csv_name = f"trial_{args.trial}.csv" if single else "trials.csv"
     summary_name = f"summary_trial_{args.trial}.json" if single else "summary.json"
     out = Path(args.out)
+    fieldnames = campaign_fieldnames(experiment, args)
     try:
         config, plan, keys = _prepare(experiment, args)
         _writable_out(out)
         _open_campaign(experiment, args, out, _manifest_now(experiment, config, args, plan, argv))
         if single:
             (out / csv_name).unlink(missing_ok=True)     # a re-run of one trial replaces its previous re-run
-        log = TrialLog(out / csv_name, experiment.fieldnames, resume=args.resume and not single,
-                       key_types=_key_types(plan, experiment.fieldnames))
+        log = TrialLog(out / csv_name, fieldnames, resume=args.resume and not single,
+                       key_types=_key_types(plan, fieldnames))
     except (ConfigError, ValueError, FileExistsError, OSError) as error:
         return _error(experiment, error)
     if log.dropped is not None:
         print(f"{experiment.name}: dropped the torn last row of {log.path} (line {log.dropped[0]}: "
               f"{log.dropped[1]}); its trial runs again", file=sys.stderr)
+    pool = ray_campaign.Pool(experiment, args, out) if parallel else None
     try:
-        context = experiment.setup(config, args, out)
-    except (ConfigError, ValueError, FileExistsError) as error:
+        if pool is not None:
+            pool.start()          # a local Ray instance or the cluster, and the actors' contexts
+            context = None
+        else:
+            context = experiment.setup(config, args, out)
+    except (ConfigError, ValueError, FileExistsError, ray_campaign.ParallelError) as error:
+        if pool is not None:
+            pool.close()
         return _error(experiment, error)
+    except BaseException:                 # a Ctrl-C while Ray or the actors start: leave nothing running
+        if pool is not None:
+            pool.close()
+        raise
     recorded = log.rows()
     todo = [key for key in keys if not _is_recorded(key, recorded, experiment.fieldnames)]
     bar = Progress(len(todo), enabled=not (args.quiet or args.no_progress) and sys.stderr.isatty())
+
+    def append(rows: List[dict]) -> None:
+        with stop.deferred():             # all of a trial's rows, or none of them
+            log.append_rows(rows)
+
     try:
         try:
-            for key in todo:
+            if pool is not None:
+                pool.run(todo, append, bar, _label)
+            for key in todo if pool is None else ():
                 produced = experiment.trial(context, config, key)
                 rows = [produced] if isinstance(produced, dict) else list(produced)
-                with stop.deferred():     # all of a trial's rows, or none of them
-                    log.append_rows(rows)
+                append(rows)
                 bar.update(all(_row_ok(r) for r in rows), _label(key))
-            summary = _summary(experiment, context, config, args, log, out, argv, start_load, t_start, len(todo))
+            summary = _summary(experiment, context, config, args, log, out, argv, start_load, t_start, len(todo),
+                               pool)
             if experiment.plots is not None and not args.no_plots and not single:
                 experiment.plots(config, log.rows(), out)
             with stop.deferred():
@@ -313,9 +356,14 @@ def _run(experiment: Experiment, args: argparse.Namespace, argv: List[str], stop
                   f"summary is written; {len(log.rows())} rows are in {log.path} ({again}); closing (press Ctrl-C "
                   f"again to exit at once)", file=sys.stderr)
             return INTERRUPTED_EXIT_CODE
+        except ray_campaign.ParallelError as error:
+            print(f"{experiment.name}: error: {error}; {len(log.rows())} rows are in {log.path}", file=sys.stderr)
+            return 1
     finally:
         stop.shutting_down(getattr(context, "abort", None))
         _close(context)
+        if pool is not None:
+            pool.close()
     if experiment.report is not None and not args.quiet:
         print(experiment.report(summary))
     print(f"results in {out}")
@@ -323,11 +371,12 @@ def _run(experiment: Experiment, args: argparse.Namespace, argv: List[str], stop
 
 
 def _summary(experiment: Experiment, context, config, args, log: TrialLog, out: Path, argv, start_load, t_start,
-             trials_this_run: int) -> dict:
+             trials_this_run: int, pool: Optional["ray_campaign.Pool"] = None) -> dict:
     rows = log.rows()
     single = args.trial is not None
-    extra = (experiment.finish(context, config, rows, out) or {}) if experiment.finish is not None and not single \
-        else {}
+    extra = {}
+    if experiment.finish is not None and not single:     # a parallel campaign's context lives in its actors
+        extra = (pool.finish(rows) if pool is not None else experiment.finish(context, config, rows, out)) or {}
     meta = {"experiment": experiment.name, "seed": args.seed, "args": args, "out_dir": out, "csv": log.path.name,
             "only_trial": args.trial, "quick": args.quick, "trials_this_run": trials_this_run}
     summary = {"experiment": experiment.name, "config": to_dict(config), "seed": args.seed,
@@ -336,4 +385,6 @@ def _summary(experiment: Experiment, context, config, args, log: TrialLog, out: 
                "wall_s": time.perf_counter() - t_start, "argv": list(argv), "quick": args.quick}
     summary.update(experiment.summarize(config, rows, meta))
     summary.update(extra)
+    if pool is not None:
+        summary["parallel"] = pool.report()
     return summary

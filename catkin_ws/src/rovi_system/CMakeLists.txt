@@ -17,6 +17,7 @@ set(ROVI_SYSTEM_SCRIPTS
   scripts/planning_interpolation
   scripts/planning_sampling
   scripts/pose_estimation
+  scripts/ray_benchmark
   scripts/reachability
   scripts/replay
   scripts/report

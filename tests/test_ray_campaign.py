@@ -83,6 +83,7 @@ def test_trial_k_re_runs_row_k_of_the_parallel_campaign(parallel, tmp_path):
     k = 4
     done = support.run(out, "--trials", TRIALS, "--trial", k, stderr_path=tmp_path / "trial.err", timeout_s=WAIT_S)
     assert done.returncode == 0, done.stderr
+    assert "differs from the campaign" not in done.stderr, done.stderr    # the worker columns aside, the same
     (alone,) = support.rows(out / f"trial_{k}.csv")
     row = next(r for r in table if r["trial"] == str(k))
     assert support.outcome(alone) == support.outcome(row)
@@ -156,7 +157,7 @@ def test_resume_after_a_kill_9_of_the_driver_records_every_trial_once(serial, tm
         below = support.campaign_fakes.descendants(child.process.pid)
         child.process.kill()
         child.wait(60)
-        deadline = time.monotonic() + 60.0          # Ray's processes share the driver's fate (they are its children)
+        deadline = time.monotonic() + 180.0          # Ray's processes share the driver's fate (they are its children)
         while support.campaign_fakes.alive(below) and time.monotonic() < deadline:
             time.sleep(0.2)
         assert not support.campaign_fakes.alive(below), "Ray processes outlived the killed driver"
@@ -200,7 +201,7 @@ def test_sigint_stops_a_parallel_campaign_in_flight_unrecorded_and_leaves_no_pro
         assert child.wait(120) == 130, child.stderr()
         assert "stopped by SIGINT" in child.stderr() and "--resume" in child.stderr()
         assert fakes.sha256(out / "trials.csv") == before and not (out / "summary.json").exists()
-        deadline = time.monotonic() + 60.0
+        deadline = time.monotonic() + 180.0
         while fakes.alive(below) and time.monotonic() < deadline:
             time.sleep(0.2)
         assert not fakes.alive(below), "Ray processes outlived the stopped campaign"

@@ -43,6 +43,8 @@ OBJECT_STORE_BYTES = 96 * 2 ** 20      # rows are a few kB: the smallest store R
 # one core per actor: BLAS and OpenMP pools of N actors would otherwise share the N cores N-fold
 RUNTIME_ENV = {"env_vars": {"OMP_NUM_THREADS": "1", "OPENBLAS_NUM_THREADS": "1", "MKL_NUM_THREADS": "1"}}
 NODE_ID_CHARS = 12                     # of the hex node id in worker_node
+# Ray gives its raylet 30 s to register (not configurable); on a machine loaded past that, one more try
+LOCAL_START_ATTEMPTS = 2
 
 
 class ParallelError(RuntimeError):
@@ -91,10 +93,14 @@ def loopback_environment(address: Optional[str]) -> None:
     """Before ray is imported: no usage report leaves the machine, and a local instance (or a cluster reached on
     127.0.0.1) keeps every Ray address on loopback. Ray replaces 127.0.0.1 by the machine's outward address unless
     RAY_ENABLE_WINDOWS_OR_OSX_CLUSTER=0 (its switch for single-machine instances; a firewalled outward address
-    then also hangs ray.init). The variables reach the Ray processes started here."""
+    then also hangs ray.init). A local instance's actors keep the driver's priority (Ray renices its workers by
+    +15 by default, under everything else on a shared machine). The variables reach the Ray processes started
+    here; a cluster's nodes keep their own settings."""
     os.environ.setdefault("RAY_USAGE_STATS_ENABLED", "0")
     if is_loopback_address(address):
         os.environ.setdefault("RAY_ENABLE_WINDOWS_OR_OSX_CLUSTER", "0")
+    if not address:
+        os.environ.setdefault("RAY_worker_niceness", "0")
 
 
 def worker_args(args: argparse.Namespace) -> argparse.Namespace:
@@ -134,8 +140,15 @@ class Pool:
         common = dict(include_dashboard=False, log_to_driver=False, logging_level=logging.WARNING,
                       runtime_env=RUNTIME_ENV, namespace="rovi")
         if self.local:
-            ray.init(address="local", num_cpus=self.args.workers, _node_ip_address=LOCAL_HOST,
-                     object_store_memory=OBJECT_STORE_BYTES, **common)
+            for attempt in range(1, LOCAL_START_ATTEMPTS + 1):
+                try:
+                    ray.init(address="local", num_cpus=self.args.workers, _node_ip_address=LOCAL_HOST,
+                             object_store_memory=OBJECT_STORE_BYTES, **common)
+                    break
+                except Exception as error:     # noqa: BLE001  Ray raises a bare Exception for a slow raylet
+                    ray.shutdown()
+                    if attempt == LOCAL_START_ATTEMPTS or "timed out during startup" not in str(error):
+                        raise ParallelError(f"the local Ray instance did not start: {error}") from error
         else:
             common.pop("include_dashboard")                        # the cluster's head decides that
             ray.init(address=self.args.ray_address, **common)

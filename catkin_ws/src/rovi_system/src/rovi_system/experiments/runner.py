@@ -237,7 +237,11 @@ def _open_campaign(experiment: Experiment, args: argparse.Namespace, out: Path, 
     """Write DIR/campaign.json for a new campaign, or check it against ``now`` for --resume (and --trial)."""
     path = out / manifest.FILE_NAME
     if args.trial is not None:            # a re-run of one trial changes neither campaign.json nor trials.csv
-        found = manifest.differences(manifest.read(path), now) if path.exists() else []
+        recorded = manifest.read(path) if path.exists() else None
+        if recorded is not None and recorded.get("fieldnames") == now["fieldnames"] + list(
+                ray_campaign.WORKER_COLUMNS):
+            recorded = dict(recorded, fieldnames=now["fieldnames"])   # a parallel campaign: the same trials
+        found = manifest.differences(recorded, now) if recorded is not None else []
         if found:
             print(f"{experiment.name}: note: this re-run of trial {args.trial} differs from the campaign in {out}: "
                   f"{manifest.describe(found[0])}", file=sys.stderr)

@@ -173,14 +173,17 @@ def test_every_planner_name_constructs(scene):
 
 def test_seeded_plans_repeat_whatever_was_planned_before(scene):
     """seed_plans (issue 17): the plans after it depend on the seed and the requests since, not on the process's
-    earlier plans (OMPL's seed generator is process-wide, the goal sampler's seed counts pose goals)."""
+    earlier plans (OMPL's seed generator is process-wide, the goal sampler's seed counts pose goals) nor on the
+    machine's load (a seeded PRM grows its roadmap by milestone counts in one thread, seeded_prm.hpp)."""
     world_T_tcp = make_transform((0.40, 1.05, 0.85))
     goal = up.PoseGoal(invert(scene.world_T_base) @ world_T_tcp, (0.002, 0.002, 0.002), (0.01, 0.01, 0.3))
 
     def seeded_plans(planner):
         planner.seed_plans(11)
         return [planner.plan(HOME, goal, planner="RRTConnect").path_q_rad,
-                planner.plan(HOME, up.JointGoal(GOAL_Q), planner="RRTConnect").path_q_rad]
+                planner.plan(HOME, up.JointGoal(GOAL_Q), planner="RRTConnect").path_q_rad,
+                planner.plan(HOME, up.JointGoal(GOAL_Q), planner="PRM").path_q_rad,     # grown in batches
+                planner.plan(HOME, goal, planner="PRM").path_q_rad]                    # on the same roadmap
 
     fresh = up.MotionPlanner(scene, up.PlannerConfig(max_planning_time_s=2.0, log_level="error"))
     first = seeded_plans(fresh)

@@ -2,6 +2,7 @@
 
 #include "motion_planner_detail.hpp"
 #include "planner_registry.hpp"
+#include "seeded_prm.hpp"
 
 #include <ompl/base/DiscreteMotionValidator.h>
 #include <ompl/base/MotionValidator.h>
@@ -416,7 +417,9 @@ PlanResult MotionPlanner::solve(const Vector6d& start_rad, const std::shared_ptr
       planner->clear();
       pdef->clearSolutionPaths();
     }
-    status = planner->solve(ob::timedPlannerTerminationCondition(remaining));
+    const auto until = ob::timedPlannerTerminationCondition(remaining);
+    auto seeded_prm = plan_seed_set_ ? std::dynamic_pointer_cast<detail::SeededPRM>(planner) : nullptr;
+    status = seeded_prm ? seeded_prm->solveInBatches(until) : planner->solve(until);
     ++result.attempts;
     if (status == ob::PlannerStatus::EXACT_SOLUTION || status == ob::PlannerStatus::INVALID_START ||
         status == ob::PlannerStatus::UNRECOGNIZED_GOAL_TYPE)

@@ -1,4 +1,5 @@
 #include "planner_registry.hpp"
+#include "seeded_prm.hpp"
 
 #include <ompl/geometric/planners/est/BiEST.h>
 #include <ompl/geometric/planners/est/EST.h>
@@ -36,7 +37,7 @@ PlannerAllocator allocator()
 
 PlannerRegistry::PlannerRegistry()
 {
-  add("PRM", allocator<og::PRM>(), true);
+  add("PRM", allocator<SeededPRM>(), true);  // og::PRM, plus a load-independent solve for seeded plans
   add("LazyPRM", allocator<og::LazyPRM>(), true);
   add("PRMstar", allocator<og::PRMstar>(), true);
   add("LazyPRMstar", allocator<og::LazyPRMstar>(), true);

@@ -65,8 +65,8 @@ class MotionPlanner(TrajectoryParameterization):
         """From now on seed every plan: plan k after this call draws from SeedSequence([seed, k]) (OMPL's seed
         generator and the pose goal's sampler), and the cached roadmaps are dropped, so the plans depend on
         ``seed`` and on the requests since this call only, not on what this process planned before (a campaign
-        calls it per trial). A time-limited planner may still stop at another point on another run (PRM grows its
-        roadmap until a solution is found or time runs out)."""
+        calls it per trial). PRM then grows its roadmap by milestone counts in one thread (seeded_prm.hpp), not by
+        wall time; only a plan that runs into its time limit may end elsewhere on another run."""
         self.core.clear_roadmaps()
         self._plan_seed = int(seed)
         self._plans_seeded = 0

@@ -14,9 +14,9 @@ A trial depends on (seed, scenario, trial index) only, not on the trials run bef
 starts from the physics state saved when the workcell was loaded (pipeline/sim_workcell.py), the planning scene is
 rebuilt and OMPL, the fallback where a straight motion is blocked, is seeded per plan from the trial's stream
 (MotionGenerator.start_trial). So --trial K, a resumed campaign and a parallel one (--workers N, --ray-address:
-experiments/ray_campaign.py) give the uninterrupted campaign's rows, apart from the timing and process columns. A
-time-limited planner may still stop at another point on a loaded machine (PRM grows its roadmap until a path is
-found or its time is up).
+experiments/ray_campaign.py) give the uninterrupted campaign's rows, apart from the timing and process columns. The
+seeded PRM grows its roadmap by milestone counts, not wall time: only a plan that hits its time limit may end
+elsewhere on a loaded machine.
 
 Campaigns: DIR/campaign.json records the seed, each scenario's name and file hash, the flags, the estimator and the
 resolved configs; --resume continues only that campaign (see experiments/runner.py).

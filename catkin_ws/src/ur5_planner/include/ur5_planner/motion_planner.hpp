@@ -62,7 +62,7 @@ struct PlannerSettings
   int planning_attempts = 1;            ///< sequential solves within max_planning_time_s, until one is exact
   bool reuse_roadmap = true;            ///< keep PRM-family roadmaps while the scene is unchanged
   bool simplify = true;                 ///< OMPL PathSimplifier
-  double simplify_time_s = 0.1;
+  double simplify_time_s = 0.1;         ///< its budget; a seeded plan runs it to convergence, at most 10 x this
   bool stop_at_first_solution = true;   ///< optimising planners stop at their first solution
   std::map<std::string, std::string> params;  ///< OMPL ParamSet values by name (e.g. max_nearest_neighbors)
   /// Pose goals: joint speed limits weighting the goal preference (joint states nearest the start in time,

@@ -461,7 +461,20 @@ PlanResult MotionPlanner::solve(const Vector6d& start_rad, const std::shared_ptr
   {
     const auto s0 = Clock::now();
     og::PathSimplifier simplifier(si, simplify_goal ? simplify_goal : goal);
-    simplifier.simplify(path, settings.simplify_time_s);
+    if (plan_seed_set_)
+    {
+      // A seeded plan's simplification ends where OMPL's bounded loops converge (10-30 ms measured against the
+      // 0.1 s budget), not at a wall time that the load moves, so its path is the same on every run; ten times
+      // the budget stays as a backstop.
+      const double backstop_s = 10.0 * settings.simplify_time_s;
+      simplifier.simplify(path, ob::PlannerTerminationCondition([s0, backstop_s] {
+                            return std::chrono::duration<double>(Clock::now() - s0).count() > backstop_s;
+                          }));
+    }
+    else
+    {
+      simplifier.simplify(path, settings.simplify_time_s);
+    }
     result.simplify_time_s = std::chrono::duration<double>(Clock::now() - s0).count();
   }
   for (std::size_t i = 0; i < path.getStateCount(); ++i)

@@ -48,10 +48,10 @@ def test_a_reconfiguring_carry_holds_the_carton_harder(result):
 
 
 def test_the_carton_arrives_upright(result):
-    """It stands at the place. The jaws still close on the misaligned face at one edge (jaw gap 71.5 mm, not 71.0),
-    the carton turns about 3 deg in them during the carry and lands 5-41 mm off (measured; where depends on the
-    trial's plan seed, issue 17: 19-24 mm for plan seeds 0..7, 41 mm for this trial's): not within the 5 mm of the
-    benchmark, but it no longer falls."""
+    """It stands at the place, within the benchmark's 5 mm. The jaws first close on the misaligned face at one edge
+    (jaw gap 71.5 mm, not 71.0); the grasp is squared (turned 0.26 deg, then closed again at 71.1 mm), and the
+    carton lands 2.0 mm off (measured). Before the squaring it turned about 3 deg in the jaws during the carry and
+    landed 5-41 mm off, depending on the plan seed."""
     trial, _ = result
     assert trial.success, f"{trial.failed_phase}: {trial.message}"
-    assert trial.tilt_rad < math.radians(5.0) and trial.xy_error_m <= 0.05
+    assert trial.tilt_rad < math.radians(5.0) and trial.xy_error_m <= 0.005

@@ -2,6 +2,7 @@
 
 #include "motion_planner_detail.hpp"
 #include "planner_registry.hpp"
+#include "seeded_prm.hpp"
 
 #include <ompl/base/DiscreteMotionValidator.h>
 #include <ompl/base/MotionValidator.h>
@@ -15,6 +16,8 @@
 #include <ompl/geometric/PathSimplifier.h>
 #include <ompl/geometric/planners/prm/LazyPRM.h>
 #include <ompl/geometric/planners/prm/PRM.h>
+#include <ompl/util/Console.h>
+#include <ompl/util/RandomNumbers.h>
 
 #include <algorithm>
 #include <chrono>
@@ -326,6 +329,18 @@ void MotionPlanner::clearRoadmaps()
   impl_->cache.clear();
 }
 
+void MotionPlanner::setPlanSeed(std::uint32_t seed)
+{
+  std::lock_guard<std::mutex> lock(impl_->plan_mutex);
+  const ompl::msg::LogLevel level = ompl::msg::getLogLevel();
+  ompl::msg::setLogLevel(ompl::msg::LOG_NONE);
+  ompl::RNG::setSeed(seed == 0 ? 1 : seed);  // OMPL refuses 0 (and says so)
+  ompl::msg::setLogLevel(level);
+  plan_seed_set_ = true;
+  plan_seed_ = seed;
+  goal_count_ = 0;
+}
+
 PlanResult MotionPlanner::planToJoints(const Vector6d& start_rad, const Vector6d& goal_rad,
                                        const std::string& planner, const PlannerSettings& settings)
 {
@@ -402,7 +417,9 @@ PlanResult MotionPlanner::solve(const Vector6d& start_rad, const std::shared_ptr
       planner->clear();
       pdef->clearSolutionPaths();
     }
-    status = planner->solve(ob::timedPlannerTerminationCondition(remaining));
+    const auto until = ob::timedPlannerTerminationCondition(remaining);
+    auto seeded_prm = plan_seed_set_ ? std::dynamic_pointer_cast<detail::SeededPRM>(planner) : nullptr;
+    status = seeded_prm ? seeded_prm->solveInBatches(until) : planner->solve(until);
     ++result.attempts;
     if (status == ob::PlannerStatus::EXACT_SOLUTION || status == ob::PlannerStatus::INVALID_START ||
         status == ob::PlannerStatus::UNRECOGNIZED_GOAL_TYPE)
@@ -444,7 +461,20 @@ PlanResult MotionPlanner::solve(const Vector6d& start_rad, const std::shared_ptr
   {
     const auto s0 = Clock::now();
     og::PathSimplifier simplifier(si, simplify_goal ? simplify_goal : goal);
-    simplifier.simplify(path, settings.simplify_time_s);
+    if (plan_seed_set_)
+    {
+      // A seeded plan's simplification ends where OMPL's bounded loops converge (10-30 ms measured against the
+      // 0.1 s budget), not at a wall time that the load moves, so its path is the same on every run; ten times
+      // the budget stays as a backstop.
+      const double backstop_s = 10.0 * settings.simplify_time_s;
+      simplifier.simplify(path, ob::PlannerTerminationCondition([s0, backstop_s] {
+                            return std::chrono::duration<double>(Clock::now() - s0).count() > backstop_s;
+                          }));
+    }
+    else
+    {
+      simplifier.simplify(path, settings.simplify_time_s);
+    }
     result.simplify_time_s = std::chrono::duration<double>(Clock::now() - s0).count();
   }
   for (std::size_t i = 0; i < path.getStateCount(); ++i)

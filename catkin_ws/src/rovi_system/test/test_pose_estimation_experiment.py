@@ -67,6 +67,25 @@ def test_quick_and_protocol_flags_configure_the_method():
     assert [k["pose"] for k in pe.plan(chosen, args)] == [0, 1, 2, 3]  # no empty scenes
 
 
+def test_params_overrides_merge_over_the_config_and_bad_ones_are_usage_errors(capsys):
+    """--params: a YAML mapping merged key by key over the method's params (the old ICP's run-time check uses it)."""
+    config = pe.load_experiment_config()
+    config = pe.dataclasses.replace(config, ransac=pe.dataclasses.replace(config.ransac, params={
+        "icp": {"max_iterations": 6, "leaf_voxels": 0.4}, "num_threads": 2}))
+    parser = argparse.ArgumentParser()
+    pe.add_arguments(parser)
+    args = parser.parse_args(["--method", "ransac", "--params", "{icp: {method: point_to_plane, max_iterations: 10}}"])
+    args.quick, args.seed = False, 0
+    chosen = pe.configure(config, args)
+    assert chosen.ransac.params == {"icp": {"max_iterations": 10, "leaf_voxels": 0.4, "method": "point_to_plane"},
+                                    "num_threads": 2}
+    for bad in ("[1]", "{icp: [", "7"):
+        with pytest.raises(SystemExit) as stop:
+            parser.parse_args(["--method", "ransac", "--params", bad])
+        assert stop.value.code == 2
+        assert "--params" in capsys.readouterr().err
+
+
 def _tiny_argv(folder, config_path, *extra):
     return ["--method", "ransac", "--out", str(folder), "--seed", "5", "--poses", "2", "--iterations", "1",
             "--sigmas", "0", "8", "--empty-scenes", "1", "--config", str(config_path), "--quiet", *extra]

@@ -30,6 +30,7 @@ from pathlib import Path
 from typing import List, Optional, Tuple
 
 import numpy as np
+import yaml
 
 from ros_utils import transforms as tf
 from ros_utils.params import ConfigError, load_yaml_config, to_dict
@@ -375,10 +376,32 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help="kinect noise model: share of the valid pixels lost, [0, 1)")
     parser.add_argument("--kinect-edge-sigma-m", type=float, default=None,
                         help="kinect noise model: extra depth sigma at depth edges [m]")
+    parser.add_argument("--params", type=_params_mapping, default=None, metavar="YAML",
+                        help="estimator parameter overrides, a YAML mapping merged key by key over the config's "
+                             "(e.g. \"{icp: {method: point_to_plane}}\")")
+
+
+def _params_mapping(text: str) -> dict:
+    """--params: a YAML mapping (argparse reports the ArgumentTypeError as a usage error, exit 2)."""
+    try:
+        value = yaml.safe_load(text)
+    except yaml.YAMLError as error:
+        raise argparse.ArgumentTypeError(f"not valid YAML ({error})") from None
+    if not isinstance(value, dict):
+        raise argparse.ArgumentTypeError(f"a YAML mapping of estimator parameters is needed, got {text!r}")
+    return value
+
+
+def merged(base: dict, overrides: dict) -> dict:
+    """``overrides`` over ``base``, nested mappings merged key by key."""
+    out = dict(base)
+    for key, value in overrides.items():
+        out[key] = merged(out[key], value) if isinstance(value, dict) and isinstance(out.get(key), dict) else value
+    return out
 
 
 def configure(config: PoseEstimationConfig, args: argparse.Namespace) -> PoseEstimationConfig:
-    """--method, --quick and the protocol flags into the config (validated by the runner)."""
+    """--method, --quick, the protocol flags and --params into the config (validated by the runner)."""
     if args.seed < 0:
         raise ValueError("--seed must be >= 0")
     mc = config.method_config(args.method)
@@ -388,6 +411,8 @@ def configure(config: PoseEstimationConfig, args: argparse.Namespace) -> PoseEst
               for name in ("poses", "iterations", "sigmas", "empty_scenes")}
     for name in ("noise_model", "kinect_dropout_ratio", "kinect_edge_sigma_m"):
         chosen[name] = getattr(args, name, None)
+    if getattr(args, "params", None):
+        chosen["params"] = merged(mc.params, args.params)
     mc = dataclasses.replace(mc, **{k: (list(v) if k == "sigmas" else v) for k, v in chosen.items()
                                     if v is not None and k != "empty_scenes"})
     empty = config.empty_scenes if chosen["empty_scenes"] is None else chosen["empty_scenes"]

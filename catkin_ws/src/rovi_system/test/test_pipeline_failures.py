@@ -159,6 +159,37 @@ def test_a_square_first_close_turns_nothing(setup):
     assert next(r for r in result.phases if r.phase == "grasp").attempts == 1
 
 
+def _tcp_moves_along_approach_m(setup, result):
+    """The release's nudges: each execution after the place that moves the TCP only along its approach axis (+y),
+    as the signed distance [m]."""
+    pipeline, workcell, _ = setup
+    poses = [pipeline.motion.scene.world_T_base @ pipeline.motion.planner.base_T_tcp(t.q_rad[i])
+             for _, t in workcell.executions for i in (0, -1)]
+    moves = []
+    for start, end in zip(poses[::2], poses[1::2]):
+        d = end[:3, 3] - start[:3, 3]
+        along = float(d @ start[:3, 1])
+        if 1e-4 < abs(along) < 0.01 and np.linalg.norm(d - along * start[:3, 1]) < 1e-4:
+            moves.append(along)
+    return moves
+
+
+def test_a_wedged_release_nudges_the_tcp_forward_then_back_until_the_jaws_open(setup):
+    """Jaws stuck at 71 mm twice: the first nudge goes toward the object along the approach axis, the second backs
+    off (measured on the issue-13 campaigns: backing off first dragged the carton), then the jaws open."""
+    motion = load_pipeline_config().motion
+    result = _run(setup, release_gaps_m=[0.071, 0.071])
+    release = next(r for r in result.phases if r.phase == "release")
+    assert result.success and release.attempts == 3, release.message
+    assert _tcp_moves_along_approach_m(setup, result) == pytest.approx(
+        [motion.release_unstick_m, -motion.release_unstick_m], abs=1e-4)
+
+
+def test_a_release_that_stays_wedged_fails_with_release_stuck(setup):
+    result = _run(setup, release_gaps_m=[0.071, 0.071, 0.071])
+    assert (result.failed_phase, result.failed_reason) == ("release", "RELEASE_STUCK")
+
+
 def test_codes_and_motion_status():
     assert failure_code(FailureReason.NO_GRASP) == "NO_GRASP"
     assert failure_code(FailureReason.PLAN_FAILED, ur5_planner.PlanStatus.INVALID_GOAL) == "PLAN_FAILED:INVALID_GOAL"

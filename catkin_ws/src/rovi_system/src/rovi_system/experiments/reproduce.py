@@ -75,7 +75,8 @@ STEPS: Tuple[Step, ...] = (
     Step("pick_area", "pick_area", quick_args=("--quick",)),
     # issue 13's run-time check: the estimator against the old whole-model ICP on one reduced protocol, run last
     # (with --jobs 2 mostly side by side, under one load)
-    *(Step(name, "pose_estimation", ("--method", "ransac", "--sigmas", "0", "8", "12", "--empty-scenes", "0", *extra),
+    *(Step(name, "pose_estimation", ("--method", "ransac", "--sigmas", "0", "4", "8", "12", "--empty-scenes", "0",
+                                     *extra),
            full_args=("--poses", "10", "--iterations", "5"), quick_args=("--poses", "2", "--iterations", "1"))
       for name, extra in (("pose_estimation_ransac_cpu", ()),
                           ("pose_estimation_ransac_old_icp",

@@ -119,7 +119,7 @@ class MotionConfig:
     release_open_gap_m: float = 0.090          # the retreat starts once the jaws are this far open
     release_timeout_s: float = 1.5
     release_poll_s: float = 0.02
-    release_unstick_m: float = 0.004            # back-off along the approach axis of a stuck release
+    release_unstick_m: float = 0.004            # nudge along the approach axis of a stuck release
 
     def validate(self):
         for name in ("cartesian_speed_m_s", "cartesian_acceleration_m_s2", "cartesian_dt_s", "trajectory_dt_s",

@@ -143,16 +143,22 @@ class LegExecutor:
         self._place(clock, place.place, watch, stats, holding)
         with clock.phase("release") as p:
             gap = self._open_jaws(cfg.motion.release_open_gap_m, cfg.motion.release_timeout_s)
-            # Measured (location 2, 3 of 50): the carton can stay wedged between the opening jaws, pressed on
-            # one bottom edge; backing the TCP off along the approach axis by a few mm frees it.
-            for _ in range(cfg.budget.release_attempts - 1):
+            # The object can stay wedged between the opening jaws, held by friction on contacts whose normals lie
+            # along the approach axis; moving the TCP a few mm along that axis frees it. Measured on the 6 stuck
+            # releases of the issue-13 campaigns (2 nudges each): forward (toward the object), then back, freed 5
+            # (the sixth, a bottle wedged at 81.7 mm, stays stuck); backing off twice freed none, and it dragged
+            # the carton up to 68 mm.
+            for k in range(cfg.budget.release_attempts - 1):
                 if gap >= cfg.motion.release_open_gap_m:
                     break
-                p.retry(f"jaw gap {1e3 * gap:.1f} mm: the object is stuck between the jaws; backing off")
-                wc_pose = self.motion.scene.world_T_base @ self._tcp(wc.joint_positions())
+                forward = k % 2 == 0
+                p.retry(f"jaw gap {1e3 * gap:.1f} mm: the object is stuck between the jaws; nudging the TCP "
+                        f"{'forward' if forward else 'back'}")
+                q_now = self._within_limits(wc.joint_positions())
+                wc_pose = self.motion.scene.world_T_base @ self._tcp(q_now)
                 nudge = wc_pose.copy()
-                nudge[:3, 3] -= cfg.motion.release_unstick_m * wc_pose[:3, 1]
-                result = self.motion.line(wc.joint_positions(), nudge, check_collisions=False)
+                nudge[:3, 3] += (1.0 if forward else -1.0) * cfg.motion.release_unstick_m * wc_pose[:3, 1]
+                result = self.motion.line(q_now, nudge, check_collisions=False)
                 if result.success:
                     stats["last_command_q"] = result.trajectory.q_rad[-1]    # where the retreat starts
                     self._account(wc.execute(result.trajectory, watch), stats)
@@ -353,9 +359,7 @@ class LegExecutor:
         with clock.phase("home") as p:
             for _ in range(b.execute_attempts):
                 while True:
-                    # a joint on its limit (q6 = pi after the over-the-shoulder place) may read a hair beyond it
-                    q_now = np.clip(self.workcell.joint_positions(), self.motion.planner.q_min_rad,
-                                    self.motion.planner.q_max_rad)
+                    q_now = self._within_limits(self.workcell.joint_positions())
                     result = self.motion.plan_to_joints(q_now, home)
                     stats["planning_wall_s"] += result.planning_time_s
                     if result.success:
@@ -369,6 +373,11 @@ class LegExecutor:
                     return
                 p.retry(f"execution failed: {outcome.message}")
             p.fail("could not reach home", failure_code(FailureReason.NOT_HOME))
+
+    def _within_limits(self, q_rad) -> np.ndarray:
+        """A measured q clipped to the joint limits: a joint on its limit (q6 = pi after the over-the-shoulder
+        place) may read a hair beyond it, which a trajectory from there refuses."""
+        return np.clip(q_rad, self.motion.planner.q_min_rad, self.motion.planner.q_max_rad)
 
     def _tcp(self, q_rad) -> np.ndarray:
         return self.motion.planner.base_T_tcp(q_rad)

@@ -2,7 +2,8 @@
 
 ``FakeWorkcell`` follows every trajectory exactly (the arm is where it was commanded, no tracking error) and plays a
 ``FakeScript`` of outcomes: control_msgs error codes for the next executions (a failed execution stops the arm half
-way along the trajectory), jaw gaps for the next closings, and estimates found or not for ``ScriptedEstimator``.
+way along the trajectory), jaw gaps for the next closings and for the next openings on a held object (a wedged
+release), and estimates found or not for ``ScriptedEstimator``.
 The object rests at its pick pose until the jaws close on it near the TCP; it then moves with the TCP until the
 jaws open, and stays where they opened (``ground_truth``). Time passes by the trajectories' durations and the
 waits. No physics, no sensors: the cloud is empty and the image black.
@@ -32,6 +33,8 @@ class FakeScript:
     execution_codes: List[int] = dataclasses.field(default_factory=list)   # 0: success, < 0: that failure
     grasp_widths_m: List[float] = dataclasses.field(default_factory=list)  # jaw gap after each closing
     estimates_found: List[bool] = dataclasses.field(default_factory=list)  # ScriptedEstimator, per call
+    # jaw gap after each opening of the jaws on a held object; below the full stroke the object stays wedged (held)
+    release_gaps_m: List[float] = dataclasses.field(default_factory=list)
 
 
 class FakeWorkcell(Workcell):
@@ -103,8 +106,11 @@ class FakeWorkcell(Workcell):
             if self._world_T_obj is not None and self._near_tcp():
                 self._tcp_T_obj = tf.invert(self.world_T_tcp()) @ self._world_T_obj
         else:
-            self.gap_m = wsg50.jaw_gap_m(wsg50.STROKE_M, wsg50.STROKE_M)
-            self._tcp_T_obj = None
+            open_m = wsg50.jaw_gap_m(wsg50.STROKE_M, wsg50.STROKE_M)
+            holding = self._tcp_T_obj is not None
+            self.gap_m = self.script.release_gaps_m.pop(0) if holding and self.script.release_gaps_m else open_m
+            if self.gap_m >= open_m:
+                self._tcp_T_obj = None
         self.wait(settle_s)
 
     def finger_width_m(self) -> float:

@@ -86,6 +86,20 @@ def test_params_overrides_merge_over_the_config_and_bad_ones_are_usage_errors(ca
         assert "--params" in capsys.readouterr().err
 
 
+def test_baseline_params_are_ransac_only():
+    config = pe.load_experiment_config()
+    parser = argparse.ArgumentParser()
+    pe.add_arguments(parser)
+    for method, ok in (("ransac", True), ("linemod", False)):
+        args = parser.parse_args(["--method", method, "--baseline-params", "{icp: {visible_only: false}}"])
+        args.quick, args.seed = False, 0
+        if ok:
+            assert pe.configure(config, args).ransac.baseline_params == {"icp": {"visible_only": False}}
+        else:
+            with pytest.raises(ValueError, match="--baseline-params is for --method ransac"):
+                pe.configure(config, args)
+
+
 def _tiny_argv(folder, config_path, *extra):
     return ["--method", "ransac", "--out", str(folder), "--seed", "5", "--poses", "2", "--iterations", "1",
             "--sigmas", "0", "8", "--empty-scenes", "1", "--config", str(config_path), "--quiet", *extra]
@@ -122,6 +136,20 @@ def test_rows_summary_and_plots(tiny_runs):
     assert saved["reference_original"][0]["binary_pct"] == 100.0
     assert any("sigma_theta" in c["target"] for c in saved["targets"])
     assert (folder / "scatter_xy.png").stat().st_size > 0 and (folder / "yaw_binary_time.png").exists()
+
+
+def test_a_baseline_of_the_same_params_gives_the_same_estimates_on_the_same_observations(tiny_runs, tmp_path):
+    """--baseline-params {}: the baseline is the evaluated estimator itself, on each same noisy observation, so its
+    errors equal the evaluated ones and the summary has the A/B per sigma."""
+    _, _, _, config_path = tiny_runs[0]
+    assert pe.main(_tiny_argv(tmp_path, config_path, "--no-plots", "--baseline-params", "{}")) == 0
+    with (tmp_path / "trials.csv").open() as handle:
+        rows = [r for r in csv.DictReader(handle) if r["empty"] == "0"]
+    assert rows and all(r["baseline_found"] == "1" and float(r["baseline_cpu_s"]) > 0 for r in rows)
+    for r in rows:
+        assert (float(r["baseline_e_x_mm"]), float(r["baseline_e_y_mm"])) == (float(r["e_x_mm"]), float(r["e_y_mm"]))
+    table = json.loads((tmp_path / "summary.json").read_text())["table"]
+    assert all(e["baseline"]["median_cpu_ratio"] > 0 and e["baseline"]["found_pct"] == 100.0 for e in table)
 
 
 def test_the_same_seed_gives_the_same_rows(tiny_runs):

@@ -27,22 +27,20 @@ def test_every_experiment_of_the_report_is_a_step():
                                   "pose_estimation_linemod", "pick_and_place", "pick_and_place_random",
                                   "reachability", "pick_and_place_random_bottle", "pick_and_place_random_layout",
                                   "pick_and_place_noise_4mm", "pick_and_place_noise_8mm", "pick_and_place_noise_12mm",
-                                  "pick_and_place_linemod", "pick_area", "pose_estimation_ransac_cpu",
-                                  "pose_estimation_ransac_old_icp"}
+                                  "pick_and_place_linemod", "pick_area", "pose_estimation_ransac_ab"}
     for step in rp.STEPS:
         assert rp.script_path(step.script).exists(), step.script
     for group, names in rp.GROUPS.items():
         assert set(names) <= set(rp.STEP_NAMES), group
 
 
-def test_the_old_icp_step_differs_from_its_pair_by_the_estimator_params_alone():
-    """issue 13's run-time check: the same protocol, the old whole-model ICP's parameters."""
+def test_the_run_time_check_runs_the_old_icp_as_the_baseline():
+    """issue 13's run-time check: the old whole-model ICP's parameters, on the same observations."""
     from rovi_system.experiments import pose_estimation as pe
-    new, old = _step("pose_estimation_ransac_cpu"), _step("pose_estimation_ransac_old_icp")
-    assert old.args[:len(new.args)] == new.args and old.args[len(new.args)] == "--params"
-    assert (new.full_args, new.quick_args) == (old.full_args, old.quick_args)
-    assert pe._params_mapping(old.args[-1]) == {"icp": {"method": "point_to_plane", "visible_only": False,
-                                                        "max_iterations": 10}}
+    step = _step("pose_estimation_ransac_ab")
+    value = step.args[step.args.index("--baseline-params") + 1]
+    assert pe._params_mapping(value) == {"icp": {"method": "point_to_plane", "visible_only": False,
+                                                 "max_iterations": 10}}
 
 
 def test_every_scenario_a_step_names_exists():

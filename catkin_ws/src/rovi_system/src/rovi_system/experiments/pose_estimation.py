@@ -45,6 +45,8 @@ ROW_FIELDS = [
     "method", "sigma", "sigma_unit", "pose", "iteration", "empty", "x_m", "y_m", "yaw_rad", "found", "status",
     "x_est_m", "y_est_m", "z_est_m", "yaw_est_rad", "e_x_mm", "e_y_mm", "e_xy_mm", "e_z_mm", "e_yaw_deg", "tilt_deg",
     "add_s_mm", "add_s_ok", "graspable", "false_pose", "score", "rmse_mm", "noise_est_mm", "wall_s", "cpu_s", "reason",
+    # --baseline-params: the baseline estimator on the same observation (empty without it)
+    "baseline_found", "baseline_e_x_mm", "baseline_e_y_mm", "baseline_cpu_s",
 ]
 
 
@@ -82,6 +84,8 @@ class MethodConfig:
     reference: Reference
     targets: Targets
     params: dict = dataclasses.field(default_factory=dict)   # estimator parameters (see each method)
+    # ransac: overrides of params for a baseline estimator run on the same observations (--baseline-params; None: none)
+    baseline_params: Optional[dict] = None
     # ransac only: "isotropic" (sigma on every coordinate, the report's protocol) or "kinect" (bullet_sim's
     # Kinect model: sigma on depth, i.e. along each pixel's ray, plus the dropout and edge noise below).
     noise_model: str = "isotropic"
@@ -260,16 +264,18 @@ class Context:
     diameter_m: float
     estimator_params: Optional[dict]
     depth_noise: Optional[KinectDepthNoise] = None   # ransac's Kinect noise model (None: isotropic)
+    baseline: Optional[object] = None                # --baseline-params: the baseline DepthEstimator
 
     def close(self):
         self.scene.close()
 
 
-def make_estimator(config: PoseEstimationConfig, seed: int):
-    """The evaluated estimator from the method's ``params`` (rovi_vision.estimators); ransac seeded with seed."""
+def make_estimator(config: PoseEstimationConfig, seed: int, overrides: Optional[dict] = None):
+    """The evaluated estimator from the method's ``params`` (with ``overrides`` merged over them: the baseline's;
+    rovi_vision.estimators); ransac seeded with seed."""
     from rovi_vision import estimators
 
-    params = dict(config.method_config().params)
+    params = merged(dict(config.method_config().params), overrides or {})
     if config.method == "ransac":
         estimator = estimators.DepthEstimator.from_overrides(params, where="ransac.params")
         estimator.params[0].ransac.seed = seed
@@ -297,6 +303,9 @@ def setup(config: PoseEstimationConfig, args: argparse.Namespace, out_dir: Path)
             estimator.prepare(config.model_name)  # the model's descriptors before the first trial's timing
             params = rovi_vision.params_to_dict(estimator.params[0])
             full_model = estimator.model_cloud(config.model_name)
+            if mc.baseline_params is not None:
+                baseline = make_estimator(config, args.seed, mc.baseline_params)
+                baseline.prepare(config.model_name)
     except BaseException:
         scene.close()
         raise
@@ -304,7 +313,8 @@ def setup(config: PoseEstimationConfig, args: argparse.Namespace, out_dir: Path)
     if len(model_xyz) > 4000:  # ADD-S on an evenly thinned model cloud
         model_xyz = model_xyz[np.random.default_rng(0).permutation(len(model_xyz))[:4000]]
     return Context(scene, estimator, args.seed, random_poses(config, mc.poses, args.seed), model_xyz,
-                   model_diameter_m(full_model), params, depth_noise(config, scene))
+                   model_diameter_m(full_model), params, depth_noise(config, scene),
+                   baseline if mc.baseline_params is not None and config.method == "ransac" else None)
 
 
 def plan(config: PoseEstimationConfig, args: argparse.Namespace) -> List[dict]:
@@ -327,8 +337,20 @@ def trial(ctx: Context, config: PoseEstimationConfig, key: dict) -> List[dict]:
             rng = noise_rng(ctx.seed, pose_index, k, it)
             observation = (noisy(config.method, clean, sigma, rng) if ctx.depth_noise is None
                            else ctx.depth_noise.apply(clean, sigma / 1000.0, rng))
-            result = ctx.estimator.estimate(observation, config.model_name)
-            rows.append(_row(config, sigma, pose_index, it, truth, result, ctx))
+            if ctx.baseline is None:
+                result = ctx.estimator.estimate(observation, config.model_name)
+                rows.append(_row(config, sigma, pose_index, it, truth, result, ctx))
+                continue
+            # the A/B: both on the same observation, which one goes first alternating (caches, turbo, load)
+            pair = (ctx.estimator, ctx.baseline) if it % 2 == 0 else (ctx.baseline, ctx.estimator)
+            first, second = (e.estimate(observation, config.model_name) for e in pair)
+            result, base = (first, second) if it % 2 == 0 else (second, first)
+            row = _row(config, sigma, pose_index, it, truth, result, ctx)
+            row.update(baseline_found=int(bool(base.found)), baseline_cpu_s=base.cpu_s)
+            if truth is not None and base.found:
+                e = (np.asarray(base.world_T_obj, float)[:2, 3] - truth[:2, 3]) * 1000.0
+                row.update(baseline_e_x_mm=e[0], baseline_e_y_mm=e[1])
+            rows.append(row)
     return rows
 
 
@@ -376,6 +398,10 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help="kinect noise model: share of the valid pixels lost, [0, 1)")
     parser.add_argument("--kinect-edge-sigma-m", type=float, default=None,
                         help="kinect noise model: extra depth sigma at depth edges [m]")
+    parser.add_argument("--baseline-params", type=_params_mapping, default=None, metavar="YAML",
+                        help="ransac: also run a baseline estimator (the params with these overrides) on every same "
+                             "observation, in alternating order, into the baseline_* columns: an A/B of accuracy "
+                             "and CPU time under one load")
     parser.add_argument("--params", type=_params_mapping, default=None, metavar="YAML",
                         help="estimator parameter overrides, a YAML mapping merged key by key over the config's "
                              "(e.g. \"{icp: {method: point_to_plane}}\")")
@@ -413,6 +439,10 @@ def configure(config: PoseEstimationConfig, args: argparse.Namespace) -> PoseEst
         chosen[name] = getattr(args, name, None)
     if getattr(args, "params", None):
         chosen["params"] = merged(mc.params, args.params)
+    if getattr(args, "baseline_params", None) is not None:
+        if args.method != "ransac":
+            raise ValueError("--baseline-params is for --method ransac")
+        chosen["baseline_params"] = args.baseline_params
     mc = dataclasses.replace(mc, **{k: (list(v) if k == "sigmas" else v) for k, v in chosen.items()
                                     if v is not None and k != "empty_scenes"})
     empty = config.empty_scenes if chosen["empty_scenes"] is None else chosen["empty_scenes"]

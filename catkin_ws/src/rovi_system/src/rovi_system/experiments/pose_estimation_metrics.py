@@ -93,6 +93,17 @@ def summarise(rows: List[dict], sigmas, config, method) -> dict:
             "median_wall_s": float(np.median(walls)), "mean_wall_s": float(walls.mean()),
             "median_cpu_s": float(np.median(cpus)), "mean_cpu_s": float(cpus.mean()),
         })
+        base_cpus = np.array([r.get("baseline_cpu_s", math.nan) for r in trials], float)
+        if np.isfinite(base_cpus).any():         # --baseline-params: the A/B on the same observations
+            ok = np.isfinite(base_cpus)
+            base_found = [r for r in trials if r.get("baseline_found") == 1]
+            table[-1]["baseline"] = {
+                "found_pct": 100.0 * len(base_found) / n,
+                "mean_e_x_mm": float(np.nanmean([r["baseline_e_x_mm"] for r in base_found])) if base_found else None,
+                "mean_e_y_mm": float(np.nanmean([r["baseline_e_y_mm"] for r in base_found])) if base_found else None,
+                "median_cpu_s": float(np.median(base_cpus[ok])),
+                "median_cpu_ratio": float(np.median(cpus[ok] / base_cpus[ok])),   # evaluated / baseline, per draw
+            }
     empty = [r for r in rows if r["empty"]]
     empty_summary = {"trials": len(empty), "false_poses": sum(r["false_pose"] for r in empty),
                      "by_sigma": {str(s): sum(r["false_pose"] for r in empty if r["sigma"] == s) for s in sigmas}}
@@ -195,6 +206,12 @@ def format_table(summary) -> str:
                      f"{f(e['mean_e_y_mm'])} {f(e['sigma_x_mm'])} "
                      f"{f(e['sigma_y_mm'])} {f(e['sigma_theta_deg'], 8)} {f(e['add_s_pct'], 7, 1)} "
                      f"{f(e['median_wall_s'], 7, 3)} {f(e['median_cpu_s'], 7, 3)}")
+    for e in summary["table"]:
+        b = e.get("baseline")
+        if b:
+            lines.append(f"baseline at {e['sigma']:g}: found {b['found_pct']:.1f} %, ex {b['mean_e_x_mm']:.2f} mm, "
+                         f"ey {b['mean_e_y_mm']:.2f} mm, median cpu {b['median_cpu_s']:.3f} s; evaluated / baseline "
+                         f"cpu, median per draw: {b['median_cpu_ratio']:.3f}")
     es = summary["empty_scenes"]
     lines.append(f"empty scenes: {es['false_poses']} false poses in {es['trials']} trials")
     for c in summary["targets"]:

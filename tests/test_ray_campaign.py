@@ -207,3 +207,38 @@ def test_sigint_stops_a_parallel_campaign_in_flight_unrecorded_and_leaves_no_pro
         assert not fakes.alive(below), "Ray processes outlived the stopped campaign"
     finally:
         child.stop()
+
+
+@pytest.mark.parametrize("script, argv", [
+    ("pose_estimation", ("--method", "ransac", "--quick", "--no-plots", "--quiet")),
+    ("planning_sampling", ("--quick", "--quiet")),
+])
+def test_other_experiments_of_the_runner_run_on_workers_with_the_serial_rows(script, argv, tmp_path):
+    """--workers on any experiment of the shared runner: its summary is written (the worker columns are no trial
+    data: a node id such as '8e644f8a576e' once broke the summaries and plots that parse every column as a number);
+    pose_estimation's rows are the serial ones apart from the process, timing and worker columns (planning_sampling's
+    planning times and the paths that depend on them are not compared)."""
+    tables = {}
+    for name, extra in (("serial", ()), ("parallel", ("--workers", "2"))):
+        out = tmp_path / name
+        cmd = [sys.executable, str(support.PACKAGE / "scripts" / script), "--out", str(out), *argv, *extra]
+        child = support.Child(cmd, tmp_path / f"{name}.err")
+        try:
+            code = child.wait(WAIT_S)
+            assert code == 0, child.stderr()
+        finally:
+            child.stop()
+        assert (out / "summary.json").exists()
+        tables[name] = support.rows(out / "trials.csv")
+
+    def trial_data(row):
+        return {k: v for k, v in support.outcome(row).items() if k not in ("cpu_s", "query_time_s", "goal_time_s",
+                                                                          "simplify_time_s", "planning_time_s")
+                and not k.endswith("_time_s")}
+    key = ("pose", "sigma", "iteration") if script == "pose_estimation" else None
+    serial, parallel = tables["serial"], tables["parallel"]
+    assert len(serial) == len(parallel)
+    if key:
+        serial = sorted(serial, key=lambda r: tuple(r[k] for k in key))
+        parallel = sorted(parallel, key=lambda r: tuple(r[k] for k in key))
+        assert [trial_data(r) for r in serial] == [trial_data(r) for r in parallel]

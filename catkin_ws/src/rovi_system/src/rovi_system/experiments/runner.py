@@ -351,7 +351,7 @@ def _run(experiment: Experiment, args: argparse.Namespace, argv: List[str], stop
             summary = _summary(experiment, context, config, args, log, out, argv, start_load, t_start, len(todo),
                                pool)
             if experiment.plots is not None and not args.no_plots and not single:
-                experiment.plots(config, log.rows(), out)
+                experiment.plots(config, trial_rows(log), out)
             with stop.deferred():
                 write_text_atomic(out / summary_name, json.dumps(finite_or_none(summary), indent=2, default=str))
         except KeyboardInterrupt:
@@ -374,9 +374,15 @@ def _run(experiment: Experiment, args: argparse.Namespace, argv: List[str], stop
     return 0
 
 
+def trial_rows(log: TrialLog) -> List[dict]:
+    """The recorded rows as the experiment's summary and plots see them: its own columns only. The worker columns of
+    a parallel campaign describe the process that ran a row (a node id such as '8e644f8a576e' is no number)."""
+    return [{k: v for k, v in row.items() if k not in ray_campaign.WORKER_COLUMNS} for row in log.rows()]
+
+
 def _summary(experiment: Experiment, context, config, args, log: TrialLog, out: Path, argv, start_load, t_start,
              trials_this_run: int, pool: Optional["ray_campaign.Pool"] = None) -> dict:
-    rows = log.rows()
+    rows = trial_rows(log)
     single = args.trial is not None
     extra = {}
     if experiment.finish is not None and not single:     # a parallel campaign's context lives in its actors

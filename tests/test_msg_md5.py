@@ -15,6 +15,11 @@ Sources (public GitHub repositories, at the commit given):
 - GENPY_WSG: genpy output of a noetic build of the WSG50 driver (github.com/nalt/wsg50-ros-pkg), PabloEusse/
   welding_robot @ 4c48bde135193ee6a9c8b8c353bb73fec7333d8b, ``devel/.private/wsg_50_common/lib/python3/
   dist-packages/wsg_50_common/{msg/_Status.py,srv/_Move.py}``.
+- GENMSG_GAZEBO: the service md5sums of SetLinkState and GetLinkProperties (in neither source above): genmsg's
+  ``compute_md5`` over the upstream .srv files of ros-simulation/gazebo_ros_pkgs @
+  f9e1a4607842afa5888ef01de31cd64a1e3e297f (noetic-devel), ``gazebo_msgs/srv/{SetLinkState,GetLinkProperties}.srv``;
+  their request and response md5sums equal ROSSERIAL's, and SetLinkState's (8a5146eb...) is also the one the
+  gennodejs code of a noetic build carries.
 Where both ROSSERIAL and GENPY_GAZEBO list a gazebo_msgs type they agree.
 """
 import importlib
@@ -24,6 +29,7 @@ import pytest
 ROSSERIAL = "rosserial ros_lib, stanfordroboticsclub/StanfordQuadruped@4d1acb7"
 GENPY_GAZEBO = "genpy, nwaggu/kinova-afs-client@c112a52"
 GENPY_WSG = "genpy, PabloEusse/welding_robot@4c48bde"
+GENMSG_GAZEBO = "genmsg over ros-simulation/gazebo_ros_pkgs@f9e1a46 (noetic-devel); request/response: " + ROSSERIAL
 
 # type -> (md5sum, source)
 MESSAGES = {
@@ -49,6 +55,7 @@ MESSAGES = {
     "gazebo_msgs/ModelState": ("9330fd35f2fcd82d457e54bd54e10593", GENPY_GAZEBO),
     "gazebo_msgs/ModelStates": ("48c080191eb15c41858319b4d8a609c2", GENPY_GAZEBO),
     "gazebo_msgs/LinkState": ("0818ebbf28ce3a08d48ab1eaa7309ebe", GENPY_GAZEBO),
+    "gazebo_msgs/LinkStates": ("48c080191eb15c41858319b4d8a609c2", ROSSERIAL),
     "gazebo_msgs/ContactState": ("48c0ffb054b8c444f870cecea1ee50d9", GENPY_GAZEBO),
     "gazebo_msgs/ContactsState": ("acbcb1601a8e525bf72509f18e6f668d", GENPY_GAZEBO),
     # wsg_50_common
@@ -69,6 +76,10 @@ SERVICES = {
                                        "36bb0f2eccf4d8be971410c22818ba3f", GENPY_GAZEBO),
     "gazebo_msgs/GetLinkState": ("09d6c98cce97b35f7ab9bd70300657ab", "7551675c30aaa71f7c288d4864552001",
                                  "8ba55ad34f9c072e75c0de57b089753b", GENPY_GAZEBO),
+    "gazebo_msgs/SetLinkState": ("8a5146eb66ae4d26b0860b08f3f271be", "22a2c757d56911b6f27868159e9a872d",
+                                 "2ec6f3eff0161f4257b808b12bc830c2", GENMSG_GAZEBO),
+    "gazebo_msgs/GetLinkProperties": ("0e06a70386d0ee3fb880c02f23fcd821", "7d82d60381f1b66a30f2157f60884345",
+                                      "a8619f92d17cfcc3958c0fd13299443d", GENMSG_GAZEBO),
     "wsg_50_common/Move": ("ac4bc9278b95c49c6bb95b3db7e0a0e4", "b2d4f46fe020a06d64128c90310c767d",
                            "bf8e3bc5443691736455ca47e3128027", GENPY_WSG),
 }

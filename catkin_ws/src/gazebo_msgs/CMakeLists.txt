@@ -8,15 +8,18 @@ add_message_files(DIRECTORY msg FILES
   ContactState.msg
   ContactsState.msg
   LinkState.msg
+  LinkStates.msg
   ModelState.msg
   ModelStates.msg
 )
 
 add_service_files(DIRECTORY srv FILES
   DeleteModel.srv
+  GetLinkProperties.srv
   GetLinkState.srv
   GetModelState.srv
   GetWorldProperties.srv
+  SetLinkState.srv
   SetModelState.srv
   SpawnModel.srv
 )

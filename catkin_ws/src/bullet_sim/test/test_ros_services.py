@@ -1,40 +1,11 @@
-"""The simulator's ROS conversions that need no master: SpawnModel's model_xml and the ~contacts message."""
+"""The simulator's ROS conversions that need no master: the pose and twist limits and the ~contacts message
+(SpawnModel's model_xml: test_model_xml.py)."""
 import numpy as np
 import pytest
 
 from bullet_sim import ContactPoint, ModelError
 from bullet_sim.ros_contacts import contacts_msg, robot_contact_groups
-from bullet_sim.ros_services import MAX_MODEL_XML_BYTES, check_pose_range, check_twist, parse_model_xml
-
-
-@pytest.mark.parametrize("xml, expected", [
-    ("milk", ("milk", None)),
-    ('<?xml version="1.0"?>\n<robot name="mug"><link name="mug_link"/></robot>', ("mug", None)),
-    ('<robot name="mug"><link name="l"/><gazebo><static>true</static></gazebo></robot>', ("mug", True)),
-    ('<sdf version="1.6"><model name="crate"><static>false</static><link name="l"/></model></sdf>', ("crate", False)),
-    ('<sdf version="1.6"><model name="crate"><static>1</static></model></sdf>', ("crate", True)),
-])
-def test_model_xml_names_the_model_type_and_static(xml, expected):
-    assert parse_model_xml(xml) == expected
-
-
-@pytest.mark.parametrize("xml, match", [
-    ("", "empty"), ("  ", "empty"), ("<robot", "not valid XML"), ("<world/>", "no <robot name"),
-    ("<robot/>", "no <robot name"), ('<robot name="m"><gazebo><static>maybe</static></gazebo></robot>', "static"),
-])
-def test_bad_model_xml_is_a_clear_error(xml, match):
-    with pytest.raises(ModelError, match=match):
-        parse_model_xml(xml, "spawn 'm1': model_xml")
-
-
-def test_model_xml_over_the_size_limit_or_with_entities_is_refused_before_parsing():
-    huge = "<robot name='m'>" + " " * MAX_MODEL_XML_BYTES + "</robot>"
-    with pytest.raises(ModelError, match=f"more than the limit of {MAX_MODEL_XML_BYTES}"):
-        parse_model_xml(huge, "spawn 'm1': model_xml")
-    bomb = ('<?xml version="1.0"?><!DOCTYPE r [<!ENTITY a "aaaaaaaaaa"><!ENTITY b "&a;&a;&a;&a;&a;&a;&a;&a;">]>'
-            '<robot name="&b;"/>')
-    with pytest.raises(ModelError, match="ENTITY"):
-        parse_model_xml(bomb, "spawn 'm1': model_xml")
+from bullet_sim.ros_services import check_pose_range, check_twist
 
 
 def test_poses_beyond_the_position_limit_and_bad_twists_are_refused():

@@ -35,7 +35,7 @@ class _Model:
     link_of_index: dict = field(default_factory=dict)   # pybullet link index -> its (carrier) link name
 
 
-def resolve_package_uris(urdf_xml):
+def resolve_package_uris(urdf_xml, where="robot_description"):
     """Replace ``package://<pkg>/`` URIs with absolute paths (pybullet cannot resolve them)."""
     import rospkg                    # lazy: only robot descriptions with package URIs need it
     rospack = rospkg.RosPack()
@@ -47,7 +47,7 @@ def resolve_package_uris(urdf_xml):
             try:
                 cache[pkg] = rospack.get_path(pkg)
             except rospkg.ResourceNotFound as e:
-                raise BulletSimError(f"robot_description refers to unknown package '{pkg}'") from e
+                raise BulletSimError(f"{where} refers to unknown package '{pkg}'") from e
         return cache[pkg] + "/"
     return re.sub(r"package://([^/]+)/", repl, urdf_xml)
 
@@ -171,26 +171,67 @@ class ModelLoading:
         if kwargs:
             pybullet.changeDynamics(body, link, physicsClientId=self._client, **kwargs)
 
-    def spawn_model(self, name, model_type, world_T_model, static=None):
-        """Load model ``model_type`` from rovi_models as ``name`` at ``world_T_model``.
-
-        ``static`` fixes the base (None: the model's URDF decides, a massless base being static).
-        """
+    def _check_new_name(self, name):
         if not isinstance(name, str) or not _NAME_RE.fullmatch(name):
             shown = name[:80] + "..." if isinstance(name, str) and len(name) > 80 else name
             raise ModelError(f"invalid model name {shown!r}: 1 to 64 letters, digits or '_'")
         if name in self._models:
             raise ModelError(f"a model named '{name}' already exists")
+
+    def spawn_model(self, name, model_type, world_T_model, static=None):
+        """Load model ``model_type`` from rovi_models as ``name`` at ``world_T_model``.
+
+        ``static`` fixes the base (None: the model's URDF decides, a massless base being static).
+        """
+        self._check_new_name(name)
         T = tf.check_rigid(world_T_model, f"spawn pose of '{name}'")
         import rovi_models
         try:
             urdf = rovi_models.model_urdf(model_type)
         except Exception as e:             # rovi_models raises its own error types for unknown/invalid names
             raise ModelError(f"unknown model type {model_type!r}: {e}") from e
+        return self._spawn_body(name, model_type, str(urdf), T, static, self.config.model_contacts.get(model_type))
+
+    def spawn_urdf(self, name, urdf_xml, world_T_model, static=None, model_type=None):
+        """Load the URDF text ``urdf_xml`` (any links, geometry and inertia; package:// URIs and absolute mesh
+        paths) as ``name`` at ``world_T_model``, with the inertia of the text and pybullet's contact defaults or
+        the text's ``<contact>`` settings. ``model_type``: the name model_type() reports (default ``urdf:<robot
+        name>``); no per-type contact settings of the config apply. ``static`` as in :meth:`spawn_model`."""
+        self._check_new_name(name)
+        T = tf.check_rigid(world_T_model, f"spawn pose of '{name}'")
+        where = f"spawn '{name}': the URDF"
+        xml = resolve_package_uris(urdf_xml, where) if "package://" in urdf_xml else urdf_xml
+        try:
+            root = ET.fromstring(xml)
+        except ET.ParseError as e:
+            raise ModelError(f"{where} is not valid XML: {e}") from None
+        if root.tag != "robot":
+            raise ModelError(f"{where}: the root element is <{root.tag}>, not <robot>")
+        relative = [m.get("filename") for m in root.iter("mesh") if not os.path.isabs(m.get("filename") or "")]
+        if relative:
+            raise ModelError(f"{where}: mesh filenames {relative[:3]} are relative; give package:// URIs or "
+                             f"absolute paths (a spawned text has no folder of its own)")
+        with tempfile.TemporaryDirectory(prefix="bullet_sim_spawn_") as folder:
+            path = os.path.join(folder, "model.urdf")
+            with open(path, "w", encoding="utf-8") as f:
+                f.write(xml)
+            return self._spawn_body(name, model_type or f"urdf:{root.get('name')}", path, T, static, None)
+
+    def spawn_model_xml(self, name, spec, world_T_spawn):
+        """Spawn what a SpawnModel ``model_xml`` asks for (``spec``: a ``model_xml.ModelXml``) as ``name``, the
+        model frame at ``world_T_spawn`` composed with the SDF model pose (Gazebo's rule)."""
+        world_T_model = world_T_spawn @ spec.spawn_T_model
+        if spec.urdf is None:
+            return self.spawn_model(name, spec.name, world_T_model, static=spec.static)
+        return self.spawn_urdf(name, spec.urdf, world_T_model, static=spec.static, model_type=spec.model_type)
+
+    def _spawn_body(self, name, model_type, urdf_path, T, static, contact):
         pos, quat = tf.to_xyz_quat(T)
-        body = pybullet.loadURDF(str(urdf), pos, quat, useFixedBase=bool(static),
-                                 flags=pybullet.URDF_USE_INERTIA_FROM_FILE, physicsClientId=self._client)
-        contact = self.config.model_contacts.get(model_type)
+        try:
+            body = pybullet.loadURDF(urdf_path, pos, quat, useFixedBase=bool(static),
+                                     flags=pybullet.URDF_USE_INERTIA_FROM_FILE, physicsClientId=self._client)
+        except pybullet.error as e:
+            raise ModelError(f"spawn '{name}': pybullet cannot load the URDF of {model_type!r}: {e}") from None
         if contact is not None:
             for link in range(-1, pybullet.getNumJoints(body, physicsClientId=self._client)):
                 self._apply_contact(body, link, contact)
@@ -203,4 +244,3 @@ class ModelLoading:
         mass = pybullet.getDynamicsInfo(body, -1, physicsClientId=self._client)[0]
         self._register(name, model_type, body, static=bool(static) or mass == 0.0, initial=T)
         return name
-

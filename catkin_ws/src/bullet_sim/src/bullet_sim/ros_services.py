@@ -2,7 +2,9 @@
 
 - :class:`GazeboServices`: gazebo_msgs and std_srvs services under the Gazebo namespace (``~gazebo_namespace``,
   default ``/gazebo``), so that a Gazebo client script runs unchanged: get/set_model_state, spawn_sdf_model and
-  spawn_urdf_model, delete_model, get_world_properties, get_link_state, pause_physics, unpause_physics, reset_world.
+  spawn_urdf_model (a URDF or SDF text, or one of our model types: ``bullet_sim.model_xml``), delete_model,
+  get_world_properties, get/set_link_state, get_link_properties, pause_physics, unpause_physics, reset_world; and
+  the ``set_model_state`` and ``set_link_state`` topics.
 - :class:`SimExtras`: what Gazebo lacks, our types, under the node's private namespace: ``~step``, ``~capture``,
   ``~set_projector``, ``~set_sensor_noise``, ``~set_release_contact``.
 
@@ -11,14 +13,14 @@ two steps) and converts the result back. A failure is ``success=false`` with a m
 Requests are checked against the limits below (docs/CONTRACTS.md "Limits") before anything runs; beyond them the
 reply is ``success=false`` and nothing changes.
 """
-import xml.etree.ElementTree as ET
-
 import numpy as np
 import rospy
-from gazebo_msgs.msg import LinkState
-from gazebo_msgs.srv import (DeleteModel, DeleteModelResponse, GetLinkState, GetLinkStateResponse, GetModelState,
-                             GetModelStateResponse, GetWorldProperties, GetWorldPropertiesResponse, SetModelState,
-                             SetModelStateResponse, SpawnModel, SpawnModelResponse)
+from gazebo_msgs.msg import LinkState, ModelState
+from gazebo_msgs.srv import (DeleteModel, DeleteModelResponse, GetLinkProperties, GetLinkPropertiesResponse,
+                             GetLinkState, GetLinkStateResponse, GetModelState, GetModelStateResponse,
+                             GetWorldProperties, GetWorldPropertiesResponse, SetLinkState, SetLinkStateRequest,
+                             SetLinkStateResponse, SetModelState, SetModelStateRequest, SetModelStateResponse,
+                             SpawnModel, SpawnModelResponse)
 from geometry_msgs.msg import Twist, Vector3
 from std_srvs.srv import Empty, EmptyResponse, SetBool, SetBoolResponse
 
@@ -26,9 +28,9 @@ import rovi_msgs.srv as rs
 from ros_utils import transforms as tf
 
 from .exceptions import BulletSimError, ModelError
+from .model_xml import MAX_MODEL_XML_BYTES, parse_model_xml  # noqa: F401 (the limit is re-exported)
 
 WORLD_FRAMES = ("", "world", "map")       # Gazebo's names of the world frame
-MAX_MODEL_XML_BYTES = 1 << 20             # a spawn request's model_xml (our models' URDFs are a few kB)
 MAX_POSITION_M = 1000.0                   # |x|, |y|, |z| of a spawn or set_model_state pose (the cell is ~2 m wide)
 MAX_MESSAGE_CHARS = 400                   # a reply's status_message
 MAX_TWIST = 1000.0                        # |component| of a set_model_state twist [m/s, rad/s]
@@ -40,34 +42,6 @@ def twist_msg(twist):
 
 def twist_array(msg):
     return np.array([msg.linear.x, msg.linear.y, msg.linear.z, msg.angular.x, msg.angular.y, msg.angular.z])
-
-
-def parse_model_xml(model_xml, where="model_xml"):
-    """``(model type, static)`` of a SpawnModel request's ``model_xml``: the URDF (``<robot name=..>``) or SDF
-    (``<model name=..>``) text of a model in models/, whose name picks the model type, or just a model type name
-    (e.g. ``milk``). ``static``: True/False if the text has a ``<static>`` element (a URDF's ``<gazebo>`` block
-    or an SDF model's), None if not (then the model's own URDF decides). The geometry of the text is not used."""
-    if len(model_xml or "") > MAX_MODEL_XML_BYTES:
-        raise ModelError(f"{where} has {len(model_xml)} characters, more than the limit of {MAX_MODEL_XML_BYTES}")
-    text = (model_xml or "").strip()
-    if not text:
-        raise ModelError(f"{where} is empty: give the URDF or SDF of a model in models/, or its type name")
-    if not text.startswith("<"):
-        return text, None
-    if "<!ENTITY" in text:      # no model file needs entities; refusing them rules out entity-expansion bombs
-        raise ModelError(f"{where}: XML entity declarations (<!ENTITY) are not accepted")
-    try:
-        root = ET.fromstring(text)
-    except ET.ParseError as e:
-        raise ModelError(f"{where} is not valid XML: {e}") from None
-    model = root if root.tag in ("robot", "model") else root.find("model")
-    if model is None or not model.get("name"):
-        raise ModelError(f"{where}: no <robot name=...> or <sdf><model name=...> (root <{root.tag}>)")
-    flags = [e.text.strip().lower() for e in root.iter("static") if e.text]
-    if any(f not in ("true", "false", "1", "0") for f in flags):
-        raise ModelError(f"{where}: <static> must be true or false, got {flags}")
-    static = any(f in ("true", "1") for f in flags) if flags else None
-    return model.get("name"), static
 
 
 def short_message(error, max_chars=MAX_MESSAGE_CHARS):
@@ -123,9 +97,24 @@ class GazeboServices(_Base):
             S(f"{ns}/delete_model", DeleteModel, self._delete),
             S(f"{ns}/get_world_properties", GetWorldProperties, self._world_properties),
             S(f"{ns}/get_link_state", GetLinkState, self._get_link_state),
+            S(f"{ns}/set_link_state", SetLinkState, self._set_link_state),
+            S(f"{ns}/get_link_properties", GetLinkProperties, self._get_link_properties),
             S(f"{ns}/pause_physics", Empty, self._pause), S(f"{ns}/unpause_physics", Empty, self._unpause),
             S(f"{ns}/reset_world", Empty, self._reset),
         ]
+        # Gazebo also takes the two teleports as topics (``rostopic pub /gazebo/set_link_state ...``)
+        self._subscribers = [
+            rospy.Subscriber(f"{ns}/set_model_state", ModelState, lambda msg: self._warn_if_failed(
+                self._set_model_state(SetModelStateRequest(model_state=msg)), "set_model_state topic")),
+            rospy.Subscriber(f"{ns}/set_link_state", LinkState, lambda msg: self._warn_if_failed(
+                self._set_link_state(SetLinkStateRequest(link_state=msg)), "set_link_state topic")),
+        ]
+
+    @staticmethod
+    def _warn_if_failed(res, what):
+        """A topic has no reply: a failed teleport is a warning."""
+        if not res.success:
+            rospy.logwarn_throttle(1.0, f"bullet_sim: {what}: {res.status_message}")
 
     def _reference(self, frame):
         """world_T_ref of a reference frame: '', 'world' or 'map', a model name, or 'model::link'."""
@@ -140,17 +129,18 @@ class GazeboServices(_Base):
         res = SpawnModelResponse()
         name = req.model_name[:80]                       # quoted in messages: never a huge value
         try:        # parsed here, in the service thread: the physics thread only loads the model
-            model_type, static = parse_model_xml(req.model_xml, f"spawn '{name}': model_xml")
+            spec = parse_model_xml(req.model_xml, f"spawn '{name}': model_xml")
             ref_T_model = tf.from_pose_msg(req.initial_pose, f"initial_pose of '{name}'")
         except ValueError as e:
             res.success, res.status_message = False, short_message(e)
             return res
 
         def fn():
-            world_T_model = check_pose_range(self._reference(req.reference_frame) @ ref_T_model,
+            world_T_spawn = check_pose_range(self._reference(req.reference_frame) @ ref_T_model,
                                              f"spawn '{name}'")
-            self._sim.spawn_model(req.model_name, model_type, world_T_model, static=static)
-            if static:
+            check_pose_range(world_T_spawn @ spec.spawn_T_model, f"spawn '{name}' (with the SDF model pose)")
+            self._sim.spawn_model_xml(req.model_name, spec, world_T_spawn)
+            if spec.static:
                 self.static_models.add(req.model_name)
         self._run(res, fn)
         return res
@@ -201,6 +191,37 @@ class GazeboServices(_Base):
         if out is not None:
             res.link_state = LinkState(link_name=req.link_name, pose=tf.to_pose_msg(out[0]),
                                        twist=twist_msg(out[1]), reference_frame=req.reference_frame or "world")
+        return res
+
+    def _set_link_state(self, req):
+        res = SetLinkStateResponse()
+        s = req.link_state
+
+        def fn():
+            if "::" not in s.link_name:
+                raise ValueError(f"link_name '{s.link_name[:80]}' must be 'model::link', e.g. 'milk1::milk_link'")
+            model, link = s.link_name.split("::", 1)
+            ref_T_link = tf.from_pose_msg(s.pose, f"pose of '{s.link_name[:80]}'")
+            world_T_link = check_pose_range(self._reference(s.reference_frame) @ ref_T_link,
+                                            f"set_link_state '{s.link_name[:80]}'")
+            self._sim.set_link_state(model, link, world_T_link,
+                                     check_twist(twist_array(s.twist), f"set_link_state '{s.link_name[:80]}'"))
+        self._run(res, fn)
+        return res
+
+    def _get_link_properties(self, req):
+        res = GetLinkPropertiesResponse()
+
+        def fn():
+            if "::" not in req.link_name:
+                raise ValueError(f"link_name '{req.link_name[:80]}' must be 'model::link', e.g. 'milk1::milk_link'")
+            return self._sim.link_properties(*req.link_name.split("::", 1))
+        out = self._run(res, fn)
+        if out is not None:
+            mass_kg, link_T_inertial, inertia = out
+            res.com, res.gravity_mode, res.mass = tf.to_pose_msg(link_T_inertial), True, mass_kg
+            res.ixx, res.iyy, res.izz = inertia            # principal axes: the products of inertia are zero
+            res.ixy = res.ixz = res.iyz = 0.0
         return res
 
     def _world_properties(self, req):

@@ -176,6 +176,51 @@ class Simulator(ModelLoading, Queries, ContactAndState):
         world_T_link = world_T_carrier @ carrier_T_link
         return world_T_link, _twist_of_point(s[6], s[7], world_T_link[:3, 3] - np.asarray(s[0]))
 
+    def set_link_state(self, model_name, link_name, world_T_link, twist=None):
+        """Teleport a model by its root link (or a link merged into it): the link's frame goes to
+        ``world_T_link`` with ``twist`` = [v, ω] of that frame (default zero). pybullet cannot place any other link
+        of an articulated model on its own (Gazebo breaks the joints for a moment), so that is a ModelError."""
+        m = self._model(model_name)
+        if link_name not in m.frames:
+            raise ModelError(f"model '{model_name}' has no link '{link_name}' (links: {sorted(m.frames)})")
+        idx, model_T_link = m.frames[link_name]
+        if idx != -1:
+            raise ModelError(f"'{model_name}::{link_name}' is not the model's root link: only a model's root link "
+                             f"can be set (set the model state, or the joints, instead)")
+        T = tf.check_rigid(world_T_link, f"pose of '{model_name}::{link_name}'")
+        tw = np.zeros(6) if twist is None else np.asarray(twist, dtype=float).reshape(-1)
+        if tw.shape != (6,) or not np.all(np.isfinite(tw)):
+            raise ValueError(f"twist of '{model_name}::{link_name}': expected 6 finite numbers, got {tw.tolist()}")
+        world_T_model = T @ tf.invert(model_T_link)
+        v_model = tw[:3] + np.cross(tw[3:], world_T_model[:3, 3] - T[:3, 3])    # the same rigid motion
+        self.set_model_state(model_name, world_T_model, np.concatenate([v_model, tw[3:]]))
+
+    def link_properties(self, model_name, link_name):
+        """``(mass_kg, link_T_inertial (4,4), principal_inertia_kgm2 (3,))`` of a simulated link: the inertial
+        frame (centre of mass, principal axes) in the link frame, as Gazebo's GetLinkProperties gives them. A link
+        merged into its parent by a fixed joint has no inertia of its own (ModelError naming the carrier)."""
+        m = self._model(model_name)
+        if link_name not in m.links:
+            if link_name in m.frames:
+                carrier = m.link_of_index.get(m.frames[link_name][0], "the root link")
+                raise ModelError(f"'{model_name}::{link_name}' is merged into '{carrier}' by a fixed joint; "
+                                 f"ask for '{model_name}::{carrier}'")
+            raise ModelError(f"model '{model_name}' has no link '{link_name}' (links: {sorted(m.frames)})")
+        dyn = pybullet.getDynamicsInfo(m.body, m.links[link_name], physicsClientId=self._client)
+        return float(dyn[0]), tf.make_transform(dyn[3], quat_xyzw=dyn[4]), np.array(dyn[2], dtype=float)
+
+    def link_states(self):
+        """Return ``(names 'model::link', world_T_links (N,4,4), twists (N,6))`` of every simulated link of every
+        model (links merged by fixed joints are part of their carriers, as in Gazebo)."""
+        names, Ts, tws = [], [], []
+        for m in self._models.values():
+            for link in m.links:
+                T, tw = self.get_link_state(m.name, link)
+                names.append(f"{m.name}::{link}")
+                Ts.append(T)
+                tws.append(tw)
+        return names, np.array(Ts).reshape(-1, 4, 4), np.array(tws).reshape(-1, 6)
+
     @staticmethod
     def _frame_state(world_T_model, twist, model_T_link):
         world_T_link = world_T_model @ model_T_link

@@ -176,6 +176,48 @@ def test_shutdown_is_noticed_while_pacing_a_very_slow_real_time_factor():
     assert not thread.is_alive() and sim.steps < 10
 
 
+def test_a_paused_loop_calls_on_idle_with_the_time_standing_still_and_not_while_running():
+    """The hook behind /clock while paused: called again and again while paused and idle, sim time unchanged; a
+    step request moves the time it sees; unpaused, the loop steps and never calls it. Only counts are asserted
+    (wall-time limits are timeouts)."""
+    sim = _CountingSim()
+    seen, lock = [], threading.Lock()
+
+    def on_idle(s):
+        with lock:
+            seen.append(s.steps)
+    loop = PhysicsLoop(sim, real_time_factor=0.0, paused=True, on_idle=on_idle, idle_period_s=0.01)
+    thread = threading.Thread(target=loop.run, daemon=True)
+    thread.start()
+
+    def wait_for(n):
+        end = time.monotonic() + 10.0
+        while len(seen) < n:
+            assert time.monotonic() < end, f"on_idle called {len(seen)} times, not {n}"
+            time.sleep(0.01)
+    try:
+        wait_for(3)
+        with lock:
+            assert set(seen) == {0}
+        loop.step(7)
+        n = len(seen)
+        wait_for(n + 3)
+        with lock:
+            assert seen[-1] == 7 and set(seen[n:]) == {7}
+        loop.unpause()
+        with lock:
+            n = len(seen)
+        time.sleep(0.05)
+        assert loop.call(lambda: sim.steps) > 7
+        with lock:
+            assert len(seen) <= n + 1              # at most one call that was under way as it unpaused
+    finally:
+        loop.stop()
+        thread.join(5.0)
+    with pytest.raises(ValueError, match="idle_period_s"):
+        PhysicsLoop(_CountingSim(), idle_period_s=0.0)
+
+
 def test_a_request_the_loop_never_runs_times_out_after_its_own_timeout():
     loop = PhysicsLoop(_CountingSim(), real_time_factor=0.0, paused=True)    # no physics thread
     with pytest.raises(BulletSimError, match="within 0.2 s"):

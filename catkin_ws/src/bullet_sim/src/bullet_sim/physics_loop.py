@@ -70,16 +70,24 @@ class PhysicsLoop:
         on_pause: called with the simulator when the loop pauses and after each ``step(n)`` request (e.g. to
             publish the final clock that a rate-limited on_step skipped).
         max_steps_per_call: the most steps one ``step(n)`` request may run (larger ones are refused).
+        on_idle: called with the simulator while the loop is paused and idle, every ``idle_period_s`` of wall
+            time (sim time stands still: e.g. to keep publishing /clock, as Gazebo does while paused).
+        idle_period_s: the wall time between two on_idle calls (> 0).
     """
 
     def __init__(self, sim, real_time_factor=1.0, on_step=None, paused=False, on_pause=None,
-                 max_steps_per_call=MAX_STEPS_PER_CALL):
+                 max_steps_per_call=MAX_STEPS_PER_CALL, on_idle=None, idle_period_s=_WAIT_SLICE_S):
         if not real_time_factor >= 0.0:
             raise ValueError(f"real_time_factor must be >= 0, got {real_time_factor}")
         if not (isinstance(max_steps_per_call, int) and 1 <= max_steps_per_call <= 10 * MAX_STEPS_PER_CALL):
             raise ValueError(f"max_steps_per_call must be an integer in [1, {10 * MAX_STEPS_PER_CALL}], "
                              f"got {max_steps_per_call!r}")
+        if not idle_period_s > 0.0:
+            raise ValueError(f"idle_period_s must be > 0, got {idle_period_s}")
         self.max_steps_per_call = max_steps_per_call
+        self.on_idle = on_idle
+        self.idle_period_s = float(idle_period_s)
+        self._next_idle_s = 0.0
         self.sim = sim
         self.real_time_factor = float(real_time_factor)
         self.on_step = on_step
@@ -221,6 +229,17 @@ class PhysicsLoop:
         if ahead_s < -0.5:                # far behind (slower than real time): do not try to catch up
             self._pace_ref = (time.monotonic(), self.sim.time_s)
 
+    def _idle(self):
+        """Paused with nothing to do: on_idle when it is due, else wait for a request (or the next due time)."""
+        now = time.monotonic()
+        if self.on_idle is not None and now >= self._next_idle_s:
+            self._next_idle_s = now + self.idle_period_s
+            self.on_idle(self.sim)
+        wait_s = _WAIT_SLICE_S if self.on_idle is None else min(_WAIT_SLICE_S, max(0.0, self._next_idle_s - now))
+        with self._wake:
+            if not self._queue and not self._stop:
+                self._wake.wait(wait_s)
+
     def run(self, should_stop=lambda: False):
         """The loop; returns when :meth:`stop` is called or ``should_stop()`` is true (checked between steps and
         between the chunks of a step request). Requests still queued then, and a step request in progress, fail
@@ -235,9 +254,7 @@ class PhysicsLoop:
                     self._run_step_chunk()
                     continue
                 if self._paused:
-                    with self._wake:
-                        if not self._queue and not self._stop:
-                            self._wake.wait(0.1)
+                    self._idle()
                     continue
                 self._step_once()
                 self._pace(should_stop)

@@ -11,7 +11,7 @@ import time
 from dataclasses import dataclass, field
 
 import rospy
-from gazebo_msgs.msg import ModelStates
+from gazebo_msgs.msg import LinkStates, ModelStates
 from rosgraph_msgs.msg import Clock
 from rospy.rostime import _set_rostime   # what rospy's own /clock callback calls; no public API exists
 
@@ -43,7 +43,10 @@ class NodeConfig:
     # within 10 ms of wall time; measured at real_time_factor 0, 500 -> 100 Hz (with /joint_states at 50 Hz) took
     # a pick-and-place trial through the graph from 8.9 to 7.6 s of wall time
     clock_max_wall_rate_hz: float = 100.0
-    model_states_rate_hz: float = 50.0
+    # while paused, /clock goes on at this rate in wall time with sim time standing still, as Gazebo keeps it
+    # publishing (nodes that wait on /clock see the simulator alive); 0 = no clock while paused
+    paused_clock_rate_hz: float = 10.0
+    model_states_rate_hz: float = 50.0    # also <gazebo_namespace>/link_states (each only while subscribed)
     gazebo_namespace: str = "/gazebo"     # the gazebo_msgs services and model_states, as gazebo_ros serves them
     contacts_check_period_s: float = 0.01  # sim time between two checks of the robot's contacts (~contacts)
     # contacts with these models are not reported: the table the robot stands on, the ground
@@ -61,6 +64,8 @@ class NodeConfig:
             raise ValueError(f"real_time_factor must be >= 0, got {self.real_time_factor}")
         if self.clock_rate_hz <= 0 or self.model_states_rate_hz <= 0:
             raise ValueError("clock_rate_hz and model_states_rate_hz must be > 0")
+        if not 0 <= self.paused_clock_rate_hz <= 1000:
+            raise ValueError(f"paused_clock_rate_hz must be in [0, 1000], got {self.paused_clock_rate_hz}")
         if self.clock_max_wall_rate_hz < 0:
             raise ValueError(f"clock_max_wall_rate_hz must be >= 0, got {self.clock_max_wall_rate_hz}")
         if not self.gazebo_namespace.startswith("/"):
@@ -85,7 +90,8 @@ def _every(period_s, dt_s):
 
 class OnStep:
     """The per-step hook: /clock at ``clock_rate_hz``, the model states at ``model_states_rate_hz`` (on
-    ``~model_states`` and ``<gazebo_namespace>/model_states``), the robot's contacts and the sensor rig.
+    ``~model_states`` and ``<gazebo_namespace>/model_states``, the link states on ``<gazebo_namespace>/link_states``),
+    the robot's contacts and the sensor rig; :meth:`idle` is the paused loop's hook (/clock, time unchanged).
 
     Rates are in sim time; a publisher with no subscriber costs one connection check. /clock is also capped at
     ``clock_max_wall_rate_hz`` in wall time (0: no cap), so running many times faster than real time does not
@@ -102,6 +108,7 @@ class OnStep:
         ns = cfg.gazebo_namespace.rstrip("/")
         self._states = [rospy.Publisher(topic, ModelStates, queue_size=1)
                         for topic in ("~model_states", f"{ns}/model_states")]
+        self._link_states = rospy.Publisher(f"{ns}/link_states", LinkStates, queue_size=1)
         self._clock_every = _every(1.0 / cfg.clock_rate_hz, sim.dt_s)
         self._states_every = _every(1.0 / cfg.model_states_rate_hz, sim.dt_s)
         self._contacts = None
@@ -116,6 +123,10 @@ class OnStep:
         if self._clock_published_s != sim.time_s:
             self.publish_clock(sim)
 
+    def idle(self, sim):
+        """While paused: the clock again, sim time unchanged (Gazebo goes on publishing it while paused)."""
+        self.publish_clock(sim)
+
     def publish_clock(self, sim):
         self._clock_published_s = sim.time_s
         now = rospy.Time.from_sec(sim.time_s)
@@ -125,12 +136,15 @@ class OnStep:
 
     def _publish_states(self, sim):
         watched = [p for p in self._states if p.get_num_connections() > 0]
-        if not watched:
-            return
-        names, Ts, tws = sim.model_states()
-        msg = ModelStates(name=names, pose=[tf.to_pose_msg(T) for T in Ts], twist=[twist_msg(t) for t in tws])
-        for pub in watched:
-            pub.publish(msg)
+        if watched:
+            names, Ts, tws = sim.model_states()
+            msg = ModelStates(name=names, pose=[tf.to_pose_msg(T) for T in Ts], twist=[twist_msg(t) for t in tws])
+            for pub in watched:
+                pub.publish(msg)
+        if self._link_states.get_num_connections() > 0:
+            names, Ts, tws = sim.link_states()
+            self._link_states.publish(LinkStates(name=names, pose=[tf.to_pose_msg(T) for T in Ts],
+                                                 twist=[twist_msg(t) for t in tws]))
 
     def __call__(self, sim):
         n = sim.step_count

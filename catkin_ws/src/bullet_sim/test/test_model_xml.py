@@ -36,9 +36,11 @@ def test_model_xml_names_a_model_type_or_brings_its_own_geometry(xml, expected):
 
 def test_our_models_own_urdf_is_that_model_type_and_a_changed_one_is_its_own_geometry():
     import rovi_models
+    for model in rovi_models.list_models():                 # every model, as rovi_system's pipeline sends it
+        urdf = open(rovi_models.model_urdf(model), encoding="utf-8").read()
+        static = urdf.replace("</robot>", "  <gazebo><static>true</static></gazebo>\n</robot>")
+        assert _spec(urdf) == (model, None, "type") and _spec(static) == (model, True, "type"), model
     urdf = open(rovi_models.model_urdf("milk"), encoding="utf-8").read()
-    static = urdf.replace("</robot>", "  <gazebo><static>true</static></gazebo>\n</robot>")   # as rovi_system sends
-    assert _spec(urdf) == ("milk", None, "type") and _spec(static) == ("milk", True, "type")
     heavier = urdf.replace('<mass value="1.011"/>', '<mass value="2.0"/>')
     assert heavier != urdf
     spec = parse_model_xml(heavier)

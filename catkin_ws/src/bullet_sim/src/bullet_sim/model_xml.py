@@ -12,7 +12,7 @@ that too, except where the text *is* one of our models, which then keeps its tun
 - any other URDF, or an SDF model with one link: its own links, geometry, inertia and ``<contact>`` settings.
 
 ``static``: True/False from a ``<static>`` element (a URDF's ``<gazebo>`` block or the SDF model's), None if none.
-``model_T_spawn``: the SDF model's ``<pose>`` (Gazebo puts the model at initial_pose composed with it); identity for
+``spawn_T_model``: the SDF model's ``<pose>`` (Gazebo puts the model at initial_pose composed with it); identity for
 a URDF.
 """
 import xml.etree.ElementTree as ET

@@ -45,10 +45,12 @@ BOX_URDF = ('<robot name="box"><link name="box_link"><inertial><origin xyz="0 0 
             '<inertia ixx="0.0270833" ixy="0" ixz="0" iyy="0.0208333" iyz="0" izz="0.0104167"/></inertial>'
             '<collision><origin xyz="0 0 0.15"/><geometry><box size="0.1 0.2 0.3"/></geometry></collision>'
             '<visual><origin xyz="0 0 0.15"/><geometry><box size="0.1 0.2 0.3"/></geometry></visual></link></robot>')
-CAN_SDF = ('<sdf version="1.6"><model name="can"><link name="body"><inertial><pose>0 0 0.06 0 0 0</pose>'
-           '<mass>0.4</mass><inertia><ixx>0.0006</ixx><iyy>0.0006</iyy><izz>0.0003</izz><ixy>0</ixy><ixz>0</ixz>'
-           '<iyz>0</iyz></inertia></inertial><collision name="c"><pose>0 0 0.06 0 0 0</pose><geometry><cylinder>'
-           '<radius>0.04</radius><length>0.12</length></cylinder></geometry></collision></link></model></sdf>')
+# a 0.2 x 0.15 x 0.1 m box of 1.2 kg as an SDF model (a box: with the node's 2 mm contact-breaking threshold some
+# drops of a cylinder never come to rest, see README.md)
+CRATE_SDF = ('<sdf version="1.6"><model name="crate_x"><link name="body"><inertial><pose>0 0 0.05 0 0 0</pose>'
+             '<mass>1.2</mass><inertia><ixx>0.00325</ixx><iyy>0.005</iyy><izz>0.00625</izz><ixy>0</ixy><ixz>0</ixz>'
+             '<iyz>0</iyz></inertia></inertial><collision name="c"><pose>0 0 0.05 0 0 0</pose><geometry><box>'
+             '<size>0.2 0.15 0.1</size></box></geometry></collision></link></model></sdf>')
 # on the ground, clear of the cell (the table spans about y 0..1.2 m). Not much farther out: on the 10 m ground slab
 # 3.5 m from its centre, with the node's 2 mm contact-breaking threshold, a resting cylinder keeps jittering
 FREE_XY = (1.0, -1.0)
@@ -172,13 +174,13 @@ class GazeboSurface(unittest.TestCase):
 
     # --- SpawnModel from a text ------------------------------------------------------------------------------
     def _fall_and_rest(self, name, z0):
-        """Free fall for 0.2 s within 1 % of g t^2 / 2 (the step's discretisation is 0.5 %, pybullet's default
-        linear damping 0.3 %), then at rest with its bottom on the ground."""
+        """Free fall for 0.2 s, undamped as in Gazebo: what semi-implicit Euler gives, z0 - g dt^2 n (n + 1) / 2;
+        then at rest with its bottom on the ground."""
         get = rospy.ServiceProxy(f"{self.ns}/get_model_state", GetModelState)
         n = 200
         self.step(n)
         fall_m = z0 - get(model_name=name, relative_entity_name="world").pose.position.z
-        self.assertAlmostEqual(fall_m / (G * (n * DT) ** 2 / 2), 1.0, delta=1e-2)
+        self.assertAlmostEqual(fall_m / (G * DT ** 2 * n * (n + 1) / 2), 1.0, delta=1e-9)
         self.step(2500)
         res = get(model_name=name, relative_entity_name="world")
         self.assertAlmostEqual(res.pose.position.z, 0.0, delta=2e-3)
@@ -202,18 +204,19 @@ class GazeboSurface(unittest.TestCase):
         finally:
             self.srv("delete_model")(model_name="box1")
 
-    def test_spawn_sdf_string_is_that_body_at_the_spawn_pose(self):
+    def test_spawn_sdf_string_is_that_body_with_its_mass_falling_and_resting(self):
         z0 = 0.4
-        res = self.srv("spawn_sdf_model")(model_name="can1", model_xml=CAN_SDF, robot_namespace="",
+        res = self.srv("spawn_sdf_model")(model_name="crate9", model_xml=CRATE_SDF, robot_namespace="",
                                           initial_pose=_pose(FREE_XY[0] + 0.5, FREE_XY[1], z0), reference_frame="")
         self.assertTrue(res.success, res.status_message)
         try:
-            props = self.srv("get_link_properties")(link_name="can1::body")
+            props = self.srv("get_link_properties")(link_name="crate9::body")
             self.assertTrue(props.success, props.status_message)
-            self.assertAlmostEqual(props.mass, 0.4, places=9)
-            self._fall_and_rest("can1", z0)
+            self.assertAlmostEqual(props.mass, 1.2, places=9)
+            np.testing.assert_allclose([props.ixx, props.iyy, props.izz], [0.00325, 0.005, 0.00625], rtol=1e-6)
+            self._fall_and_rest("crate9", z0)
         finally:
-            self.srv("delete_model")(model_name="can1")
+            self.srv("delete_model")(model_name="crate9")
 
     def test_our_model_names_still_spawn_our_models(self):
         res = self.srv("spawn_urdf_model")(model_name="milk7", model_xml="milk", robot_namespace="",

@@ -51,12 +51,12 @@ def test_a_urdf_text_spawns_as_that_body_falls_freely_and_rests_on_the_ground(si
     assert mass == pytest.approx(mass_kg, rel=1e-9)
     np.testing.assert_allclose(link_T_inertial[:3, 3], [0, 0, top_m / 2], atol=1e-9)
     np.testing.assert_allclose(inertia, expected, rtol=1e-6)
-    # free fall for 0.2 s: g t^2 / 2 = 0.196 m, clear of the ground; within 1 % (the step's discretisation is
-    # 0.5 % at 200 steps, pybullet's default linear damping of 0.04 1/s 0.3 %)
+    # free fall for 0.2 s (0.197 m, clear of the ground), undamped as in Gazebo: exactly what semi-implicit Euler
+    # gives, z_n = z0 - g dt^2 n (n + 1) / 2 (0.5 % more than g t^2 / 2 at 200 steps)
     n = 200
     sim.step(n)
     fall_m = z0 - sim.get_model_state("thing")[0][2, 3]
-    assert fall_m == pytest.approx(G * (n * DT) ** 2 / 2, rel=1e-2)
+    assert fall_m == pytest.approx(G * DT ** 2 * n * (n + 1) / 2, rel=1e-9)
     sim.step(2000)                                      # lands (0.5 m: 0.32 s) and settles
     T, twist = sim.get_model_state("thing")
     assert T[2, 3] == pytest.approx(0.0, abs=2e-3)      # its bottom on the ground's top (z = 0)

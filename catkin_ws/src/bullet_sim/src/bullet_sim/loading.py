@@ -194,8 +194,8 @@ class ModelLoading:
 
     def spawn_urdf(self, name, urdf_xml, world_T_model, static=None, model_type=None):
         """Load the URDF text ``urdf_xml`` (any links, geometry and inertia; package:// URIs and absolute mesh
-        paths) as ``name`` at ``world_T_model``, with the inertia of the text and pybullet's contact defaults or
-        the text's ``<contact>`` settings. ``model_type``: the name model_type() reports (default ``urdf:<robot
+        paths) as ``name`` at ``world_T_model``, with the inertia of the text, pybullet's contact defaults or
+        the text's ``<contact>`` settings, and no velocity damping (as in Gazebo). ``model_type``: the name model_type() reports (default ``urdf:<robot
         name>``); no per-type contact settings of the config apply. ``static`` as in :meth:`spawn_model`."""
         self._check_new_name(name)
         T = tf.check_rigid(world_T_model, f"spawn pose of '{name}'")
@@ -215,7 +215,12 @@ class ModelLoading:
             path = os.path.join(folder, "model.urdf")
             with open(path, "w", encoding="utf-8") as f:
                 f.write(xml)
-            return self._spawn_body(name, model_type or f"urdf:{root.get('name')}", path, T, static, None)
+            self._spawn_body(name, model_type or f"urdf:{root.get('name')}", path, T, static, None)
+        # Gazebo damps no link's velocity unless the model asks (SDF <velocity_decay>); pybullet's multibody default
+        # is 0.04 1/s, linear and angular. Our own models keep that default (their figures were measured with it).
+        pybullet.changeDynamics(self._models[name].body, -1, linearDamping=0.0, angularDamping=0.0,
+                                physicsClientId=self._client)
+        return name
 
     def spawn_model_xml(self, name, spec, world_T_spawn):
         """Spawn what a SpawnModel ``model_xml`` asks for (``spec``: a ``model_xml.ModelXml``) as ``name``, the

@@ -1,5 +1,6 @@
-"""Loading the workcell into a Simulator's pybullet client: the world's models, the robot from its URDF, and the
-per-link contact settings from the config. A mixin of :class:`bullet_sim.Simulator` (no public API of its own)."""
+"""Loading the workcell into a Simulator's pybullet client: the world's models, the robot from its URDF, the
+per-link contact settings from the config, and models spawned by type or from a URDF text (``bullet_sim.model_xml``
+reads a SpawnModel request's). A mixin of :class:`bullet_sim.Simulator` (no public API of its own)."""
 import os
 import re
 import tempfile
@@ -194,9 +195,10 @@ class ModelLoading:
 
     def spawn_urdf(self, name, urdf_xml, world_T_model, static=None, model_type=None):
         """Load the URDF text ``urdf_xml`` (any links, geometry and inertia; package:// URIs and absolute mesh
-        paths) as ``name`` at ``world_T_model``, with the inertia of the text, pybullet's contact defaults or
-        the text's ``<contact>`` settings, and no velocity damping (as in Gazebo). ``model_type``: the name model_type() reports (default ``urdf:<robot
-        name>``); no per-type contact settings of the config apply. ``static`` as in :meth:`spawn_model`."""
+        paths) as ``name`` at ``world_T_model``, with the inertia of the text, pybullet's contact defaults or the
+        text's ``<contact>`` settings, and no velocity damping (as in Gazebo). ``model_type``: the name
+        model_type() reports (default ``urdf:<robot name>``); no per-type contact settings of the config apply.
+        ``static`` as in :meth:`spawn_model`."""
         self._check_new_name(name)
         T = tf.check_rigid(world_T_model, f"spawn pose of '{name}'")
         where = f"spawn '{name}': the URDF"

@@ -23,6 +23,7 @@ set(ROVI_SYSTEM_SCRIPTS
   scripts/report
   scripts/reproduce
   scripts/soak
+  scripts/workcell_markers_node
 )
 catkin_install_python(PROGRAMS ${ROVI_SYSTEM_SCRIPTS} DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 
@@ -33,4 +34,5 @@ if(CATKIN_ENABLE_TESTING)
   add_rostest(test/pick_and_place.test)
   add_rostest(test/workcell_contract.test)
   add_rostest(test/real_cell.test)
+  add_rostest(test/workcell_markers.test)
 endif()

@@ -14,6 +14,7 @@
   <exec_depend>tf2_ros</exec_depend>
   <exec_depend>std_srvs</exec_depend>
   <exec_depend>sensor_msgs</exec_depend>
+  <exec_depend>visualization_msgs</exec_depend>
   <exec_depend>trajectory_msgs</exec_depend>
   <exec_depend>rosbag</exec_depend>
   <test_depend>rostest</test_depend>

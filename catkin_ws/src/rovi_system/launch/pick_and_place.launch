@@ -4,6 +4,8 @@
        pose_estimation (rovi_vision)   ~estimate_pose
        planner (ur5_planner)           ~plan, ~set_planning_scene
        pick_and_place (the orchestrator: RosWorkcell over actions, topics, tf and /gazebo services)
+       workcell_markers (markers:=true, default with rviz:=true)   ~world, ~trial (RViz MarkerArrays)
+       record (record:=true)           rosbag record, LZ4, of what replay needs
      roslaunch rovi_system pick_and_place.launch [trials:=3] [real_time_factor:=0] [record:=true] [rviz:=true]
      cell:=real: every node on a real cell's names (config/real_cell.yaml: ur_robot_driver's controller and UR joint
      names, the WSG50 driver, an openni/freenect Kinect), the simulator serving them; a real cell itself:
@@ -39,8 +41,12 @@
   <arg name="camera_info_topic" default="$(eval '/top_camera/camera_info' if arg('real_names') else '/camera/camera_info')"
        doc="the top camera's camera_info, the simulator's (default by cell)"/>
   <arg name="pipeline_config" default="$(find rovi_system)/config/pick_and_place.yaml" doc="pipeline YAML, also loaded into the estimator and planner nodes"/>
-  <arg name="record" default="false" doc="rosbag record of the graph's own topics to the bag argument"/>
+  <arg name="record" default="false"
+       doc="rosbag record (LZ4) of what replay needs to the bag argument: each estimate's cloud, the estimates, the ground truth, the phase events, and the top camera at record_image_rate_hz"/>
   <arg name="bag" default="$(env PWD)/pick_and_place.bag" doc="bag path for record:=true"/>
+  <arg name="record_image_rate_hz" default="0.5"
+       doc="record:=true: the top camera's rate [Hz, sim time], the simulator's own (it renders no more than that); 0 = no images in the bag"/>
+  <arg name="markers" default="$(arg rviz)" doc="the workcell_markers node (RViz markers of the world and the trial on /workcell_markers/world and /workcell_markers/trial)"/>
 
   <param name="/use_sim_time" value="true"/>
 
@@ -58,6 +64,7 @@
     <arg name="cloud_topic" value="$(arg cloud_topic)"/>
     <arg name="image_topic" value="$(arg image_topic)"/>
     <arg name="camera_info_topic" value="$(arg camera_info_topic)"/>
+    <arg name="camera_rate_hz" value="$(eval arg('record_image_rate_hz') if arg('record') and float(arg('record_image_rate_hz')) > 0 else '')"/>
   </include>
 
   <node name="pose_estimation" pkg="rovi_vision" type="pose_estimation_node" output="screen">
@@ -86,11 +93,23 @@
     <param name="pipeline_config" value="$(arg pipeline_config)"/>
   </node>
 
-  <!-- The graph's own topics: clock, robot state, tf, the clouds vision used, the pipeline's outputs and the contacts.
-       (Not the raw sensor streams: subscribing to them would make the simulator render them all the time.) -->
+  <node if="$(arg markers)" name="workcell_markers" pkg="rovi_system" type="workcell_markers_node" output="screen">
+    <rosparam command="load" file="$(find rovi_system)/config/markers.yaml" ns="markers"/>
+    <param name="scenario" value="$(arg scenario)"/>
+    <param name="seed" value="$(arg seed)"/>
+    <param name="profile" value="$(arg profile)"/>
+    <param name="pipeline_config" value="$(arg pipeline_config)"/>
+  </node>
+
+  <!-- What replay needs: the cloud each estimate used (the estimator node's, or the orchestrator's when it runs vision
+       in process), the estimates and the ground truth; the phase events and /tf_static to place them; the top camera
+       at the simulator's reduced rate (record_image_rate_hz). LZ4 chunks. Not /clock, /tf, /joint_states or the
+       Kinect stream: replay needs none of them, and subscribing to a sensor makes the simulator render it. -->
+  <arg name="image_topics" value="$(eval arg('image_topic') + ' ' + arg('camera_info_topic') if float(arg('record_image_rate_hz')) > 0 else '')"
+       doc="internal: the top camera's topics in the bag (none for record_image_rate_hz 0)"/>
   <node if="$(arg record)" name="record" pkg="rosbag" type="record" output="screen"
-        args="-O $(arg bag) /clock /joint_states /tf /tf_static
-              /pose_estimation/estimation_cloud /pose_estimation/estimate
-              /pick_and_place/phase_events /pick_and_place/pose_estimate /pick_and_place/estimation_cloud
-              /pick_and_place/ground_truth /bullet_sim/contacts"/>
+        args="--lz4 -O $(arg bag) /tf_static
+              /pose_estimation/estimation_cloud /pick_and_place/estimation_cloud
+              /pick_and_place/pose_estimate /pick_and_place/ground_truth /pick_and_place/phase_events
+              $(arg image_topics)"/>
 </launch>

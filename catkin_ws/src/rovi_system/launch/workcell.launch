@@ -41,6 +41,7 @@
        doc="the top camera's image topic (remap of camera/image_raw; default by cell)"/>
   <arg name="camera_info_topic" default="$(eval '/top_camera/camera_info' if arg('real_names') else '/camera/camera_info')"
        doc="the top camera's camera_info topic (remap of camera/camera_info; default by cell)"/>
+  <arg name="camera_rate_hz" default="" doc="the top camera's rate [Hz, sim time]; empty = the simulator's default (30)"/>
 
   <param name="/use_sim_time" value="true"/>
   <include file="$(find ur5_description)/launch/description.launch">
@@ -71,6 +72,7 @@
     <param name="sensors_enabled" value="$(arg sensors)"/>
     <param name="gazebo_namespace" value="$(arg gazebo_namespace)"/>
     <param name="max_steps_per_call" value="$(arg max_steps_per_call)"/>
+    <param if="$(eval arg('camera_rate_hz') != '')" name="sensors/camera/rate_hz" value="$(arg camera_rate_hz)" type="double"/>
   </node>
 
   <!-- The moving links' /tf is for viewers (RViz): 30 Hz of sim time. Each of its publications also asks the master

@@ -19,6 +19,7 @@ set(ROVI_SYSTEM_SCRIPTS
   scripts/pose_estimation
   scripts/ray_benchmark
   scripts/reachability
+  scripts/record_cost
   scripts/replay
   scripts/report
   scripts/reproduce

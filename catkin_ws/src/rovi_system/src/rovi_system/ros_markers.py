@@ -94,8 +94,11 @@ class WorkcellMarkers:
 
     def on_goal(self, msg) -> None:
         names = list(msg.goal.trajectory.joint_names)
-        order = [names.index(j) for j in self.chain_joints] if set(self.chain_joints) <= set(names) \
-            else list(range(6))
+        if not set(self.chain_joints) <= set(names):
+            rospy.logwarn_throttle(10.0, "workcell_markers: a goal on joints %s, not the URDF's arm joints %s: its "
+                                   "path is not drawn", names, self.chain_joints)
+            return
+        order = [names.index(j) for j in self.chain_joints]
         Q_rad = np.array([[p.positions[i] for i in order] for p in msg.goal.trajectory.points])
         if len(Q_rad):
             path = markers.tcp_path(self.world_T_base, self.fk.base_T_tcp, Q_rad)

@@ -2,7 +2,7 @@
 the bad-argument exit code (nothing is timed here)."""
 import math
 
-from rovi_system.record_cost import main, trial_wall_s
+from rovi_system.record_cost import TRIALS_DONE, main, trial_wall_s
 
 LOG = """[INFO] [1797942560.343238, 0.992000]: trial 0 reset: start (0.00 s)
 [INFO] [1797942560.649192, 2.028000]: trial 0 reset: success (0.30 s)
@@ -15,6 +15,7 @@ LOG = """[INFO] [1797942560.343238, 0.992000]: trial 0 reset: start (0.00 s)
 def test_trial_wall_is_first_to_last_phase_event():
     assert math.isclose(trial_wall_s(LOG), 11.0, abs_tol=1e-6)
     assert math.isnan(trial_wall_s("no events\n"))
+    assert TRIALS_DONE.search(LOG) and not TRIALS_DONE.search(LOG.replace("succeeded", ""))
 
 
 def test_bad_arguments_exit_2(capsys):

@@ -23,6 +23,8 @@ from pathlib import Path
 
 # the orchestrator's phase-event log lines: "[INFO] [<wall s>, <sim s>]: trial <k> <phase>: <event> ..."
 EVENT_LINE = re.compile(r"\[INFO\] \[([0-9.]+), [0-9.]+\]: trial [0-9]+ [a-z_]+: ")
+# the orchestrator's last line when its trials ran (rovi_system.pipeline.orchestrator.run)
+TRIALS_DONE = re.compile(r"pick_and_place: [0-9]+ of [0-9]+ trial\(s\) succeeded")
 
 
 def trial_wall_s(log_text: str) -> float:
@@ -38,9 +40,10 @@ def run_launch(launch_args, log_path: Path) -> tuple:
     t0 = time.perf_counter()
     with log_path.open("w") as log:
         code = subprocess.call(command, stdout=log, stderr=subprocess.STDOUT)
-    if code != 0:
-        raise RuntimeError(f"{' '.join(command)} exited {code} (log {log_path})")
-    return trial_wall_s(log_path.read_text()), time.perf_counter() - t0
+    text = log_path.read_text()
+    if code != 0 or not TRIALS_DONE.search(text):      # an interrupted launch exits 0 too
+        raise RuntimeError(f"{' '.join(command)} exited {code} without its trial's end (log {log_path})")
+    return trial_wall_s(text), time.perf_counter() - t0
 
 
 def main(argv=None) -> int:

@@ -19,10 +19,12 @@ set(ROVI_SYSTEM_SCRIPTS
   scripts/pose_estimation
   scripts/ray_benchmark
   scripts/reachability
+  scripts/record_cost
   scripts/replay
   scripts/report
   scripts/reproduce
   scripts/soak
+  scripts/workcell_markers_node
 )
 catkin_install_python(PROGRAMS ${ROVI_SYSTEM_SCRIPTS} DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 
@@ -33,4 +35,6 @@ if(CATKIN_ENABLE_TESTING)
   add_rostest(test/pick_and_place.test)
   add_rostest(test/workcell_contract.test)
   add_rostest(test/real_cell.test)
+  add_rostest(test/workcell_markers.test)
+  add_rostest(test/trial_recording.test)
 endif()

@@ -56,9 +56,10 @@ def main(argv=None) -> int:
     if args.pairs < 1 or any(":=" not in a for a in args.launch_args):
         print("record_cost: --pairs must be >= 1 and launch arguments name:=value", file=sys.stderr)
         return 2
-    out = args.out or Path(tempfile.mkdtemp(prefix="record_cost_"))
+    # absolute: rosbag record runs in ROS_HOME, where a relative bag path would land
+    out = (args.out or Path(tempfile.mkdtemp(prefix="record_cost_"))).resolve()
     out.mkdir(parents=True, exist_ok=True)
-    rows = []
+    rows, lines = [], []
     try:
         for k in range(args.pairs):
             load = os.getloadavg()[0]
@@ -66,16 +67,19 @@ def main(argv=None) -> int:
             bag = out / f"trial_{k}.bag"
             recorded_s = run_launch([*args.launch_args, "record:=true", f"bag:={bag}"], out / f"record_{k}.log")
             rows.append((plain_s[0], recorded_s[0], bag.stat().st_size / 1e6, load, os.getloadavg()[0]))
-            print(f"pair {k}: trial plain {plain_s[0]:5.1f} s, record:=true {recorded_s[0]:5.1f} s "
-                  f"(x{recorded_s[0] / plain_s[0]:.2f}); launch {plain_s[1]:5.1f} s, {recorded_s[1]:5.1f} s "
-                  f"(x{recorded_s[1] / plain_s[1]:.2f}); bag {rows[-1][2]:.2f} MB; load {load:.2f} -> "
-                  f"{rows[-1][4]:.2f}", flush=True)
+            lines.append(f"pair {k}: trial plain {plain_s[0]:5.1f} s, record:=true {recorded_s[0]:5.1f} s "
+                         f"(x{recorded_s[0] / plain_s[0]:.2f}); launch {plain_s[1]:5.1f} s, {recorded_s[1]:5.1f} s "
+                         f"(x{recorded_s[1] / plain_s[1]:.2f}); bag {rows[-1][2]:.2f} MB; load {load:.2f} -> "
+                         f"{rows[-1][4]:.2f}")
+            print(lines[-1], flush=True)
     except RuntimeError as error:
         print(f"record_cost: {error}", file=sys.stderr)
         return 1
     plain, recorded = [r[0] for r in rows], [r[1] for r in rows]
-    print(f"median trial: plain {statistics.median(plain):.1f} s, record:=true {statistics.median(recorded):.1f} s "
-          f"(x{statistics.median(recorded) / statistics.median(plain):.2f}); bags {min(r[2] for r in rows):.2f}-"
-          f"{max(r[2] for r in rows):.2f} MB; load {min(r[3] for r in rows):.2f}-{max(r[4] for r in rows):.2f}; "
-          f"bags and logs in {out}")
+    lines.append(f"median trial: plain {statistics.median(plain):.1f} s, record:=true {statistics.median(recorded):.1f} "
+                 f"s (x{statistics.median(recorded) / statistics.median(plain):.2f}); bags "
+                 f"{min(r[2] for r in rows):.2f}-{max(r[2] for r in rows):.2f} MB; load {min(r[3] for r in rows):.2f}-"
+                 f"{max(r[4] for r in rows):.2f}; bags and logs in {out}")
+    print(lines[-1])
+    (out / "summary.txt").write_text("\n".join(lines) + "\n")   # the figures beside their bags and logs
     return 0

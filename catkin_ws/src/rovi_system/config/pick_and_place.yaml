@@ -4,7 +4,11 @@
 estimator: ransac            # ransac | linemod | ground_truth (diagnosis only; results are labelled as such)
 planner:                     # ur5_planner.PlannerConfig
   planner: PRM
-  max_planning_time_s: 1.0
+  # A seeded plan ends on its work budget, so that a trial's result does not depend on the machine's load (issue
+  # 17); the time limit is a backstop. Every exact plan of a 12-trial random-layout campaign took 67 iterations
+  # (the first batch); a query that never connects reached 312-522 in 1 s at load 3.5.
+  max_planning_iterations: 800
+  max_planning_time_s: 10.0
   planning_attempts: 1
   reuse_roadmap: true
   seed: 1

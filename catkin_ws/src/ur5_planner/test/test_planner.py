@@ -194,3 +194,26 @@ def test_seeded_plans_repeat_whatever_was_planned_before(scene):
     again = seeded_plans(used)
     for a, b in zip(first, again):
         np.testing.assert_array_equal(a, b)
+
+
+def test_a_seeded_plan_ends_on_its_work_budget_at_the_same_place(scene):
+    """max_planning_iterations (issue 17): a plan that runs out of work stops after exactly that many planner
+    iterations, with the same roadmap and the same outcome on every run, whatever the time limit and the load;
+    the iterations of an unbudgeted plan are counted too."""
+    BUDGET = 20                                          # under the first batch's 32 milestones
+
+    def budgeted(time_s):
+        planner = up.MotionPlanner(scene, up.PlannerConfig(max_planning_time_s=time_s, log_level="error",
+                                                           max_planning_iterations=BUDGET))
+        planner.seed_plans(5)
+        return planner.plan(HOME, up.JointGoal(GOAL_Q), planner="PRM")
+
+    first, again = budgeted(30.0), budgeted(60.0)
+    assert first.iterations == again.iterations == BUDGET
+    assert first.status == again.status and first.roadmap_vertices == again.roadmap_vertices > 0
+    np.testing.assert_array_equal(first.path_q_rad, again.path_q_rad)
+    free = up.MotionPlanner(scene, up.PlannerConfig(max_planning_time_s=2.0, log_level="error"))
+    free.seed_plans(5)
+    assert free.plan(HOME, up.JointGoal(GOAL_Q), planner="PRM").iterations > BUDGET   # the budget cut it short
+    with pytest.raises(ValueError, match=r"max_planning_iterations must be in \[0, 2\*\*32\)"):
+        up.PlannerConfig(max_planning_iterations=-1).validate()

@@ -60,6 +60,11 @@ struct PlannerSettings
 {
   double max_planning_time_s = 1.0;
   int planning_attempts = 1;            ///< sequential solves within max_planning_time_s, until one is exact
+  /// > 0: a budget of work as well as of time: the solves stop after this many planner iterations (evaluations of
+  /// OMPL's termination condition, summed over the attempts), whichever limit comes first. A seeded plan that
+  /// ends on this budget ends at the same place on any machine and at any load; max_planning_time_s then serves
+  /// as a backstop. 0: time alone.
+  long max_planning_iterations = 0;
   bool reuse_roadmap = true;            ///< keep PRM-family roadmaps while the scene is unchanged
   bool simplify = true;                 ///< OMPL PathSimplifier
   double simplify_time_s = 0.1;         ///< its budget; a seeded plan runs it to convergence, at most 10 x this
@@ -86,6 +91,7 @@ struct PlanResult
   double simplify_time_s = 0.0;
   double path_length_rad = 0.0;         ///< sum of L2 joint-space segment lengths
   int attempts = 0;
+  long iterations = 0;                  ///< planner iterations (termination-condition evaluations), all attempts
   bool roadmap_reused = false;
   std::size_t roadmap_vertices = 0;     ///< after the query (roadmap planners)
   std::vector<Contact> start_contacts;  ///< when the start is in collision

@@ -12,6 +12,7 @@
 #include <ompl/base/objectives/PathLengthOptimizationObjective.h>
 #include <ompl/base/spaces/RealVectorStateProjections.h>
 #include <ompl/base/spaces/RealVectorStateSpace.h>
+#include <ompl/base/terminationconditions/IterationTerminationCondition.h>
 #include <ompl/geometric/PathGeometric.h>
 #include <ompl/geometric/PathSimplifier.h>
 #include <ompl/geometric/planners/prm/LazyPRM.h>
@@ -154,6 +155,9 @@ void checkSettings(const PlannerSettings& s)
                                 std::to_string(s.max_planning_time_s));
   if (s.planning_attempts < 1)
     throw std::invalid_argument("planning_attempts must be >= 1, got " + std::to_string(s.planning_attempts));
+  if (s.max_planning_iterations < 0 || s.max_planning_iterations > std::numeric_limits<unsigned int>::max())
+    throw std::invalid_argument("max_planning_iterations must be in [0, 2^32) (0: no work budget), got " +
+                                std::to_string(s.max_planning_iterations));
   if (!std::isfinite(s.simplify_time_s) || s.simplify_time_s < 0.0)
     throw std::invalid_argument("simplify_time_s must be finite and >= 0");
   if (!s.goal_joint_speed_rad_s.allFinite() || s.goal_joint_speed_rad_s.minCoeff() <= 0.0)
@@ -407,19 +411,24 @@ PlanResult MotionPlanner::solve(const Vector6d& start_rad, const std::shared_ptr
   const auto t0 = Clock::now();
   const auto deadline = t0 + std::chrono::duration<double>(settings.max_planning_time_s);
   ob::PlannerStatus status = ob::PlannerStatus::UNKNOWN;
+  // The iteration counter comes first in the OR, so it counts every evaluation, also without a work budget.
+  const long iteration_budget = settings.max_planning_iterations > 0 ? settings.max_planning_iterations :
+                                                                       std::numeric_limits<unsigned int>::max();
   for (int attempt = 0; attempt < settings.planning_attempts; ++attempt)
   {
     const double remaining = std::chrono::duration<double>(deadline - Clock::now()).count();
-    if (remaining <= 0.0)
+    if (remaining <= 0.0 || result.iterations >= iteration_budget)
       break;
     if (attempt > 0 && !roadmap)
     {
       planner->clear();
       pdef->clearSolutionPaths();
     }
-    const auto until = ob::timedPlannerTerminationCondition(remaining);
+    ob::IterationTerminationCondition iterations(static_cast<unsigned int>(iteration_budget - result.iterations));
+    const auto until = ob::plannerOrTerminationCondition(iterations, ob::timedPlannerTerminationCondition(remaining));
     auto seeded_prm = plan_seed_set_ ? std::dynamic_pointer_cast<detail::SeededPRM>(planner) : nullptr;
     status = seeded_prm ? seeded_prm->solveInBatches(until) : planner->solve(until);
+    result.iterations += std::min<long>(iterations.getTimesCalled(), iteration_budget - result.iterations);
     ++result.attempts;
     if (status == ob::PlannerStatus::EXACT_SOLUTION || status == ob::PlannerStatus::INVALID_START ||
         status == ob::PlannerStatus::UNRECOGNIZED_GOAL_TYPE)
@@ -443,7 +452,8 @@ PlanResult MotionPlanner::solve(const Vector6d& start_rad, const std::shared_ptr
     default: result.status = PlanStatus::Abort; break;
   }
   result.message = name + ": " + toString(result.status) + " after " + std::to_string(result.attempts) +
-                   " attempt(s), " + std::to_string(result.planning_time_s) + " s";
+                   " attempt(s), " + std::to_string(result.iterations) + " iterations, " +
+                   std::to_string(result.planning_time_s) + " s";
   if (result.status == PlanStatus::InvalidGoal)
     result.message += ": no collision-free goal state could be sampled";
   if (result.status != PlanStatus::Exact && result.status != PlanStatus::Approximate)

@@ -415,11 +415,16 @@ PlanResult MotionPlanner::planToPose(const Vector6d& start_rad, const PoseGoalSp
       // No goal state has a usable approach: plan into the region in the time left.
       PlannerSettings rest = settings;
       rest.max_planning_time_s -= result.planning_time_s;
-      const double spent = result.planning_time_s;
-      if (rest.max_planning_time_s > 0.0)
+      const double spent_s = result.planning_time_s;
+      const long spent_iterations = result.iterations;
+      const bool work_left = settings.max_planning_iterations == 0 || spent_iterations < settings.max_planning_iterations;
+      if (settings.max_planning_iterations > 0)
+        rest.max_planning_iterations -= spent_iterations;
+      if (rest.max_planning_time_s > 0.0 && work_left)
       {
         result = solve(start_rad, region, planner, rest);
-        result.planning_time_s += spent;
+        result.planning_time_s += spent_s;
+        result.iterations += spent_iterations;
       }
       result.message += " (no goal state had a collision-free approach: planned into the goal region)";
     }

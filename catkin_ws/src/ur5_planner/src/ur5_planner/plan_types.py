@@ -73,6 +73,10 @@ class PlannerConfig:
     planner: str = "PRM"
     max_planning_time_s: float = 1.0
     planning_attempts: int = 1
+    # > 0: a work budget beside the time limit, in planner iterations (OMPL termination checks, all attempts):
+    # a seeded plan that ends on it ends the same way at any load (experiments set it; max_planning_time_s is
+    # then a backstop). 0: the time limit alone.
+    max_planning_iterations: int = 0
     motion_resolution_rad: float = 0.005      # longest joint-space step (L2) between checked states
     reuse_roadmap: bool = True
     simplify: bool = True
@@ -109,6 +113,9 @@ class PlannerConfig:
                 raise ValueError(f"{name} must be finite and > 0, got {value!r}")
         if self.planning_attempts < 1:
             raise ValueError(f"planning_attempts must be >= 1, got {self.planning_attempts}")
+        if not 0 <= self.max_planning_iterations < 2 ** 32:
+            raise ValueError(f"max_planning_iterations must be in [0, 2**32) (0: no work budget), got "
+                             f"{self.max_planning_iterations}")
         if self.simplify_time_s < 0:
             raise ValueError("simplify_time_s must be >= 0")
         if self.motion_check not in MOTION_CHECKS:
@@ -141,6 +148,7 @@ class PlanResult:
     parameterization_time_s: float = 0.0         # time parameterisation and its collision re-check
     path_length_rad: float = 0.0
     attempts: int = 0
+    iterations: int = 0                          # planner iterations (OMPL termination checks), all attempts
     roadmap_reused: bool = False
     roadmap_vertices: int = 0
     start_contacts: List[Tuple[str, str, float]] = field(default_factory=list)

@@ -89,12 +89,17 @@ class MotionPlanner(TrajectoryParameterization):
         settings = self._settings(name, max_planning_time_s, planning_attempts, reuse_roadmap)
         self._seed_next_plan()
         result = self._plan_once(start, goal, name, settings)
-        if result.status == PlanStatus.INVALID_TRAJECTORY and result.planning_time_s < settings.max_planning_time_s:
+        budget = settings.max_planning_iterations
+        if (result.status == PlanStatus.INVALID_TRAJECTORY and result.planning_time_s < settings.max_planning_time_s
+                and (budget == 0 or result.iterations < budget)):
             # The path passed OMPL's discrete checks but its trajectory touched an obstacle between them: plan again
-            # in the time left.
+            # in the time (and the work) left.
             settings.max_planning_time_s -= result.planning_time_s
+            if budget:
+                settings.max_planning_iterations -= result.iterations
             retry = self._plan_once(start, goal, name, settings)
             retry.planning_time_s += result.planning_time_s
+            retry.iterations += result.iterations
             retry.message += " (second plan: the first path failed the trajectory re-check)"
             result = retry
         return result
@@ -114,7 +119,8 @@ class MotionPlanner(TrajectoryParameterization):
             path_q_rad=np.asarray(core_result.path).reshape(-1, 6), planning_time_s=core_result.planning_time_s,
             goal_time_s=core_result.goal_time_s,
             simplify_time_s=core_result.simplify_time_s, path_length_rad=core_result.path_length_rad,
-            attempts=core_result.attempts, roadmap_reused=core_result.roadmap_reused,
+            attempts=core_result.attempts, iterations=core_result.iterations,
+            roadmap_reused=core_result.roadmap_reused,
             roadmap_vertices=core_result.roadmap_vertices,
             start_contacts=[(c.first, c.second, c.distance_m) for c in core_result.start_contacts])
         if result.status == PlanStatus.EXACT and self.config.time_parameterize:
@@ -160,6 +166,7 @@ class MotionPlanner(TrajectoryParameterization):
         s = _core.PlannerSettings()
         s.max_planning_time_s = float(c.max_planning_time_s if max_planning_time_s is None else max_planning_time_s)
         s.planning_attempts = int(c.planning_attempts if planning_attempts is None else planning_attempts)
+        s.max_planning_iterations = int(c.max_planning_iterations)
         s.reuse_roadmap = bool(c.reuse_roadmap if reuse_roadmap is None else reuse_roadmap)
         s.simplify = c.simplify
         s.simplify_time_s = c.simplify_time_s

@@ -24,7 +24,8 @@ CAMPAIGN = ("--scenario", "scenarios/pick_location_1.yaml", "--random-poses", "-
 
 
 def is_process_column(name: str) -> bool:
-    return name in PROCESS_COLUMNS or (name.startswith("t_") and name.endswith("_s"))
+    return (name in PROCESS_COLUMNS or (name.startswith("t_") and name.endswith("_s"))
+            or name.startswith("wall_"))          # trial_row's wall-time split
 
 
 def rows(path: Path) -> List[dict]:

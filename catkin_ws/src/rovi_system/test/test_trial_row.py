@@ -16,8 +16,9 @@ def _result(**changes):
         estimate=estimate, final_world_T_obj=world_T_obj, xy_error_m=math.nan, tilt_rad=0.001,
         estimate_xy_error_m=0.0001, estimate_yaw_error_rad=0.002, grasp_width_m=0.07, max_tracking_error_rad=0.01,
         contacts=[SimpleNamespace(robot_link="wrist_3_link", model="crate1")] * 2, contact_count=2,
-        phases=[SimpleNamespace(phase="reset", wall_s=0.5), SimpleNamespace(phase="plan_pick", wall_s=1.0),
-                SimpleNamespace(phase="plan_pick", wall_s=2.0)],
+        phases=[SimpleNamespace(phase="reset", wall_s=0.5, wall_by_category_s={"sim_step": 0.25}),
+                SimpleNamespace(phase="plan_pick", wall_s=1.0, wall_by_category_s={"planning": 0.75}),
+                SimpleNamespace(phase="plan_pick", wall_s=2.0, wall_by_category_s={"planning": 1.5, "render": 0.25})],
         wall_s=4.0, sim_s=3.0, failed_reason="TIMEOUT")
     for key, value in changes.items():
         setattr(result, key, value)
@@ -72,3 +73,13 @@ def test_results_from_before_the_infeasible_fields_give_feasible_first_choice_ro
     assert not hasattr(result, "infeasible") and not hasattr(result, "fallback")
     row = tr.trial_row("s", result, SimpleNamespace(world_T_obj=np.eye(4)))
     assert row["infeasible"] == "0" and row["fallback"] == ""
+
+
+def test_the_wall_split_adds_up_to_the_phases_and_reads_back():
+    row = tr.trial_row("s", _result(), SimpleNamespace(world_T_obj=np.eye(4)))
+    assert row["wall_sim_step_s"] == "0.25" and row["wall_planning_s"] == "2.25" and row["wall_render_s"] == "0.25"
+    assert row["wall_vision_s"] == "0" and row["wall_other_s"] == "0.75"          # 3.5 s of phases in all
+    split = tr.parse_wall_by_phase(row["wall_by_phase"])
+    assert split["plan_pick"] == {"planning": 2.25, "other": 0.5, "render": 0.25}   # the retry summed
+    assert split["reset"] == {"sim_step": 0.25, "other": 0.25}
+    assert tr.parse_wall_by_phase("") == {}

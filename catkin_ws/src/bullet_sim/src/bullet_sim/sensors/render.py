@@ -14,6 +14,7 @@ from typing import Optional
 
 import numpy as np
 import pybullet
+from ros_utils.wall_profile import charging
 
 from bullet_sim.sensors.camera import Intrinsics, PinholeCamera
 from bullet_sim.sensors.errors import SensorError
@@ -91,6 +92,7 @@ def linearize_depth(zbuffer: np.ndarray, near_m: float, far_m: float) -> np.ndar
     return depth.astype(np.float32)
 
 
+@charging("render")
 def render(client_id: int, camera: PinholeCamera, with_depth: bool = True,
            light_direction=(0.3, 0.2, 1.0)) -> Frame:
     """Render ``camera``'s view of client ``client_id`` (no segmentation mask) with its renderer (``renderer_of``)."""

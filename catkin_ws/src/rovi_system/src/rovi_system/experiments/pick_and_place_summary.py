@@ -17,6 +17,7 @@ import numpy as np
 
 from rovi_system.experiments.runner import number
 from rovi_system.pipeline.phases import PHASES
+from rovi_system.pipeline.trial_row import WALL_CATEGORIES, parse_wall_by_phase
 from rovi_system.stats import describe, wilson_interval
 
 
@@ -83,6 +84,7 @@ def summarize_rows(rows) -> dict:
         "wall_per_trial_s_with_fallback": describe(number(r, "wall_s") for r in feasible if r.get("fallback")),
         "sim_per_trial_s": describe(number(r, "sim_s") for r in rows),
         "phase_wall_s": {p: describe(number(r, f"t_{p}_s") for r in rows) for p in PHASES},
+        "wall_profile_s": wall_profile(rows),
         "rss_mb": {"first": rss[0] if rss else None, "last": rss[-1] if rss else None,
                    "max": max(rss) if rss else None,
                    "growth_after_first_10": ((rss[-1] - rss[min(9, len(rss) - 1)]) / rss[min(9, len(rss) - 1)])
@@ -90,6 +92,34 @@ def summarize_rows(rows) -> dict:
                    "open_fds": {"first": fds[0] if fds else None, "last": fds[-1] if fds else None},
                    "threads": {"first": threads[0] if threads else None, "last": threads[-1] if threads else None}},
     }
+
+
+def wall_profile(rows) -> dict:
+    """Where the trials' wall time went (trial_row's ``wall_*`` columns): each category's mean per trial, and
+    per phase; rows without the columns (older trials.csv files) are left out."""
+    rows = [r for r in rows if r.get("wall_by_phase")]
+    per_phase: Dict[str, Dict[str, float]] = {}
+    for r in rows:
+        for phase, split in parse_wall_by_phase(r["wall_by_phase"]).items():
+            for category, seconds in split.items():
+                per_phase.setdefault(phase, dict.fromkeys(WALL_CATEGORIES, 0.0))[category] += seconds / len(rows)
+    return {"trials": len(rows),
+            "mean_per_trial": {c: (sum(number(r, f"wall_{c}_s") for r in rows) / len(rows)) if rows else None
+                               for c in WALL_CATEGORIES},
+            "mean_per_trial_by_phase": {p: per_phase[p] for p in PHASES if p in per_phase}}
+
+
+def format_wall_profile(profile: dict) -> str:
+    """The wall-time split as a table: a line per phase, a column per category [ms, mean per trial]."""
+    if not profile.get("trials"):
+        return "wall profile: no trial has the wall_* columns"
+    head = f"{'phase [ms per trial]':<22}" + "".join(f"{c:>10}" for c in WALL_CATEGORIES) + f"{'total':>10}"
+    lines = [head]
+    rows = list(profile["mean_per_trial_by_phase"].items()) + [("all", profile["mean_per_trial"])]
+    for phase, split in rows:
+        lines.append(f"{phase:<22}" + "".join(f"{1e3 * split[c]:>10.1f}" for c in WALL_CATEGORIES)
+                     + f"{1e3 * sum(split.values()):>10.1f}")
+    return "\n".join(lines)
 
 
 def summarize(rows, scenario_names, experiment, random_poses: bool, meta: dict) -> dict:
@@ -224,4 +254,6 @@ def format_summary(summary: dict) -> str:
     if overall.get("infeasible_trials"):
         lines.append(f"infeasible trials ({overall['infeasible']}, not in the rate):")
         lines.extend(_format_infeasible(e) for e in overall["infeasible_trials"])
+    if overall.get("wall_profile_s", {}).get("trials"):
+        lines.append(format_wall_profile(overall["wall_profile_s"]))
     return "\n".join(lines)

@@ -9,6 +9,7 @@ from typing import Optional, Sequence
 import numpy as np
 
 from ros_utils import transforms as tf
+from ros_utils.wall_profile import charging
 
 from .config import MotionConfig
 from .scene import SceneSetup
@@ -108,11 +109,15 @@ class MotionGenerator:
     def base_T_tcp(self, world_T_tcp: np.ndarray) -> np.ndarray:
         return self.base_T_world @ world_T_tcp
 
+    @charging("planning")
+
     def plan_to_pose(self, q_start, world_T_tcp: np.ndarray, position_tolerance_m: Sequence[float],
                      orientation_tolerance_rad: Sequence[float]) -> MotionResult:
         goal = self._up.PoseGoal(self.base_T_tcp(world_T_tcp), tuple(position_tolerance_m),
                                  tuple(orientation_tolerance_rad))
         return self._plan(q_start, goal)
+
+    @charging("planning")
 
     def plan_to_joints(self, q_start, q_goal, holding: bool = False) -> MotionResult:
         """The straight joint-space line to ``q_goal`` when it is free and nothing is held (``direct``), else an
@@ -123,6 +128,8 @@ class MotionGenerator:
             if result.success:
                 return result
         return self._plan(q_start, self._up.JointGoal(np.asarray(q_goal, dtype=float)), holding)
+
+    @charging("planning")
 
     def direct(self, q_start, q_goal) -> MotionResult:
         """The straight joint-space line from ``q_start`` to ``q_goal`` if it is collision-free (certified),
@@ -161,6 +168,8 @@ class MotionGenerator:
         from ur5_controllers.trajectory import resample_for_controller  # pylint: disable=import-outside-toplevel
         return JointTrajectorySamples(*resample_for_controller(trajectory.t_s, trajectory.q_rad, trajectory.qd_rad_s,
                                                                trajectory.qdd_rad_s2, self.motion.trajectory_dt_s))
+
+    @charging("planning")
 
     def line(self, q_start, world_T_tcp_goal: np.ndarray, check_collisions: bool = True) -> MotionResult:
         """A straight TCP line from the TCP at ``q_start`` to ``world_T_tcp_goal`` (KDL trapezoidal profile, IK at
@@ -237,6 +246,7 @@ class MotionGenerator:
     #     axis, held by the pads' normal forces, not their friction. Then q1 and q5 go to the goal (about the
     #     vertical again). The place pad is reachable only with the arm reaching back over its shoulder, which
     #     changes s by pi or 2 pi from the pick (joint 4 cannot take that up within its limits).
+    @charging("planning")
     def upright_carry(self, q_start, world_T_tcp_goal: np.ndarray, q_goal=None, accept_end=None,
                       allow_roll_over: Optional[bool] = None, only_roll_over: bool = False) -> MotionResult:
         """A carry of the held object from ``q_start`` to the TCP pose ``world_T_tcp_goal`` that never turns it
@@ -307,6 +317,8 @@ class MotionGenerator:
                                 self._resample(trajectory), time.perf_counter() - t0, f"{kind}_carry")
         return MotionResult(MotionStatus.NO_CARRY, "no carry: " + "; ".join(sorted(set(reasons))), None,
                             time.perf_counter() - t0, "carry")
+
+    @charging("planning")
 
     def carry_goal_states(self, q_start, world_T_tcp_goal: np.ndarray) -> list:
         """Collision-free IK solutions of ``world_T_tcp_goal`` whose s = q2 + q3 + q4 and q6 differ from those of
@@ -391,6 +403,8 @@ class MotionGenerator:
         z = (world_T_base[:3, :3] @ np.asarray(self._kin.fwd_kin_batch(Q))[:, :3, :3] @ ee_T_tcp[:3, :3])[:, :, 2]
         return float(np.arccos(np.clip(-z[:, 2], -1.0, 1.0)).max())
 
+    @charging("planning")
+
     def select_carry(self, candidates, q_start, allow_roll_over: Optional[bool] = None) -> tuple:
         """The first candidate reached by an upright carry from ``q_start`` from whose end every straight line
         of the candidate is feasible.
@@ -428,6 +442,8 @@ class MotionGenerator:
                 return Verdict(Feasibility.NEAR_JOINT_LIMIT, f"a line passes within {margin} rad of a joint limit")
             q_now = Q[-1]
         return FEASIBLE
+
+    @charging("planning")
 
     def select_start(self, candidates, q_reference) -> tuple:
         """The first candidate whose start pose has a collision-free IK solution from which every straight line

@@ -12,6 +12,7 @@ from typing import Optional
 import numpy as np
 
 from ros_utils import transforms as tf
+from ros_utils.wall_profile import charging
 
 from .workcell import Workcell
 
@@ -86,6 +87,7 @@ class RansacEstimator(Estimator):
         self.depth = DepthEstimator.from_overrides(vision_overrides, retry_overrides, "vision")
         self.last_cloud = None
 
+    @charging("vision")
     def estimate(self, workcell: Workcell, model_name: str, seed: int, attempt: int = 0) -> Estimate:
         cloud = workcell.kinect_cloud_world()
         self.last_cloud = cloud
@@ -129,6 +131,7 @@ class LinemodEstimator(Estimator):
     def prepare(self, model_name: str) -> None:
         self.linemod.detector(model_name)  # generates the templates on first use, then loads them from the cache
 
+    @charging("vision")
     def estimate(self, workcell: Workcell, model_name: str, seed: int, attempt: int = 0) -> Estimate:
         import cv2
 

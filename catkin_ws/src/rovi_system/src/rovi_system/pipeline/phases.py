@@ -1,11 +1,15 @@
 """Phase bookkeeping: every phase is timed (wall and sim time), logged as start/success/failure events, and a
 failing trial names its phase. Only an ``Exception`` fails a phase: KeyboardInterrupt (Ctrl-C, SIGTERM through the
-runner), SystemExit and GeneratorExit pass through untouched, neither recorded nor turned into a PhaseFailure."""
+runner), SystemExit and GeneratorExit pass through untouched, neither recorded nor turned into a PhaseFailure.
+A phase's record also splits its wall time by what spent it (``ros_utils.wall_profile``: sim stepping, rendering,
+planning, vision; the rest is "other")."""
 from __future__ import annotations
 
 import dataclasses
 import time
-from typing import Callable, List, Optional
+from typing import Callable, Dict, List, Optional
+
+from ros_utils import wall_profile
 
 from .status import FailureReason, failure_code
 
@@ -34,6 +38,7 @@ class PhaseRecord:
     sim_s: float
     attempts: int
     message: str = ""
+    wall_by_category_s: Dict[str, float] = dataclasses.field(default_factory=dict)   # wall_profile.CATEGORIES
 
 
 class PhaseFailure(Exception):
@@ -79,6 +84,7 @@ class _Phase:
     def __enter__(self) -> "_Phase":
         self._t0 = time.perf_counter()
         self._s0 = self.clock._sim_time()
+        self._charged0 = wall_profile.totals()
         self.clock.emit(PhaseEvent(self.clock.trial, self.name, "start", 0.0, 0.0, 1))
         return self
 
@@ -96,12 +102,13 @@ class _Phase:
         if exc_type is not None and not issubclass(exc_type, Exception):
             return False      # Ctrl-C, SIGTERM, SystemExit, GeneratorExit: they stop the campaign, not this trial
         wall, sim = self._elapsed()
+        charged = wall_profile.spent_since(self._charged0)
         if exc_type is None:
-            self.clock.records.append(PhaseRecord(self.name, True, wall, sim, self.attempt, self.message))
+            self.clock.records.append(PhaseRecord(self.name, True, wall, sim, self.attempt, self.message, charged))
             self.clock.emit(PhaseEvent(self.clock.trial, self.name, "success", wall, sim, self.attempt, self.message))
             return False
         message = exc.message if isinstance(exc, PhaseFailure) else f"{exc_type.__name__}: {exc}"
-        self.clock.records.append(PhaseRecord(self.name, False, wall, sim, self.attempt, message))
+        self.clock.records.append(PhaseRecord(self.name, False, wall, sim, self.attempt, message, charged))
         self.clock.emit(PhaseEvent(self.clock.trial, self.name, "failure", wall, sim, self.attempt, message))
         if not isinstance(exc, PhaseFailure):
             raise PhaseFailure(self.name, message, failure_code(FailureReason.EXCEPTION, exc_type.__name__)) from exc

@@ -12,6 +12,7 @@ import numpy as np
 import wsg50
 from bullet_sim import ARM_CONTROLLER, GRIPPER_CONTROLLER, TrajectoryRunner
 from bullet_sim.sensors import SensorRigConfig, SensorSuite
+from ros_utils.wall_profile import charging
 
 from .scene import SceneSetup
 from .workcell import Contact, ExecutionResult, JointTrajectorySamples, Workcell
@@ -148,6 +149,7 @@ class SimWorkcell(Workcell):
     def world_T_base(self) -> np.ndarray:
         return self.sim.get_model_state(self.sim.config.robot_name)[0]
 
+    @charging("sim_step")
     def execute(self, trajectory: JointTrajectorySamples, watch_models: Tuple[str, ...] = (),
                 goal_tolerance_rad: Optional[float] = None) -> ExecutionResult:
         trajectory.validate()
@@ -206,6 +208,7 @@ class SimWorkcell(Workcell):
         return self.sim.get_model_state(model_name)[0]
 
     # --- time ----------------------------------------------------------------------------------------------------
+    @charging("sim_step")
     def _step_for(self, duration_s: float) -> None:
         n = int(round(duration_s / self.sim.dt_s))
         while n > 0:

@@ -27,6 +27,7 @@ from typing import Dict, List, Optional, Tuple
 import numpy as np
 
 from ros_utils import transforms as tf
+from ros_utils.wall_profile import charging
 
 from .config import PipelineConfig
 from .grasp import GraspPlan, PlacePlan, grasp_candidates, place_candidates
@@ -109,6 +110,8 @@ class TaskPlanner:
         self.world_T_base = np.asarray(world_T_base, dtype=float)
         self._depth = 0                       # plan() calls in progress (a regrasp plans its second pick inside)
         self._lines_cache: Dict[tuple, Verdict] = {}
+
+    @charging("planning")
 
     def plan(self, scene: SceneSetup, world_T_obj: np.ndarray, q_now, strategies=None) -> TaskPlan:
         """The first feasible strategy (of ``strategies``, default ``task_plan.strategies``, in that order) for the
@@ -215,6 +218,7 @@ class TaskPlanner:
         return dataclasses.replace(grasp, lift=lift)
 
     # --- the steps -----------------------------------------------------------------------------------------------
+    @charging("planning")
     def check_grasp(self, grasp: GraspPlan, model: str, q_now) -> tuple:
         """``(grasp, q_pre_pick, verdict)``: ``grasp`` with the first pre-pick distance of the lookup table
         (``pre_pick_distance_m``, then ``pre_pick_alternatives_m``) whose pre-pick pose has a collision-free IK
@@ -307,6 +311,8 @@ class TaskPlanner:
         if k not in self._lines_cache:
             self._lines_cache[k] = self.motion._lines_from(q_rad, goals)
         return self._lines_cache[k]
+
+    @charging("planning")
 
     def ompl_carry(self, q_start, q_pre_place) -> MotionResult:
         """An OMPL carry re-timed within the holding limits, refused if it turns the object about the jaw axis by

@@ -10,6 +10,9 @@ trial's motions (OMPL plans, joint and TCP lines, the carry chosen; the grasp an
 t_compute_grasp_s / t_compute_place_s). ``grasp_turn_rad`` is the turn that squared the last grasp of a
 box (``GraspSpec.square_tolerance_m``; 0 when the first close was square, empty when not measured). ``rss_mb``,
 ``open_fds`` and ``threads`` are this process's (``proc_stats``), read as the row is made (for soaks).
+``wall_<category>_s`` split the trial's phase wall times by what spent them (``ros_utils.wall_profile``: sim
+stepping, rendering, planning, vision, and "other" for the rest); ``wall_by_phase`` gives the same split per phase,
+as ``phase:category=seconds,...`` joined by ";" (``parse_wall_by_phase`` reads it back).
 """
 from __future__ import annotations
 
@@ -18,8 +21,13 @@ from typing import Dict, Tuple
 
 import numpy as np
 
+from ros_utils import wall_profile
+
 from ..proc_stats import process_stats
 from .phases import PHASES
+
+#: The wall-time split of a trial: the charged categories, then what no charge covered.
+WALL_CATEGORIES: Tuple[str, ...] = wall_profile.CATEGORIES + ("other",)
 
 COLUMNS: Tuple[str, ...] = tuple(
     ["scenario", "trial", "estimator", "success", "failed_phase", "failed_reason", "message", "infeasible",
@@ -27,7 +35,8 @@ COLUMNS: Tuple[str, ...] = tuple(
      "est_xy_error_m", "est_yaw_error_rad", "est_fitness", "final_x_m", "final_y_m", "xy_error_m", "tilt_rad",
      "grasp_width_m", "grasp_turn_rad", "max_tracking_error_rad", "contacts", "contact_detail", "wall_s", "sim_s",
      "planning_wall_s", "rss_mb", "open_fds", "threads"]
-    + [f"t_{phase}_s" for phase in PHASES])
+    + [f"t_{phase}_s" for phase in PHASES]
+    + [f"wall_{category}_s" for category in WALL_CATEGORIES] + ["wall_by_phase"])
 
 
 def _fmt(value, digits: int = 6) -> str:
@@ -75,7 +84,35 @@ def trial_row(scenario_name: str, result, scene) -> Dict[str, str]:
         "wall_s": result.wall_s, "sim_s": result.sim_s, "planning_wall_s": getattr(result, "planning_wall_s", None),
         "rss_mb": stats.get("rss_mb", math.nan), "open_fds": stats.get("open_fds"), "threads": stats.get("threads"),
     }
+    split_total = dict.fromkeys(WALL_CATEGORIES, 0.0)
+    by_phase = []
     for record in result.phases:
         key = f"t_{record.phase}_s"
         row[key] = float(row.get(key) or 0.0) + record.wall_s
+        split = phase_split_s(record)
+        by_phase.append(f"{record.phase}:" + ",".join(f"{c}={v:.4g}" for c, v in split.items() if v > 0.0))
+        for category, seconds in split.items():
+            split_total[category] += seconds
+    if result.phases:
+        row.update({f"wall_{category}_s": seconds for category, seconds in split_total.items()})
+        row["wall_by_phase"] = ";".join(by_phase)
     return {k: _fmt(v) for k, v in row.items()}
+
+
+def phase_split_s(record) -> Dict[str, float]:
+    """A phase record's wall time [s] by ``WALL_CATEGORIES``: what the charges gave, the rest as "other"."""
+    charged = {c: float(record.wall_by_category_s.get(c, 0.0)) for c in wall_profile.CATEGORIES}
+    charged["other"] = max(0.0, record.wall_s - sum(charged.values()))   # >= 0: a sensor thread's charges
+    return charged
+
+
+def parse_wall_by_phase(text: str) -> Dict[str, Dict[str, float]]:
+    """``wall_by_phase`` back as {phase: {category: seconds}}, a repeated phase (a retried one) summed."""
+    out: Dict[str, Dict[str, float]] = {}
+    for item in filter(None, (text or "").split(";")):
+        phase, _, pairs = item.partition(":")
+        split = out.setdefault(phase, {})
+        for pair in filter(None, pairs.split(",")):
+            category, _, seconds = pair.partition("=")
+            split[category] = split.get(category, 0.0) + float(seconds)
+    return out

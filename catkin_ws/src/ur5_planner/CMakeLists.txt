@@ -32,6 +32,7 @@ add_library(${PROJECT_NAME}_core
   src/core/kinematic_model.cpp
   src/core/motion_planner.cpp
   src/core/motion_planner_goals.cpp
+  src/core/plan_status.cpp
   src/core/planner_registry.cpp
 )
 target_include_directories(${PROJECT_NAME}_core PUBLIC include)

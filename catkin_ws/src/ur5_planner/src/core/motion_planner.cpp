@@ -32,23 +32,6 @@ namespace og = ompl::geometric;
 
 namespace ur5_planner
 {
-std::string toString(PlanStatus status)
-{
-  switch (status)
-  {
-    case PlanStatus::Exact: return "exact";
-    case PlanStatus::Approximate: return "approximate";
-    case PlanStatus::Timeout: return "timeout";
-    case PlanStatus::InvalidStart: return "invalid_start";
-    case PlanStatus::InvalidGoal: return "invalid_goal";
-    case PlanStatus::UnrecognizedGoal: return "unrecognized_goal";
-    case PlanStatus::Crash: return "crash";
-    case PlanStatus::Abort: return "abort";
-    case PlanStatus::InvalidPath: return "invalid_path";
-  }
-  return "unknown";
-}
-
 using detail::Clock;
 using detail::fromVector;
 using detail::toVector;
@@ -440,17 +423,7 @@ PlanResult MotionPlanner::solve(const Vector6d& start_rad, const std::shared_ptr
   else if (auto lazy = std::dynamic_pointer_cast<og::LazyPRM>(planner))
     result.roadmap_vertices = lazy->milestoneCount();
 
-  switch (static_cast<ob::PlannerStatus::StatusType>(status))
-  {
-    case ob::PlannerStatus::EXACT_SOLUTION: result.status = PlanStatus::Exact; break;
-    case ob::PlannerStatus::APPROXIMATE_SOLUTION: result.status = PlanStatus::Approximate; break;
-    case ob::PlannerStatus::TIMEOUT: result.status = PlanStatus::Timeout; break;
-    case ob::PlannerStatus::INVALID_START: result.status = PlanStatus::InvalidStart; break;
-    case ob::PlannerStatus::INVALID_GOAL: result.status = PlanStatus::InvalidGoal; break;
-    case ob::PlannerStatus::UNRECOGNIZED_GOAL_TYPE: result.status = PlanStatus::UnrecognizedGoal; break;
-    case ob::PlannerStatus::CRASH: result.status = PlanStatus::Crash; break;
-    default: result.status = PlanStatus::Abort; break;
-  }
+  result.status = detail::fromOmpl(status);
   result.message = name + ": " + toString(result.status) + " after " + std::to_string(result.attempts) +
                    " attempt(s), " + std::to_string(result.iterations) + " iterations, " +
                    std::to_string(result.planning_time_s) + " s";

@@ -6,6 +6,7 @@
 
 #include <ompl/base/MotionValidator.h>
 #include <ompl/base/Planner.h>
+#include <ompl/base/PlannerStatus.h>
 #include <ompl/base/SpaceInformation.h>
 #include <ompl/base/spaces/RealVectorStateSpace.h>
 
@@ -41,6 +42,8 @@ inline void fromVector(const Vector6d& q, ob::State* state)
 
 /// Throws std::invalid_argument naming the first bad setting.
 void checkSettings(const PlannerSettings& s);
+/// OMPL's status of a solve as ours (plan_status.cpp).
+PlanStatus fromOmpl(const ompl::base::PlannerStatus& status);
 /// "a <-> b (distance d m), ..." for status messages.
 std::string describeContacts(const std::vector<Contact>& contacts);
 }  // namespace detail

@@ -15,7 +15,8 @@ import rovi_models
 from rovi_models.mesh import read_obj
 from rovi_models.testing import OBJECTS, SENSORS, SPEC_BBOX
 
-SPEC_MASS = {"table": 10.0, "milk": 1.011, "bottle": 0.1, "mug": 0.255, "coffecan": 1.424, "crate": 1.0}
+SPEC_MASS = {"table": 10.0, "milk": 1.011, "bottle": 0.1, "mug": 0.255, "coffecan": 1.424, "crate": 1.0,
+             "package": 0.30, "can": 0.35}      # the last two are ours (issue 16), not the spec's
 
 
 @pytest.fixture

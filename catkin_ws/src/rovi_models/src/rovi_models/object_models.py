@@ -1,4 +1,4 @@
-"""The object models of the workcell (table, milk, bottle, mug, coffee can, crate): their description from
+"""The object models of the workcell (table, milk, bottle, mug, coffee can, crate, package, can): their description from
 :mod:`rovi_models.specs` (meshes, collision shapes, mass properties, cloud sampling) and their files (model.urdf,
 meshes/, <name>.pcd, model.yaml). Part of the generator, :mod:`rovi_models.generate`.
 """
@@ -249,8 +249,40 @@ def build_crate() -> ObjectModel:
                        dims, owners, occluders, notes="Static obstacle: an open box with 8 mm walls and floor.")
 
 
+def build_package() -> ObjectModel:
+    s = specs.PACKAGE
+    sx, sy, sz = s["size"]
+    box = Box((-sx / 2, -sy / 2, 0.0), (sx / 2, sy / 2, sz))
+    patches = box.patches()
+    dims = dict(width_x_m=sx, depth_y_m=sy, height_m=sz)
+    notes = ("A closed carton box, not of square section: grasped across x it is 55 mm wide, across y 85 mm. "
+             "Inertia of a uniform solid box. No grasp table names it: its grasps come from its shape.")
+    return ObjectModel("package", [Visual("package", _mesh_of(patches), s["rgba"])],
+                       [Collision("box", tuple(box.center), tuple(box.size), name="body")],
+                       box.volume_properties().scaled_to(s["mass"]), "computed: uniform solid box", s["friction"],
+                       False, patches, s["cloud_spacing"], dict(type="discrete", axis="z", order=2, angle_rad=math.pi),
+                       dims, notes=notes)
+
+
+def build_can() -> ObjectModel:
+    s = specs.CAN
+    r, h = s["radius"], s["height"]
+    solid = Revolved([(0, 0), (r, 0), (r, h), (0, h)], n_theta=48)
+    patches = solid.patches()
+    body, lid = patches[:2], patches[2:]
+    dims = dict(diameter_m=2 * r, height_m=h)
+    notes = ("A plain drink can. Inertia of a uniform solid cylinder (a filled can). No grasp table names it: its "
+             "grasps come from its shape.")
+    return ObjectModel("can", [Visual("can_body", _mesh_of(body), s["body_rgba"]),
+                               Visual("can_lid", _mesh_of(lid), s["lid_rgba"])],
+                       [Collision("cylinder", (0.0, 0.0, h / 2), (r, h), name="body")],
+                       solid.volume_properties().scaled_to(s["mass"]), "computed: uniform solid cylinder",
+                       s["friction"], False, patches, s["cloud_spacing"], dict(type="continuous", axis="z"), dims,
+                       notes=notes)
+
+
 OBJECT_BUILDERS = {"table": build_table, "milk": build_milk, "bottle": build_bottle, "mug": build_mug,
-                   "coffecan": build_coffecan, "crate": build_crate}
+                   "coffecan": build_coffecan, "crate": build_crate, "package": build_package, "can": build_can}
 
 
 # --- writing object models ---------------------------------------------------------------------------------------

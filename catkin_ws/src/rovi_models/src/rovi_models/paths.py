@@ -8,7 +8,7 @@ from typing import List
 from .exceptions import UnknownModelError
 
 # the one list of the models (the generator builds exactly these; test_generator checks it)
-OBJECT_MODEL_NAMES = ("table", "milk", "bottle", "mug", "coffecan", "crate")
+OBJECT_MODEL_NAMES = ("table", "milk", "bottle", "mug", "coffecan", "crate", "package", "can")
 SENSOR_MODEL_NAMES = ("camera", "kinect", "stereo_camera", "projector")
 MODEL_NAMES = OBJECT_MODEL_NAMES + SENSOR_MODEL_NAMES
 MODELS_DIR_ENV = "ROVI_MODELS_DIR"

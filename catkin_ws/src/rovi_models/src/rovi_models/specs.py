@@ -82,6 +82,20 @@ CRATE = dict(
     rgba=(0.12, 0.30, 0.65, 1.0),
 )
 
+# --- graspable models of our own (issue 16): no grasp table names them; their grasps come from their shape ----------
+# Package: a closed carton box 55 x 85 x 150 mm (not of square section, so its two grasp widths differ), 0.30 kg
+# uniform (a tea or cereal box), carton friction as the milk's.
+PACKAGE = dict(
+    size=(0.055, 0.085, 0.150), mass=0.30, friction=(1.0, 1.5), cloud_spacing=0.0015,
+    rgba=(0.85, 0.42, 0.12, 1.0),
+)
+
+# Can: a drink can Ø 66 x 120 mm, 0.35 kg (330 ml filled, uniform solid), aluminium on rubber pads.
+CAN = dict(
+    radius=0.033, height=0.120, mass=0.35, friction=(0.8, 0.8), cloud_spacing=0.0015,
+    body_rgba=(0.78, 0.10, 0.12, 1.0), lid_rgba=(0.78, 0.78, 0.80, 1.0),
+)
+
 # --- §2 sensors (world poses of the sensor link: x forward, y left, z up) ----------------------------------------------
 # The optical frame (REP 103: z forward, x right, y down) is link * rpy(-pi/2, 0, -pi/2).
 LINK_T_OPTICAL_RPY = (-math.pi / 2.0, 0.0, -math.pi / 2.0)

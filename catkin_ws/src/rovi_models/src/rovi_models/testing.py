@@ -13,6 +13,9 @@ SPEC_BBOX = {
     "mug": ((-0.0473, -0.0473, 0.0003), (0.0707, 0.0473, 0.1017)),
     "coffecan": ((-0.0646, -0.0646, 0.0), (0.0646, 0.0646, 0.2351)),   # the original's +x bump (0.0739) is not modelled
     "crate": ((-0.1295, -0.1945, -0.0003), (0.1295, 0.1959, 0.1963)),
+    # ours (issue 16), not the spec's: the brief's package and can
+    "package": ((-0.0275, -0.0425, 0.0), (0.0275, 0.0425, 0.150)),
+    "can": ((-0.033, -0.033, 0.0), (0.033, 0.033, 0.120)),
 }
 OBJECTS = tuple(SPEC_BBOX)
 SENSORS = ("camera", "kinect", "stereo_camera", "projector")

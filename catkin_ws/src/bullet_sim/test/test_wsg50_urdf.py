@@ -35,3 +35,18 @@ def test_tip_pads_match_spec(gripper_links):
     for side in ("l", "r"):
         size = [float(v) for v in gripper_links[f"wsg50_tip_{side}"].find("collision/geometry/box").get("size").split()]
         np.testing.assert_allclose(size, [0.0113, 0.053, 0.0194])
+
+
+def test_grasp_geometry_of_the_config_is_the_urdfs(gripper_links):
+    """wsg50.yaml's pad and housing sizes (the grasp synthesis reads them) are those of the URDF's boxes."""
+    import wsg50
+
+    def box(name):
+        return [float(v) for v in gripper_links[name].find("collision/geometry/box").get("size").split()]
+    for side in ("l", "r"):
+        _, length, height = box(f"wsg50_tip_{side}")
+        assert (length, height) == (wsg50.PAD_LENGTH_M, wsg50.PAD_HEIGHT_M)
+    _, depth, height = box("wsg50_base")
+    assert (depth, height / 2) == (wsg50.HOUSING_DEPTH_M, wsg50.HOUSING_HALF_HEIGHT_M)
+    # the pads end 0.1704 m from the flange along the approach (workcell-spec 3.4), the TCP at 0.1507
+    assert wsg50.EE_T_TCP[1, 3] + wsg50.PAD_TIP_REACH_M == pytest.approx(0.1704, abs=1e-9)

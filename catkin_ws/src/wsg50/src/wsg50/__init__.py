@@ -13,7 +13,8 @@ from ros_utils.packages import package_root
 from ros_utils.params import load_yaml_file
 
 __all__ = ["PACKAGE_PATH", "CONFIG_PATH", "load_config", "EE_T_TCP", "FINGER_JOINT_NAMES", "STROKE_M",
-           "MIN_GAP_M", "jaw_gap_m"]
+           "MIN_GAP_M", "MAX_GAP_M", "PAD_HEIGHT_M", "PAD_LENGTH_M", "PAD_TIP_REACH_M", "HOUSING_HALF_HEIGHT_M",
+           "HOUSING_DEPTH_M", "MAX_GRIP_FORCE_N", "jaw_gap_m"]
 
 
 PACKAGE_PATH: Path = package_root("wsg50", globals().get("__path__", []), "config")
@@ -32,6 +33,13 @@ EE_T_TCP.setflags(write=False)
 FINGER_JOINT_NAMES = tuple(_CONFIG["finger_joint_names"])
 STROKE_M = float(_CONFIG["stroke_m"])
 MIN_GAP_M = float(_CONFIG["min_gap_m"])
+MAX_GAP_M = MIN_GAP_M + 2.0 * STROKE_M            # both jaws fully open
+PAD_HEIGHT_M = float(_CONFIG["pad_height_m"])
+PAD_LENGTH_M = float(_CONFIG["pad_length_m"])
+PAD_TIP_REACH_M = float(_CONFIG["pad_tip_reach_m"])
+HOUSING_HALF_HEIGHT_M = float(_CONFIG["housing_half_height_m"])
+HOUSING_DEPTH_M = float(_CONFIG["housing_depth_m"])
+MAX_GRIP_FORCE_N = float(_CONFIG["max_grip_force_n"])
 del _CONFIG
 
 

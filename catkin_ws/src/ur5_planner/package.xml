@@ -15,6 +15,7 @@
   <build_depend>pybind11-dev</build_depend>
   <exec_depend>python3-numpy</exec_depend>
   <exec_depend>python3-matplotlib</exec_depend>
+  <exec_depend>python3-scipy</exec_depend>
   <exec_depend>rospy</exec_depend>
   <exec_depend>rovi_msgs</exec_depend>
   <exec_depend>trajectory_msgs</exec_depend>

@@ -5,6 +5,7 @@
 - ``MotionPlanner`` (``planner.py``): OMPL planners by name, joint or TCP-pose goals, ``PlanResult`` with a
   ``PlanStatus``, the path and a time-parameterised ``Trajectory`` (``timing.py``);
 - ``get_tcp_given_pose`` and the grasps ``T_SIDE`` / ``T_TOP`` (``grasp.py``); ``reachability`` (report §3.1).
+- ``grasp_synthesis``: side grasps generated from a model's shape (antipodal pairs for the WSG50), imported on use.
 - ``scene_state``: a scene as plain data (``snapshot`` / ``apply``), to copy it into the planner node.
 No rospy here: the ROS conversions live in ``ur5_planner.ros_adapter``, the node in ``ros_planner_node`` and its
 client (``RemotePlanner``) in ``ros_client``.

@@ -29,6 +29,7 @@
   <exec_depend>python3-yaml</exec_depend>
   <exec_depend>python3-rospkg</exec_depend>
   <test_depend>rostest</test_depend>
+  <test_depend>ur5_planner</test_depend>
   <test_depend>trajectory_msgs</test_depend>
   <test_depend>control_msgs</test_depend>
   <test_depend>actionlib</test_depend>

@@ -43,6 +43,14 @@ grasps:                      # the lookup table: one side grasp per graspable ob
     position_tolerance_m: [0.001, 0.001, 0.001]
     orientation_tolerance_rad: [0.005, 0.005, 0.005]
     pre_pick_distance_m: 0.12
+grasp_synthesis:             # a movable object the table does not name (package, can): grasps from its shape
+  samples: 400               # surface points drawn (ur5_planner.grasp_synthesis), seeded: the same grasps every run
+  seed: 0
+  approach_bin_rad: 0.2617993877991494   # 15 deg: the best grasp of each approach bin is a candidate
+  quality_tier: 0.05         # candidates this close in quality are tried nearest the base direction first
+  width_tolerance_m: 0.010   # each candidate's jaw gap, verified after the close
+  pre_pick_distance_m: 0.12
+  pre_pick_alternatives_m: [0.08]
 budget:
   estimate_attempts: 3
   plan_attempts: 3

@@ -36,7 +36,7 @@ from rovi_system.footprint import (ROBOT_BASE_RADIUS_M, Footprint, FootprintErro
 PICK_AREA_XY = (0.0, 0.80, 0.9018, 1.20)
 PLACE_AREA_XY = (0.6006, 0.80, 0.0, 0.2013)
 TABLE_XY = (0.0, 0.80, 0.0, 1.20)
-GRASPABLE_OBJECTS = ("milk", "bottle")
+GRASPABLE_OBJECTS = ("milk", "bottle", "package", "can")
 # The three obstacles of every experiment in the original (workcell-spec §1.4), as in models/worlds/workcell.world.
 STANDARD_OBSTACLES = ("coffecan1", "mug1", "crate1")
 

@@ -57,6 +57,32 @@ class GraspSpec:
 
 
 @dataclasses.dataclass
+class GraspSynthesisConfig:
+    """Grasps generated from the model's shape (``ur5_planner.grasp_synthesis``) for a movable object that the grasp
+    table does not name (the table is the override). The synthesis keeps the pairs the grip of
+    ``motion.grasp_effort_n`` holds; the pipeline tries the best grasp of each approach bin, the best quality tier
+    first and within a tier the approach nearest the direction from the robot base. Each candidate's jaw gap is
+    verified within ``width_tolerance_m``; the pre-pick distances and pose tolerances are ``GraspSpec``'s."""
+    samples: int = 400
+    seed: int = 0
+    approach_bin_rad: float = 0.2617993877991494     # 15 deg: at most 24 approaches (as a cylinder's table entry)
+    quality_tier: float = 0.05
+    width_tolerance_m: float = 0.010
+    pre_pick_distance_m: float = 0.12
+    pre_pick_alternatives_m: List[float] = dataclasses.field(default_factory=lambda: [0.08])
+
+    def validate(self):
+        if self.samples < 1 or not 0 <= self.seed < 2 ** 32:
+            raise ValueError(f"grasp_synthesis: samples must be >= 1 and seed in [0, 2**32), got {self.samples}, "
+                             f"{self.seed}")
+        if not 0 < self.approach_bin_rad <= 3.14159 or self.quality_tier <= 0 or self.width_tolerance_m <= 0:
+            raise ValueError("grasp_synthesis: approach_bin_rad must be in (0, pi], quality_tier and "
+                             "width_tolerance_m > 0")
+        if self.pre_pick_distance_m <= 0 or any(d <= 0 for d in self.pre_pick_alternatives_m):
+            raise ValueError("grasp_synthesis: pre_pick_distance_m and pre_pick_alternatives_m must be > 0")
+
+
+@dataclasses.dataclass
 class BudgetConfig:
     """Bounded retries: how often a phase may be tried before the trial fails in that phase."""
     estimate_attempts: int = 3      # each with a fresh cloud and the next vision_retry parameters
@@ -194,6 +220,7 @@ class PipelineConfig:
     vision: Dict[str, object] = dataclasses.field(default_factory=dict)    # rovi_vision.DepthPoseParams overrides
     vision_retry: List[Dict[str, object]] = dataclasses.field(default_factory=list)   # overrides of retry k
     grasps: Dict[str, GraspSpec] = dataclasses.field(default_factory=lambda: {"milk": GraspSpec()})
+    grasp_synthesis: GraspSynthesisConfig = dataclasses.field(default_factory=GraspSynthesisConfig)
     budget: BudgetConfig = dataclasses.field(default_factory=BudgetConfig)
     motion: MotionConfig = dataclasses.field(default_factory=MotionConfig)
     success: SuccessConfig = dataclasses.field(default_factory=SuccessConfig)
@@ -210,11 +237,16 @@ class PipelineConfig:
             raise ValueError("grasps: need at least one object")
 
     def grasp(self, model: str) -> GraspSpec:
-        try:
+        """The grasp table's entry for ``model``, else the grasps generated from its shape (a
+        ``generated_grasps.SynthesizedGraspSpec``); ValueError naming why neither exists."""
+        if model in self.grasps:
             return self.grasps[model]
-        except KeyError:
-            raise ValueError(f"no grasp for object {model!r} in the grasp table; known: {sorted(self.grasps)}") \
-                from None
+        from .generated_grasps import synthesized_spec
+        spec, why = synthesized_spec(model, self.grasp_synthesis, abs(self.motion.grasp_effort_n))
+        if spec is None:
+            raise ValueError(f"no grasp for object {model!r}: not in the grasp table (known: {sorted(self.grasps)}) "
+                             f"and none generated from its shape: {why}")
+        return spec
 
 
 def package_dir() -> Path:
@@ -241,6 +273,6 @@ def load_pipeline_config(path=None, overrides: Optional[dict] = None) -> Pipelin
     return config
 
 
-__all__ = ["ESTIMATORS", "GraspSpec", "BudgetConfig", "MotionConfig", "SuccessConfig", "TaskPlanConfig",
-           "PipelineConfig",
+__all__ = ["ESTIMATORS", "GraspSpec", "GraspSynthesisConfig", "BudgetConfig", "MotionConfig", "SuccessConfig",
+           "TaskPlanConfig", "PipelineConfig",
            "default_config_path", "load_pipeline_config", "package_dir"]

@@ -54,12 +54,14 @@ class LegExecutor:
         # it arrives within 3 deg of upright.
         straight = plan.carry_kind == "upright" and plan.carry is not None and plan.carry.method == "upright_carry"
         effort = cfg.motion.grasp_effort_n if straight else cfg.motion.grasp_effort_roll_over_n
+        # the candidate's own jaw gap (a generated grasp's); the table's width_m where the plan has none
+        expected_m = plan.grasp.width_m if math.isfinite(plan.grasp.width_m) else spec.width_m
         with clock.phase("grasp") as p:
             for attempt in range(cfg.budget.grasp_attempts):
                 wc.set_release_contact(False)
                 wc.set_gripper_effort(effort, cfg.motion.grasp_settle_s)
                 grasp_width = stats["grasp_width_m"] = wc.finger_width_m()
-                if abs(grasp_width - spec.width_m) <= spec.width_tolerance_m or self._on_edges(spec, grasp_width):
+                if abs(grasp_width - expected_m) <= spec.width_tolerance_m or self._on_edges(spec, grasp_width):
                     break
                 if attempt + 1 < cfg.budget.grasp_attempts:
                     p.retry(f"jaw gap {1e3 * grasp_width:.1f} mm; re-opening and closing again")
@@ -73,8 +75,8 @@ class LegExecutor:
             p.message = f"jaw gap {1e3 * grasp_width:.1f} mm at {effort:.0f} N" + (
                 f", turned {math.degrees(turn_rad):+.2f} deg to square" if turn_rad else "")
         with clock.phase("verify_grasp") as p:
-            if abs(grasp_width - spec.width_m) > spec.width_tolerance_m:
-                p.fail(f"jaw gap {1e3 * grasp_width:.1f} mm, expected {1e3 * spec.width_m:.1f} ± "
+            if abs(grasp_width - expected_m) > spec.width_tolerance_m:
+                p.fail(f"jaw gap {1e3 * grasp_width:.1f} mm, expected {1e3 * expected_m:.1f} ± "
                        f"{1e3 * spec.width_tolerance_m:.1f} mm", failure_code(FailureReason.GRASP_VERIFICATION))
             self.motion.attach(scene.object_name, wc.joint_positions())
         holding = cfg.motion.holding_goal_tolerance_rad

@@ -28,6 +28,7 @@ class GraspPlan:
     grasp: np.ndarray
     lift: np.ndarray
     obj_T_tcp: np.ndarray            # the grasp in the object frame (T_grasp)
+    width_m: float = math.nan        # the jaw gap expected on the object (verified after the close)
 
 
 @dataclasses.dataclass
@@ -83,7 +84,20 @@ def grasp_at_yaw(world_T_obj: np.ndarray, approach_yaw_rad: float, spec: GraspSp
     pre_pick[:3, 3] -= spec.pre_pick_distance_m * R[:, 1]
     lift = grasp.copy()
     lift[2, 3] += motion.lift_m
-    return GraspPlan(world_T_obj, float(approach_yaw_rad), pre_pick, grasp, lift, tf.invert(upright) @ grasp)
+    return GraspPlan(world_T_obj, float(approach_yaw_rad), pre_pick, grasp, lift, tf.invert(upright) @ grasp,
+                     spec.width_m)
+
+
+def generated_grasp(world_T_obj: np.ndarray, candidate, spec: GraspSpec, motion: MotionConfig) -> GraspPlan:
+    """The grasp of one generated candidate (``ur5_planner.grasp_synthesis.AntipodalGrasp``, object frame): the TCP
+    at its centre, approaching along its yaw, both turned with the object's yaw; its own jaw gap."""
+    world_T_obj = tf.check_rigid(world_T_obj, "world_T_obj")
+    yaw = tf.yaw_of(world_T_obj)
+    upright = tf.make_transform(world_T_obj[:3, 3]) @ tf.rot_z(yaw)
+    centre = upright @ np.append(np.asarray(candidate.center_m, dtype=float), 1.0)
+    at_centre = dataclasses.replace(spec, tcp_offset_m=tuple(centre[:3] - upright[:3, 3]))
+    plan = grasp_at_yaw(world_T_obj, float(tf.wrap_angle(yaw + candidate.approach_yaw_rad)), at_centre, motion)
+    return dataclasses.replace(plan, width_m=float(candidate.width_m))
 
 
 def box_yaw_from_jaw_gap(gap_m: float, width_m: float) -> float:
@@ -106,9 +120,18 @@ def turned_about_vertical(world_T_tcp: np.ndarray, pivot_xyz, yaw_rad: float) ->
 def grasp_candidates(world_T_obj: np.ndarray, spec: GraspSpec, motion: MotionConfig,
                      world_T_base: np.ndarray) -> list:
     """Every grasp of the lookup table's kind for this object pose, the approach nearest the base-to-object
-    direction first (the pipeline takes the first one the arm can reach without collisions)."""
+    direction first (the pipeline takes the first one the arm can reach without collisions). For grasps generated
+    from the shape (``spec.candidates``): the candidates' quality tiers (``spec.quality_tier`` wide) best first,
+    within a tier the approach nearest the base-to-object direction first."""
     world_T_obj = tf.check_rigid(world_T_obj, "world_T_obj")
     preferred = yaw_from_base(world_T_base, world_T_obj[:3, 3])
+    candidates = getattr(spec, "candidates", ())
+    if candidates:
+        best = candidates[0].quality
+        plans = [(int((best - c.quality) // spec.quality_tier), generated_grasp(world_T_obj, c, spec, motion))
+                 for c in candidates]
+        plans.sort(key=lambda tp: (tp[0], abs(float(tf.wrap_angle(tp[1].approach_yaw_rad - preferred)))))
+        return [plan for _, plan in plans]
     yaws = candidate_approach_yaws(tf.yaw_of(world_T_obj), preferred, spec.symmetry_order)
     return [grasp_at_yaw(world_T_obj, yaw, spec, motion) for yaw in yaws]
 

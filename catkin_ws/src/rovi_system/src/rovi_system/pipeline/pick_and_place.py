@@ -171,7 +171,10 @@ class PickAndPlace:
 
     def _result(self, trial, scene, clock, stats, estimate, true_pick, grasp_width, failed, reason, message, t0, s0):
         cfg, wc = self.config, self.workcell
-        spec = cfg.grasps.get(scene.object_model)
+        try:
+            spec = cfg.grasp(scene.object_model)     # the table's, or the generated grasps' (the model's symmetry)
+        except ValueError:
+            spec = None
         final = wc.ground_truth(scene.object_name)
         xy_error = tilt = math.nan
         if final is not None and failed not in ("reset", "estimate_pose"):

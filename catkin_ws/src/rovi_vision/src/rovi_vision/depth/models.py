@@ -39,6 +39,15 @@ class RoviModelsSource:
     def model_cloud(self, name: str) -> np.ndarray:
         return np.asarray(self._models.model_cloud(name), dtype=float)
 
+    def graspable_models(self) -> list:
+        """The movable objects with a cloud (model.yaml: kind object, static false, a cloud file)."""
+        out = []
+        for name in self.list_models():
+            info = self._models.model_info(name)
+            if info.get("kind") == "object" and not info.get("static", True) and info.get("cloud"):
+                out.append(name)
+        return out
+
 
 @dataclasses.dataclass
 class SyntheticModelSource:
@@ -57,6 +66,12 @@ class SyntheticModelSource:
         if name not in self.SHAPES:
             raise UnknownModelError(name, self.list_models())
         return self.SHAPES[name].sample_surface(self.spacing_m, self.seed)
+
+
+def graspable_models(source: ModelSource) -> list:
+    """The source's graspable models: its own ``graspable_models()`` where it has one, else all its models."""
+    method = getattr(source, "graspable_models", None)
+    return list(method()) if callable(method) else list(source.list_models())
 
 
 def load_model_cloud(source: ModelSource, name: str) -> np.ndarray:

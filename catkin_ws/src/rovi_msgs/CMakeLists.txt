@@ -7,12 +7,14 @@ find_package(catkin REQUIRED COMPONENTS geometry_msgs message_generation std_msg
 add_message_files(DIRECTORY msg FILES
   PhaseEvent.msg
   PoseEstimate.msg
+  PoseEstimateArray.msg
   SceneObject.msg
 )
 
 add_service_files(DIRECTORY srv FILES
   Capture.srv
   EstimatePose.srv
+  Identify.srv
   PlanTrajectory.srv
   SetPlanningScene.srv
   SetSensorNoise.srv

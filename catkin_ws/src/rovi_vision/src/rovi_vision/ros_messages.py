@@ -72,3 +72,32 @@ def cloud_msg(points_xyz, frame_id: str, stamp):
                       row_step=12 * len(points), data=points.tobytes(), is_dense=bool(np.isfinite(points).all()))
     msg.header.frame_id, msg.header.stamp = frame_id, stamp
     return msg
+
+
+def detections_msg(detections, method: str, world_frame: str, stamp, runtime_s: float = math.nan):
+    """rovi_msgs/PoseEstimateArray of identification detections (rovi_vision.depth.identify.Detection or the
+    LineMod equivalent: label, world_T_obj, score). An "unknown" one has found false, its pose at the centroid of
+    what was seen, yaw NaN."""
+    from rovi_msgs.msg import PoseEstimate, PoseEstimateArray
+
+    out = PoseEstimateArray()
+    out.header.frame_id, out.header.stamp = world_frame, stamp
+    for d in detections:
+        e = PoseEstimate()
+        e.header = out.header
+        T = np.asarray(d.world_T_obj, float)
+        known = d.label != "unknown"
+        e.model_name, e.method, e.found = d.label, method, known
+        e.reason = "" if known else (f"no model scores >= the threshold; best "
+                                     f"{max(d.scores_by_model.items(), key=lambda kv: kv[1], default=('-', 0.0))}")
+        e.pose = tf.to_pose_msg(T)
+        e.x, e.y = float(T[0, 3]), float(T[1, 3])
+        e.yaw = tf.yaw_of(T) if known else math.nan
+        e.fitness, e.runtime_s = float(d.score), float(runtime_s)
+        out.estimates.append(e)
+    return out
+
+
+def detections_from_msg(msg):
+    """(label, world_T_obj, score) per estimate of a PoseEstimateArray."""
+    return [(e.model_name, tf.from_pose_msg(e.pose, "estimate.pose"), e.fitness) for e in msg.estimates]

@@ -4,7 +4,8 @@
 DepthEstimator on a cloud of ``cloud_topic`` transformed to ``world_frame`` with tf2, with the parameter set of the
 request's attempt (``depth``, then ``depth_retry``; or the pipeline's ``vision``, ``vision_retry``) and its seed;
 "linemod" the LinemodEstimator on an image of ``image_topic``. Each result is published on ~estimate, and the world-frame cloud it used on ~estimation_cloud
-(only while someone subscribes, e.g. rosbag).
+(only while someone subscribes, e.g. rosbag). Beside it, ~identify (rovi_msgs/Identify, rovi_vision.ros_identify)
+labels every object on the pad and publishes the list on ~estimates (rovi_msgs/PoseEstimateArray).
 
 Limits (docs/CONTRACTS.md "Limits"): a request with ``timeout_s`` not in [0, ``MAX_INPUT_TIMEOUT_S``], a negative
 ``attempt``, or a ``model_name``/``method`` longer than ``MAX_NAME_CHARS`` is malformed: the handler raises
@@ -59,6 +60,8 @@ class NodeConfig:
     # replace depth and depth_retry, so the node estimates exactly as the pipeline does in process.
     vision: Optional[dict] = None
     vision_retry: Optional[List[dict]] = None
+    # ~identify (several objects: rovi_vision.ros_identify.IdentifyConfig): library, params, linemod
+    identify: dict = dataclasses.field(default_factory=dict)
 
     def validate(self):
         if not (self.tf_timeout_s >= 0 and self.input_timeout_s > 0):
@@ -143,6 +146,9 @@ class PoseEstimationNode:
         self.pub = rospy.Publisher("~estimate", PoseEstimate, queue_size=10)
         self.cloud_pub = rospy.Publisher("~estimation_cloud", PointCloud2, queue_size=1)
         self.srv = rospy.Service("~estimate_pose", EstimatePose, self.handle)
+        from ros_utils.params import load_config
+        from rovi_vision.ros_identify import IdentifyConfig, IdentifyService
+        self.identify = IdentifyService(self, load_config(IdentifyConfig, dict(config.identify), "~identify"))
 
     def _input(self, method, msg):
         """The message as the estimator's input: a world-frame (N,3) cloud or a BGR image; None without tf.

@@ -133,9 +133,6 @@ void bind_functions(py::module_& m) {
   m.def("voxel_grid", &voxel_grid, py::arg("cloud"), py::arg("params"), "Voxel centroids.");
   m.def("remove_statistical_outliers", &remove_statistical_outliers, py::arg("cloud"), py::arg("params"),
         "Statistical outlier removal.");
-  m.def("euclidean_clusters", &euclidean_clusters, py::arg("cloud"), py::arg("tolerance_m"), py::arg("min_points"),
-        py::call_guard<py::gil_scoped_release>(),
-        "PCL Euclidean cluster extraction: index lists of the clusters of >= min_points points, largest first.");
   m.def(
       "remove_plane",
       [](const Cloud& cloud, const PlaneParams& params) {

@@ -20,10 +20,6 @@ Cloud remove_statistical_outliers(const Cloud& cloud, const OutlierParams& param
 Cloud remove_plane(const Cloud& cloud, const PlaneParams& params, Eigen::Vector4f* plane_coefficients = nullptr,
                    double* noise_sigma_m = nullptr);
 
-/// PCL's Euclidean cluster extraction: the indices of each cluster of at least min_points points whose
-/// neighbours lie within tolerance_m, largest first (non-finite points are never clustered).
-std::vector<std::vector<int>> euclidean_clusters(const Cloud& cloud, float tolerance_m, int min_points);
-
 /// Runs the enabled stages in params.order after removing non-finite points. timings_s (optional)
 /// receives one entry per stage run.
 Cloud preprocess(const Cloud& cloud, const PreprocessParams& params,

@@ -266,16 +266,6 @@ Cloud remove_plane(const Cloud& cloud, const PlaneParams& params, Eigen::Vector4
   return out;
 }
 
-std::vector<std::vector<int>> euclidean_clusters(const Cloud& cloud, float tolerance_m, int min_points) {
-  if (!(tolerance_m > 0.0f)) throw std::invalid_argument("euclidean_clusters: tolerance_m must be > 0");
-  if (!cloud.allFinite()) throw std::invalid_argument("euclidean_clusters: the cloud has NaN or infinite points");
-  std::vector<std::vector<int>> out;
-  for (auto& indices : internal::euclidean_clusters(internal::to_pcl(cloud), tolerance_m, min_points)) {
-    out.emplace_back(indices.begin(), indices.end());
-  }
-  return out;
-}
-
 Cloud preprocess(const Cloud& cloud, const PreprocessParams& params,
                  std::vector<std::pair<std::string, double>>* timings_s) {
   EstimatorParams check;

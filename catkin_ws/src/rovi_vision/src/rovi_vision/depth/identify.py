@@ -38,7 +38,7 @@ from rovi_vision.depth import models as _models
 from rovi_vision.depth import params as _params
 from rovi_vision.depth.estimator import PoseEstimate, PoseEstimator
 from rovi_vision.depth.params import DepthPoseParams
-from rovi_vision.depth.segment import Segmentation, SegmentParams, segment
+from rovi_vision.depth.segment import Segmentation, SegmentParams, euclidean_clusters, segment
 
 #: The label of a cluster that no model of the library explains well enough.
 UNKNOWN = "unknown"
@@ -288,9 +288,8 @@ class Identifier:
                                  centroid_world_m=seg.voxels_world[voxels[taken]].mean(axis=0), estimate=estimate))
             rest = voxels[~taken]
             if len(rest) >= self.segment_params.min_points:
-                pieces = _core.euclidean_clusters(np.ascontiguousarray(seg.voxels_world[rest], np.float32),
-                                                  seg.tolerance_m, self.segment_params.min_points)
-                queue.extend((rest[np.asarray(p, int)], False) for p in pieces)
+                pieces = euclidean_clusters(seg.voxels_world[rest], seg.tolerance_m, self.segment_params.min_points)
+                queue.extend((rest[p], False) for p in pieces)
         return out
 
     def _fits(self, seg: Segmentation, ctx: "_ScoringContext", piece: np.ndarray, voxels: np.ndarray,

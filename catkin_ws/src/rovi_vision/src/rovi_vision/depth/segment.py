@@ -2,7 +2,9 @@
 
 The filter steps are the depth estimator's own (the C++ core's crop box, voxel grid, RANSAC plane removal and
 statistical outlier removal, in ``DepthPoseParams.preprocess.order``), run one at a time so that the plane and its
-noise estimate stay available; the clusters come from PCL's Euclidean cluster extraction. ``Segmentation`` also
+noise estimate stay available. The clusters are the Euclidean clusters of the above-plane voxels: the connected
+components (scipy.sparse.csgraph) of the graph joining voxels within the tolerance (scipy's kd-tree), which is what
+PCL's EuclideanClusterExtraction computes. ``Segmentation`` also
 keeps the full-resolution points of each cluster and of the plane, so that each cluster can be handed to the pose
 estimator alone, on its own patch of the plane (``Segmentation.subscene``).
 """
@@ -14,6 +16,8 @@ import time
 from typing import Dict, List, Optional
 
 import numpy as np
+from scipy.sparse import coo_matrix
+from scipy.sparse.csgraph import connected_components
 from scipy.spatial import cKDTree
 
 from rovi_vision import _core
@@ -96,6 +100,22 @@ class Segmentation:
         return self.points_world[near]
 
 
+def euclidean_clusters(points_world: np.ndarray, tolerance_m: float, min_points: int) -> List[np.ndarray]:
+    """Index arrays of the clusters of at least min_points points whose neighbours lie within tolerance_m, largest
+    first (ties: by the smallest index)."""
+    points = np.asarray(points_world, float).reshape(-1, 3)
+    if len(points) == 0:
+        return []
+    if not tolerance_m > 0.0:
+        raise ValueError(f"euclidean_clusters: tolerance_m must be > 0, got {tolerance_m!r}")
+    pairs = cKDTree(points).query_pairs(float(tolerance_m), output_type="ndarray")
+    graph = coo_matrix((np.ones(len(pairs)), (pairs[:, 0], pairs[:, 1])), shape=(len(points), len(points)))
+    _, label = connected_components(graph, directed=False)
+    clusters = [c for c in np.split(np.argsort(label, kind="stable"), np.cumsum(np.bincount(label))[:-1])
+                if len(c) >= min_points]
+    return sorted(clusters, key=lambda c: (-len(c), int(c[0])))
+
+
 def _plane_noise_sigma(points: np.ndarray, plane: np.ndarray, band_m: float) -> float:
     """1.4826 MAD of the signed plane distances within band_m (the core's estimate, preprocess.cpp)."""
     if band_m <= 0.0 or not np.all(np.isfinite(plane)):
@@ -147,8 +167,7 @@ def segment(cloud_xyz_world, params: Optional[DepthPoseParams] = None,
     full = np.asarray(full, float)
     t0 = time.perf_counter()
     tolerance = max(sp.tolerance_voxels * params.voxel_m, sp.tolerance_k * (sigma if math.isfinite(sigma) else 0.0))
-    clusters = [np.asarray(c, int) for c in _core.euclidean_clusters(as_cloud(voxels), tolerance, sp.min_points)] \
-        if len(voxels) else []
+    clusters = euclidean_clusters(voxels, tolerance, sp.min_points)
     timings["clustering"] = time.perf_counter() - t0
     has_plane = bool(np.all(np.isfinite(plane)))
     height = full @ plane[:3] + plane[3] if has_plane else np.full(len(full), np.inf)

@@ -11,6 +11,7 @@ set(ROVI_SYSTEM_SCRIPTS
   scripts/compare_backends
   scripts/demo_kinematics
   scripts/demo_pick_and_place
+  scripts/identification
   scripts/pick_and_place
   scripts/pick_and_place_node
   scripts/pick_area

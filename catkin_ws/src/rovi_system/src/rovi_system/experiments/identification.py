@@ -87,6 +87,11 @@ def random_layout(rng: np.random.Generator, models: List[str], radius_m: Dict[st
                   config: IdentificationConfig, max_tries: int = 10000) -> List[Tuple[str, float, float, float]]:
     """count (model, x, y, yaw) on the pad, footprint circles apart by min_gap_m (seeded by rng)."""
     x0, x1, y0, y1 = config.pad_xy_m
+    for model in set(models):
+        r = radius_m[model] + config.edge_margin_m
+        if x1 - x0 < 2 * r or y1 - y0 < 2 * r:
+            raise ValueError(f"no layout of {count} objects: {model!r} (footprint radius {radius_m[model]:.3f} m) "
+                             f"does not fit on the pad {config.pad_xy_m}")
     for _ in range(100):
         chosen = [models[i] for i in rng.integers(len(models), size=count)]
         placed: List[Tuple[str, float, float, float]] = []

@@ -4,6 +4,7 @@ No ROS imports: usable without a roscore. See linemod.py for the pipeline.
 """
 from .camera import PinholeCamera, look_at, top_camera
 from .exceptions import LinemodError, LinemodParamError, TemplateCacheError
+from .identify import MultiLinemod, MultiLinemodParams
 from .linemod import (Detection, DetectorParams, LinemodDetector, LinemodModel, LinemodTrainer, PoseEstimate,
                       TrainerParams)
 from .objects import ObjectModel, bottle_model, milk_model, object_model
@@ -21,5 +22,5 @@ __all__ = [
     "PybulletWorkcellCamera", "PadForeground", "PadForegroundParams",
     "RenderParams", "SceneCamera", "add_gaussian_noise", "ForegroundParams", "RefineParams", "GridParams",
     "TemplateSet", "ViewSphereParams", "cache_key", "cached_templates", "generate_offline", "generate_online",
-    "load_template_set", "save_template_set",
+    "load_template_set", "save_template_set", "MultiLinemod", "MultiLinemodParams",
 ]

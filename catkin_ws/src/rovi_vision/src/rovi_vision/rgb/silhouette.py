@@ -75,8 +75,14 @@ class ForegroundExtractor:
             self._noisy_backgrounds[bucket] = cached
         return cached
 
-    def mask(self, image_bgr: np.ndarray, roi=None) -> tuple[np.ndarray, int]:
-        """(mask of the largest changed blob, its area in px); ``roi`` (u0, v0, u1, v1) limits the search."""
+    @property
+    def background_bgr(self) -> np.ndarray:
+        """The empty scene (uint8 BGR)."""
+        return np.clip(self._raw, 0, 255).astype(np.uint8)
+
+    def blobs(self, image_bgr: np.ndarray, roi=None):
+        """(n, labels, stats) of cv2.connectedComponentsWithStats on the changed pixels inside ``roi`` (u0, v0, u1,
+        v1; labels and stats relative to it): label 0 is the unchanged background."""
         if image_bgr.shape != self._background.shape:
             raise LinemodParamError(f"ForegroundExtractor: image {image_bgr.shape} != background "
                                     f"{self._background.shape}")
@@ -89,8 +95,13 @@ class ForegroundExtractor:
         if p.open_px:
             k = np.ones((3, 3), np.uint8)
             m = cv2.dilate(cv2.erode(m, k, iterations=p.open_px), k, iterations=p.open_px)
+        return cv2.connectedComponentsWithStats(m, connectivity=8)[:3]
+
+    def mask(self, image_bgr: np.ndarray, roi=None) -> tuple[np.ndarray, int]:
+        """(mask of the largest changed blob, its area in px); ``roi`` (u0, v0, u1, v1) limits the search."""
+        u0, v0, u1, v1 = roi if roi is not None else (0, 0, image_bgr.shape[1], image_bgr.shape[0])
+        n, labels, stats = self.blobs(image_bgr, (u0, v0, u1, v1))
         full = np.zeros(image_bgr.shape[:2], np.uint8)
-        n, labels, stats, _ = cv2.connectedComponentsWithStats(m, connectivity=8)
         if n <= 1:
             return full, 0
         best = 1 + int(np.argmax(stats[1:, cv2.CC_STAT_AREA]))

@@ -5,7 +5,8 @@ the node driven through rovi_vision.ros_client.RemoteEstimator.
 
 Checked: the node subscribes only while a request waits (and unsubscribes after); newer_than gives a frame stamped
 at or after it; the pose matches the rendered truth; attempt k uses the k-th parameter set; the same seed gives the
-same pose; the estimate's cloud is published in the world frame; unknown model / method and no input raise."""
+same pose; the estimate's cloud is published in the world frame; unknown model / method and no input raise;
+~identify lists the milk (and publishes the list on ~estimates)."""
 import math
 import sys
 import threading
@@ -141,6 +142,26 @@ class TestPoseEstimationNode(unittest.TestCase):
             self.assertIn(match, str(caught.exception))
             self.assertLess(len(str(caught.exception)), 400)
         self._check_found(self.estimator.estimate("milk", "ransac", seed=3, newer_than_s=rospy.get_time()))
+
+    def test_5_identify_lists_every_object(self):
+        """~identify (beside ~estimate_pose): the one milk labelled among a library of two, on ~estimates too."""
+        from rovi_msgs.msg import PoseEstimateArray
+        from rovi_msgs.srv import Identify, IdentifyResponse
+        lists = []
+        rospy.Subscriber(f"{self.node}/estimates", PoseEstimateArray, lists.append)
+        call = rospy.ServiceProxy(f"{self.node}/identify", Identify)
+        res = call(method="ransac", library=["milk", "bottle"], newer_than=rospy.Time.now(), timeout_s=30.0)
+        self.assertTrue(res.success, res.status_message)
+        self.assertEqual([e.model_name for e in res.estimates.estimates], ["milk"])
+        e = res.estimates.estimates[0]
+        self.assertTrue(e.found)
+        self.assertEqual(res.estimates.header.frame_id, "world")
+        self.assertLess(math.hypot(e.x - TRUTH["x_m"], e.y - TRUTH["y_m"]), 0.005)
+        self.assertTrue(_wait_for(lambda: any(len(m.estimates) == 1 for m in lists)), "no ~estimates")
+        self.assertEqual(call(method="ransac", library=["teapot"]).error, IdentifyResponse.UNKNOWN_MODEL)
+        with self.assertRaises(rospy.ServiceException) as caught:
+            call(method="ransac", library=["milk"] * 33)
+        self.assertIn("more than 32", str(caught.exception))
 
 
 if __name__ == "__main__":

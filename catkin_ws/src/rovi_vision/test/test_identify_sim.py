@@ -17,6 +17,9 @@ from ros_utils import transforms as tf  # noqa: E402
 
 PAD_TOP_Z_M = 0.75
 LIBRARY = ("milk", "bottle", "coffecan")
+# The yaw's symmetry order: the can is continuous in models/coffecan/model.yaml (its lid is centred), so its yaw
+# is not observable (rovi_vision's SYMMETRY_ORDER keeps 1 for the obstacle).
+YAW_ORDER = {"milk": 2, "bottle": 0, "coffecan": 0}
 # (model, x, y, yaw): apart; touching (the bottle against the milk's side, 0.5 mm gap); one behind the other as the
 # Kinect (y = 1.96 m, looking along -y) sees them: the milk hides the lower part of the can.
 SCENES = {
@@ -72,7 +75,7 @@ def test_every_object_gets_its_label_at_sigma_0(clouds, identifier, scene):
         assert d.label == model, (d.label, d.scores_by_model)
         assert d.score >= identifier.params.min_score
         assert np.hypot(*(d.world_T_obj[:2, 3] - T[:2, 3])) < 0.01
-        order = rv.SYMMETRY_ORDER.get(model, 1)
+        order = YAW_ORDER[model]
         assert abs(math.degrees(rv.yaw_error(tf.yaw_of(d.world_T_obj), tf.yaw_of(T), order))) < 5.0
         assert set(d.scores_by_model) == set(LIBRARY)
 

@@ -132,6 +132,7 @@ class _Model:
     grid_lo: np.ndarray
     grid_cell_m: float
     footprint: np.ndarray      # bool grid (cells of grid_cell_m from grid_lo) of the model's filled outline
+    footprint_radius_m: float  # of the outline about the object's z axis
     _grown: Dict[int, np.ndarray] = dataclasses.field(default_factory=dict)
 
     def column(self, xy_obj: np.ndarray, margin_m: float) -> np.ndarray:
@@ -161,7 +162,7 @@ def _library_model(name: str, cloud_obj: np.ndarray, spacing_m: float, margin_ce
     grid[ij[:, 0], ij[:, 1]] = True
     grid = ndimage.binary_closing(grid, iterations=2)
     grid = ndimage.binary_fill_holes(grid)
-    return _Model(name, points, lo, cell, grid)
+    return _Model(name, points, lo, cell, grid, float(np.max(np.hypot(points[:, 0], points[:, 1]))))
 
 
 def _voxel_params(leaf_m: float):
@@ -263,29 +264,64 @@ class Identifier:
             self.last_timings_s = {**timings, "total": time.perf_counter() - start}
             return detections
         ctx = _ScoringContext.make(seg, cloud_xyz_world, self.params, self.depth_params)
+        found = []
         for cluster in seg.clusters:
-            detections.extend(self._explain(seg, ctx, np.asarray(cluster, int)))
+            found.extend(self._explain(seg, ctx, np.asarray(cluster, int)))
+        detections = [d for d, _ in self._regroup(seg, ctx, found)]
         timings["total"] = time.perf_counter() - start
         self.last_timings_s = timings
         return detections
 
-    def _explain(self, seg: Segmentation, ctx: "_ScoringContext", cluster: np.ndarray) -> List[Detection]:
-        """Fit and remove: the detections of one Euclidean cluster (one object or several touching ones)."""
-        out: List[Detection] = []
+    def _regroup(self, seg: Segmentation, ctx: "_ScoringContext", found):
+        """An object partly hidden behind another is seen as several clusters (its parts either side of the
+        occluder): an unknown part mostly inside a known detection's footprint column is dropped (it is that
+        object's); unknown parts within the library's largest footprint diameter of each other are identified
+        together; of two known detections closer than half their footprint radii summed, the lower score goes."""
+        known = [(d, v) for d, v in found if d.known]
+        unknown = [(d, v) for d, v in found
+                   if not d.known and not any(ctx.score(self._model(k.label), k.world_T_obj, v).in_column.mean() >= 0.5
+                                              for k, _ in known)]
+        reach = 2.0 * max(self._model(name).footprint_radius_m for name in self.library)
+        group = list(range(len(unknown)))
+        for i in range(len(unknown)):
+            for j in range(i):
+                if np.hypot(*(unknown[i][0].centroid_world_m[:2] - unknown[j][0].centroid_world_m[:2])) <= reach:
+                    gi, gj = group[i], group[j]
+                    group = [gj if g == gi else g for g in group]
+        out = list(known)
+        for g in sorted(set(group)):
+            members = [unknown[i] for i in range(len(unknown)) if group[i] == g]
+            if len(members) > 1:
+                voxels = np.concatenate([v for _, v in members])
+                best, scores = self._best_fit(seg, ctx, voxels)
+                if best is not None:
+                    out.append((self._detection(seg, voxels, best, scores), voxels))
+                    continue
+            out.extend(members)
+        kept = []
+        for d, v in sorted(out, key=lambda dv: (not dv[0].known, -dv[0].score)):
+            if d.known and any(k.known and np.hypot(*(d.world_T_obj[:2, 3] - k.world_T_obj[:2, 3])) <
+                               0.5 * (self._model(d.label).footprint_radius_m + self._model(k.label).footprint_radius_m)
+                               for k, _ in kept):
+                continue
+            kept.append((d, v))
+        order = {id(d): i for i, (d, _) in enumerate(found)}
+        return sorted(kept, key=lambda dv: order.get(id(dv[0]), len(order)))
+
+    def _explain(self, seg: Segmentation, ctx: "_ScoringContext", cluster: np.ndarray):
+        """Fit and remove: the detections of one Euclidean cluster (one object or several touching ones), each with
+        its voxels."""
+        out = []
         queue = [(cluster, True)]
         while queue and len(out) < self.params.max_objects_per_cluster:
             voxels, whole = queue.pop(0)
             best, scores = self._best_fit(seg, ctx, voxels)
             if best is None:
                 if whole or len(voxels) >= self.params.min_unknown_voxels:
-                    out.append(self._unknown(seg, voxels, scores))
+                    out.append((self._unknown(seg, voxels, scores), voxels))
                 continue
-            name, score, estimate = best
-            taken = score.explained | score.in_column
-            out.append(Detection(label=name, world_T_obj=_pose_of(estimate), score=score.score,
-                                 cluster_size=int(taken.sum()), scores_by_model=scores, fitness=score.fitness,
-                                 coverage=score.coverage, rmse_m=score.rmse_m, visible_points=score.visible_points,
-                                 centroid_world_m=seg.voxels_world[voxels[taken]].mean(axis=0), estimate=estimate))
+            taken = best[1].explained | best[1].in_column
+            out.append((self._detection(seg, voxels, best, scores), voxels[taken]))
             rest = voxels[~taken]
             if len(rest) >= self.segment_params.min_points:
                 pieces = euclidean_clusters(seg.voxels_world[rest], seg.tolerance_m, self.segment_params.min_points)
@@ -332,6 +368,15 @@ class Identifier:
                 best = again[0]
                 scores[best[0]] = max(scores[best[0]], float(best[1].score))
         return best, scores
+
+    @staticmethod
+    def _detection(seg: Segmentation, voxels: np.ndarray, best, scores: Dict[str, float]) -> Detection:
+        name, score, estimate = best
+        taken = score.explained | score.in_column
+        return Detection(label=name, world_T_obj=_pose_of(estimate), score=score.score, cluster_size=int(taken.sum()),
+                         scores_by_model=scores, fitness=score.fitness, coverage=score.coverage, rmse_m=score.rmse_m,
+                         visible_points=score.visible_points,
+                         centroid_world_m=seg.voxels_world[voxels[taken]].mean(axis=0), estimate=estimate)
 
     def _unknown(self, seg: Segmentation, voxels: np.ndarray, scores: Dict[str, float]) -> Detection:
         centroid = seg.voxels_world[voxels].mean(axis=0)

@@ -10,7 +10,7 @@ noise is added to every point (pose_estimation's protocol) and the identifier ru
 
 Scoring. Each true object is matched to the detection nearest to it within match_xy_m; its outcome is that
 detection's label ("missed" without one, each detection matched at most once). An object is right when the label is
-its model; accuracy is the share of right objects per (N, sigma); a scene is right when all its objects are and no
+its model, or "unknown" for a model left out of the library (--library); accuracy is the share of right objects per (N, sigma); a scene is right when all its objects are and no
 detection is left over. Confusion matrices (true model x label) go to summary.json and confusion_*.csv; the run time
 per scene (identify's wall and CPU time, the models prepared once beforehand) is summarised per (N, sigma).
 """
@@ -35,6 +35,7 @@ ROW_FIELDS = [
     "e_xy_mm", "e_yaw_deg", "detections", "extra_detections", "scene_correct", "min_gap_mm", "wall_s", "cpu_s",
 ]
 MISSED = "missed"
+UNKNOWN = "unknown"   # rovi_vision.depth.identify.UNKNOWN: the right label of a model outside the library
 
 
 @dataclasses.dataclass
@@ -210,12 +211,13 @@ def trial(ctx: Context, config: IdentificationConfig, key: dict) -> List[dict]:
         wall, cpu = time.perf_counter() - wall0, time.process_time() - cpu0
         matched = _match(truth, detections, config.match_xy_m)
         labels = [detections[j].label if j is not None else MISSED for j in matched]
+        expected = [m if m in ctx.identifier.library else UNKNOWN for m, *_ in layout]
         extra = len(detections) - sum(j is not None for j in matched)
-        scene_ok = int(extra == 0 and all(lab == m for lab, (m, *_) in zip(labels, layout)))
+        scene_ok = int(extra == 0 and labels == expected)
         for i, ((model, x, y, yaw), T, j) in enumerate(zip(layout, truth, matched)):
             row = {f: "" for f in ROW_FIELDS}
             row.update(trial=key["trial"], objects=n, scene=s, sigma=sigma, object=i, model=model, x_m=f"{x:.4f}",
-                       y_m=f"{y:.4f}", yaw_rad=f"{yaw:.4f}", label=labels[i], correct=int(labels[i] == model),
+                       y_m=f"{y:.4f}", yaw_rad=f"{yaw:.4f}", label=labels[i], correct=int(labels[i] == expected[i]),
                        detections=len(detections), extra_detections=extra, scene_correct=scene_ok,
                        min_gap_mm=f"{1000.0 * min(gaps):.1f}" if gaps else "", wall_s=f"{wall:.3f}",
                        cpu_s=f"{cpu:.3f}")

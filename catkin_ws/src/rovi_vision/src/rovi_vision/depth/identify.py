@@ -97,6 +97,7 @@ class Detection:
     scores_by_model: Dict[str, float]
     fitness: float = math.nan
     coverage: float = math.nan
+    match: float = math.nan                   # the label's soft two-way overlap (PoseScore.match)
     rmse_m: float = math.nan
     visible_points: int = 0
     centroid_world_m: np.ndarray = dataclasses.field(default_factory=lambda: np.full(3, np.nan))
@@ -374,7 +375,8 @@ class Identifier:
         name, score, estimate = best
         taken = score.explained | score.in_column
         return Detection(label=name, world_T_obj=_pose_of(estimate), score=score.score, cluster_size=int(taken.sum()),
-                         scores_by_model=scores, fitness=score.fitness, coverage=score.coverage, rmse_m=score.rmse_m,
+                         scores_by_model=scores, fitness=score.fitness, coverage=score.coverage, match=score.match,
+                         rmse_m=score.rmse_m,
                          visible_points=score.visible_points,
                          centroid_world_m=seg.voxels_world[voxels[taken]].mean(axis=0), estimate=estimate)
 

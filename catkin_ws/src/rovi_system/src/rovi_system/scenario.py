@@ -16,13 +16,27 @@ the file and the field; the command-line tools turn that into exit code 2. The f
 (``check_name``: [A-Za-z0-9_], 1 to 64), the seed is in [0, 2**32), and the scene must be possible: footprints
 (``rovi_system.footprint``, from the models' metadata) on their pads and the table, obstacles clear of the object,
 the place target, the robot's base, the arm at home and each other, and named apart from the object and the world's fixed models.
+
+Several objects on the pick pad (issue 16) replace ``object:`` + ``pick:`` by a list; ``target:`` (optional, default
+the first graspable one) names the object the trial picks (``--object`` overrides it)::
+
+    objects:
+      - {name: milk1, model: milk, pick: {x: 0.20, y: 1.05, yaw: 0.0}}
+      - {name: bottle1, model: bottle, pick: {x: 0.40, y: 1.05}}
+      - {name: mug1, model: mug, pick: {x: 0.60, y: 1.05, yaw: 1.0}}
+    target: bottle1
+
+Every object's footprint lies on the pick pad, ``CLEARANCE_M`` clear of the others, of the obstacles and of the
+place target; names are plain, distinct, and apart from the obstacles' and the world's. The old form means one
+object named ``object_instance_name(model)``. After loading, ``Scenario.object`` and ``Scenario.pick`` are the
+target's model and pose and ``Scenario.objects`` lists every object, the target included.
 """
 from __future__ import annotations
 
 import dataclasses
 import math
 from pathlib import Path
-from typing import List, Tuple, Union
+from typing import List, Optional, Tuple, Union
 
 import numpy as np
 
@@ -37,6 +51,11 @@ PICK_AREA_XY = (0.0, 0.80, 0.9018, 1.20)
 PLACE_AREA_XY = (0.6006, 0.80, 0.0, 0.2013)
 TABLE_XY = (0.0, 0.80, 0.0, 1.20)
 GRASPABLE_OBJECTS = ("milk", "bottle")
+# Models that may stand on the pick pad beside the target (free bodies, not static): the graspable ones, and the
+# mug and the coffee can (models the pipeline has no grasp for; seen by identification, never picked).
+PAD_OBJECT_MODELS = GRASPABLE_OBJECTS + ("mug", "coffecan")
+# More would not fit on the pick pad (0.8 m x 0.3 m); the pairwise checks are quadratic in the count.
+MAX_OBJECTS = 16
 # The three obstacles of every experiment in the original (workcell-spec §1.4), as in models/worlds/workcell.world.
 STANDARD_OBSTACLES = ("coffecan1", "mug1", "crate1")
 
@@ -90,14 +109,46 @@ class Noise:
 
 
 @dataclasses.dataclass
-class Scenario:
-    object: str
+class SceneObject:
+    """A free object on the pick pad: its instance name, its model and its pose."""
+    name: str
+    model: str
     pick: PickPose
+
+
+@dataclasses.dataclass
+class Scenario:
     place: PlaceTarget
     seed: int
+    object: str = ""                  # the target's model (the old form names it; load_scenario fills it)
+    pick: Optional[PickPose] = None   # the target's pose
     name: str = ""
     obstacles: Union[str, List[Obstacle]] = "standard"
     noise: Noise = dataclasses.field(default_factory=Noise)
+    objects: List[SceneObject] = dataclasses.field(default_factory=list)   # every object, the target included
+    target: str = ""                  # the target's instance name
+
+    @property
+    def others(self) -> List[SceneObject]:
+        """The objects but the target."""
+        return [o for o in self.objects if o.name != self.target]
+
+    def with_target(self, name_or_model: str, where: str = "--object") -> "Scenario":
+        """The same scene with another target: an object's name, or a model that exactly one object has;
+        ScenarioError naming ``where`` otherwise (or if that object is not graspable)."""
+        chosen = [o for o in self.objects if o.name == name_or_model]
+        if not chosen:
+            chosen = [o for o in self.objects if o.model == name_or_model]
+        if len(chosen) != 1:
+            what = "no object" if not chosen else f"{len(chosen)} objects ({[o.name for o in chosen]})"
+            raise ScenarioError(f"{where}: {what} of scenario {self.name or '?'} is named or of model "
+                                f"{short_repr(name_or_model)}; its objects: "
+                                f"{[(o.name, o.model) for o in self.objects]}")
+        target = chosen[0]
+        if target.model not in GRASPABLE_OBJECTS:
+            raise ScenarioError(f"{where}: {target.name} is a {target.model}, not a graspable object "
+                                f"({list(GRASPABLE_OBJECTS)})")
+        return dataclasses.replace(self, object=target.model, pick=target.pick, target=target.name)
 
 
 # More would not fit on the table; the pairwise checks are quadratic in the count.
@@ -162,6 +213,9 @@ def _check_names_and_seed(scenario: Scenario, where: str):
         check_seed(scenario.seed, "seed", where)
         if scenario.name:
             check_name(scenario.name, "name", where)
+        for index, obj in enumerate(scenario.objects):
+            check_name(obj.name, f"objects[{index}].name", where)
+            check_name(obj.model, f"objects[{index}].model", where)
         if isinstance(scenario.obstacles, list):
             for index, obstacle in enumerate(scenario.obstacles):
                 check_name(obstacle.name, f"obstacles[{index}].name", where)
@@ -190,9 +244,10 @@ def _obstacles(scenario: Scenario, where: str, world, known_models):
             _fail(where, f"{field}.model", f"unknown model {short_repr(obstacle.model)}; known: {sorted(known_models)}")
         if obstacle.name in names:
             _fail(where, f"{field}.name", f"duplicate name {short_repr(obstacle.name)}")
-        if obstacle.name in reserved:
+        if obstacle.name in reserved or obstacle.name in {o.name for o in scenario.objects}:
             _fail(where, f"{field}.name", f"{short_repr(obstacle.name)} is taken (the object's instance or a fixed "
-                                          f"model of the world); taken names: {sorted(reserved)}")
+                                          f"model of the world); taken names: "
+                                          f"{sorted(reserved | {o.name for o in scenario.objects})}")
         names.add(obstacle.name)
         world_T = tf.make_transform(obstacle.xyz, rpy=obstacle.rpy)
         out.append((f"{field}.xyz", obstacle.name, obstacle.model, obstacle.xyz[0], obstacle.xyz[1], yaw_of(world_T),
@@ -200,46 +255,116 @@ def _obstacles(scenario: Scenario, where: str, world, known_models):
     return out
 
 
+def _normalise_objects(scenario: Scenario, where: str) -> bool:
+    """The old form (``object`` + ``pick``) as a list of one object (True: it was the old form); the target named
+    and its model and pose in ``object`` and ``pick``."""
+    if not scenario.objects:
+        if not scenario.object:
+            _fail(where, "object", "required (or list the scene's objects under 'objects')")
+        if scenario.pick is None:
+            _fail(where, "pick", "required with 'object' (or list the scene's objects under 'objects')")
+        scenario.objects = [SceneObject(object_instance_name(scenario.object), scenario.object, scenario.pick)]
+        scenario.target = scenario.objects[0].name
+        return True
+    if len(scenario.objects) > MAX_OBJECTS:
+        _fail(where, "objects", f"{len(scenario.objects)} objects, more than {MAX_OBJECTS}")
+    seen = set()
+    for index, obj in enumerate(scenario.objects):
+        if obj.name in seen:
+            _fail(where, f"objects[{index}].name", f"duplicate name {short_repr(obj.name)}")
+        seen.add(obj.name)
+        if obj.model not in PAD_OBJECT_MODELS:
+            _fail(where, f"objects[{index}].model", f"unknown object model {short_repr(obj.model)}; known: "
+                                                    f"{list(PAD_OBJECT_MODELS)}")
+    if not scenario.target:
+        graspable = [o for o in scenario.objects if o.model in GRASPABLE_OBJECTS]
+        if not graspable:
+            _fail(where, "objects", f"none is a graspable object ({list(GRASPABLE_OBJECTS)}): nothing to pick")
+        scenario.target = graspable[0].name
+    try:
+        target = scenario.with_target(scenario.target, f"{where}: field 'target'")
+    except ScenarioError as error:
+        raise ScenarioError(str(error)) from None
+    scenario.object, scenario.pick = target.object, target.pick
+    return False
+
+
+def _check_objects(scenario: Scenario, where: str, world, known_models,
+                   old_form: bool) -> List[Tuple[str, str, Placed]]:
+    """(field, name, placed footprint) of every object: plain distinct names apart from the world's, pad models,
+    finite poses, footprints on the pick pad and clear of each other."""
+    taken = reserved_names(world) - {object_instance_name(m) for m in GRASPABLE_OBJECTS}
+    names, placed = set(), []
+    for index, obj in enumerate(scenario.objects):
+        field = "object" if old_form else f"objects[{index}]"
+        model_field = "object" if old_form else f"{field}.model"
+        if obj.model not in PAD_OBJECT_MODELS or (known_models is not None and obj.model not in known_models):
+            _fail(where, model_field,
+                  f"unknown object model {short_repr(obj.model)}; known: {list(PAD_OBJECT_MODELS)}")
+        if obj.name in names:
+            _fail(where, f"{field}.name", f"duplicate name {short_repr(obj.name)}")
+        if obj.name in taken:
+            _fail(where, f"{field}.name", f"{short_repr(obj.name)} is taken (a fixed model of the world, the robot "
+                                          f"or a sensor); taken names: {sorted(taken)}")
+        names.add(obj.name)
+        pick_field = "pick" if old_form else f"{field}.pick"
+        if not (math.isfinite(obj.pick.x) and math.isfinite(obj.pick.y)):
+            _fail(where, pick_field, "must be finite")
+        if not math.isfinite(obj.pick.yaw):
+            _fail(where, f"{pick_field}.yaw", "must be finite")
+        footprint = _footprint(obj.model, where, model_field)
+        here = Placed(footprint, obj.pick.x, obj.pick.y, obj.pick.yaw)
+        if not _inside(here.x, here.y, TABLE_XY):
+            _fail(where, pick_field, f"({here.x}, {here.y}) is off the table ({_area_text(TABLE_XY)})")
+        if margin_inside_m(here, PICK_AREA_XY) < 0.0:
+            _fail(where, pick_field, f"({here.x}, {here.y}) at yaw {here.yaw:.3f} rad puts the {obj.model}'s "
+                                     f"footprint ({footprint.describe()}) {-margin_inside_m(here, PICK_AREA_XY):.3f} m "
+                                     f"over the edge of the pick area {_area_text(PICK_AREA_XY)}")
+        for other_field, other_name, other in placed:
+            _check_clear(where, pick_field, obj.name, here, other, f"object {other_name} ({other_field})")
+        placed.append((field, obj.name, here))
+    return placed
+
+
 def validate_scenario(scenario: Scenario, where: str, known_models=None, world=None, home=None) -> Scenario:
     """Check the scenario's semantics before anything starts; raise ScenarioError naming ``where`` and the field.
 
-    The object's footprint (its metadata) lies on the pick pad at the pick pose and on the place pad at the place
-    target (any yaw there); each obstacle's footprint lies on the table, ``CLEARANCE_M`` clear of the object at the
-    pick pose, of the place target, of the robot's base and of the other obstacles, and clear of the arm at its
-    home configuration (rovi_system.home_clearance). ``world`` defaults to
-    rovi_models.load_world() (the standard obstacles, the robot's base, the reserved names); ``home`` (a
-    home_clearance.HomeClearance of that world) is built when needed unless given."""
+    Every object's footprint (its metadata) lies on the pick pad at its pick pose, ``CLEARANCE_M`` clear of the
+    other objects and of the place target; the target's lies on the place pad at the place target (any yaw there);
+    each obstacle's footprint lies on the table, ``CLEARANCE_M`` clear of every object, of the place target, of the
+    robot's base and of the other obstacles, and clear of the arm at its home configuration
+    (rovi_system.home_clearance). ``world`` defaults to rovi_models.load_world() (the standard obstacles, the
+    robot's base, the reserved names); ``home`` (a home_clearance.HomeClearance of that world) is built when needed
+    unless given. The old form is turned into a list of one object first (``Scenario.objects``)."""
     _check_names_and_seed(scenario, where)
-    if scenario.object not in GRASPABLE_OBJECTS:
+    if scenario.object and not scenario.objects and scenario.object not in GRASPABLE_OBJECTS:
         _fail(where, "object", f"unknown graspable object {short_repr(scenario.object)}; known: {list(GRASPABLE_OBJECTS)}")
-    if not math.isfinite(scenario.pick.yaw):
-        _fail(where, "pick.yaw", "must be finite")
-    footprint = _footprint(scenario.object, where, "object")
-    pick = Placed(footprint, scenario.pick.x, scenario.pick.y, scenario.pick.yaw)
-    if not _inside(pick.x, pick.y, TABLE_XY):
-        _fail(where, "pick", f"({pick.x}, {pick.y}) is off the table ({_area_text(TABLE_XY)})")
-    if margin_inside_m(pick, PICK_AREA_XY) < 0.0:
-        _fail(where, "pick", f"({pick.x}, {pick.y}) at yaw {pick.yaw:.3f} rad puts the {scenario.object}'s footprint "
-                             f"({footprint.describe()}) {-margin_inside_m(pick, PICK_AREA_XY):.3f} m over the edge of "
-                             f"the pick area {_area_text(PICK_AREA_XY)}")
-    place = Placed(Footprint(radius_m=footprint.bounding_radius_m), scenario.place.x, scenario.place.y)
-    if margin_inside_m(place, PLACE_AREA_XY) < 0.0:
-        _fail(where, "place", f"({place.x}, {place.y}) is outside the place area {_area_text(PLACE_AREA_XY)} less the "
-                              f"{scenario.object}'s footprint radius {footprint.bounding_radius_m:.3f} m")
+    old_form = _normalise_objects(scenario, where)
     if world is None:
         import rovi_models
 
         world = rovi_models.load_world()
+    objects = _check_objects(scenario, where, world, known_models, old_form)
+    footprint = _footprint(scenario.object, where, "object")
+    place = Placed(Footprint(radius_m=footprint.bounding_radius_m), scenario.place.x, scenario.place.y)
+    if margin_inside_m(place, PLACE_AREA_XY) < 0.0:
+        _fail(where, "place", f"({place.x}, {place.y}) is outside the place area {_area_text(PLACE_AREA_XY)} less the "
+                              f"{scenario.object}'s footprint radius {footprint.bounding_radius_m:.3f} m")
+    for field, name, placed in objects:
+        _check_clear(where, "place", "the place target", place, placed, f"object {name} ({field})")
     base_T = np.asarray(world.robot.world_T_base, dtype=float)
     base = Placed(Footprint(radius_m=ROBOT_BASE_RADIUS_M), float(base_T[0, 3]), float(base_T[1, 3]))
-    placed_obstacles, home = [], None
+    placed_obstacles = []
     for field, name, model, x, y, yaw, z, rpy in _obstacles(scenario, where, world, known_models):
         obstacle = Placed(_footprint(model, where, field.replace(".xyz", ".model")), x, y, yaw)
         if margin_inside_m(obstacle, TABLE_XY) < 0.0:
             _fail(where, field, f"{name} at ({x:.3f}, {y:.3f}) is off the table: its footprint "
                                 f"({obstacle.footprint.describe()}) sticks out {-margin_inside_m(obstacle, TABLE_XY):.3f} "
                                 f"m over {_area_text(TABLE_XY)}")
-        _check_clear(where, field, name, obstacle, pick, f"the {scenario.object} at the pick pose")
+        for obj_field, obj_name, obj in objects:
+            what = (f"the {scenario.object} at the pick pose" if len(objects) == 1
+                    else f"object {obj_name} at its pick pose")
+            _check_clear(where, field, name, obstacle, obj, what)
         _check_clear(where, field, name, obstacle, place, "the place target")
         _check_clear(where, field, name, obstacle, base, "the robot's base")
         for other_name, other in placed_obstacles:
@@ -254,6 +379,10 @@ def validate_scenario(scenario: Scenario, where: str, known_models=None, world=N
             _fail(where, field, f"{name} at ({x:.3f}, {y:.3f}) touches the arm at its home configuration, where every "
                                 f"trial starts: {[link for link, _ in touching]} (ur5_planner's collision geometry, "
                                 f"padded)")
+    names = {n for _, n, _ in objects}
+    clash = [o[1] for o in _obstacles(scenario, where, world, None) if o[1] in names]
+    if clash:
+        _fail(where, "objects", f"{clash} also name obstacles")
     return scenario
 
 
@@ -320,6 +449,22 @@ def scenario_from_dict(data, where: str = "scenario", known_models=None, world=N
                                          for i, o in enumerate(obstacles)])
         except ConfigError as error:
             raise ScenarioError(str(error)) from error
+    objects = data.get("objects")
+    if objects is not None:
+        if "object" in data or "pick" in data:
+            raise ScenarioError(f"{where}: field 'objects': give either 'objects' or 'object' + 'pick', not both")
+        if not isinstance(objects, list) or not objects:
+            raise ScenarioError(f"{where}: field 'objects': expected a non-empty list of {{name, model, pick}}, got "
+                                f"{short_repr(objects)}")
+        if len(objects) > MAX_OBJECTS:
+            raise ScenarioError(f"{where}: field 'objects': {len(objects)} objects, more than {MAX_OBJECTS}")
+        try:
+            data = dict(data, objects=[load_config(SceneObject, o, f"{where}: field 'objects[{i}]'")
+                                       for i, o in enumerate(objects)])
+        except ConfigError as error:
+            raise ScenarioError(str(error)) from error
+    elif "target" in data:
+        raise ScenarioError(f"{where}: field 'target': only with a list of 'objects'")
     try:
         scenario = load_config(Scenario, data, where)
     except ConfigError as error:

@@ -180,9 +180,8 @@ class RosWorkcell(Workcell):
         from std_srvs.srv import Empty
 
         c, t0 = self.config, time.perf_counter()
-        wanted = {o.name: o.model for o in scene.obstacles}
-        if scene.world_T_obj is not None:
-            wanted[scene.object_name] = scene.object_model
+        free = scene.free_objects()                 # the object first, then the others on the pad (issue 16)
+        wanted = {o.name: o.model for o in scene.obstacles + free}
         present = set(self._gazebo("get_world_properties", GetWorldProperties)().model_names)
         for name in list(self._scene_models):
             if wanted.get(name) != self._scene_models[name] or name not in present:
@@ -192,8 +191,7 @@ class RosWorkcell(Workcell):
         self._gazebo("reset_world", Empty)()         # robot home, controllers restarted, models at their spawn poses
         static = {o.name for o in scene.obstacles}
         spawn = self._gazebo("spawn_urdf_model", SpawnModel)
-        for name, model, world_T in [(o.name, o.model, o.world_T_model) for o in scene.obstacles] + (
-                [(scene.object_name, scene.object_model, scene.world_T_obj)] if scene.world_T_obj is not None else []):
+        for name, model, world_T in [(o.name, o.model, o.world_T_model) for o in scene.obstacles + free]:
             if name in present and name not in self._scene_models:
                 # left by another client (an earlier orchestrator, the world file): replaced, so that its type
                 # and its static flag are the scene's

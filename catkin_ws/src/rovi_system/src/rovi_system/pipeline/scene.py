@@ -15,7 +15,7 @@ import numpy as np
 from ros_utils import transforms as tf
 
 from rovi_system.footprint import Footprint, Placed, margin_inside_m
-from rovi_system.scenario import PICK_AREA_XY, STANDARD_OBSTACLES, Scenario, object_instance_name
+from rovi_system.scenario import PICK_AREA_XY, STANDARD_OBSTACLES, Scenario, SceneObject, object_instance_name
 
 PAD_TOP_Z_M = 0.75           # the pick and place pads (spec §1.2)
 
@@ -40,6 +40,15 @@ class SceneSetup:
     noise_seed: int = 0
     kinect_dropout_ratio: float = 0.0      # scenario.Noise; after noise_seed, so positional callers keep working
     kinect_edge_sigma_m: float = 0.0
+    # the other free objects on the pick pad (issue 16): spawned like the object, not static; the pipeline learns
+    # of them only from identification, the evaluation measures that they stay where they are
+    others: List[ModelPose] = dataclasses.field(default_factory=list)
+
+    def free_objects(self) -> List[ModelPose]:
+        """Every free object of the scene: the target (if present) first, then the others."""
+        target = ([ModelPose(self.object_name, self.object_model, self.world_T_obj)]
+                  if self.world_T_obj is not None else [])
+        return target + list(self.others)
 
 
 def standard_obstacles(world=None) -> List[ModelPose]:
@@ -62,18 +71,35 @@ def scenario_obstacles(scenario: Scenario, world=None) -> List[ModelPose]:
     return [ModelPose(o.name, o.model, tf.make_transform(o.xyz, rpy=o.rpy)) for o in scenario.obstacles]
 
 
+def pad_pose(x: float, y: float, yaw: float) -> np.ndarray:
+    """world_T_model of a model standing on the pick pad at (x, y) [m] turned by yaw [rad]."""
+    return tf.make_transform((x, y, PAD_TOP_Z_M)) @ tf.rot_z(yaw)
+
+
 def scene_from_scenario(scenario: Scenario, pick_xy_yaw=None, object_present: bool = True, noise_seed: int = 0,
-                        world=None, obstacles: Optional[List[ModelPose]] = None) -> SceneSetup:
-    """The scene of ``scenario``, optionally with another pick pose ``(x, y, yaw)`` (random-pose trials) and other
-    obstacles (random-layout trials: rovi_system.layout)."""
-    x, y, yaw = pick_xy_yaw if pick_xy_yaw is not None else (scenario.pick.x, scenario.pick.y, scenario.pick.yaw)
+                        world=None, obstacles: Optional[List[ModelPose]] = None,
+                        objects: Optional[List[SceneObject]] = None) -> SceneSetup:
+    """The scene of ``scenario``, optionally with another pick pose ``(x, y, yaw)`` (random-pose trials), other
+    obstacles (random-layout trials: rovi_system.layout) and other objects (random-object trials: the target is
+    ``scenario.target``, which must be one of them)."""
+    objects = list(scenario.objects if objects is None else objects)
+    target = next((o for o in objects if o.name == scenario.target), None) if objects else None
+    if objects and target is None:
+        raise ValueError(f"scene_from_scenario: the target {scenario.target!r} is none of the objects "
+                         f"{[o.name for o in objects]}")
+    name = target.name if target is not None else object_instance_name(scenario.object)
+    pick = target.pick if target is not None else scenario.pick
+    x, y, yaw = pick_xy_yaw if pick_xy_yaw is not None else (pick.x, pick.y, pick.yaw)
     if obstacles is None:
         obstacles = scenario_obstacles(scenario, world)
-    world_T_obj = tf.make_transform((x, y, PAD_TOP_Z_M)) @ tf.rot_z(yaw) if object_present else None
+    world_T_obj = pad_pose(x, y, yaw) if object_present else None
+    others = [ModelPose(o.name, o.model, pad_pose(o.pick.x, o.pick.y, o.pick.yaw)) for o in objects
+              if o.name != name]
     noise = scenario.noise
-    return SceneSetup(object_instance_name(scenario.object), scenario.object, world_T_obj, list(obstacles),
+    return SceneSetup(name, scenario.object, world_T_obj, list(obstacles),
                       (scenario.place.x, scenario.place.y), noise.kinect_depth_sigma_m,
-                      noise.camera_intensity_sigma, noise_seed, noise.kinect_dropout_ratio, noise.kinect_edge_sigma_m)
+                      noise.camera_intensity_sigma, noise_seed, noise.kinect_dropout_ratio, noise.kinect_edge_sigma_m,
+                      others)
 
 
 # --random-poses draws by rejection; the pad has room for the footprint at every yaw, so a draw is accepted with a

@@ -90,14 +90,10 @@ class SimWorkcell(Workcell):
             self._scene_models.clear()
             self._steps_before_reset += self.sim.step_count
             self.sim.restore_state(self._loaded_state, restart_clock=True)
-        wanted = {o.name: o for o in scene.obstacles}
-        if scene.world_T_obj is not None:
-            wanted[scene.object_name] = None
+        free = scene.free_objects()                 # the object first, then the others on the pad (issue 16)
+        wanted = {o.name: o.model for o in scene.obstacles + free}
         for name in list(self._scene_models):
-            model = self._scene_models[name]
-            keep = name in wanted and (name == scene.object_name and model == scene.object_model
-                                       or wanted[name] is not None and wanted[name].model == model)
-            if not keep:
+            if wanted.get(name) != self._scene_models[name]:
                 self.sim.delete_model(name)
                 del self._scene_models[name]
         for obstacle in scene.obstacles:
@@ -107,11 +103,11 @@ class SimWorkcell(Workcell):
         self.sim.reset_world()                      # robot home, controllers restarted, models at their spawn poses
         for obstacle in scene.obstacles:            # after the reset, which would put them back to their spawn poses
             self.sim.set_model_state(obstacle.name, obstacle.world_T_model)
-        if scene.world_T_obj is not None:
-            if scene.object_name not in self._scene_models:
-                self.sim.spawn_model(scene.object_name, scene.object_model, scene.world_T_obj)
-                self._scene_models[scene.object_name] = scene.object_model
-            self.sim.set_model_state(scene.object_name, scene.world_T_obj)
+        for obj in free:
+            if obj.name not in self._scene_models:
+                self.sim.spawn_model(obj.name, obj.model, obj.world_T_model)
+                self._scene_models[obj.name] = obj.model
+            self.sim.set_model_state(obj.name, obj.world_T_model)
         self._gripper.command(abs(self._gripper.config.release_effort_n))
         self._scene = scene
         self.set_release_contact(True)             # the gripper opens; the next grasp sets the holding contacts

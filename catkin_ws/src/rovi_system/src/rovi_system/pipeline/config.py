@@ -185,6 +185,7 @@ class SuccessConfig:
     xy_tolerance_m: float = 0.05
     max_tilt_rad: float = 0.175          # 10 deg from vertical counts as upright
     settle_s: float = 0.5                # wait after the release before measuring (as the original)
+    max_disturbance_m: float = 0.002     # how far each other object on the pad may move (issue 16)
 
 
 @dataclasses.dataclass

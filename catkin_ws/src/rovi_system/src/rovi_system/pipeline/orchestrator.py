@@ -70,7 +70,7 @@ def run(cfg: OrchestratorConfig) -> int:
     workcell, pipeline = build_ros_pipeline(config, profile, cfg.in_process, names, cfg.seed)
     publisher = PipelinePublisher(workcell)
     pipeline.event_sink = publisher.on_event
-    object_name = object_instance_name(scenario.object)
+    object_name = scenario.target or object_instance_name(scenario.object)
     pipeline.estimate_sink = lambda trial, est: publisher.on_estimate(
         trial, est, getattr(pipeline.estimator, "last_cloud", None), workcell.ground_truth(object_name))
     log = None
@@ -90,7 +90,7 @@ def run(cfg: OrchestratorConfig) -> int:
             ok += result.success
             publisher.on_trial(result)
             if log is not None:
-                log.append(trial_row(scenario.name, result, scene))
+                log.append(trial_row(scenario.name, result, scene, config.success.max_disturbance_m))
     finally:
         workcell.close()
     rospy.loginfo("pick_and_place: %d of %d trial(s) succeeded", ok, cfg.trials)

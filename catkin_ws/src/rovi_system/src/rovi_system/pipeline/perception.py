@@ -72,6 +72,10 @@ class Estimator(abc.ABC):
         """Build what the method needs for ``model_name`` before the first capture (a campaign's set-up, so that
         no trial's time includes it); by default nothing."""
 
+    def start_scene(self, scene) -> None:
+        """A trial's scene starts (a ``scene.SceneSetup``); a method that needs its names keeps them. By default
+        nothing: vision learns the scene from the sensors only."""
+
 
 class RansacEstimator(Estimator):
     """rovi_vision's depth pipeline (RANSAC on descriptors, then ICP) on a fresh world-frame Kinect cloud.
@@ -105,9 +109,15 @@ class GroundTruthEstimator(Estimator):
     """DIAGNOSIS ONLY: reads the simulator's true pose. Results made with it are labelled ``ground_truth``."""
     method = "ground_truth"
 
+    def __init__(self):
+        self.instance_name = ""        # the scene's target (start_scene); else the model's first instance
+
+    def start_scene(self, scene) -> None:
+        self.instance_name = scene.object_name
+
     def estimate(self, workcell: Workcell, model_name: str, seed: int, attempt: int = 0) -> Estimate:
         t0 = time.perf_counter()
-        T = workcell.ground_truth(f"{model_name}1")
+        T = workcell.ground_truth(self.instance_name or f"{model_name}1")
         if T is None:
             return Estimate(self.method, model_name, False, np.full((4, 4), np.nan), 0.0, "not in the scene",
                             time.perf_counter() - t0)

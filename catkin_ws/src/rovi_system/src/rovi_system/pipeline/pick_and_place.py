@@ -62,6 +62,13 @@ class TrialResult:
     infeasible: bool = False
     fallback: str = ""                 # ";"-joined status.Fallback values used, "" when the first choice worked
     grasp_turn_rad: float = math.nan   # the turn that squared the (last) grasp on a box (0: none needed)
+    # issue 16: how far each other free object of the scene moved during the trial (ground truth, evaluation only:
+    # after the reset's settle to the end) [m], by name; empty for a scene of one object
+    others_disturbance_m: Dict[str, float] = dataclasses.field(default_factory=dict)
+
+    @property
+    def others_max_disturbance_m(self) -> float:
+        return max(self.others_disturbance_m.values()) if self.others_disturbance_m else math.nan
 
     @property
     def contact_count(self) -> int:
@@ -92,8 +99,9 @@ class PickAndPlace:
         t0, s0 = time.perf_counter(), None
         stats: Dict[str, object] = {"planning_wall_s": 0.0, "max_tracking_error_rad": 0.0, "contacts": [],
                                     "infeasible": False, "fallbacks": []}
-        watch = tuple(o.name for o in scene.obstacles)
+        watch = tuple(o.name for o in scene.obstacles + scene.others)
         true_pick = None
+        others_before: Dict[str, np.ndarray] = {}
         failed, reason, message = "", "", ""
         home = np.asarray(cfg.motion.home_q_rad, dtype=float)
         try:
@@ -103,7 +111,9 @@ class PickAndPlace:
                 # the plans' seeds follow the scene's (seed, scenario, trial) stream, not the process's history
                 self.motion.start_trial(int(np.random.SeedSequence([int(scene.noise_seed), 1]).generate_state(1)[0]))
                 self.motion.set_layout(scene)
+                self.estimator.start_scene(scene)
                 true_pick = wc.ground_truth(scene.object_name)     # evaluation only
+                others_before = {o.name: wc.ground_truth(o.name) for o in scene.others}
             estimate = self._estimate(clock, trial, scene, stats, "estimate")
             with clock.phase("compute_grasp") as p:
                 plan = self.plan_task(scene, estimate.world_T_obj, wc.joint_positions())
@@ -131,6 +141,7 @@ class PickAndPlace:
             self.legs.go_home(clock, home, watch, stats)
         except PhaseFailure as failure:
             failed, reason, message = failure.phase, failure.reason, failure.message
+        stats["others_before"] = others_before
         return self._result(trial, scene, clock, stats, stats.get("estimate"), true_pick, stats.get("grasp_width_m", math.nan),
                             failed, reason, message,
                             t0, s0 if s0 is not None else wc.sim_time_s())
@@ -184,14 +195,31 @@ class PickAndPlace:
             est_xy = float(np.hypot(*(estimate.world_T_obj[:2, 3] - true_pick[:2, 3])))
             est_yaw = abs(float(rovi_vision.yaw_error(estimate.yaw_rad, tf.yaw_of(true_pick),
                                                       spec.symmetry_order if spec else 1)))
+        disturbance = self._disturbance(stats.get("others_before", {}))
         success = (not failed and math.isfinite(xy_error) and xy_error <= cfg.success.xy_tolerance_m
                    and tilt <= cfg.success.max_tilt_rad)
         if not failed and not success:
             failed, reason = "outcome", failure_code(FailureReason.OUTCOME)
             message = (f"object ended {1e3 * xy_error:.1f} mm from the target, tilted "
                        f"{math.degrees(tilt):.1f} deg")
+        moved = sorted(name for name, d in disturbance.items() if not d <= cfg.success.max_disturbance_m)
+        if not failed and moved:         # the others must stay where they stood (issue 16: each <= 2 mm)
+            success, failed, reason = False, "outcome", failure_code(FailureReason.DISTURBED)
+            message = (f"other objects moved: " + ", ".join(f"{n} {1e3 * disturbance[n]:.1f} mm" for n in moved)
+                       + f" (> {1e3 * cfg.success.max_disturbance_m:.1f} mm)")
         return TrialResult(trial, success, failed, reason, message, self.estimator.method, estimate, true_pick, final,
                            xy_error, tilt, est_xy, est_yaw, grasp_width, float(stats["max_tracking_error_rad"]),
                            list(stats["contacts"]), clock.records, time.perf_counter() - t0, wc.sim_time_s() - s0,
                            float(stats["planning_wall_s"]), bool(stats["infeasible"]),
-                           fallback_names(stats["fallbacks"]), float(stats.get("grasp_turn_rad", math.nan)))
+                           fallback_names(stats["fallbacks"]), float(stats.get("grasp_turn_rad", math.nan)),
+                           disturbance)
+
+    def _disturbance(self, before: Dict[str, Optional[np.ndarray]]) -> Dict[str, float]:
+        """EVALUATION ONLY: how far each other object moved since ``before`` (ground truth) [m]; NaN for one that
+        is gone."""
+        out = {}
+        for name, T0 in before.items():
+            T1 = self.workcell.ground_truth(name)
+            out[name] = (float(np.linalg.norm(T1[:3, 3] - T0[:3, 3])) if T0 is not None and T1 is not None
+                         else math.nan)
+        return out

@@ -89,6 +89,7 @@ class FailureReason(enum.Enum):
     NOT_HOME = "NOT_HOME"                          # every execution of the way home failed
     RELEASE_STUCK = "RELEASE_STUCK"                # the jaws did not open: the object is stuck between them
     OUTCOME = "OUTCOME"                            # the object ended off the target or tilted
+    DISTURBED = "DISTURBED"                        # placed, but another object on the pad was moved (issue 16)
     EXCEPTION = "EXCEPTION"                        # an unexpected error (detail: its type)
     INFEASIBLE = "INFEASIBLE"                      # decided before any motion (detail: the Infeasible code)
 

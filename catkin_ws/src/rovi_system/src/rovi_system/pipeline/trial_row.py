@@ -8,7 +8,11 @@ failure's code (a status name, "" on success) beside the human ``message``: bran
 values, ";"-joined; "" when the first choice worked). ``planning_wall_s`` is the wall time spent making the
 trial's motions (OMPL plans, joint and TCP lines, the carry chosen; the grasp and place selection's checks are in
 t_compute_grasp_s / t_compute_place_s). ``grasp_turn_rad`` is the turn that squared the last grasp of a
-box (``GraspSpec.square_tolerance_m``; 0 when the first close was square, empty when not measured). ``rss_mb``,
+box (``GraspSpec.square_tolerance_m``; 0 when the first close was square, empty when not measured). Issue 16:
+``target`` is the picked object's instance name, ``objects`` the number of free objects in the scene (the target
+included), ``others_max_disturbance_mm`` the most any other one moved during the trial (ground truth; empty in a
+scene of one object) and ``others_disturbed`` the ";"-joined names of those that moved more than
+``SuccessConfig.max_disturbance_m`` (such a trial fails with ``DISTURBED``). ``rss_mb``,
 ``open_fds`` and ``threads`` are this process's (``proc_stats``), read as the row is made (for soaks).
 ``wall_<category>_s`` split the trial's phase wall times by what spent them (``ros_utils.wall_profile``: sim
 stepping, rendering, planning, vision, and "other" for the rest); ``wall_by_phase`` gives the same split per phase,
@@ -34,7 +38,8 @@ COLUMNS: Tuple[str, ...] = tuple(
      "fallback", "pick_x_m", "pick_y_m", "pick_yaw_rad", "est_found", "est_x_m", "est_y_m", "est_yaw_rad",
      "est_xy_error_m", "est_yaw_error_rad", "est_fitness", "final_x_m", "final_y_m", "xy_error_m", "tilt_rad",
      "grasp_width_m", "grasp_turn_rad", "max_tracking_error_rad", "contacts", "contact_detail", "wall_s", "sim_s",
-     "planning_wall_s", "rss_mb", "open_fds", "threads"]
+     "planning_wall_s", "rss_mb", "open_fds", "threads", "target", "objects", "others_max_disturbance_mm",
+     "others_disturbed"]
     + [f"t_{phase}_s" for phase in PHASES]
     + [f"wall_{category}_s" for category in WALL_CATEGORIES] + ["wall_by_phase"])
 
@@ -53,8 +58,9 @@ def _fmt(value, digits: int = 6) -> str:
 format_cell = _fmt
 
 
-def trial_row(scenario_name: str, result, scene) -> Dict[str, str]:
-    """The row of one ``TrialResult`` (keys: ``COLUMNS``, values formatted by ``_fmt``)."""
+def trial_row(scenario_name: str, result, scene, disturbance_limit_m: float = 0.002) -> Dict[str, str]:
+    """The row of one ``TrialResult`` (keys: ``COLUMNS``, values formatted by ``_fmt``); ``disturbance_limit_m``:
+    the pipeline's ``SuccessConfig.max_disturbance_m``."""
     from ros_utils import transforms as tf
     est = result.estimate
     found = est is not None and est.found
@@ -83,6 +89,11 @@ def trial_row(scenario_name: str, result, scene) -> Dict[str, str]:
         "contact_detail": ";".join(sorted({f"{c.robot_link}-{c.model}" for c in result.contacts})),
         "wall_s": result.wall_s, "sim_s": result.sim_s, "planning_wall_s": getattr(result, "planning_wall_s", None),
         "rss_mb": stats.get("rss_mb", math.nan), "open_fds": stats.get("open_fds"), "threads": stats.get("threads"),
+        "target": getattr(scene, "object_name", None),
+        "objects": len(getattr(scene, "others", ())) + (pick is not None),
+        "others_max_disturbance_mm": 1e3 * getattr(result, "others_max_disturbance_m", math.nan),
+        "others_disturbed": ";".join(sorted(n for n, d in getattr(result, "others_disturbance_m", {}).items()
+                                            if not d <= disturbance_limit_m)),
     }
     split_total = dict.fromkeys(WALL_CATEGORIES, 0.0)
     by_phase = []

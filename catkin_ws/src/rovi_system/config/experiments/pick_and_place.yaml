@@ -32,6 +32,14 @@ random_layout:
     - {name: mug2, model: mug, x_m: [0.05, 0.75], y_m: [0.05, 0.85]}
     - {name: coffecan2, model: coffecan, x_m: [0.07, 0.73], y_m: [0.07, 0.83]}
   extra_probability: 0.5
+# --random-objects N (issue 16, rovi_system.random_objects): N objects of distinct models on the pick pad each trial
+# (seeded per trial), the target (--object, else the scenario's) first, the others drawn without replacement from
+# models; each footprint on the pad (less margin_m), min_gap_m clear of the others (room for a jaw to slide in
+# beside) and 5 mm clear of the obstacles. The mug stands in for the models without a grasp table.
+random_objects:
+  models: [milk, bottle, mug]
+  min_gap_m: 0.05
+  margin_m: 0.0
 # The original (spec §6.3): first 30 of 50 iterations per pick location, object teleported during the approach.
 reference:
   success: [25, 28, 24]
@@ -44,6 +52,8 @@ targets:
   success_rate_per_location: 0.98
   success_rate_random: 0.98            # issue 13: whole pad, random poses, of the feasible trials (was 0.95, strip)
   success_rate_random_layout: 0.95     # issue 13: --random-layout, of the feasible trials
+  success_rate_random_objects: 0.95    # issue 16: one object picked among others, of the feasible trials
+  others_max_disturbance_mm: 2.0       # issue 16: the most any other object moves in any trial
   xy_error_mean_m: 0.005
   robot_obstacle_contacts: 0
   wall_per_trial_s: 10.0

@@ -37,6 +37,7 @@ from rovi_system.experiments.pick_and_place_summary import format_summary, summa
 from rovi_system.pipeline.config import PipelineConfig, load_pipeline_config, package_dir
 from rovi_system.pipeline.trial_row import COLUMNS, trial_row
 from rovi_system.layout import LayoutConfig, check_models
+from rovi_system.random_objects import RandomObjectsConfig, check_request
 from rovi_system.scenario import (NOISE_LIMITS, PICK_AREA_XY, Scenario, ScenarioError, load_scenario,
                                   validate_random_pick_area)
 
@@ -58,6 +59,8 @@ class Targets:
     success_rate_per_location: float = 0.98
     success_rate_random: float = 0.98           # whole pad, of the feasible trials (issue 13)
     success_rate_random_layout: float = 0.95    # --random-layout, of the feasible trials (issue 13)
+    success_rate_random_objects: float = 0.95   # several objects, one picked (issue 16), of the feasible trials
+    others_max_disturbance_mm: float = 2.0      # the most any other object may move in any trial (issue 16)
     xy_error_mean_m: float = 0.005
     robot_obstacle_contacts: int = 0
     wall_per_trial_s: float = 10.0
@@ -73,6 +76,7 @@ class Campaign:
     missing_object_trials: List[int] = dataclasses.field(default_factory=list)
     random_layout: bool = False
     kinect_depth_sigma_m: Optional[float] = None     # --kinect-depth-sigma: every scenario's, overridden
+    random_objects: int = 0                          # --random-objects N: N objects drawn per trial (issue 16)
 
 
 @dataclasses.dataclass
@@ -84,6 +88,7 @@ class ExperimentConfig:
     random_pick_margin_m: float = 0.0
     random_pick_origin_m: Optional[Tuple[float, float, float, float]] = None  # and, if set, the origin inside this
     random_layout: LayoutConfig = dataclasses.field(default_factory=LayoutConfig)
+    random_objects: RandomObjectsConfig = dataclasses.field(default_factory=RandomObjectsConfig)
     targets: Targets = dataclasses.field(default_factory=Targets)
     campaign: Optional[Campaign] = dataclasses.field(default=None, init=False)    # set by configure()
 
@@ -106,27 +111,50 @@ def trial_seed(seed: int, scenario: Scenario, trial: int) -> np.random.SeedSeque
 
 def trial_scene(scenario: Scenario, trial: int, seed: int, random_poses: bool, area, margin_m: float,
                 object_present: bool = True, origin_area=None, layout: Optional[LayoutConfig] = None,
-                kinect_depth_sigma_m: Optional[float] = None):
+                kinect_depth_sigma_m: Optional[float] = None, random_objects: int = 0,
+                objects_config: Optional[RandomObjectsConfig] = None):
     """The scene of trial ``trial``: the scenario's pose, or a random one (the object's footprint fully inside
     ``area`` less ``margin_m``, default the pick pad; the origin inside ``origin_area`` if given; any yaw); the
     scenario's obstacles, or a random layout (``layout``: rovi_system.layout); the scenario's noise, its depth sigma
-    replaced by ``kinect_depth_sigma_m`` if given. The pose, the layout and the noise each have their own stream
-    of the trial's SeedSequence: one does not move when another is switched on."""
+    replaced by ``kinect_depth_sigma_m`` if given; with ``random_objects`` N > 0, N objects of distinct models on
+    the pick pad, the scenario's target model first (rovi_system.random_objects, ``objects_config``). The pose,
+    the layout, the objects and the noise each have their own stream of the trial's SeedSequence: one does not move
+    when another is switched on."""
     from rovi_system.footprint import footprint_of
     from rovi_system.layout import random_layout
     from rovi_system.pipeline.scene import random_pose_on_area, scene_from_scenario
     sequence = trial_seed(seed, scenario, trial)
-    pose_sequence, layout_sequence = sequence.spawn(2)
+    pose_sequence, layout_sequence, objects_sequence = sequence.spawn(3)   # the first two as spawn(2)'s
     pose = None
     if random_poses:
         pose = random_pose_on_area(np.random.default_rng(pose_sequence), footprint_of(scenario.object), area,
                                    margin_m, origin_area)
     obstacles = random_layout(np.random.default_rng(layout_sequence), scenario, layout) if layout else None
+    objects = None
+    if random_objects:
+        from rovi_system.pipeline.scene import scenario_obstacles
+        from rovi_system.random_objects import random_objects as draw_objects
+        objects = draw_objects(np.random.default_rng(objects_sequence), scenario, random_objects,
+                               objects_config or RandomObjectsConfig(),
+                               obstacles if obstacles is not None else scenario_obstacles(scenario), home=_home())
+        scenario = dataclasses.replace(scenario, target=objects[0].name)
     noise_seed = int(sequence.generate_state(1)[0])
-    scene = scene_from_scenario(scenario, pose, object_present, noise_seed, obstacles=obstacles)
+    scene = scene_from_scenario(scenario, pose, object_present, noise_seed, obstacles=obstacles, objects=objects)
     if kinect_depth_sigma_m is not None:
         scene.kinect_depth_sigma_m = float(kinect_depth_sigma_m)
     return scene
+
+
+_HOME = []
+
+
+def _home():
+    """The arm-at-home clearance of the world (built once: the random objects' validation checks obstacles)."""
+    if not _HOME:
+        import rovi_models
+        from rovi_system.home_clearance import HomeClearance
+        _HOME.append(HomeClearance.of_world(rovi_models.load_world()))
+    return _HOME[0]
 
 
 def resolve_scenario_path(path: str) -> Path:
@@ -149,6 +177,13 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--random-layout", action="store_true",
                         help="draw each trial's obstacles (seeded per trial) in the config's random_layout zones, "
                              "clear of the pads and the robot's base, maybe with an extra mug or can")
+    parser.add_argument("--random-objects", dest="random_objects", type=int, default=0, metavar="N",
+                        help="issue 16: draw N objects of distinct models on the pick pad each trial (seeded per "
+                             "trial), the target (--object, else the scenario's) and N-1 from the config's "
+                             "random_objects.models, replacing the scenario's objects")
+    parser.add_argument("--object", dest="target_object", type=str, default="", metavar="NAME",
+                        help="issue 16: the object to pick, by instance name or model (default: the scenario's "
+                             "target); the others must stay where they are (each <= 2 mm)")
     parser.add_argument("--kinect-depth-sigma", dest="kinect_depth_sigma", type=float, default=None, metavar="M",
                         help="Kinect depth noise sigma [m] for every trial, overriding every scenario's (noise "
                              "campaigns: 0.004, 0.008, 0.012)")
@@ -194,6 +229,25 @@ def configure(config: ExperimentConfig, args: argparse.Namespace) -> ExperimentC
     names = [s.name for s in scenarios]
     if len(set(names)) != len(names):
         raise ScenarioError(f"scenario names must differ, got {names}")
+    if args.random_objects < 0:
+        raise ConfigError(f"--random-objects must be >= 0, got {args.random_objects}")
+    if args.random_objects and args.random_poses:
+        raise ConfigError("--random-objects draws every object's pose: drop --random-poses")
+    if args.random_poses and any(len(s.objects) > 1 for s in scenarios):
+        raise ConfigError("--random-poses moves one object: use --random-objects for scenarios of several objects")
+    if args.target_object:
+        if args.random_objects:
+            from rovi_system.scenario import GRASPABLE_OBJECTS
+            if args.target_object not in GRASPABLE_OBJECTS:
+                raise ConfigError(f"--object with --random-objects names a graspable model "
+                                  f"({list(GRASPABLE_OBJECTS)}), got {args.target_object!r}")
+            scenarios = [dataclasses.replace(s, object=args.target_object) for s in scenarios]
+        else:
+            scenarios = [s.with_target(args.target_object) for s in scenarios]
+    if args.random_objects:
+        where = str(args.config or default_experiment_config_path())
+        for s in scenarios:
+            check_request(s.object, args.random_objects, config.random_objects, where)
     for s in scenarios:
         pipeline.grasp(s.object)
     if args.random_poses:          # every pose it may draw must be a possible scene (not blamed on perception later)
@@ -224,7 +278,7 @@ def configure(config: ExperimentConfig, args: argparse.Namespace) -> ExperimentC
                           "--backend ros (one graph serves one campaign process)")
     missing = sorted({int(v) for v in args.missing_object.split(",") if v.strip()})
     config.campaign = Campaign(scenarios, pipeline, bool(args.random_poses), missing, bool(args.random_layout),
-                               args.kinect_depth_sigma)
+                               args.kinect_depth_sigma, int(args.random_objects))
     return config
 
 
@@ -235,7 +289,8 @@ def campaign_scene(config: ExperimentConfig, scenario: Scenario, trial_index: in
                        config.random_pick_margin_m, object_present=trial_index not in campaign.missing_object_trials,
                        origin_area=config.random_pick_origin_m,
                        layout=config.random_layout if campaign.random_layout else None,
-                       kinect_depth_sigma_m=campaign.kinect_depth_sigma_m)
+                       kinect_depth_sigma_m=campaign.kinect_depth_sigma_m, random_objects=campaign.random_objects,
+                       objects_config=config.random_objects)
 
 
 def plan(config: ExperimentConfig, args: argparse.Namespace) -> List[dict]:
@@ -292,13 +347,15 @@ def finish(context, config: ExperimentConfig, rows: List[dict], out_dir: Path) -
 def trial(context: Context, config: ExperimentConfig, key: dict) -> dict:
     scenario, k = context.scenarios[key["scenario"]], key["trial"]
     scene = campaign_scene(config, scenario, k, context.seed)
-    return trial_row(scenario.name, context.pipeline.run_trial(k, scene), scene)
+    return trial_row(scenario.name, context.pipeline.run_trial(k, scene), scene,
+                     context.pipeline.config.success.max_disturbance_m)
 
 
 def summarize_campaign(config: ExperimentConfig, rows: List[dict], meta: dict) -> dict:
     campaign = config.campaign
     estimator = campaign.pipeline.estimator
     fields = {"random_poses": campaign.random_poses, "random_layout": campaign.random_layout,
+              **({"random_objects": campaign.random_objects} if campaign.random_objects else {}),
               "kinect_depth_sigma_m": campaign.kinect_depth_sigma_m, "trials": config.trials,
               "only_trial": meta["only_trial"],
               "estimator": estimator, "diagnosis_only": estimator == "ground_truth", "csv": meta["csv"],
@@ -327,7 +384,12 @@ def describe_scene(scenario_name: str, trial_index: int, scene) -> dict:
     if scene.world_T_obj is not None:
         obj = {"name": scene.object_name, "model": scene.object_model, "x": round(float(scene.world_T_obj[0, 3]), 6),
                "y": round(float(scene.world_T_obj[1, 3]), 6), "yaw": round(yaw_of(scene.world_T_obj), 6)}
-    return {"scenario": scenario_name, "trial": int(trial_index), "object": obj,
+    described = {"scenario": scenario_name, "trial": int(trial_index), "object": obj}
+    if scene.others:                  # issue 16: several objects (a scene of one prints as before)
+        described["others"] = [{"name": o.name, "model": o.model, "x": round(float(o.world_T_model[0, 3]), 6),
+                                "y": round(float(o.world_T_model[1, 3]), 6), "yaw": round(yaw_of(o.world_T_model), 6)}
+                               for o in scene.others]
+    return {**described,
             "place": [float(v) for v in scene.place_xy], "obstacles": describe_layout(scene.obstacles),
             "noise": {"kinect_depth_sigma_m": scene.kinect_depth_sigma_m,
                       "kinect_dropout_ratio": scene.kinect_dropout_ratio,

@@ -47,6 +47,32 @@ def _fallback_counts(rows) -> Dict[str, int]:
     return dict(sorted(counts.items()))
 
 
+def several_objects(rows) -> bool:
+    """True if any trial had other objects on the pad (issue 16; older trials.csv files have no such column)."""
+    return any(int(r.get("objects") or 1) > 1 for r in rows)
+
+
+def _objects_block(rows, ok) -> dict:
+    """Issue 16: how far the other objects moved (the most per trial, ground truth) and how often one moved more
+    than the limit (``others_disturbed``), over every trial of several objects and over the successes."""
+    multi = [r for r in rows if int(r.get("objects") or 1) > 1]
+    return {"trials": len(multi), "objects_per_trial": describe(number(r, "objects") for r in multi),
+            "others_max_disturbance_mm": describe(number(r, "others_max_disturbance_mm") for r in multi),
+            "others_max_disturbance_mm_successes": describe(number(r, "others_max_disturbance_mm") for r in ok
+                                                            if int(r.get("objects") or 1) > 1),
+            "worst_disturbance_mm": max((number(r, "others_max_disturbance_mm") for r in multi
+                                         if math.isfinite(number(r, "others_max_disturbance_mm"))), default=None),
+            "trials_disturbing_others": sum(1 for r in multi if r.get("others_disturbed")),
+            "targets": dict(sorted(_counts(r.get("target") or "?" for r in multi).items()))}
+
+
+def _counts(values) -> Dict[str, int]:
+    counts: Dict[str, int] = {}
+    for v in values:
+        counts[v] = counts.get(v, 0) + 1
+    return counts
+
+
 def summarize_rows(rows) -> dict:
     infeasible = [r for r in rows if is_infeasible(r)]
     feasible = [r for r in rows if not is_infeasible(r)]
@@ -64,7 +90,9 @@ def summarize_rows(rows) -> dict:
     rss = [number(r, "rss_mb") for r in rows]
     fds = [number(r, "open_fds") for r in rows if r.get("open_fds")]        # older trials.csv: no such columns
     threads = [number(r, "threads") for r in rows if r.get("threads")]
+    extra = {"objects": _objects_block(rows, ok)} if several_objects(rows) else {}
     return {
+        **extra,
         "trials": len(rows), "feasible_trials": n, "successes": len(ok), "success_rate": len(ok) / n if n else None,
         "wilson95": [low, high], "infeasible": len(infeasible),
         "infeasible_trials": [_infeasible_entry(r) for r in infeasible],
@@ -136,7 +164,9 @@ def summarize(rows, scenario_names, experiment, random_poses: bool, meta: dict) 
                                "xy_error_successes_mean_m": ref.xy_error_successes_mean_m[index],
                                "xy_error_successes_std_m": ref.xy_error_successes_std_m[index]}
     t = experiment.targets
-    if meta.get("random_layout"):       # of the feasible trials, on layouts the experiments never use
+    if several_objects(rows):           # issue 16: one object picked among others, the others left alone
+        rate_target = t.success_rate_random_objects
+    elif meta.get("random_layout"):     # of the feasible trials, on layouts the experiments never use
         rate_target = t.success_rate_random_layout
     else:
         rate_target = t.success_rate_random if random_poses else t.success_rate_per_location
@@ -158,6 +188,10 @@ def summarize(rows, scenario_names, experiment, random_poses: bool, meta: dict) 
                        "met": overall["rss_mb"]["growth_after_first_10"] is None
                        or overall["rss_mb"]["growth_after_first_10"] <= t.rss_growth},
     }
+    if several_objects(rows):
+        worst = overall["objects"]["worst_disturbance_mm"]
+        checks["others_max_disturbance_mm"] = {"target": t.others_max_disturbance_mm, "measured_max": worst,
+                                               "met": worst is not None and worst <= t.others_max_disturbance_mm}
     return dict(meta, per_scenario=per, overall=overall, reference=reference, targets=checks,
                 label="DIAGNOSIS (ground-truth poses, not vision)" if meta.get("diagnosis_only") else "vision")
 
@@ -251,6 +285,12 @@ def format_summary(summary: dict) -> str:
         w = overall["wall_per_trial_s_with_fallback"]
         wall = f"; their wall mean/max {w['mean']:.2f}/{w['max']:.2f} s" if w["mean"] is not None else ""
         lines.append(f"fallbacks (trials using each): {used}{wall}")
+    if "objects" in overall:
+        o, d = overall["objects"], overall["objects"]["others_max_disturbance_mm"]
+        moved = (f"mean {d['mean']:.3f} mm, median {d['median']:.3f} mm, max {d['max']:.3f} mm"
+                 if d["mean"] is not None else "-")
+        lines.append(f"other objects ({o['trials']} trials of several objects): the most one moved per trial: {moved}; "
+                     f"trials moving one > limit: {o['trials_disturbing_others']}")
     if overall.get("infeasible_trials"):
         lines.append(f"infeasible trials ({overall['infeasible']}, not in the rate):")
         lines.extend(_format_infeasible(e) for e in overall["infeasible_trials"])

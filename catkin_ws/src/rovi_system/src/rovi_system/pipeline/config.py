@@ -189,6 +189,27 @@ class SuccessConfig:
 
 
 @dataclasses.dataclass
+class IdentifyConfig:
+    """Scenes of several objects (issue 16; pipeline.identification): which models identification knows, its
+    rovi_vision IdentifyParams overrides, and how an unknown detection becomes a collision object (a vertical
+    cylinder about the cloud points above the pad nearest to it, within ``unknown_gather_m``, grown by
+    ``unknown_margin_m``)."""
+    library: List[str] = dataclasses.field(default_factory=list)     # [] : rovi_vision's graspable models
+    params: Dict[str, object] = dataclasses.field(default_factory=dict)
+    unknown_margin_m: float = 0.02
+    unknown_gather_m: float = 0.15
+    pad_top_z_m: float = 0.75
+    min_height_m: float = 0.005
+
+    def validate(self):
+        import math
+        for key in ("unknown_margin_m", "unknown_gather_m", "min_height_m"):
+            value = getattr(self, key)
+            if not (math.isfinite(value) and 0.0 <= value <= 0.5):
+                raise ValueError(f"identify.{key} must be in [0, 0.5] m, got {value}")
+
+
+@dataclasses.dataclass
 class PipelineConfig:
     estimator: str = "ransac"
     planner: Dict[str, object] = dataclasses.field(default_factory=dict)   # ur5_planner.PlannerConfig keys
@@ -200,6 +221,10 @@ class PipelineConfig:
     success: SuccessConfig = dataclasses.field(default_factory=SuccessConfig)
     task_plan: TaskPlanConfig = dataclasses.field(default_factory=TaskPlanConfig)
     place_yaw_tolerance_rad: float = 3.14   # the object's yaw at the place is free (the original's tolerance)
+    # issue 16: the pad holds several objects: identify them (ransac: pipeline.identification), pick the one
+    # labelled with the target's model and plan around the others; off, the estimator assumes one object (as before)
+    several_objects: bool = False
+    identify: IdentifyConfig = dataclasses.field(default_factory=IdentifyConfig)
 
     def validate(self):
         if self.estimator not in ESTIMATORS:
@@ -242,6 +267,6 @@ def load_pipeline_config(path=None, overrides: Optional[dict] = None) -> Pipelin
     return config
 
 
-__all__ = ["ESTIMATORS", "GraspSpec", "BudgetConfig", "MotionConfig", "SuccessConfig", "TaskPlanConfig",
+__all__ = ["ESTIMATORS", "GraspSpec", "BudgetConfig", "MotionConfig", "SuccessConfig", "TaskPlanConfig", "IdentifyConfig",
            "PipelineConfig",
            "default_config_path", "load_pipeline_config", "package_dir"]

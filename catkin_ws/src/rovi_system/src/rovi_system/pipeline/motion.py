@@ -99,6 +99,15 @@ class MotionGenerator:
         self.scene.add_model(name, model, world_T_obj)
         self.scene.allow_collision(name, "table")     # it stands on the table, is lifted off it and put back
 
+    def add_cylinder(self, name: str, world_T_stand: np.ndarray, radius_m: float, height_m: float) -> None:
+        """A vertical cylinder standing on the table at ``world_T_stand`` (its bottom centre): what the planner
+        keeps clear of an object it knows no model of (issue 16: an unknown detection)."""
+        if name in self.scene.object_names():
+            self.scene.remove_object(name)
+        centre = np.asarray(world_T_stand, dtype=float) @ tf.make_transform((0.0, 0.0, height_m / 2.0))
+        self.scene.add_cylinder(name, centre, radius_m, height_m)
+        self.scene.allow_collision(name, "table")
+
     def attach(self, name: str, q_rad) -> None:
         self.scene.attach(name, q_rad)
 

@@ -58,6 +58,7 @@ def run(cfg: OrchestratorConfig) -> int:
         config = load_pipeline_config(package_path(cfg.pipeline_config) if cfg.pipeline_config else None,
                                       {"estimator": estimator})
         config.grasp(scenario.object)
+        config.several_objects = config.several_objects or len(scenario.objects) > 1     # issue 16
         profile = load_profile(package_path(cfg.profile))
     except (ScenarioError, ConfigError, ValueError, OSError) as error:
         rospy.logfatal("pick_and_place: %s", error)

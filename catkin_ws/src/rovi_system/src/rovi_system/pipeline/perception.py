@@ -150,7 +150,13 @@ class LinemodEstimator(Estimator):
         return from_estimator_result(self.linemod.estimate(image_bgr, model_name, attempt, seed))
 
 
-def make_estimator(method: str, vision_overrides: Optional[dict] = None, retry_overrides=()) -> Estimator:
+def make_estimator(method: str, vision_overrides: Optional[dict] = None, retry_overrides=(),
+                   identify=None) -> Estimator:
+    """The pipeline's estimator; ``identify`` (a config.IdentifyConfig): the pad holds several objects, ransac
+    identifies them (pipeline.identification)."""
+    if method == "ransac" and identify is not None:
+        from .identification import IdentifyingEstimator
+        return IdentifyingEstimator(identify, vision_overrides)
     if method == "ransac":
         return RansacEstimator(vision_overrides, retry_overrides)
     if method == "linemod":

@@ -15,7 +15,7 @@ from __future__ import annotations
 import dataclasses
 import math
 import time
-from typing import Callable, Dict, List, Optional
+from typing import Callable, Dict, List, Optional, Tuple
 
 import numpy as np
 
@@ -65,6 +65,9 @@ class TrialResult:
     # issue 16: how far each other free object of the scene moved during the trial (ground truth, evaluation only:
     # after the reset's settle to the end) [m], by name; empty for a scene of one object
     others_disturbance_m: Dict[str, float] = dataclasses.field(default_factory=dict)
+    # issue 16, evaluation only: (true label, identified label) of each object of the first estimate's scene
+    # (identification.match_detections); empty when the pipeline assumed one object
+    identification: List[Tuple[str, str]] = dataclasses.field(default_factory=list)
 
     @property
     def others_max_disturbance_m(self) -> float:
@@ -82,7 +85,11 @@ class PickAndPlace:
                  event_sink: Optional[Callable[[PhaseEvent], None]] = None, vision_seed: int = 0):
         self.workcell = workcell
         self.config = config
-        self.estimator = estimator or make_estimator(config.estimator, config.vision, config.vision_retry)
+        self.estimator = estimator or make_estimator(config.estimator, config.vision, config.vision_retry,
+                                                     config.identify if config.several_objects else None)
+        self._seen: List[object] = []      # the other objects identification found (identification.SeenObject)
+        # what --task clear has placed so far: (name, world_T_stand, radius_m, height_m) cylinders (clear_task)
+        self.placed: List[Tuple[str, np.ndarray, float, float]] = []
         self.event_sink = event_sink
         self.vision_seed = vision_seed
         self.motion = MotionGenerator(config.planner, config.motion, workcell.world_T_base())
@@ -91,8 +98,9 @@ class PickAndPlace:
         self.legs = LegExecutor(workcell, config, self.motion, self.task_planner)
 
     # --- helpers -------------------------------------------------------------------------------------------------
-    def run_trial(self, trial: int, scene: SceneSetup) -> TrialResult:
-        """Run one trial in ``scene``; never raises for an expected failure (it is in the result)."""
+    def run_trial(self, trial: int, scene: SceneSetup, reset: bool = True) -> TrialResult:
+        """Run one trial in ``scene``; never raises for an expected failure (it is in the result). ``reset``
+        False: the workcell goes on as it is (the next pick of ``--task clear``: clear_task.run_clear)."""
         cfg, wc = self.config, self.workcell
         spec = cfg.grasp(scene.object_model)
         clock = PhaseClock(trial, wc.sim_time_s, self.event_sink)
@@ -102,19 +110,24 @@ class PickAndPlace:
         watch = tuple(o.name for o in scene.obstacles + scene.others)
         true_pick = None
         others_before: Dict[str, np.ndarray] = {}
+        self._seen = []
         failed, reason, message = "", "", ""
         home = np.asarray(cfg.motion.home_q_rad, dtype=float)
         try:
             with clock.phase("reset"):
-                wc.reset(scene)
+                if reset:
+                    wc.reset(scene)
                 s0 = wc.sim_time_s()
                 # the plans' seeds follow the scene's (seed, scenario, trial) stream, not the process's history
-                self.motion.start_trial(int(np.random.SeedSequence([int(scene.noise_seed), 1]).generate_state(1)[0]))
+                # (a later pick of --task clear: its own stream of it, by the picks placed before)
+                plan_key = [int(scene.noise_seed), 1] + ([] if reset else [2 + len(self.placed)])
+                self.motion.start_trial(int(np.random.SeedSequence(plan_key).generate_state(1)[0]))
                 self.motion.set_layout(scene)
                 self.estimator.start_scene(scene)
                 true_pick = wc.ground_truth(scene.object_name)     # evaluation only
                 others_before = {o.name: wc.ground_truth(o.name) for o in scene.others}
             estimate = self._estimate(clock, trial, scene, stats, "estimate")
+            stats["identification"] = self._identification(scene, true_pick, others_before)
             with clock.phase("compute_grasp") as p:
                 plan = self.plan_task(scene, estimate.world_T_obj, wc.joint_positions())
                 stats["planning_wall_s"] += plan.planning_wall_s
@@ -157,8 +170,11 @@ class PickAndPlace:
                 if self.estimate_sink is not None:
                     self.estimate_sink(trial, estimate)
                 if estimate.status == EstimateStatus.found:
+                    self._seen = list(getattr(self.estimator, "last_seen", []))
                     p.message = (f"{estimate.method}: ({estimate.x_m:.4f}, {estimate.y_m:.4f}) m, "
-                                 f"yaw {math.degrees(estimate.yaw_rad):.1f} deg, fitness {estimate.fitness:.2f}")
+                                 f"yaw {math.degrees(estimate.yaw_rad):.1f} deg, fitness {estimate.fitness:.2f}"
+                                 + (f"; {len(self._seen)} other object(s): "
+                                    f"{sorted(o.label for o in self._seen)}" if self._seen else ""))
                     return estimate
                 if p.attempt >= cfg.budget.estimate_attempts:
                     p.fail(f"not found ({estimate.reason})",
@@ -173,7 +189,25 @@ class PickAndPlace:
         self.motion.set_layout(scene)
         upright = tf.make_transform(world_T_obj[:3, 3]) @ tf.rot_z(tf.yaw_of(world_T_obj))
         self.motion.add_object(scene.object_name, scene.object_model, upright)
+        for seen in self._seen:           # issue 16: no plan may touch the other objects identification found
+            if seen.known:
+                self.motion.add_object(seen.name, seen.label, seen.world_T_obj)
+            else:
+                self.motion.add_cylinder(seen.name, seen.world_T_obj, seen.radius_m, seen.height_m)
+        for name, world_T_stand, radius_m, height_m in self.placed:     # --task clear: on the place pad
+            self.motion.add_cylinder(name, world_T_stand, radius_m, height_m)
         return self.task_planner.plan(scene, world_T_obj, q_now, strategies)
+
+    def _identification(self, scene: SceneSetup, true_pick, others_before) -> List[Tuple[str, str]]:
+        """EVALUATION ONLY: the first estimate's identification against the ground truth (empty when the pipeline
+        assumed one object)."""
+        detections = getattr(self.estimator, "last_detections", None)
+        if detections is None or true_pick is None:
+            return []
+        from .identification import match_detections
+        truth = [(scene.object_model, true_pick)] + [(o.model, others_before[o.name]) for o in scene.others
+                                                     if others_before.get(o.name) is not None]
+        return match_detections(truth, detections, self.estimator.library())
 
     def reachable_grasp(self, grasp: GraspPlan, model: str, q_now) -> tuple:
         """``(grasp, q_pre_pick, reason)`` as ``TaskPlanner.check_grasp``, the reason as text ("" if reachable)."""
@@ -212,7 +246,7 @@ class PickAndPlace:
                            list(stats["contacts"]), clock.records, time.perf_counter() - t0, wc.sim_time_s() - s0,
                            float(stats["planning_wall_s"]), bool(stats["infeasible"]),
                            fallback_names(stats["fallbacks"]), float(stats.get("grasp_turn_rad", math.nan)),
-                           disturbance)
+                           disturbance, list(stats.get("identification", [])))
 
     def _disturbance(self, before: Dict[str, Optional[np.ndarray]]) -> Dict[str, float]:
         """EVALUATION ONLY: how far each other object moved since ``before`` (ground truth) [m]; NaN for one that

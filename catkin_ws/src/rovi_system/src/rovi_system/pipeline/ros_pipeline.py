@@ -71,7 +71,9 @@ def build_ros_pipeline(config: PipelineConfig, workcell_config: Optional[RosWork
     names = names or GraphNames()
     workcell = RosWorkcell(workcell_config)
     estimator = None
-    if not in_process and config.estimator != "ground_truth":
+    # several objects (issue 16): identification runs here, on the Kinect cloud from the graph (the estimator
+    # node's service estimates one object)
+    if not in_process and config.estimator != "ground_truth" and not config.several_objects:
         estimator = RemoteEstimatorAdapter(config.estimator, names.estimator_ns, workcell.config.timeout_wall_s)
     pipeline = PickAndPlace(workcell, config, estimator=estimator, event_sink=event_sink, vision_seed=vision_seed)
     if not in_process:

@@ -54,6 +54,7 @@ targets:
   success_rate_random_layout: 0.95     # issue 13: --random-layout, of the feasible trials
   success_rate_random_objects: 0.95    # issue 16: one object picked among others, of the feasible trials
   others_max_disturbance_mm: 2.0       # issue 16: the most any other object moves in any trial
+  success_rate_clear: 0.90             # issue 16: --task clear, scenes with every graspable object placed
   xy_error_mean_m: 0.005
   robot_obstacle_contacts: 0
   wall_per_trial_s: 10.0

@@ -61,6 +61,7 @@ class Targets:
     success_rate_random_layout: float = 0.95    # --random-layout, of the feasible trials (issue 13)
     success_rate_random_objects: float = 0.95   # several objects, one picked (issue 16), of the feasible trials
     others_max_disturbance_mm: float = 2.0      # the most any other object may move in any trial (issue 16)
+    success_rate_clear: float = 0.90            # --task clear: scenes with every object placed (issue 16)
     xy_error_mean_m: float = 0.005
     robot_obstacle_contacts: int = 0
     wall_per_trial_s: float = 10.0
@@ -77,6 +78,7 @@ class Campaign:
     random_layout: bool = False
     kinect_depth_sigma_m: Optional[float] = None     # --kinect-depth-sigma: every scenario's, overridden
     random_objects: int = 0                          # --random-objects N: N objects drawn per trial (issue 16)
+    task: str = "pick"                               # --task: pick (the target) or clear (every graspable object)
 
 
 @dataclasses.dataclass
@@ -184,6 +186,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--object", dest="target_object", type=str, default="", metavar="NAME",
                         help="issue 16: the object to pick, by instance name or model (default: the scenario's "
                              "target); the others must stay where they are (each <= 2 mm)")
+    parser.add_argument("--task", choices=("pick", "clear"), default="pick",
+                        help="issue 16: pick the target (default), or clear: every graspable object to the place "
+                             "pad, one after another, side by side (pipeline/clear_task.py)")
     parser.add_argument("--kinect-depth-sigma", dest="kinect_depth_sigma", type=float, default=None, metavar="M",
                         help="Kinect depth noise sigma [m] for every trial, overriding every scenario's (noise "
                              "campaigns: 0.004, 0.008, 0.012)")
@@ -250,6 +255,8 @@ def configure(config: ExperimentConfig, args: argparse.Namespace) -> ExperimentC
             check_request(s.object, args.random_objects, config.random_objects, where)
     for s in scenarios:
         pipeline.grasp(s.object)
+    if args.random_objects > 1 or any(len(s.objects) > 1 for s in scenarios):
+        pipeline.several_objects = True        # identify the objects, plan around the others (issue 16)
     if args.random_poses:          # every pose it may draw must be a possible scene (not blamed on perception later)
         where = str(args.config or default_experiment_config_path())
         for s in scenarios:
@@ -277,8 +284,13 @@ def configure(config: ExperimentConfig, args: argparse.Namespace) -> ExperimentC
         raise ConfigError("--workers / --ray-address (or RAY_ADDRESS) run the in-process workcell: drop "
                           "--backend ros (one graph serves one campaign process)")
     missing = sorted({int(v) for v in args.missing_object.split(",") if v.strip()})
+    if args.task == "clear":
+        if args.backend == "ros" or pipeline.estimator != "ransac":
+            raise ConfigError("--task clear runs in the in-process workcell with the ransac estimator "
+                              "(identification)")
+        pipeline.several_objects = True
     config.campaign = Campaign(scenarios, pipeline, bool(args.random_poses), missing, bool(args.random_layout),
-                               args.kinect_depth_sigma, int(args.random_objects))
+                               args.kinect_depth_sigma, int(args.random_objects), args.task)
     return config
 
 
@@ -347,8 +359,12 @@ def finish(context, config: ExperimentConfig, rows: List[dict], out_dir: Path) -
 def trial(context: Context, config: ExperimentConfig, key: dict) -> dict:
     scenario, k = context.scenarios[key["scenario"]], key["trial"]
     scene = campaign_scene(config, scenario, k, context.seed)
-    return trial_row(scenario.name, context.pipeline.run_trial(k, scene), scene,
-                     context.pipeline.config.success.max_disturbance_m)
+    limit_m = context.pipeline.config.success.max_disturbance_m
+    if config.campaign.task == "clear":
+        from rovi_system.pipeline.clear_task import run_clear
+        from rovi_system.pipeline.trial_row import clear_row
+        return clear_row(scenario.name, run_clear(context.pipeline, k, scene), scene, limit_m)
+    return trial_row(scenario.name, context.pipeline.run_trial(k, scene), scene, limit_m)
 
 
 def summarize_campaign(config: ExperimentConfig, rows: List[dict], meta: dict) -> dict:
@@ -356,6 +372,7 @@ def summarize_campaign(config: ExperimentConfig, rows: List[dict], meta: dict) -
     estimator = campaign.pipeline.estimator
     fields = {"random_poses": campaign.random_poses, "random_layout": campaign.random_layout,
               **({"random_objects": campaign.random_objects} if campaign.random_objects else {}),
+              **({"task": campaign.task} if campaign.task != "pick" else {}),
               "kinect_depth_sigma_m": campaign.kinect_depth_sigma_m, "trials": config.trials,
               "only_trial": meta["only_trial"],
               "estimator": estimator, "diagnosis_only": estimator == "ground_truth", "csv": meta["csv"],

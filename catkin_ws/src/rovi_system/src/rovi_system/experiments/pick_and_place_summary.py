@@ -63,7 +63,27 @@ def _objects_block(rows, ok) -> dict:
             "worst_disturbance_mm": max((number(r, "others_max_disturbance_mm") for r in multi
                                          if math.isfinite(number(r, "others_max_disturbance_mm"))), default=None),
             "trials_disturbing_others": sum(1 for r in multi if r.get("others_disturbed")),
+            "identification": confusion(multi),
             "targets": dict(sorted(_counts(r.get("target") or "?" for r in multi).items()))}
+
+
+def confusion(rows) -> dict:
+    """The identification confusion matrix of the trials' first estimates (the ``identification`` cells,
+    "true>identified" pairs): counts[true][identified], and the accuracy over the true objects (a model outside the
+    library is right as "unknown"; "missed": no detection near it; true "none": a detection of nothing)."""
+    counts: Dict[str, Dict[str, int]] = {}
+    for r in rows:
+        for pair in (r.get("identification") or "").split(";"):
+            if ">" not in pair:
+                continue
+            truth, label = pair.split(">", 1)
+            counts.setdefault(truth, {})
+            counts[truth][label] = counts[truth].get(label, 0) + 1
+    objects = sum(n for truth, row in counts.items() if truth != "none" for n in row.values())
+    right = sum(row.get(truth, 0) for truth, row in counts.items() if truth != "none")
+    return {"counts": {t: dict(sorted(row.items())) for t, row in sorted(counts.items())},
+            "objects": objects, "correct": right, "accuracy": right / objects if objects else None,
+            "spurious_detections": sum(counts.get("none", {}).values())}
 
 
 def _counts(values) -> Dict[str, int]:
@@ -91,6 +111,13 @@ def summarize_rows(rows) -> dict:
     fds = [number(r, "open_fds") for r in rows if r.get("open_fds")]        # older trials.csv: no such columns
     threads = [number(r, "threads") for r in rows if r.get("threads")]
     extra = {"objects": _objects_block(rows, ok)} if several_objects(rows) else {}
+    clear = [r for r in rows if r.get("task") == "clear"]
+    if clear:                            # issue 16: --task clear, every graspable object to the place pad
+        extra["clear"] = {"scenes": len(clear), "scenes_all_placed": sum(r["success"] == "1" for r in clear),
+                          "objects_placed": sum(int(number(r, "placed_objects") or 0) for r in clear
+                                                if math.isfinite(number(r, "placed_objects"))),
+                          "objects": sum(int(number(r, "graspable_objects") or 0) for r in clear
+                                         if math.isfinite(number(r, "graspable_objects")))}
     return {
         **extra,
         "trials": len(rows), "feasible_trials": n, "successes": len(ok), "success_rate": len(ok) / n if n else None,
@@ -164,7 +191,9 @@ def summarize(rows, scenario_names, experiment, random_poses: bool, meta: dict) 
                                "xy_error_successes_mean_m": ref.xy_error_successes_mean_m[index],
                                "xy_error_successes_std_m": ref.xy_error_successes_std_m[index]}
     t = experiment.targets
-    if several_objects(rows):           # issue 16: one object picked among others, the others left alone
+    if any(r.get("task") == "clear" for r in rows):     # issue 16: every object placed in >= 90 % of the scenes
+        rate_target = t.success_rate_clear
+    elif several_objects(rows):         # issue 16: one object picked among others, the others left alone
         rate_target = t.success_rate_random_objects
     elif meta.get("random_layout"):     # of the feasible trials, on layouts the experiments never use
         rate_target = t.success_rate_random_layout
@@ -291,6 +320,15 @@ def format_summary(summary: dict) -> str:
                  if d["mean"] is not None else "-")
         lines.append(f"other objects ({o['trials']} trials of several objects): the most one moved per trial: {moved}; "
                      f"trials moving one > limit: {o['trials_disturbing_others']}")
+        c = o["identification"]
+        if c["objects"]:
+            lines.append(f"identification (first estimates): {c['correct']}/{c['objects']} objects right "
+                         f"({100 * c['accuracy']:.1f}%), {c['spurious_detections']} spurious; true > identified: "
+                         f"{c['counts']}")
+    if "clear" in overall:
+        c = overall["clear"]
+        lines.append(f"--task clear: every object placed in {c['scenes_all_placed']}/{c['scenes']} scenes; objects "
+                     f"placed {c['objects_placed']}/{c['objects']}")
     if overall.get("infeasible_trials"):
         lines.append(f"infeasible trials ({overall['infeasible']}, not in the rate):")
         lines.extend(_format_infeasible(e) for e in overall["infeasible_trials"])

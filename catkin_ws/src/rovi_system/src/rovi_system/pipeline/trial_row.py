@@ -12,7 +12,9 @@ box (``GraspSpec.square_tolerance_m``; 0 when the first close was square, empty 
 ``target`` is the picked object's instance name, ``objects`` the number of free objects in the scene (the target
 included), ``others_max_disturbance_mm`` the most any other one moved during the trial (ground truth; empty in a
 scene of one object) and ``others_disturbed`` the ";"-joined names of those that moved more than
-``SuccessConfig.max_disturbance_m`` (such a trial fails with ``DISTURBED``). ``rss_mb``,
+``SuccessConfig.max_disturbance_m`` (such a trial fails with ``DISTURBED``); ``identification`` the ";"-joined
+"true>identified" labels of the first estimate (pipeline.identification.match_detections; empty when the pipeline
+assumed one object). ``rss_mb``,
 ``open_fds`` and ``threads`` are this process's (``proc_stats``), read as the row is made (for soaks).
 ``wall_<category>_s`` split the trial's phase wall times by what spent them (``ros_utils.wall_profile``: sim
 stepping, rendering, planning, vision, and "other" for the rest); ``wall_by_phase`` gives the same split per phase,
@@ -39,7 +41,7 @@ COLUMNS: Tuple[str, ...] = tuple(
      "est_xy_error_m", "est_yaw_error_rad", "est_fitness", "final_x_m", "final_y_m", "xy_error_m", "tilt_rad",
      "grasp_width_m", "grasp_turn_rad", "max_tracking_error_rad", "contacts", "contact_detail", "wall_s", "sim_s",
      "planning_wall_s", "rss_mb", "open_fds", "threads", "target", "objects", "others_max_disturbance_mm",
-     "others_disturbed"]
+     "others_disturbed", "identification", "task", "placed_objects", "graspable_objects", "pick_order"]
     + [f"t_{phase}_s" for phase in PHASES]
     + [f"wall_{category}_s" for category in WALL_CATEGORIES] + ["wall_by_phase"])
 
@@ -94,6 +96,8 @@ def trial_row(scenario_name: str, result, scene, disturbance_limit_m: float = 0.
         "others_max_disturbance_mm": 1e3 * getattr(result, "others_max_disturbance_m", math.nan),
         "others_disturbed": ";".join(sorted(n for n, d in getattr(result, "others_disturbance_m", {}).items()
                                             if not d <= disturbance_limit_m)),
+        "identification": ";".join(f"{truth}>{label}" for truth, label in getattr(result, "identification", [])),
+        "task": "pick",
     }
     split_total = dict.fromkeys(WALL_CATEGORIES, 0.0)
     by_phase = []
@@ -127,3 +131,34 @@ def parse_wall_by_phase(text: str) -> Dict[str, Dict[str, float]]:
             category, _, seconds = pair.partition("=")
             split[category] = split.get(category, 0.0) + float(seconds)
     return out
+
+
+def clear_row(scenario_name: str, clear, scene, disturbance_limit_m: float = 0.002) -> Dict[str, str]:
+    """The row of one ``--task clear`` trial (a ``clear_task.ClearResult``): the first pick's estimate and
+    identification, the last pick's phases and measures, and the task's outcome (``success``: every graspable
+    object on its slot; ``placed_objects`` of ``graspable_objects``; ``pick_order``: the labels as placed);
+    ``wall_s`` and the phase times summed over the picks."""
+    picks = clear.picks
+    if picks:
+        row = trial_row(scenario_name, picks[-1], scene, disturbance_limit_m)
+        first = trial_row(scenario_name, picks[0], scene, disturbance_limit_m)
+        for key in ("est_found", "est_x_m", "est_y_m", "est_yaw_rad", "est_xy_error_m", "est_yaw_error_rad",
+                    "est_fitness", "identification"):
+            row[key] = first[key]
+        for phase in PHASES:
+            row[f"t_{phase}_s"] = _fmt(sum(r.wall_s for p in picks for r in p.phases if r.phase == phase) or None)
+        row["planning_wall_s"] = _fmt(sum(getattr(p, "planning_wall_s", 0.0) or 0.0 for p in picks))
+        row["contacts"] = _fmt(sum(p.contact_count for p in picks))
+        row["contact_detail"] = ";".join(sorted({f"{c.robot_link}-{c.model}" for p in picks for c in p.contacts}))
+        row["infeasible"] = _fmt(all(p.infeasible for p in picks))
+    else:
+        row = {k: "" for k in COLUMNS}
+        row.update(scenario=scenario_name, trial=_fmt(clear.trial), failed_phase="estimate_pose")
+    failed = "" if clear.success else (row.get("failed_phase") or "outcome")
+    reason = "" if clear.success else (row.get("failed_reason") or "OUTCOME")
+    row.update(task="clear", success=_fmt(bool(clear.success)), failed_phase=failed, failed_reason=reason,
+               message=clear.message.replace("\n", " "), wall_s=_fmt(clear.wall_s),
+               placed_objects=_fmt(clear.placed), graspable_objects=_fmt(clear.graspable),
+               pick_order=";".join(clear.order),
+               others_max_disturbance_mm=_fmt(1e3 * clear.others_max_disturbance_m))
+    return row

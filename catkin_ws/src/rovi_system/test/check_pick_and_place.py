@@ -1,7 +1,8 @@
 #!/usr/bin/env python3
 """Checker of pick_and_place.test: the trial ends with a successful "trial" event, every phase that started ended,
-a vision estimate was published, the carton stands within max_xy_error_m of the place target (measured here from
-/gazebo/get_model_state) and the robot touched no obstacle (/bullet_sim/contacts, counted here).
+a vision estimate was published, the target stands within max_xy_error_m of the place target (measured here from
+/gazebo/get_model_state), every other object of the scenario within ~max_disturbance_m (xy) of where it stood, and
+the robot touched no obstacle (/bullet_sim/contacts, counted here).
 
 Optional private parameters check the names the graph used (real_cell.test): ~joint_names (each one is in the
 /joint_states messages), ~published_topics (each has a publisher at the end of the trial), ~services (each is
@@ -47,7 +48,8 @@ class CheckPickAndPlace(unittest.TestCase):
         rospy.Subscriber("/bullet_sim/contacts", ContactsState, on_contacts, queue_size=1000)
         rospy.Subscriber("/joint_states", JointState, lambda msg: joint_state_names.update(msg.name), queue_size=100)
         # generous: the whole graph starts (the estimator prepares its model) on a possibly loaded machine
-        self.assertTrue(done.wait(260.0), f"only {sum(e.phase == 'trial' for e in events)} of {trials} trials ended")
+        self.assertTrue(done.wait(float(rospy.get_param("~wait_s", 260.0))),
+                        f"only {sum(e.phase == 'trial' for e in events)} of {trials} trials ended")
         finals = [e for e in events if e.phase == "trial"]
         for e in finals:
             self.assertEqual(e.event, "success", f"trial {e.trial} failed: {e.message}")
@@ -57,11 +59,19 @@ class CheckPickAndPlace(unittest.TestCase):
         self.assertTrue(estimates and estimates[-1].found, "no vision estimate was found")
         self.assertEqual(estimates[-1].method, "ransac")
         rospy.wait_for_service("/gazebo/get_model_state", 30.0)
-        state = rospy.ServiceProxy("/gazebo/get_model_state", GetModelState)(f"{scenario.object}1", "world")
+        get_state = rospy.ServiceProxy("/gazebo/get_model_state", GetModelState)
+        state = get_state(scenario.target, "world")
         self.assertTrue(state.success, state.status_message)
         error_m = float(np.hypot(state.pose.position.x - scenario.place.x, state.pose.position.y - scenario.place.y))
         self.assertLessEqual(error_m, float(rospy.get_param("~max_xy_error_m")),
                              f"the {scenario.object} stands {1e3 * error_m:.1f} mm from the place target")
+        # issue 16: every other object of the scenario stands where it stood (~max_disturbance_m, xy)
+        for other in scenario.others:
+            pose = get_state(other.name, "world")
+            self.assertTrue(pose.success, pose.status_message)
+            moved_m = float(np.hypot(pose.pose.position.x - other.pick.x, pose.pose.position.y - other.pick.y))
+            self.assertLessEqual(moved_m, float(rospy.get_param("~max_disturbance_m", 0.002)),
+                                 f"{other.name} moved {1e3 * moved_m:.1f} mm")
         self.assertEqual(touches, [], f"robot-obstacle contacts: {touches[:5]}")
         self.check_names(joint_state_names)
 

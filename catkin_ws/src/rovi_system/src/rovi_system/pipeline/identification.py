@@ -68,20 +68,20 @@ class IdentifyingEstimator(Estimator):
         self._identify = rv_identify
         self._params = params
         self._depth = depth
-        self._identifiers: Dict[int, object] = {}
+        self._identifier = None
         self.last_cloud = None
         self.last_detections: List[object] = []
         self.last_seen: List[SeenObject] = []
         self.last_runtime_s = math.nan
 
     def identifier(self, seed: int):
-        """The Identifier of a seed (its k-means pieces); built once, its models prepared once."""
-        key = int(seed) % (2 ** 32)
-        if key not in self._identifiers:
-            params = dataclasses.replace(self._params, seed=key)
+        """The Identifier, its k-means pieces seeded from ``seed``: built once, its models prepared once (the
+        seed only moves the split of touching objects)."""
+        if self._identifier is None:
             library = list(self.config.library) or None
-            self._identifiers[key] = self._identify.Identifier(library, params, self._depth)
-        return self._identifiers[key]
+            self._identifier = self._identify.Identifier(library, self._params, self._depth)
+        self._identifier.params = dataclasses.replace(self._params, seed=int(seed) % (2 ** 32))
+        return self._identifier
 
     def prepare(self, model_name: str) -> None:
         self.identifier(0).prepare()

@@ -1,0 +1,51 @@
+"""Issue 16's acceptance on the in-process workcell: the milk, the bottle and a mug (a model outside the library) on
+the pick pad; identification labels every one right at sigma 0 (the mug "unknown"), and ``--object bottle`` moves
+only the bottle (each other object <= 2 mm, from the ground truth). One trial through the experiment's own path
+(configure, the campaign's trial, trials.csv), and ``--task clear`` on the same scene."""
+import csv
+from pathlib import Path
+
+import pytest
+
+from rovi_system.experiments import pick_and_place as pp
+from rovi_system.pipeline.clear_task import NoRoom, place_slots
+
+PACKAGE = Path(__file__).resolve().parents[1]
+THREE = str(PACKAGE / "scenarios" / "three_objects.yaml")
+
+
+def run(tmp_path, *extra):
+    out = tmp_path / "out"
+    assert pp.main(["--scenario", THREE, "--trials", "1", "--seed", "3", "--out", str(out), *extra]) == 0
+    [row] = list(csv.DictReader(open(out / "trials.csv")))
+    return row
+
+
+def test_object_bottle_moves_only_the_bottle(tmp_path):
+    row = run(tmp_path, "--object", "bottle")
+    assert row["target"] == "bottle1" and row["objects"] == "3"
+    assert sorted(row["identification"].split(";")) == ["bottle>bottle", "milk>milk", "unknown>unknown"]
+    assert row["success"] == "1", row["message"]
+    assert float(row["others_max_disturbance_mm"]) <= 2.0 and row["others_disturbed"] == ""
+    assert row["contacts"] == "0", row["contact_detail"]
+
+
+def test_clear_moves_every_graspable_object_side_by_side_and_leaves_the_mug(tmp_path):
+    row = run(tmp_path, "--task", "clear")
+    assert row["task"] == "clear" and row["graspable_objects"] == "2"
+    assert row["success"] == "1", row["message"]
+    assert row["placed_objects"] == "2" and sorted(row["pick_order"].split(";")) == ["bottle", "milk"]
+    assert float(row["others_max_disturbance_mm"]) <= 2.0
+
+
+def test_place_slots_lie_side_by_side_on_the_place_pad():
+    radii = [0.0502, 0.04]                       # the milk's and the bottle's bounding circles
+    slots = place_slots(radii, gap_m=0.012)
+    (x0, y0), (x1, y1) = slots
+    assert abs(x0 - x1) < 1e-9 and abs(y1 - y0) >= radii[0] + radii[1] + 0.012 - 1e-9
+    for (x, y), r in zip(slots, radii):
+        assert 0.6006 <= x - r and x + r <= 0.80 and 0.0 <= y - r and y + r <= 0.2013
+    three = place_slots([0.045, 0.045, 0.04])   # a second row when the first is full
+    assert len({round(x, 6) for x, _ in three}) == 2
+    with pytest.raises(NoRoom):
+        place_slots([0.06] * 5)

@@ -196,6 +196,9 @@ class IdentifyConfig:
     ``unknown_margin_m``)."""
     library: List[str] = dataclasses.field(default_factory=list)     # [] : rovi_vision's graspable models
     params: Dict[str, object] = dataclasses.field(default_factory=dict)
+    # rovi_vision DepthPoseParams overrides of identification's per-cluster estimates (not ``vision``'s: the
+    # identification benchmark measured rovi_vision's defaults)
+    depth: Dict[str, object] = dataclasses.field(default_factory=dict)
     unknown_margin_m: float = 0.02
     unknown_gather_m: float = 0.15
     pad_top_z_m: float = 0.75

@@ -56,14 +56,14 @@ class IdentifyingEstimator(Estimator):
     ``last_seen``: the detections but the target's, as ``SeenObject``s."""
     method = "ransac"
 
-    def __init__(self, config: Optional[IdentifyConfig] = None, vision_overrides: Optional[dict] = None):
+    def __init__(self, config: Optional[IdentifyConfig] = None):
         from rovi_vision.depth import identify as rv_identify
         from rovi_vision.depth import params as depth_params
 
         if rv_identify.UNKNOWN != UNKNOWN:
             raise RuntimeError(f"rovi_vision's unknown label is {rv_identify.UNKNOWN!r}, not {UNKNOWN!r}")
         self.config = config or IdentifyConfig()
-        depth = depth_params.from_dict(depth_params.DepthPoseParams, dict(vision_overrides or {}), "vision")
+        depth = depth_params.from_dict(depth_params.DepthPoseParams, dict(self.config.depth), "identify.depth")
         params = rv_identify.IdentifyParams(**dict(self.config.params))
         self._identify = rv_identify
         self._params = params

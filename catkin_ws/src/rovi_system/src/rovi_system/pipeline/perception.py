@@ -156,7 +156,7 @@ def make_estimator(method: str, vision_overrides: Optional[dict] = None, retry_o
     identifies them (pipeline.identification)."""
     if method == "ransac" and identify is not None:
         from .identification import IdentifyingEstimator
-        return IdentifyingEstimator(identify, vision_overrides)
+        return IdentifyingEstimator(identify)
     if method == "ransac":
         return RansacEstimator(vision_overrides, retry_overrides)
     if method == "linemod":

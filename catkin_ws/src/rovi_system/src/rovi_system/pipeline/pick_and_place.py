@@ -139,6 +139,8 @@ class PickAndPlace:
             if plan.regrasp is not None:     # set it down on the pick pad, look again, plan the pick again
                 self.legs.pick(clock, plan, scene, spec, watch, stats)
                 self.legs.put_down(clock, plan, scene, watch, stats)
+                if cfg.several_objects:   # identification would take the arm above the pad for another object
+                    self.legs.go_home(clock, home, watch, stats)
                 again = self._estimate(clock, trial, scene, stats, "regrasp_estimate")
                 with clock.phase("compute_grasp") as p:
                     plan = self.plan_task(scene, again.world_T_obj, wc.joint_positions(),

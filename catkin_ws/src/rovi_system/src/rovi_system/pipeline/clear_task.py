@@ -3,7 +3,7 @@ side by side.
 
 The pipeline looks once (identification on a fresh cloud): the detections whose label has a grasp table entry are
 the objects to move, nearest to the robot's base first. Their slots on the place pad come from their models'
-footprints (``place_slots``: bounding circles in rows along y, ``gap_m`` apart). Each pick is a whole trial of the
+footprints (``place_slots``: bounding circles in rows along x, ``gap_m`` apart). Each pick is a whole trial of the
 pipeline (``PickAndPlace.run_trial`` without the reset) whose target is the next label in the order and whose place
 is the next free slot; a pick the task plan finds infeasible (nothing moved) gives way to the next label, and the
 infeasible one is tried again after it. Every object already placed stands in the planning scene as a cylinder of
@@ -33,9 +33,13 @@ class NoRoom(ValueError):
     """The objects' footprints do not fit side by side on the place pad."""
 
 
-def place_slots(radii_m: List[float], area=PLACE_AREA_XY, gap_m: float = 0.012) -> List[Tuple[float, float]]:
-    """(x, y) [m] of one slot per bounding radius, in the order given: rows along y from the pad's low-y edge,
-    the next row further in x when a row is full, each row centred in y; NoRoom if they do not fit."""
+def place_slots(radii_m: List[float], area=PLACE_AREA_XY, gap_m: float = 0.012,
+                along: str = "x") -> List[Tuple[float, float]]:
+    """(x, y) [m] of one slot per bounding radius, in the order given: rows ``along`` x (default: from the pad's
+    low-x edge, the next row further in y when one is full) or y, each row centred; NoRoom if they do not fit."""
+    if along == "x":            # the same packing on the transposed pad
+        x0, x1, y0, y1 = area
+        return [(x, y) for y, x in place_slots(radii_m, (y0, y1, x0, x1), gap_m, along="y")]
     x0, x1, y0, y1 = area
     rows: List[List[int]] = [[]]
     width = y1 - y0

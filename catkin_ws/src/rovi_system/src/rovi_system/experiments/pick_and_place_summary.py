@@ -47,6 +47,52 @@ def _fallback_counts(rows) -> Dict[str, int]:
     return dict(sorted(counts.items()))
 
 
+def several_objects(rows) -> bool:
+    """True if any trial had other objects on the pad (issue 16; older trials.csv files have no such column)."""
+    return any(int(r.get("objects") or 1) > 1 for r in rows)
+
+
+def _objects_block(rows, ok) -> dict:
+    """Issue 16: how far the other objects moved (the most per trial, ground truth) and how often one moved more
+    than the limit (``others_disturbed``), over every trial of several objects and over the successes."""
+    multi = [r for r in rows if int(r.get("objects") or 1) > 1]
+    return {"trials": len(multi), "objects_per_trial": describe(number(r, "objects") for r in multi),
+            "others_max_disturbance_mm": describe(number(r, "others_max_disturbance_mm") for r in multi),
+            "others_max_disturbance_mm_successes": describe(number(r, "others_max_disturbance_mm") for r in ok
+                                                            if int(r.get("objects") or 1) > 1),
+            "worst_disturbance_mm": max((number(r, "others_max_disturbance_mm") for r in multi
+                                         if math.isfinite(number(r, "others_max_disturbance_mm"))), default=None),
+            "trials_disturbing_others": sum(1 for r in multi if r.get("others_disturbed")),
+            "identification": confusion(multi),
+            "targets": dict(sorted(_counts(r.get("target") or "?" for r in multi).items()))}
+
+
+def confusion(rows) -> dict:
+    """The identification confusion matrix of the trials' first estimates (the ``identification`` cells,
+    "true>identified" pairs): counts[true][identified], and the accuracy over the true objects (a model outside the
+    library is right as "unknown"; "missed": no detection near it; true "none": a detection of nothing)."""
+    counts: Dict[str, Dict[str, int]] = {}
+    for r in rows:
+        for pair in (r.get("identification") or "").split(";"):
+            if ">" not in pair:
+                continue
+            truth, label = pair.split(">", 1)
+            counts.setdefault(truth, {})
+            counts[truth][label] = counts[truth].get(label, 0) + 1
+    objects = sum(n for truth, row in counts.items() if truth != "none" for n in row.values())
+    right = sum(row.get(truth, 0) for truth, row in counts.items() if truth != "none")
+    return {"counts": {t: dict(sorted(row.items())) for t, row in sorted(counts.items())},
+            "objects": objects, "correct": right, "accuracy": right / objects if objects else None,
+            "spurious_detections": sum(counts.get("none", {}).values())}
+
+
+def _counts(values) -> Dict[str, int]:
+    counts: Dict[str, int] = {}
+    for v in values:
+        counts[v] = counts.get(v, 0) + 1
+    return counts
+
+
 def summarize_rows(rows) -> dict:
     infeasible = [r for r in rows if is_infeasible(r)]
     feasible = [r for r in rows if not is_infeasible(r)]
@@ -64,7 +110,16 @@ def summarize_rows(rows) -> dict:
     rss = [number(r, "rss_mb") for r in rows]
     fds = [number(r, "open_fds") for r in rows if r.get("open_fds")]        # older trials.csv: no such columns
     threads = [number(r, "threads") for r in rows if r.get("threads")]
+    extra = {"objects": _objects_block(rows, ok)} if several_objects(rows) else {}
+    clear = [r for r in rows if r.get("task") == "clear"]
+    if clear:                            # issue 16: --task clear, every graspable object to the place pad
+        extra["clear"] = {"scenes": len(clear), "scenes_all_placed": sum(r["success"] == "1" for r in clear),
+                          "objects_placed": sum(int(number(r, "placed_objects") or 0) for r in clear
+                                                if math.isfinite(number(r, "placed_objects"))),
+                          "objects": sum(int(number(r, "graspable_objects") or 0) for r in clear
+                                         if math.isfinite(number(r, "graspable_objects")))}
     return {
+        **extra,
         "trials": len(rows), "feasible_trials": n, "successes": len(ok), "success_rate": len(ok) / n if n else None,
         "wilson95": [low, high], "infeasible": len(infeasible),
         "infeasible_trials": [_infeasible_entry(r) for r in infeasible],
@@ -136,7 +191,11 @@ def summarize(rows, scenario_names, experiment, random_poses: bool, meta: dict) 
                                "xy_error_successes_mean_m": ref.xy_error_successes_mean_m[index],
                                "xy_error_successes_std_m": ref.xy_error_successes_std_m[index]}
     t = experiment.targets
-    if meta.get("random_layout"):       # of the feasible trials, on layouts the experiments never use
+    if any(r.get("task") == "clear" for r in rows):     # issue 16: every object placed in >= 90 % of the scenes
+        rate_target = t.success_rate_clear
+    elif several_objects(rows):         # issue 16: one object picked among others, the others left alone
+        rate_target = t.success_rate_random_objects
+    elif meta.get("random_layout"):     # of the feasible trials, on layouts the experiments never use
         rate_target = t.success_rate_random_layout
     else:
         rate_target = t.success_rate_random if random_poses else t.success_rate_per_location
@@ -158,6 +217,10 @@ def summarize(rows, scenario_names, experiment, random_poses: bool, meta: dict) 
                        "met": overall["rss_mb"]["growth_after_first_10"] is None
                        or overall["rss_mb"]["growth_after_first_10"] <= t.rss_growth},
     }
+    if several_objects(rows):
+        worst = overall["objects"]["worst_disturbance_mm"]
+        checks["others_max_disturbance_mm"] = {"target": t.others_max_disturbance_mm, "measured_max": worst,
+                                               "met": worst is not None and worst <= t.others_max_disturbance_mm}
     return dict(meta, per_scenario=per, overall=overall, reference=reference, targets=checks,
                 label="DIAGNOSIS (ground-truth poses, not vision)" if meta.get("diagnosis_only") else "vision")
 
@@ -251,6 +314,21 @@ def format_summary(summary: dict) -> str:
         w = overall["wall_per_trial_s_with_fallback"]
         wall = f"; their wall mean/max {w['mean']:.2f}/{w['max']:.2f} s" if w["mean"] is not None else ""
         lines.append(f"fallbacks (trials using each): {used}{wall}")
+    if "objects" in overall:
+        o, d = overall["objects"], overall["objects"]["others_max_disturbance_mm"]
+        moved = (f"mean {d['mean']:.3f} mm, median {d['median']:.3f} mm, max {d['max']:.3f} mm"
+                 if d["mean"] is not None else "-")
+        lines.append(f"other objects ({o['trials']} trials of several objects): the most one moved per trial: {moved}; "
+                     f"trials moving one > limit: {o['trials_disturbing_others']}")
+        c = o["identification"]
+        if c["objects"]:
+            lines.append(f"identification (first estimates): {c['correct']}/{c['objects']} objects right "
+                         f"({100 * c['accuracy']:.1f}%), {c['spurious_detections']} spurious; true > identified: "
+                         f"{c['counts']}")
+    if "clear" in overall:
+        c = overall["clear"]
+        lines.append(f"--task clear: every object placed in {c['scenes_all_placed']}/{c['scenes']} scenes; objects "
+                     f"placed {c['objects_placed']}/{c['objects']}")
     if overall.get("infeasible_trials"):
         lines.append(f"infeasible trials ({overall['infeasible']}, not in the rate):")
         lines.extend(_format_infeasible(e) for e in overall["infeasible_trials"])

@@ -11,8 +11,9 @@ import numpy as np
 from rovi_vision.depth import synthetic
 from rovi_vision.exceptions import ModelSourceError, UnknownModelError
 
-#: Rotational symmetry order about z of the graspable models (1: none, 0: continuous).
-SYMMETRY_ORDER: Dict[str, int] = {"milk": 2, "bottle": 0, "coffecan": 1, "mug": 1}
+#: Rotational symmetry order about z of the models (1: none, 0: continuous), as their model.yaml says; the coffee
+#: can, a static obstacle the pipeline never picks, keeps 1 as before.
+SYMMETRY_ORDER: Dict[str, int] = {"milk": 2, "bottle": 0, "package": 2, "can": 0, "coffecan": 1, "mug": 1}
 
 
 class ModelSource(Protocol):

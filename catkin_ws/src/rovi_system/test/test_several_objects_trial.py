@@ -1,5 +1,6 @@
-"""Issue 16's acceptance on the in-process workcell: the milk, the bottle and a mug (a model outside the library) on
-the pick pad; identification labels every one right at sigma 0 (the mug "unknown"), and ``--object bottle`` moves
+"""Issue 16's acceptance on the in-process workcell: the milk, the bottle and a third object on the pick pad, either
+the package (a new model, its grasps from its shape) or a mug (a model outside the library); identification labels
+every one right at sigma 0 (the mug "unknown"), and ``--object bottle`` moves
 only the bottle (each other object <= 2 mm, from the ground truth): one trial through the experiment's own path
 (configure, the campaign's trial, trials.csv). ``--task clear``'s slots on the place pad (its whole run is not a test
 yet: a later pick is often infeasible beside the object placed first, see the branch's report)."""
@@ -13,6 +14,7 @@ from rovi_system.pipeline.clear_task import NoRoom, place_slots
 
 PACKAGE = Path(__file__).resolve().parents[1]
 THREE = str(PACKAGE / "scenarios" / "three_objects.yaml")
+THREE_WITH_PACKAGE = str(PACKAGE / "scenarios" / "three_objects_package.yaml")
 
 
 def run(tmp_path, *extra, scenario=THREE):
@@ -22,10 +24,11 @@ def run(tmp_path, *extra, scenario=THREE):
     return row
 
 
-def test_object_bottle_moves_only_the_bottle(tmp_path):
-    row = run(tmp_path, "--object", "bottle")
+@pytest.mark.parametrize("scenario, third", [(THREE_WITH_PACKAGE, "package>package"), (THREE, "unknown>unknown")])
+def test_object_bottle_moves_only_the_bottle(tmp_path, scenario, third):
+    row = run(tmp_path, "--object", "bottle", scenario=scenario)
     assert row["target"] == "bottle1" and row["objects"] == "3"
-    assert sorted(row["identification"].split(";")) == ["bottle>bottle", "milk>milk", "unknown>unknown"]
+    assert sorted(row["identification"].split(";")) == sorted(["bottle>bottle", "milk>milk", third])
     assert row["success"] == "1", row["message"]
     assert float(row["others_max_disturbance_mm"]) <= 2.0 and row["others_disturbed"] == ""
     assert row["contacts"] == "0", row["contact_detail"]

@@ -22,6 +22,7 @@ from typing import Dict, List, Optional, Sequence, Tuple
 import numpy as np
 
 from ros_utils import transforms as tf
+from ros_utils.wall_profile import charging
 from rovi_system.scenario import PICK_AREA_XY
 
 from .config import IdentifyConfig
@@ -90,6 +91,7 @@ class IdentifyingEstimator(Estimator):
         """The models identification knows (a model outside it should be labelled unknown)."""
         return list(self.identifier(0).library)
 
+    @charging("vision")
     def estimate(self, workcell: Workcell, model_name: str, seed: int, attempt: int = 0) -> Estimate:
         cloud = workcell.kinect_cloud_world()
         self.last_cloud = cloud

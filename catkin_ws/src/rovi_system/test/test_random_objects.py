@@ -65,8 +65,8 @@ def test_one_object_is_the_target_alone_at_a_random_pose():
 
 def test_impossible_requests_are_refused():
     config = RandomObjectsConfig()
-    with pytest.raises(RandomObjectsError, match="between 1 and 3"):
-        check_request("milk", 4, config, "x.yaml")
+    with pytest.raises(RandomObjectsError, match="between 1 and 5"):     # five distinct models to draw from
+        check_request("milk", 6, config, "x.yaml")
     with pytest.raises(RandomObjectsError, match="not a graspable"):
         check_request("mug", 2, config, "x.yaml")
     crowded = RandomObjectsConfig(min_gap_m=0.5, max_layouts=3, max_tries_per_object=5)
@@ -77,7 +77,7 @@ def test_impossible_requests_are_refused():
 def test_the_experiment_refuses_bad_flags_before_anything_starts():
     from rovi_system.experiments import runner
     base = ["--out", "-", "--scenario", "scenarios/pick_location_1.yaml"]
-    for extra, words in [(["--random-objects", "5"], "between 1 and 3"),
+    for extra, words in [(["--random-objects", "6"], "between 1 and 5"),
                          (["--random-objects", "3", "--random-poses"], "drop --random-poses"),
                          (["--random-objects", "3", "--object", "mug"], "graspable model"),
                          (["--object", "bottle"], "no object"),

@@ -35,9 +35,10 @@ random_layout:
 # --random-objects N (issue 16, rovi_system.random_objects): N objects of distinct models on the pick pad each trial
 # (seeded per trial), the target (--object, else the scenario's) first, the others drawn without replacement from
 # models; each footprint on the pad (less margin_m), min_gap_m clear of the others (room for a jaw to slide in
-# beside) and 5 mm clear of the obstacles. The mug stands in for the models without a grasp table.
+# beside) and 5 mm clear of the obstacles. The package and the can have no grasp table (their grasps come from their
+# shape); the mug is outside identification's library (it must come out "unknown" and never be picked).
 random_objects:
-  models: [milk, bottle, mug]
+  models: [milk, bottle, package, can, mug]
   min_gap_m: 0.05
   margin_m: 0.0
 # The original (spec §6.3): first 30 of 50 iterations per pick location, object teleported during the approach.

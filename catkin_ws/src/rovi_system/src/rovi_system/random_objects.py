@@ -30,8 +30,8 @@ class RandomObjectsError(ValueError):
 @dataclasses.dataclass
 class RandomObjectsConfig:
     # the models drawn from (distinct models in a scene: identification's labels name models, so --object MODEL
-    # names one object); the mug stands in for the models without a grasp table
-    models: List[str] = dataclasses.field(default_factory=lambda: ["milk", "bottle", "mug"])
+    # names one object); the mug is outside identification's library
+    models: List[str] = dataclasses.field(default_factory=lambda: ["milk", "bottle", "package", "can", "mug"])
     min_gap_m: float = 0.05          # between two objects' footprints: room for a jaw (18 mm) to slide in beside
     margin_m: float = 0.0            # the footprints stay this far inside the pick pad's edges
     max_tries_per_object: int = 500

@@ -436,19 +436,24 @@ def validate_random_pick_area(scenario: Scenario, area, margin_m: float, where: 
                                 f"footprint at some pose, need >= {CLEARANCE_M} m)")
 
 
+def _typed_list(items: list, cls, limit: int, where: str, field: str) -> list:
+    """A scenario's list field, each entry loaded as ``cls``, at most ``limit`` of them; ScenarioError naming
+    ``where`` and the entry otherwise."""
+    if len(items) > limit:
+        raise ScenarioError(f"{where}: field '{field}': {len(items)} {field}, more than {limit}")
+    try:
+        return [load_config(cls, item, f"{where}: field '{field}[{i}]'") for i, item in enumerate(items)]
+    except ConfigError as error:
+        raise ScenarioError(str(error)) from error
+
+
 def scenario_from_dict(data, where: str = "scenario", known_models=None, world=None) -> Scenario:
     """A validated Scenario from a mapping (a scenario file's content); ScenarioError naming ``where`` and the field."""
     if not isinstance(data, dict):
         raise ScenarioError(f"{where}: expected a mapping at the top level, got {type(data).__name__}")
     obstacles = data.get("obstacles", "standard")
     if isinstance(obstacles, list):
-        if len(obstacles) > MAX_OBSTACLES:
-            raise ScenarioError(f"{where}: field 'obstacles': {len(obstacles)} obstacles, more than {MAX_OBSTACLES}")
-        try:
-            data = dict(data, obstacles=[load_config(Obstacle, o, f"{where}: field 'obstacles[{i}]'")
-                                         for i, o in enumerate(obstacles)])
-        except ConfigError as error:
-            raise ScenarioError(str(error)) from error
+        data = dict(data, obstacles=_typed_list(obstacles, Obstacle, MAX_OBSTACLES, where, "obstacles"))
     objects = data.get("objects")
     if objects is not None:
         if "object" in data or "pick" in data:
@@ -456,13 +461,7 @@ def scenario_from_dict(data, where: str = "scenario", known_models=None, world=N
         if not isinstance(objects, list) or not objects:
             raise ScenarioError(f"{where}: field 'objects': expected a non-empty list of {{name, model, pick}}, got "
                                 f"{short_repr(objects)}")
-        if len(objects) > MAX_OBJECTS:
-            raise ScenarioError(f"{where}: field 'objects': {len(objects)} objects, more than {MAX_OBJECTS}")
-        try:
-            data = dict(data, objects=[load_config(SceneObject, o, f"{where}: field 'objects[{i}]'")
-                                       for i, o in enumerate(objects)])
-        except ConfigError as error:
-            raise ScenarioError(str(error)) from error
+        data = dict(data, objects=_typed_list(objects, SceneObject, MAX_OBJECTS, where, "objects"))
     elif "target" in data:
         raise ScenarioError(f"{where}: field 'target': only with a list of 'objects'")
     try:

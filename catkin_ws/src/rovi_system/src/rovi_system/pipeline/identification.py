@@ -22,12 +22,10 @@ from typing import Dict, List, Optional, Sequence, Tuple
 import numpy as np
 
 from ros_utils import transforms as tf
-from ros_utils.wall_profile import charging
 from rovi_system.scenario import PICK_AREA_XY
 
 from .config import IdentifyConfig
-from .perception import Estimate, Estimator
-from .workcell import Workcell
+from .perception import CloudEstimator, Estimate
 
 UNKNOWN = "unknown"          # rovi_vision.depth.identify.UNKNOWN (checked when the identifier is built)
 MISSED = "missed"            # a true object no detection lies near (confusion matrix)
@@ -51,7 +49,7 @@ class SeenObject:
         return self.label != UNKNOWN
 
 
-class IdentifyingEstimator(Estimator):
+class IdentifyingEstimator(CloudEstimator):
     """The target among several objects, from identification on the Kinect cloud (RANSAC + ICP per cluster and
     model, then scoring). ``last_detections``: every detection of the last call (evaluation, the row);
     ``last_seen``: the detections but the target's, as ``SeenObject``s."""
@@ -90,12 +88,6 @@ class IdentifyingEstimator(Estimator):
     def library(self) -> List[str]:
         """The models identification knows (a model outside it should be labelled unknown)."""
         return list(self.identifier(0).library)
-
-    @charging("vision")
-    def estimate(self, workcell: Workcell, model_name: str, seed: int, attempt: int = 0) -> Estimate:
-        cloud = workcell.kinect_cloud_world()
-        self.last_cloud = cloud
-        return self.estimate_cloud(cloud, model_name, seed, attempt)
 
     def estimate_cloud(self, cloud_world: np.ndarray, model_name: str, seed: int, attempt: int = 0) -> Estimate:
         from rovi_vision.estimators import EstimateStatus

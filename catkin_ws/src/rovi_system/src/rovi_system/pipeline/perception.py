@@ -77,7 +77,23 @@ class Estimator(abc.ABC):
         nothing: vision learns the scene from the sensors only."""
 
 
-class RansacEstimator(Estimator):
+class CloudEstimator(Estimator):
+    """An estimator of the Kinect's world-frame cloud: ``estimate`` captures it (kept as ``last_cloud``) and hands
+    it to ``estimate_cloud``, which replays and tests call directly."""
+    last_cloud = None
+
+    @charging("vision")
+    def estimate(self, workcell: Workcell, model_name: str, seed: int, attempt: int = 0) -> Estimate:
+        cloud = workcell.kinect_cloud_world()
+        self.last_cloud = cloud
+        return self.estimate_cloud(cloud, model_name, seed, attempt)
+
+    @abc.abstractmethod
+    def estimate_cloud(self, cloud_world: np.ndarray, model_name: str, seed: int, attempt: int = 0) -> Estimate:
+        """The pose of ``model_name`` in ``cloud_world`` ((N, 3) world frame [m])."""
+
+
+class RansacEstimator(CloudEstimator):
     """rovi_vision's depth pipeline (RANSAC on descriptors, then ICP) on a fresh world-frame Kinect cloud.
 
     Attempt k (0-based, the pipeline's retry index) uses parameter set ``min(k, n - 1)`` of
@@ -89,13 +105,6 @@ class RansacEstimator(Estimator):
         from rovi_vision.estimators import DepthEstimator
 
         self.depth = DepthEstimator.from_overrides(vision_overrides, retry_overrides, "vision")
-        self.last_cloud = None
-
-    @charging("vision")
-    def estimate(self, workcell: Workcell, model_name: str, seed: int, attempt: int = 0) -> Estimate:
-        cloud = workcell.kinect_cloud_world()
-        self.last_cloud = cloud
-        return self.estimate_cloud(cloud, model_name, seed, attempt)
 
     def estimate_cloud(self, cloud_world: np.ndarray, model_name: str, seed: int, attempt: int = 0) -> Estimate:
         t0 = time.perf_counter()

@@ -11,7 +11,6 @@ import pybullet
 
 from ros_utils import transforms as tf
 from ros_utils.params import load_config
-from ros_utils.wall_profile import charging
 
 from .config import SimConfig
 from rovi_control.controller_manager import ControllerManager
@@ -90,7 +89,6 @@ class Simulator(ModelLoading, Queries, ContactAndState):
     def client_id(self):
         return self._client
 
-    @charging("sim_step")
     def step(self, n=1):
         """Advance ``n`` physics steps; each updates the controllers, writes the efforts, steps the physics and
         reads the joints (so the hardware state is always that of the current time, and is read once per step)."""
